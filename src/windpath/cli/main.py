@@ -1,0 +1,67 @@
+"""Entry point of the ``windpath`` command.
+
+Commands parse their options, call the library and write files; they hold no planning logic.
+A :class:`~windpath.errors.WindpathError` (or a click usage error) becomes one line on stderr and
+exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from ..errors import WindpathError
+
+COMMANDS: list[tuple[str, str]] = [
+    # (module under windpath.cli, attribute)
+    ("paper", "paper"),
+    ("run", "run"),
+    ("export", "export_mdp"),
+]
+
+
+class _Group(click.Group):
+    """Loads the command modules lazily and maps user errors to exit status 2."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except WindpathError as err:
+            click.echo(f"windpath: error: {err}", err=True)
+            ctx.exit(2)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="windpath")
+def cli() -> None:
+    """Plan energy- and time-optimal routes through uncertain wind with MDPs."""
+
+
+def _register() -> None:
+    import importlib
+
+    for module, attr in COMMANDS:
+        cli.add_command(getattr(importlib.import_module(f"windpath.cli.{module}"), attr))
+
+
+_register()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    try:
+        cli.main(args=argv, prog_name="windpath", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        return exc.exit_code
+    except click.Abort:
+        click.echo("windpath: aborted", err=True)
+        return 1
+    except click.ClickException as exc:
+        click.echo(f"windpath: error: {exc.format_message()}", err=True)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

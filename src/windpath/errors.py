@@ -1,0 +1,25 @@
+"""The exceptions windpath raises for problems a user can fix.
+
+Every user-facing error is a :class:`WindpathError`; the command line turns it into one line
+on stderr and exit status 2.  Anything else escaping the library is a bug.
+"""
+
+from __future__ import annotations
+
+__all__ = ["WindpathError", "InvalidParameterError", "UnreachableGoalError", "DataError"]
+
+
+class WindpathError(Exception):
+    """Base class: a problem with the user's input, with a message saying what to change."""
+
+
+class InvalidParameterError(WindpathError, ValueError):
+    """A number or option is out of range, of the wrong shape, or inconsistent with another."""
+
+
+class UnreachableGoalError(WindpathError):
+    """No policy or path reaches the goal under the given wind, vehicle and objective."""
+
+
+class DataError(WindpathError):
+    """An input file is missing, unreadable, or does not hold what windpath needs."""

@@ -1,0 +1,35 @@
+"""What every solver returns."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Solution"]
+
+
+@dataclass(frozen=True)
+class Solution:
+    """Optimal values and the greedy policy of a grid MDP.
+
+    Attributes:
+        values: (rows, cols) float64, V*(s); the goal holds the goal value, obstacles the fail value.
+        policy: (rows, cols) int64, the action maximising Eq. 16; −1 at terminal cells and where no
+            action is available.
+        iterations: number of Bellman sweeps performed.
+        residual: max |V_k − V_{k−1}| over cells after the last sweep.
+        converged: whether ``residual <= tolerance`` was reached within ``max_iter`` sweeps.
+        tolerance: the stopping tolerance used.
+        solve_s: wall-clock seconds spent in the solver (compilation excluded).
+        method: the algorithm's name.
+    """
+
+    values: np.ndarray
+    policy: np.ndarray
+    iterations: int
+    residual: float
+    converged: bool
+    tolerance: float
+    solve_s: float
+    method: str = "value_iteration"
