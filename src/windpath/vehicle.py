@@ -57,9 +57,18 @@ class Vehicle:
         """Largest turn rate V / R_min, rad/s (Eq. 3 with |U| = 1)."""
         return self.airspeed_mps / self.min_turn_radius_m
 
-    def energy_wh(self, time_s: float) -> float:
-        """Battery energy spent flying ``time_s`` seconds at constant throttle, Wh."""
-        return self.cruise_power_w * time_s / 3600.0
+    def power_w(self, airspeed_mps=None):
+        """Electrical power (W) drawn at ``airspeed_mps`` (default: the cruise airspeed).
+
+        The paper's aircraft flies at constant throttle, so its power does not depend on airspeed.
+        """
+        if airspeed_mps is None:
+            return self.cruise_power_w
+        return self.cruise_power_w + 0.0 * airspeed_mps
+
+    def energy_wh(self, time_s: float, airspeed_mps=None) -> float:
+        """Battery energy spent flying ``time_s`` seconds at ``airspeed_mps``, Wh."""
+        return self.power_w(airspeed_mps) * time_s / 3600.0
 
 
 PAPER_VEHICLE = Vehicle()
