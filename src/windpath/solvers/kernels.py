@@ -1,8 +1,17 @@
 """numba kernels of the Bellman update over the stencil.
 
 Values live in a padded array ``vpad`` of shape (rows + 2, cols + 2): the border holds the fail
-value, so a neighbour off the grid needs no branch.  One sweep reads each transition mass once,
-never builds a Q array, and takes the max over actions on the fly.
+value, so a neighbour off the grid needs no branch.  Every kernel reads each transition mass
+(float32, laid out (row, action, neighbour, col), column contiguous) once, never builds a Q array,
+accumulates in float64 and takes the max over actions on the fly.
+
+The eight neighbour terms of one action are summed in one expression over the column, so the
+inner loop streams eight contiguous float32 rows against three rows of values that stay in L1; the
+max over actions is a branch-free select, so the loop vectorises.  A sweep is then limited by the
+memory bandwidth needed to read the masses (see ``docs/performance.md``).
+
+The fast-math flags allow reassociation and fused multiply-adds only: ``-inf`` rewards (an action
+not available) must keep their meaning, so "no infinities / no NaNs" is not assumed.
 """
 
 from __future__ import annotations
@@ -14,42 +23,89 @@ from ..angles import NEIGHBOUR_OFFSETS
 
 _D_ROW = NEIGHBOUR_OFFSETS[:, 0].copy()
 _D_COL = NEIGHBOUR_OFFSETS[:, 1].copy()
+#: reassociation and contraction (FMA) only; inf stays inf
+FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
+
+# Neighbour k of cell [r, c] in the padded frame is vpad[r + 1 + dr_k, c + 1 + dc_k].  The
+# kernels spell the 8 terms out (N, NE, E, SE, S, SW, W, NW) against the rows above (vN), at (vC)
+# and below (vS); this is checked against NEIGHBOUR_OFFSETS here, once, at import.
+assert NEIGHBOUR_OFFSETS.tolist() == [[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1]]
 
 
-@njit(parallel=True, cache=True, fastmath=False)
+@njit(inline="always", fastmath=FASTMATH)
+def _expected_next(t, vN, vC, vS, c):
+    """Σ_k P_k V(neighbour k) for padded column c + 1 (t is one (8, cols) action slice)."""
+    return (
+        t[0, c] * vN[c + 1]
+        + t[1, c] * vN[c + 2]
+        + t[2, c] * vC[c + 2]
+        + t[3, c] * vS[c + 2]
+        + t[4, c] * vS[c + 1]
+        + t[5, c] * vS[c]
+        + t[6, c] * vC[c]
+        + t[7, c] * vN[c]
+    )
+
+
+@njit(inline="always", fastmath=FASTMATH)
+def _without_west(t, vN, vC, vS, c):
+    """:func:`_expected_next` less the term of the west neighbour (k = 6)."""
+    return (
+        t[0, c] * vN[c + 1]
+        + t[1, c] * vN[c + 2]
+        + t[2, c] * vC[c + 2]
+        + t[3, c] * vS[c + 2]
+        + t[4, c] * vS[c + 1]
+        + t[5, c] * vS[c]
+        + t[7, c] * vN[c]
+    )
+
+
+@njit(inline="always", fastmath=FASTMATH)
+def _without_east(t, vN, vC, vS, c):
+    """:func:`_expected_next` less the term of the east neighbour (k = 2)."""
+    return (
+        t[0, c] * vN[c + 1]
+        + t[1, c] * vN[c + 2]
+        + t[3, c] * vS[c + 2]
+        + t[4, c] * vS[c + 1]
+        + t[5, c] * vS[c]
+        + t[6, c] * vC[c]
+        + t[7, c] * vN[c]
+    )
+
+
+@njit(parallel=True, cache=True, fastmath=FASTMATH)
 def bellman_sweep(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy):
     """One Jacobi sweep: vpad_out ← max_a [r + γ Σ_k P_k V(neighbour k)]; returns max |ΔV|.
 
     transitions (rows, A, 8, cols) float32; rewards (rows, A, cols) float64; vpad, vpad_out
     (rows+2, cols+2) float64; fixed (rows, cols) bool — cells whose value is held (goal,
-    obstacles); policy (rows, cols) int64 is written.
+    obstacles); policy (rows, cols) int64 is written.  Rows are independent, so the result does
+    not depend on the number of threads.
     """
-    rows, n_actions, n_nb, cols = transitions.shape
+    rows, n_actions, _, cols = transitions.shape
     row_residual = np.zeros(rows)
     for r in prange(rows):
-        acc = np.empty(cols)
         best = np.empty(cols)
         best_a = np.empty(cols, np.int64)
+        vN = vpad[r + 2]
+        vC = vpad[r + 1]
+        vS = vpad[r]
         for c in range(cols):
             best[c] = -np.inf
             best_a[c] = -1
         for a in range(n_actions):
+            t = transitions[r, a]
+            rw = rewards[r, a]
             for c in range(cols):
-                acc[c] = 0.0
-            for k in range(n_nb):
-                rr = r + 1 + _D_ROW[k]
-                c0 = 1 + _D_COL[k]
-                t = transitions[r, a, k]
-                for c in range(cols):
-                    acc[c] += t[c] * vpad[rr, c0 + c]
-            for c in range(cols):
-                q = rewards[r, a, c] + discount * acc[c]
-                if q > best[c]:
-                    best[c] = q
-                    best_a[c] = a
+                q = rw[c] + discount * _expected_next(t, vN, vC, vS, c)
+                better = q > best[c]
+                best[c] = q if better else best[c]
+                best_a[c] = a if better else best_a[c]
         res = 0.0
         for c in range(cols):
-            old = vpad[r + 1, c + 1]
+            old = vC[c + 1]
             if fixed[r, c]:
                 new = old
                 policy[r, c] = -1
@@ -60,23 +116,103 @@ def bellman_sweep(transitions, rewards, vpad, discount, fixed, fail_value, vpad_
                 new = best[c]
                 policy[r, c] = best_a[c]
             vpad_out[r + 1, c + 1] = new
-            d = abs(new - old)
-            if d > res:
-                res = d
+            res = max(res, abs(new - old))
         row_residual[r] = res
     return row_residual.max()
 
 
+@njit(cache=True, fastmath=FASTMATH)
+def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step):
+    """One in-place (Gauss-Seidel) sweep in the order given by ``row_step``, ``col_step`` = ±1.
+
+    Each cell's update already sees the new values of the cells visited before it in this sweep,
+    so a value travels across the whole grid in one sweep when the flow runs along the sweep
+    order; alternating the four orders covers every direction (the fast-sweeping idea).  Returns
+    max |ΔV|.  The seven neighbour terms that do not depend on this row's updates are computed for
+    the whole row first (vectorised); only the term of the neighbour just updated in the same row
+    is added in the sequential pass.  Single-threaded and deterministic.
+    """
+    rows, n_actions, _, cols = transitions.shape
+    partial = np.empty((n_actions, cols))
+    # neighbour index of the cell updated just before, in the same row: W when going east, E when west
+    k_prev = 6 if col_step > 0 else 2
+    residual = 0.0
+    for i in range(rows):
+        r = i if row_step > 0 else rows - 1 - i
+        vN = vpad[r + 2]
+        vC = vpad[r + 1]
+        vS = vpad[r]
+        for a in range(n_actions):
+            t = transitions[r, a]
+            rw = rewards[r, a]
+            if col_step > 0:
+                for c in range(cols):
+                    partial[a, c] = rw[c] + discount * _without_west(t, vN, vC, vS, c)
+            else:
+                for c in range(cols):
+                    partial[a, c] = rw[c] + discount * _without_east(t, vN, vC, vS, c)
+        for j in range(cols):
+            c = j if col_step > 0 else cols - 1 - j
+            old = vC[c + 1]
+            if fixed[r, c]:
+                continue
+            prev = vC[c + 1 - col_step]  # already updated in this sweep
+            best = -np.inf
+            for a in range(n_actions):
+                q = partial[a, c] + discount * transitions[r, a, k_prev, c] * prev
+                best = q if q > best else best
+            new = best if best > -np.inf else fail_value
+            vC[c + 1] = new
+            residual = max(residual, abs(new - old))
+    return residual
+
+
 @njit(parallel=True, cache=True)
+def policy_stencil(transitions, rewards, policy, p_out, r_out):
+    """Gather the masses and rewards of one action per cell: p_out (rows, 1, 8, cols), r_out (rows, 1, cols).
+
+    Cells with policy −1 get zero masses and reward −inf (evaluated as fixed or failed cells).
+    """
+    rows, _, n_nb, cols = transitions.shape
+    for r in prange(rows):
+        for c in range(cols):
+            a = policy[r, c]
+            if a < 0:
+                for k in range(n_nb):
+                    p_out[r, 0, k, c] = 0.0
+                r_out[r, 0, c] = -np.inf
+            else:
+                for k in range(n_nb):
+                    p_out[r, 0, k, c] = transitions[r, a, k, c]
+                r_out[r, 0, c] = rewards[r, a, c]
+
+
+@njit(parallel=True, cache=True, fastmath=FASTMATH)
 def q_values(transitions, rewards, vpad, discount):
     """Q[row, a, col] = r + γ Σ_k P_k V(neighbour k), for reports and policy checks."""
-    rows, n_actions, n_nb, cols = transitions.shape
+    rows, n_actions, _, cols = transitions.shape
     q = np.empty((rows, n_actions, cols))
     for r in prange(rows):
+        vN = vpad[r + 2]
+        vC = vpad[r + 1]
+        vS = vpad[r]
         for a in range(n_actions):
+            t = transitions[r, a]
             for c in range(cols):
-                acc = 0.0
-                for k in range(n_nb):
-                    acc += transitions[r, a, k, c] * vpad[r + 1 + _D_ROW[k], c + 1 + _D_COL[k]]
-                q[r, a, c] = rewards[r, a, c] + discount * acc
+                q[r, a, c] = rewards[r, a, c] + discount * _expected_next(t, vN, vC, vS, c)
     return q
+
+
+@njit(parallel=True, cache=True, fastmath=FASTMATH)
+def stream_sum(x):
+    """Σ x over a flat float32 array, read once: the bandwidth bound a sweep is measured against."""
+    n = x.shape[0]
+    n_chunks = 64
+    chunk = (n + n_chunks - 1) // n_chunks
+    partial = np.zeros(n_chunks)
+    for i in prange(n_chunks):
+        acc = np.float32(0.0)
+        for j in range(i * chunk, min(n, (i + 1) * chunk)):
+            acc += x[j]
+        partial[i] = acc
+    return partial.sum()

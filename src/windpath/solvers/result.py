@@ -17,12 +17,15 @@ class Solution:
         values: (rows, cols) float64, V*(s); the goal holds the goal value, obstacles the fail value.
         policy: (rows, cols) int64, the action maximising Eq. 16; −1 at terminal cells and where no
             action is available.
-        iterations: number of Bellman sweeps performed.
-        residual: max |V_k − V_{k−1}| over cells after the last sweep.
+        iterations: number of full Bellman sweeps (over all actions) performed.
+        residual: max |V_k − V_{k−1}| over cells after the last full sweep.
         converged: whether ``residual <= tolerance`` was reached within ``max_iter`` sweeps.
         tolerance: the stopping tolerance used.
         solve_s: wall-clock seconds spent in the solver (compilation excluded).
         method: the algorithm's name.
+        evaluation_sweeps: policy-evaluation sweeps (one action per cell, ≈ 1/A of a full sweep's
+            reads) done besides the full sweeps — modified policy iteration only.
+        backend: the array backend that ran the sweeps ("numba", "numpy", "jax").
     """
 
     values: np.ndarray
@@ -33,3 +36,5 @@ class Solution:
     tolerance: float
     solve_s: float
     method: str = "value_iteration"
+    evaluation_sweeps: int = 0
+    backend: str = "numba"

@@ -6,30 +6,21 @@ import time
 
 import numpy as np
 
+from ..backends import get_backend
 from ..errors import InvalidParameterError
 from ..mdp import GridMDP
-from .kernels import bellman_sweep
 from .result import Solution
+from .start import initial_values, padded_values
 
-__all__ = ["value_iteration", "padded_values", "initial_values"]
-
-
-def initial_values(mdp: GridMDP, initial: np.ndarray | None = None) -> np.ndarray:
-    """(rows, cols) start values with the terminal cells set to their fixed values."""
-    values = np.zeros(mdp.shape) if initial is None else np.array(initial, dtype=np.float64)
-    if values.shape != mdp.shape:
-        raise InvalidParameterError(f"initial values must have shape {mdp.shape}, got {values.shape}")
-    values[mdp.blocked] = mdp.fail_value
-    values[mdp.goal] = mdp.goal_value
-    return values
+__all__ = ["value_iteration", "padded_values", "initial_values", "check_stopping"]
 
 
-def padded_values(mdp: GridMDP, values: np.ndarray) -> np.ndarray:
-    """``values`` framed by a one-cell border at the fail value (what lies off the grid)."""
-    rows, cols = mdp.shape
-    vpad = np.full((rows + 2, cols + 2), mdp.fail_value)
-    vpad[1:-1, 1:-1] = values
-    return vpad
+def check_stopping(tolerance: float, max_iter: int) -> None:
+    """Raise a clear error for a stopping rule that cannot work."""
+    if not (np.isfinite(tolerance) and tolerance > 0):
+        raise InvalidParameterError(f"tolerance must be a positive number, got {tolerance}")
+    if int(max_iter) != max_iter or max_iter < 1:
+        raise InvalidParameterError(f"max_iter must be a positive integer, got {max_iter}")
 
 
 def value_iteration(
@@ -38,42 +29,29 @@ def value_iteration(
     tolerance: float = 1e-6,
     max_iter: int = 10_000,
     initial: np.ndarray | None = None,
+    backend: str = "numba",
 ) -> Solution:
     """Solve ``mdp`` by synchronous (Jacobi) value iteration.
 
     Stops after the first sweep whose largest value change is ≤ ``tolerance``, or after exactly
     ``max_iter`` sweeps (then ``converged`` is False).  The returned policy is greedy with respect
-    to the returned values.
+    to the returned values.  ``backend`` chooses the array library that runs the sweeps
+    ("numba", "numpy" or "jax", see :mod:`windpath.backends`); all give the same answer.
     """
-    if not (np.isfinite(tolerance) and tolerance > 0):
-        raise InvalidParameterError(f"tolerance must be a positive number, got {tolerance}")
-    if int(max_iter) != max_iter or max_iter < 1:
-        raise InvalidParameterError(f"max_iter must be a positive integer, got {max_iter}")
-    fixed = mdp.terminal_mask()
-    vpad = padded_values(mdp, initial_values(mdp, initial))
-    vpad_next = vpad.copy()
-    policy = np.full(mdp.shape, -1, dtype=np.int64)
-    rewards = np.ascontiguousarray(mdp.rewards)
+    check_stopping(tolerance, max_iter)
+    loop = get_backend(backend).value_iteration_loop
+    values = initial_values(mdp, initial)
     start = time.perf_counter()
-    residual = np.inf
-    iterations = 0
-    while iterations < max_iter:
-        residual = bellman_sweep(
-            mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy
-        )
-        vpad, vpad_next = vpad_next, vpad
-        iterations += 1
-        if residual <= tolerance:
-            break
-    # make the policy greedy with respect to the values returned (one more evaluation of Eq. 16)
-    bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy)
+    values, policy, iterations, residual = loop(mdp, values, float(tolerance), int(max_iter))
     elapsed = time.perf_counter() - start
     return Solution(
-        values=vpad[1:-1, 1:-1].copy(),
+        values=values,
         policy=policy,
         iterations=iterations,
-        residual=float(residual),
+        residual=residual,
         converged=bool(residual <= tolerance),
         tolerance=float(tolerance),
         solve_s=elapsed,
+        method="value_iteration",
+        backend=backend,
     )

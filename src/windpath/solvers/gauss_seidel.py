@@ -1,0 +1,70 @@
+"""Gauss-Seidel value iteration in alternating sweep orders (fast sweeping).
+
+Each sweep updates the values in place, so a cell already sees the new values of the cells
+visited before it.  The sweeps cycle through four orders — rows south→north and north→south,
+each with columns west→east and east→west — so information travels from the goal across the
+grid in a handful of sweeps whatever the direction, where Jacobi value iteration moves it one
+cell per sweep (it needs more sweeps than the grid is wide when γ = 1).  The fixed point is the
+same as value iteration's.  By default, cost objectives start from the deterministic
+shortest-path values (:mod:`~windpath.solvers.shortest_path`).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..mdp import GridMDP
+from .kernels import bellman_sweep, gauss_seidel_sweep
+from .result import Solution
+from .start import padded_values, start_values
+from .value_iteration import check_stopping
+
+__all__ = ["gauss_seidel", "SWEEP_ORDERS"]
+
+#: (row step, column step) of the four sweep orders, used in turn
+SWEEP_ORDERS = ((1, 1), (-1, -1), (1, -1), (-1, 1))
+
+
+def gauss_seidel(
+    mdp: GridMDP,
+    *,
+    tolerance: float = 1e-6,
+    max_iter: int = 10_000,
+    initial: np.ndarray | None = None,
+    start: str = "auto",
+) -> Solution:
+    """Solve ``mdp`` by in-place sweeps in alternating orders.
+
+    Stops after the first sweep whose largest value change is ≤ ``tolerance`` (or after
+    ``max_iter`` sweeps).  ``start`` ("auto", "zero", "shortest_path") picks the start values
+    when ``initial`` is not given.  The policy is greedy with respect to the values returned.
+    """
+    check_stopping(tolerance, max_iter)
+    started = time.perf_counter()
+    vpad = padded_values(mdp, start_values(mdp, initial, start))
+    fixed = mdp.terminal_mask()
+    rewards = np.ascontiguousarray(mdp.rewards)
+    residual = np.inf
+    iterations = 0
+    while iterations < max_iter:
+        row_step, col_step = SWEEP_ORDERS[iterations % len(SWEEP_ORDERS)]
+        residual = gauss_seidel_sweep(
+            mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step
+        )
+        iterations += 1
+        if residual <= tolerance:
+            break
+    policy = np.full(mdp.shape, -1, dtype=np.int64)
+    bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad.copy(), policy)
+    return Solution(
+        values=vpad[1:-1, 1:-1].copy(),
+        policy=policy,
+        iterations=iterations,
+        residual=float(residual),
+        converged=bool(residual <= tolerance),
+        tolerance=float(tolerance),
+        solve_s=time.perf_counter() - started,
+        method="gauss_seidel",
+    )

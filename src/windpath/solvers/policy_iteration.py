@@ -1,0 +1,87 @@
+"""Modified policy iteration: greedy improvement, then cheap evaluation sweeps of that policy.
+
+A full Bellman sweep reads every action's masses (A · 8 per cell).  Once the greedy policy is
+known, evaluating it needs one action's masses per cell: the policy's stencil is gathered into a
+(rows, 1, 8, cols) array and swept ``evaluation_sweeps`` times in place, in the four alternating
+orders of :mod:`~windpath.solvers.gauss_seidel` — each such sweep reads 1/A of the data.  The loop
+stops when a full (improvement) sweep changes no value by more than the tolerance, so the
+answer satisfies the same stopping rule as value iteration.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..errors import InvalidParameterError
+from ..mdp import GridMDP
+from .gauss_seidel import SWEEP_ORDERS
+from .kernels import bellman_sweep, gauss_seidel_sweep, policy_stencil
+from .result import Solution
+from .start import padded_values, start_values
+from .value_iteration import check_stopping
+
+__all__ = ["policy_iteration"]
+
+
+def policy_iteration(
+    mdp: GridMDP,
+    *,
+    tolerance: float = 1e-6,
+    max_iter: int = 10_000,
+    initial: np.ndarray | None = None,
+    start: str = "auto",
+    evaluation_sweeps: int = 8,
+) -> Solution:
+    """Solve ``mdp`` by modified policy iteration.
+
+    Args:
+        tolerance: stop when an improvement sweep changes no value by more than this.
+        max_iter: most improvement sweeps.
+        initial, start: start values (see :func:`~windpath.solvers.start.start_values`).
+        evaluation_sweeps: in-place evaluation sweeps of each greedy policy (0 = value iteration).
+    """
+    check_stopping(tolerance, max_iter)
+    if int(evaluation_sweeps) != evaluation_sweeps or evaluation_sweeps < 0:
+        raise InvalidParameterError(f"evaluation_sweeps must be a non-negative integer, got {evaluation_sweeps}")
+    started = time.perf_counter()
+    vpad = padded_values(mdp, start_values(mdp, initial, start))
+    vpad_next = vpad.copy()
+    fixed = mdp.terminal_mask()
+    rewards = np.ascontiguousarray(mdp.rewards)
+    rows, _, n_nb, cols = mdp.transitions.shape
+    p_policy = np.empty((rows, 1, n_nb, cols), np.float32)
+    r_policy = np.empty((rows, 1, cols))
+    policy = np.full(mdp.shape, -1, dtype=np.int64)
+    residual = np.inf
+    iterations = 0
+    n_eval = 0
+    while iterations < max_iter:
+        residual = bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy)
+        vpad, vpad_next = vpad_next, vpad
+        iterations += 1
+        if residual <= tolerance:
+            break
+        policy_stencil(mdp.transitions, rewards, policy, p_policy, r_policy)
+        for _ in range(int(evaluation_sweeps)):
+            row_step, col_step = SWEEP_ORDERS[n_eval % len(SWEEP_ORDERS)]
+            n_eval += 1
+            change = gauss_seidel_sweep(
+                p_policy, r_policy, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step
+            )
+            if change <= tolerance:
+                break
+    # make the policy greedy with respect to the values returned
+    bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy)
+    return Solution(
+        values=vpad[1:-1, 1:-1].copy(),
+        policy=policy,
+        iterations=iterations,
+        residual=float(residual),
+        converged=bool(residual <= tolerance),
+        tolerance=float(tolerance),
+        solve_s=time.perf_counter() - started,
+        method="policy_iteration",
+        evaluation_sweeps=n_eval,
+    )

@@ -1,0 +1,104 @@
+"""Deterministic shortest paths on expected costs: Dijkstra over the stencil.
+
+The relaxation: every action goes to its most likely neighbour and costs its expected cost
+(−reward).  Dijkstra from the goal, backwards along those edges, gives each cell the cost of the
+cheapest such path.  For a cost objective (γ = 1, rewards ≤ 0) ``goal_value − cost`` is the value
+of flying the wind "as forecast", a close start for value iteration or Gauss-Seidel on the
+stochastic MDP: the iterations then only have to add the effect of the spread.  It is also the
+deterministic shortest-path baseline that reports compare against.
+"""
+
+from __future__ import annotations
+
+import heapq
+
+import numpy as np
+from numba import njit, prange
+
+from ..angles import NEIGHBOUR_OFFSETS
+from ..errors import InvalidParameterError
+from ..mdp import GridMDP
+
+__all__ = ["neighbour_costs", "shortest_path_costs", "shortest_path_values", "supports_shortest_path"]
+
+_D_ROW = NEIGHBOUR_OFFSETS[:, 0].copy()
+_D_COL = NEIGHBOUR_OFFSETS[:, 1].copy()
+
+
+@njit(parallel=True, cache=True)
+def _neighbour_costs(transitions, rewards):
+    rows, n_actions, n_nb, cols = transitions.shape
+    out = np.full((rows, n_nb, cols), np.inf)
+    for r in prange(rows):
+        for a in range(n_actions):
+            for c in range(cols):
+                cost = -rewards[r, a, c]
+                if not np.isfinite(cost):
+                    continue
+                k_best = 0
+                p_best = transitions[r, a, 0, c]
+                for k in range(1, n_nb):
+                    if transitions[r, a, k, c] > p_best:
+                        p_best = transitions[r, a, k, c]
+                        k_best = k
+                if cost < out[r, k_best, c]:
+                    out[r, k_best, c] = cost
+    return out
+
+
+def neighbour_costs(mdp: GridMDP) -> np.ndarray:
+    """(rows, 8, cols) cheapest expected cost of an action whose most likely neighbour is k (inf: none)."""
+    return _neighbour_costs(mdp.transitions, np.ascontiguousarray(mdp.rewards))
+
+
+@njit(cache=True)
+def _dijkstra_to_goal(costs, blocked, goal_row, goal_col):
+    rows, n_nb, cols = costs.shape
+    dist = np.full((rows, cols), np.inf)
+    done = np.zeros((rows, cols), np.bool_)
+    dist[goal_row, goal_col] = 0.0
+    heap = [(0.0, goal_row * cols + goal_col)]
+    while len(heap) > 0:
+        d, s = heapq.heappop(heap)
+        r = s // cols
+        c = s - r * cols
+        if done[r, c]:
+            continue
+        done[r, c] = True
+        # predecessors: cells p whose neighbour k is (r, c), i.e. p = (r, c) − offset_k
+        for k in range(n_nb):
+            pr = r - _D_ROW[k]
+            pc = c - _D_COL[k]
+            if pr < 0 or pr >= rows or pc < 0 or pc >= cols or blocked[pr, pc] or done[pr, pc]:
+                continue
+            nd = d + costs[pr, k, pc]
+            if nd < dist[pr, pc]:
+                dist[pr, pc] = nd
+                heapq.heappush(heap, (nd, pr * cols + pc))
+    return dist
+
+
+def supports_shortest_path(mdp: GridMDP) -> bool:
+    """True for cost objectives: γ = 1 and no positive reward (so Dijkstra's costs are ≥ 0)."""
+    finite = mdp.rewards[np.isfinite(mdp.rewards)]
+    return mdp.discount == 1.0 and bool(np.all(finite <= 0.0))
+
+
+def shortest_path_costs(mdp: GridMDP) -> np.ndarray:
+    """(rows, cols) cost of the cheapest most-likely-neighbour path to the goal (inf: none)."""
+    if not supports_shortest_path(mdp):
+        raise InvalidParameterError(
+            "a shortest-path solve needs a cost objective (discount 1 and rewards <= 0, e.g. the time "
+            f"objective); this MDP ({mdp.objective!r}) has discount {mdp.discount} or positive rewards"
+        )
+    return _dijkstra_to_goal(neighbour_costs(mdp), mdp.blocked, mdp.goal[0], mdp.goal[1])
+
+
+def shortest_path_values(mdp: GridMDP) -> np.ndarray:
+    """(rows, cols) start values: ``goal_value − cost`` where the goal is reachable, else ``fail_value``."""
+    cost = shortest_path_costs(mdp)
+    values = np.where(np.isfinite(cost), mdp.goal_value - cost, mdp.fail_value)
+    values = np.maximum(values, mdp.fail_value)  # never start below the value of giving up
+    values[mdp.blocked] = mdp.fail_value
+    values[mdp.goal] = mdp.goal_value
+    return values

@@ -1,0 +1,49 @@
+"""Start values for the iterative solvers, and the padded frame the kernels read.
+
+Any start converges to the same fixed point; a good one saves sweeps.  ``"zero"`` is the plain
+value-iteration start; ``"shortest_path"`` starts from the deterministic Dijkstra solve on
+expected costs (cost objectives only); ``"auto"`` picks ``"shortest_path"`` where it applies.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidParameterError
+from ..mdp import GridMDP
+from .shortest_path import shortest_path_values, supports_shortest_path
+
+__all__ = ["START_CHOICES", "initial_values", "padded_values", "start_values"]
+
+START_CHOICES = ("auto", "zero", "shortest_path")
+
+
+def initial_values(mdp: GridMDP, initial: np.ndarray | None = None) -> np.ndarray:
+    """(rows, cols) start values with the terminal cells set to their fixed values."""
+    values = np.zeros(mdp.shape) if initial is None else np.array(initial, dtype=np.float64)
+    if values.shape != mdp.shape:
+        raise InvalidParameterError(f"initial values must have shape {mdp.shape}, got {values.shape}")
+    if not np.all(np.isfinite(values)):
+        raise InvalidParameterError("initial values must be finite")
+    values[mdp.blocked] = mdp.fail_value
+    values[mdp.goal] = mdp.goal_value
+    return values
+
+
+def padded_values(mdp: GridMDP, values: np.ndarray) -> np.ndarray:
+    """``values`` framed by a one-cell border at the fail value (what lies off the grid)."""
+    rows, cols = mdp.shape
+    vpad = np.full((rows + 2, cols + 2), mdp.fail_value)
+    vpad[1:-1, 1:-1] = values
+    return vpad
+
+
+def start_values(mdp: GridMDP, initial: np.ndarray | None, start: str) -> np.ndarray:
+    """The (rows, cols) values a solver starts from: ``initial`` if given, else by ``start``."""
+    if start not in START_CHOICES:
+        raise InvalidParameterError(f"start must be one of {', '.join(START_CHOICES)}; got {start!r}")
+    if initial is not None:
+        return initial_values(mdp, initial)
+    if start == "shortest_path" or (start == "auto" and supports_shortest_path(mdp)):
+        return shortest_path_values(mdp)
+    return initial_values(mdp)
