@@ -95,6 +95,21 @@ class Scenario:
 
         return Scenario(self.name, self.description, build((rows, cols)), scale(self.start), scale(self.goal), self.robust)
 
+    def with_endpoints(self, start=None, goal=None) -> "Scenario":
+        """The same scenario from another start and/or to another goal (validated)."""
+        start = self.start if start is None else tuple(int(v) for v in start)
+        goal = self.goal if goal is None else tuple(int(v) for v in goal)
+        for label, cell in (("start", start), ("goal", goal)):
+            if not self.wind.contains(cell):
+                rows, cols = self.wind.shape
+                raise InvalidParameterError(
+                    f"{label} [row, col] = {list(cell)} is outside the {rows} x {cols} grid "
+                    f"(rows 0..{rows - 1}, cols 0..{cols - 1})"
+                )
+        if start == goal:
+            raise InvalidParameterError(f"start and goal are the same cell {list(start)}: choose two different cells")
+        return Scenario(self.name, self.description, self.wind, start, goal, self.robust)
+
 
 _START = (2, 3)
 _GOAL = (17, 16)

@@ -1,0 +1,39 @@
+"""``windpath paper``: the paper's three experiments, with report and figures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..experiments import run_case, sensitivity
+from ..outdir import staged_output_dir
+from ..report import case_to_dict, paper_markdown, write_case_figures, write_json
+from ..scenarios import get_scenario
+
+CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-case3"))
+
+
+@click.command("paper")
+@click.option("--out", type=click.Path(path_type=Path), default=Path("results"), show_default=True,
+              help="Folder for report.json, report.md and the figures.")
+@click.option("--quiet", is_flag=True, help="Print nothing on success.")
+def paper(out: Path, quiet: bool) -> None:
+    """Run Cases 1-3 of the paper and write DIR/report.json, DIR/report.md and figures."""
+    records, figures = {}, {}
+    with staged_output_dir(out) as stage:
+        for key, name in CASES:
+            result = run_case(get_scenario(name))
+            records[key] = case_to_dict(result)
+            figures[key] = write_case_figures(result, stage, key)
+        rows = sensitivity(get_scenario("paper-case2"))
+        write_json({"cases": records, "sensitivity_case2": rows}, stage / "report.json")
+        (stage / "report.md").write_text(paper_markdown(records, figures, rows), encoding="utf-8")
+    if not quiet:
+        for key, rec in records.items():
+            eff = rec["efficiency_pct"]
+            click.echo(
+                f"{key}: reached={rec['reached']} path {rec['path_time_s']} s, straight line "
+                f"{rec['straight_line_time_s']} s, efficiency {eff if eff is None else f'{eff:.2f}'} %"
+            )
+        click.echo(f"wrote {Path(out) / 'report.md'}")
