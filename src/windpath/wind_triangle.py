@@ -31,6 +31,7 @@ def heading_for_track(u_mps, v_mps, track_bearing_rad, airspeed_mps) -> np.ndarr
     te, tn = np.sin(track_bearing_rad), np.cos(track_bearing_rad)
     cross = np.asarray(u_mps) * tn - np.asarray(v_mps) * te
     with np.errstate(invalid="ignore"):
-        crab = np.arcsin(cross / np.asarray(airspeed_mps))  # air velocity's cross-track part cancels the wind's
+        # the air velocity's cross-track part, V·sin(ψ − track), must cancel the wind's
+        crab = -np.arcsin(cross / np.asarray(airspeed_mps))
     ok = np.isfinite(track_ground_speed(u_mps, v_mps, track_bearing_rad, airspeed_mps))
     return np.where(ok, (track_bearing_rad + crab) % (2 * np.pi), np.nan)
