@@ -26,6 +26,8 @@ def check_writable_dir(out_dir: Path) -> Path:
     parent = out_dir if out_dir.exists() else out_dir.parent
     while not parent.exists():
         parent = parent.parent
+    if not parent.is_dir():
+        raise InvalidParameterError(f"cannot create output folder {out_dir}: {parent} is a file")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise InvalidParameterError(f"cannot write to output folder {out_dir}: permission denied")
     return out_dir
@@ -36,13 +38,19 @@ def staged_output_dir(out_dir: Path):
     """Yield a temporary folder; on success move its files into ``out_dir`` (created if needed)."""
     out_dir = check_writable_dir(out_dir)
     base = out_dir.parent
-    base.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=base))
+    try:
+        base.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=base))
+    except OSError as err:
+        raise InvalidParameterError(f"cannot write to output folder {out_dir}: {err.strerror}") from None
     try:
         yield stage
-        out_dir.mkdir(exist_ok=True)
-        for item in sorted(stage.iterdir()):
-            os.replace(item, out_dir / item.name)
+        try:
+            out_dir.mkdir(exist_ok=True)
+            for item in sorted(stage.iterdir()):
+                os.replace(item, out_dir / item.name)
+        except OSError as err:
+            raise InvalidParameterError(f"cannot write to output folder {out_dir}: {err.strerror}") from None
     finally:
         shutil.rmtree(stage, ignore_errors=True)
 
@@ -51,9 +59,14 @@ def staged_output_dir(out_dir: Path):
 def staged_file(path: Path):
     """Yield a temporary path beside ``path``; rename it onto ``path`` only on success."""
     path = Path(path).expanduser().absolute()
+    if path.is_dir():
+        raise InvalidParameterError(f"cannot write {path}: it is a folder")
     check_writable_dir(path.parent)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    except OSError as err:
+        raise InvalidParameterError(f"cannot write {path}: {err.strerror}") from None
     os.close(fd)
     tmp_path = Path(tmp)
     try:

@@ -51,7 +51,9 @@ _register()
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     try:
-        cli.main(args=argv, prog_name="windpath", standalone_mode=False)
+        # without standalone mode click returns the status of ctx.exit() instead of raising
+        status = cli.main(args=argv, prog_name="windpath", standalone_mode=False)
+        return status if isinstance(status, int) else 0
     except click.exceptions.Exit as exc:
         return exc.exit_code
     except click.Abort:
@@ -60,7 +62,6 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as exc:
         click.echo(f"windpath: error: {exc.format_message()}", err=True)
         return 2
-    return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,0 +1,144 @@
+import json
+import os
+import warnings
+
+import numpy as np
+import pytest
+
+from windpath.export import read_mdp_npz
+
+
+def test_paper_writes_report_and_figures_for_all_three_cases(run_cli, tmp_path):
+    out = tmp_path / "results"
+    code, stdout, err = run_cli("paper", "--out", out)
+    assert code == 0, err
+    report = json.loads((out / "report.json").read_text())
+    cases = report["cases"]
+    assert set(cases) == {"case1", "case2", "case3"}
+    for key, case in cases.items():
+        assert case["reached"], key
+        for field in ("path", "path_time_s", "straight_line_time_s", "efficiency_pct", "iterations", "solve_s"):
+            assert case[field] is not None, (key, field)
+        assert case["path"][0] == case["start"] and case["path"][-1] == case["goal"]
+    assert cases["case3"]["robust_path"][0] == cases["case3"]["start"]
+    assert np.array(cases["case3"]["visit_counts"]).shape == (20, 20)
+    assert "29.45" in (out / "report.md").read_text()
+    for png in ("case1_wind_path.png", "case2_wind_path.png", "case3_visits.png", "case2_displacement.png"):
+        assert (out / png).stat().st_size > 10_000
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no staging folder left
+
+
+def test_case2_goes_around_the_reversed_wind(run_cli, tmp_path):
+    from windpath.scenarios import REVERSED_RADIUS_CELLS
+
+    code, _, err = run_cli("run", "paper-case2", "--out", tmp_path)
+    assert code == 0, err
+    case = json.loads((tmp_path / "report.json").read_text())["cases"]["case"]
+    cells = np.array(case["path"])
+    centre = (np.array(case["grid"]["rows"]) - 1) / 2
+    inside = np.hypot(cells[:, 0] - centre, cells[:, 1] - centre) <= REVERSED_RADIUS_CELLS
+    assert not inside.any()  # the path never enters the adverse disc
+    assert case["path_time_s"] < case["straight_line_time_s"]
+
+
+def test_run_takes_what_a_researcher_varies(run_cli, tmp_path):
+    code, _, err = run_cli(
+        "run", "paper-case1", "--out", tmp_path, "--start", "1,1", "--goal", "10,12", "--gamma", "0.9",
+        "--sigma-omega-deg", "15", "--goal-reward", "2000", "--reward-weight", "20", "--airspeed", "25", "--grid", "16x18",
+    )
+    assert code == 0, err
+    case = json.loads((tmp_path / "report.json").read_text())["cases"]["case"]
+    assert case["start"] == [1, 1] and case["goal"] == [10, 12]
+    assert case["grid"]["rows"] == 16 and case["grid"]["cols"] == 18
+    assert case["settings"]["discount"] == 0.9 and case["settings"]["airspeed_mps"] == 25.0
+    assert (tmp_path / "case_wind_path.png").exists()
+
+
+def test_run_reports_a_policy_that_never_arrives_with_status_1(run_cli, tmp_path):
+    code, _, err = run_cli("run", "paper-case1", "--out", tmp_path, "--goal-reward", "50", "--gamma", "0.98")
+    assert code == 1 and "does not reach the goal" in err
+    case = json.loads((tmp_path / "report.json").read_text())["cases"]["case"]
+    assert case["reached"] is False and case["path"] == [] and case["path_time_s"] is None
+
+
+def test_export_mdp_round_trips_and_pymdptoolbox_finds_the_same_values(run_cli, tmp_path):
+    mdptoolbox = pytest.importorskip("mdptoolbox.mdp")
+    out = tmp_path / "case2.npz"
+    code, _, err = run_cli("export-mdp", "paper-case2", out, "--grid", "10x10")
+    assert code == 0, err
+    matrix, arrays = read_mdp_npz(out)
+    rows, cols = arrays["shape"]
+    n, n_actions = rows * cols, arrays["rewards"].shape[0]
+    assert matrix.shape == (n_actions * n, n)
+    np.testing.assert_allclose(np.asarray(matrix.sum(axis=1)).ravel(), 1.0, atol=1e-12)
+    for key in ("discount", "goal", "start", "wind_speed_mps", "wind_direction_deg", "sigma_speed_mps",
+                "sigma_direction_deg", "sigma_omega_deg", "airspeed_mps", "max_wind_mps", "reward_weight",
+                "goal_reward", "cell_size_m", "values", "policy"):
+        assert key in arrays, key
+    assert arrays["wind_speed_mps"].shape == (rows, cols)
+    blocks = [matrix[a * n:(a + 1) * n] for a in range(n_actions)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        vi = mdptoolbox.ValueIteration(blocks, arrays["rewards"].T, float(arrays["discount"]), epsilon=1e-8, max_iter=100000)
+        vi.run()
+    free = arrays["policy"] >= 0
+    np.testing.assert_allclose(np.array(vi.V)[free], arrays["values"][free], rtol=1e-5, atol=1e-3)
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["run", "paper-case9", "--out", "{tmp}"], "unknown scenario 'paper-case9'"),
+        (["run", "paper-case1", "--out", "{tmp}", "--gamma", "1.0"], "gamma"),
+        (["run", "paper-case1", "--out", "{tmp}", "--gamma", "0"], "gamma"),
+        (["run", "paper-case1", "--out", "{tmp}", "--gamma", "abc"], "not a valid float"),
+        (["run", "paper-case1", "--out", "{tmp}", "--airspeed", "-3"], "airspeed_mps"),
+        (["run", "paper-case1", "--out", "{tmp}", "--sigma-omega-deg", "nan"], "sigma_omega_deg"),
+        (["run", "paper-case1", "--out", "{tmp}", "--start", "40,2"], "start [row, col] = [40, 2] is outside"),
+        (["run", "paper-case1", "--out", "{tmp}", "--goal", "-1,2"], "goal [row, col] = [-1, 2] is outside"),
+        (["run", "paper-case1", "--out", "{tmp}", "--start", "5,5", "--goal", "5,5"], "same cell"),
+        (["run", "paper-case1", "--out", "{tmp}", "--start", "5"], "ROW,COL"),
+        (["run", "paper-case1", "--out", "{tmp}", "--grid", "2x2"], "at least 4 x 4"),
+        (["export-mdp", "paper-case1", "{tmp}/x.npz", "--goal-reward", "-5"], "goal_reward"),
+    ],
+)
+def test_user_errors_print_one_line_and_exit_2(run_cli, tmp_path, argv, message):
+    out = tmp_path / "out"
+    code, stdout, err = run_cli(*[a.replace("{tmp}", str(out)) for a in argv])
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], err
+    assert "Traceback" not in err
+    assert not out.exists() or not any(out.iterdir())  # nothing half-written
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root can write anywhere")
+def test_unwritable_output_folder_is_a_user_error(run_cli, tmp_path):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        code, _, err = run_cli("paper", "--out", locked / "results")
+    finally:
+        locked.chmod(0o700)
+    assert code == 2 and "cannot write" in err
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux /proc")
+def test_output_folder_where_nothing_can_be_created_is_a_user_error(run_cli):
+    code, _, err = run_cli("run", "paper-case1", "--out", "/proc/self/windpath-results")
+    assert code == 2 and "cannot write to output folder" in err and len(err.strip().splitlines()) == 1
+
+
+def test_output_folder_below_a_file_is_a_user_error(run_cli, tmp_path):
+    (tmp_path / "file").write_text("x")
+    code, _, err = run_cli("export-mdp", "paper-case1", tmp_path / "file" / "mdp.npz")
+    assert code == 2 and "is not a folder" in err
+
+
+def test_output_path_that_is_a_file_is_a_user_error(run_cli, tmp_path):
+    target = tmp_path / "report"
+    target.write_text("not a folder")
+    code, _, err = run_cli("run", "paper-case1", "--out", target)
+    assert code == 2 and "is not a folder" in err
+    assert target.read_text() == "not a folder"
