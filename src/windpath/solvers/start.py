@@ -1,8 +1,11 @@
 """Start values for the iterative solvers, and the padded frame the kernels read.
 
 Any start converges to the same fixed point; a good one saves sweeps.  ``"zero"`` is the plain
-value-iteration start; ``"shortest_path"`` starts from the deterministic Dijkstra solve on
-expected costs (cost objectives only); ``"auto"`` picks ``"shortest_path"`` where it applies.
+value-iteration start; ``"fail"`` starts every free cell at the fail value — pessimistic, so an
+in-place sweep carries the goal's value outward as far as the sweep order allows, where an
+optimistic start (zero, for a cost) is only worn down one leg per sweep; ``"shortest_path"``
+starts from the deterministic Dijkstra solve on expected costs (cost objectives only);
+``"auto"`` picks ``"shortest_path"`` where it applies, else ``"zero"``.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from .shortest_path import shortest_path_values, supports_shortest_path
 
 __all__ = ["START_CHOICES", "initial_values", "padded_values", "start_values"]
 
-START_CHOICES = ("auto", "zero", "shortest_path")
+START_CHOICES = ("auto", "zero", "fail", "shortest_path")
 
 
 def initial_values(mdp: GridMDP, initial: np.ndarray | None = None) -> np.ndarray:
@@ -46,4 +49,6 @@ def start_values(mdp: GridMDP, initial: np.ndarray | None, start: str) -> np.nda
         return initial_values(mdp, initial)
     if start == "shortest_path" or (start == "auto" and supports_shortest_path(mdp)):
         return shortest_path_values(mdp)
+    if start == "fail":
+        return initial_values(mdp, np.full(mdp.shape, mdp.fail_value))
     return initial_values(mdp)

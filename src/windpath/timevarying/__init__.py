@@ -3,7 +3,7 @@
 from .expanded import WAIT_ACTION, TimeExpandedSolution, min_leg_time_s, solve_time_expanded
 from .forecast import WindForecast
 from .plan import TimedPath, best_departure, plan_time_varying, timed_path
-from .slices import track_slice
+from .slices import slice_mdp, track_slice, track_time_mdp
 
 __all__ = [
     "TimeExpandedSolution",
@@ -15,5 +15,7 @@ __all__ = [
     "plan_time_varying",
     "solve_time_expanded",
     "timed_path",
+    "slice_mdp",
     "track_slice",
+    "track_time_mdp",
 ]

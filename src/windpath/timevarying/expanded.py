@@ -34,7 +34,7 @@ from ..mdp import GridMDP
 from ..solvers.gauss_seidel import gauss_seidel
 from ..vehicle import Vehicle
 from .forecast import WindForecast
-from .slices import check_spread, track_slice
+from .slices import check_spread, slice_mdp, track_slice
 
 __all__ = ["TimeExpandedSolution", "solve_time_expanded", "WAIT_ACTION", "min_leg_time_s"]
 
@@ -143,22 +143,6 @@ def _backward_level(j, transitions, leg_times, values, steady, dt, fixed, blocke
             policy[j, r, c] = best_a
 
 
-def _steady_mdp(transitions, leg_times, goal, blocked, fail_value) -> GridMDP:
-    expected = np.where(transitions > 0, transitions * np.where(np.isfinite(leg_times), leg_times, 0.0)[:, None], 0.0)
-    cost = expected.sum(axis=2)
-    offered = transitions.sum(axis=2) > 0
-    return GridMDP(
-        transitions=transitions,
-        rewards=np.where(offered, -cost, -np.inf),
-        discount=1.0,
-        goal=goal,
-        goal_value=0.0,
-        fail_value=fail_value,
-        blocked=blocked,
-        objective="time",
-    )
-
-
 def solve_time_expanded(
     forecast: WindForecast,
     vehicle: Vehicle,
@@ -213,7 +197,7 @@ def solve_time_expanded(
         )
         fail_cost_s = 2.0 * rows * cols * max(slowest, dt)
     fail_value = -float(fail_cost_s)
-    steady_mdp = _steady_mdp(last_p, last_tau, goal, blocked_arr, fail_value)  # validates goal, blocked
+    steady_mdp = slice_mdp(last_p, last_tau, goal, fail_value, blocked_arr)  # validates goal, blocked
     started = time.perf_counter()
     steady = gauss_seidel(steady_mdp, tolerance=tolerance).values
     values = np.empty((n_levels, rows, cols))

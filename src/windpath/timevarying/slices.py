@@ -15,9 +15,10 @@ import numpy as np
 from ..angles import N_DIRECTIONS
 from ..costs import neighbour_leg_times
 from ..errors import InvalidParameterError
+from ..mdp import GridMDP
 from ..wind import WindField
 
-__all__ = ["track_slice", "check_spread"]
+__all__ = ["track_slice", "check_spread", "slice_mdp", "track_time_mdp"]
 
 
 def check_spread(spread: float) -> float:
@@ -48,3 +49,28 @@ def track_slice(wind: WindField, airspeed_mps: float, spread: float = 0.0) -> tu
     intended = flyable[:, :, :]  # (rows, a, cols): neighbour a's leg is the action's own
     masses *= intended[:, :, None, :]
     return masses.astype(np.float32), times
+
+
+def slice_mdp(transitions: np.ndarray, leg_times_s: np.ndarray, goal, fail_value: float, blocked=None) -> GridMDP:
+    """The steady time MDP of one slice: rewards = −expected leg time, γ = 1, goal worth 0."""
+    finite_times = np.where(np.isfinite(leg_times_s), leg_times_s, 0.0)
+    cost = np.einsum("rakc,rkc->rac", transitions.astype(np.float64), finite_times)
+    offered = transitions.sum(axis=2) > 0
+    return GridMDP(
+        transitions=transitions,
+        rewards=np.where(offered, -cost, -np.inf),
+        discount=1.0,
+        goal=tuple(goal),
+        goal_value=0.0,
+        fail_value=float(fail_value),
+        blocked=blocked,
+        objective="time",
+    )
+
+
+def track_time_mdp(
+    wind: WindField, airspeed_mps: float, goal, *, spread: float = 0.0, fail_cost_s: float = 1e6, blocked=None
+) -> GridMDP:
+    """Expected flight time in a steady wind with the track model above (γ = 1, values = −seconds)."""
+    transitions, leg_times = track_slice(wind, airspeed_mps, spread)
+    return slice_mdp(transitions, leg_times, goal, -float(fail_cost_s), blocked)

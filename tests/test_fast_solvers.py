@@ -1,0 +1,226 @@
+"""The fast solvers against plain value iteration, exact solutions and an independent Dijkstra."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
+
+from windpath.angles import NEIGHBOUR_OFFSETS
+from windpath.backends import jax_available
+from windpath.errors import InvalidParameterError
+from windpath.mdp import to_sparse
+from windpath.objectives import PaperObjective, build_paper_mdp
+from windpath.scenarios import paper_case1_wind, paper_case2_wind
+from windpath.solvers import (
+    METHODS,
+    gauss_seidel,
+    policy_iteration,
+    shortest_path_costs,
+    shortest_path_values,
+    solve,
+    value_iteration,
+)
+from windpath.solvers.kernels import bellman_sweep, gauss_seidel_sweep, q_values, stream_sum
+from windpath.solvers.start import padded_values
+from windpath.backends.numpy_backend import q_values as numpy_q_values
+from windpath.timevarying import track_time_mdp
+from windpath.vehicle import Vehicle
+
+
+def _time_mdp(shape=(24, 30), spread=0.1, goal=(18, 25), case=2):
+    """A γ = 1 expected-time MDP (values = −seconds) on the Case-1/2 field, track model with spread."""
+    wind = (paper_case2_wind if case == 2 else paper_case1_wind)(shape)
+    return track_time_mdp(wind, 20.0, goal, spread=spread, fail_cost_s=1e5)
+
+
+def _random_mdp(rng, rows=7, cols=9, n_actions=5):
+    from windpath.mdp import GridMDP
+
+    t = rng.random((rows, n_actions, 8, cols)).astype(np.float32)
+    t /= t.sum(axis=2, keepdims=True)
+    r = -rng.random((rows, n_actions, cols))
+    r[rng.random(r.shape) < 0.2] = -np.inf  # some actions not available
+    return GridMDP(t, r, 0.9, (3, 4), 5.0, -20.0)
+
+
+def test_fused_sweep_matches_the_numpy_q_array_reference(rng):
+    mdp = _random_mdp(rng)
+    vpad = padded_values(mdp, rng.normal(size=mdp.shape) * 10)
+    q = numpy_q_values(mdp.transitions, mdp.rewards, vpad, mdp.discount)
+    np.testing.assert_allclose(q_values(mdp.transitions, mdp.rewards, vpad, mdp.discount), q, rtol=1e-12, atol=1e-12)
+    out = vpad.copy()
+    policy = np.zeros(mdp.shape, np.int64)
+    fixed = mdp.terminal_mask()
+    bellman_sweep(mdp.transitions, mdp.rewards, vpad, mdp.discount, fixed, mdp.fail_value, out, policy)
+    best = np.where(np.isfinite(q.max(axis=1)), q.max(axis=1), mdp.fail_value)
+    free = ~fixed
+    np.testing.assert_allclose(out[1:-1, 1:-1][free], best[free], rtol=1e-12)
+    expected_policy = np.where(np.isfinite(q.max(axis=1)), q.argmax(axis=1), -1)
+    assert np.array_equal(policy[free], expected_policy[free])
+
+
+def test_gauss_seidel_sweep_sees_the_values_updated_before_it():
+    # a 1 x n corridor (two rows) where every cell moves east deterministically at cost 1:
+    # one west-to-east... sweep can only help if it flows toward the goal; east-to-west carries the goal's value
+    from windpath.mdp import GridMDP
+
+    rows, cols = 2, 12
+    t = np.zeros((rows, 1, 8, cols), np.float32)
+    t[:, 0, 2, :] = 1.0  # always enter the eastern neighbour
+    mdp = GridMDP(t, -np.ones((rows, 1, cols)), 1.0, (0, cols - 1), 0.0, -1000.0)
+    vpad = padded_values(mdp, np.zeros(mdp.shape))
+    vpad[1, cols] = 0.0
+    gauss_seidel_sweep(mdp.transitions, mdp.rewards, vpad, 1.0, mdp.terminal_mask(), mdp.fail_value, 1, -1)
+    # east to west: one sweep gives the exact distances −(cols − 1 − c) on row 0
+    np.testing.assert_array_equal(vpad[1, 1:-1], -(cols - 1 - np.arange(cols)))
+
+
+@pytest.mark.parametrize("method", ["gauss_seidel", "policy_iteration"])
+def test_fast_methods_reach_value_iterations_answer_on_the_paper_objective(method):
+    mdp = build_paper_mdp(paper_case2_wind((30, 30)), Vehicle(), (25, 24), PaperObjective())
+    ref = value_iteration(mdp, tolerance=1e-10)
+    sol = solve(mdp, method, tolerance=1e-10)
+    assert sol.converged and sol.method == method
+    np.testing.assert_allclose(sol.values, ref.values, atol=1e-7)
+    assert np.array_equal(sol.policy, ref.policy)
+
+
+@pytest.mark.parametrize("method", ["gauss_seidel", "policy_iteration"])
+def test_fast_methods_reach_value_iterations_answer_on_expected_time(method):
+    mdp = _time_mdp()
+    ref = value_iteration(mdp, tolerance=1e-9, max_iter=100_000)
+    sol = solve(mdp, method, tolerance=1e-9)
+    assert ref.converged and sol.converged
+    # γ = 1: both stop within the tolerance of a sweep, far closer than a millisecond of flight time
+    np.testing.assert_allclose(sol.values, ref.values, atol=1e-5)
+    free = ~mdp.terminal_mask() & (ref.policy >= 0)
+    assert np.mean(sol.policy[free] == ref.policy[free]) > 0.99  # ties may break differently
+
+
+def _exact_policy_iteration(mdp, policy):
+    """Exact policy iteration on the sparse export (linear solves), started from a proper policy."""
+    p, r = to_sparse(mdp)
+    n_actions, n = r.shape
+    free = ~mdp.terminal_mask().ravel()
+    pol = np.where(policy.ravel() >= 0, policy.ravel(), 0)
+    p_blocks = [p[a * n : (a + 1) * n] for a in range(n_actions)]
+    for _ in range(50):
+        p_pi = sp.vstack([p_blocks[pol[s]][s] for s in range(n)]).tocsr()
+        r_pi = r[pol, np.arange(n)]
+        a_mat = (sp.eye(n) - mdp.discount * p_pi)[free][:, free]
+        v = np.zeros(n)
+        v[free] = sp.linalg.spsolve(a_mat.tocsc(), r_pi[free])
+        q = np.stack([r[a] + mdp.discount * (p_blocks[a] @ v) for a in range(n_actions)])
+        new = np.where(free, q.argmax(axis=0), pol)
+        if np.array_equal(new, pol):
+            return v.reshape(mdp.shape)
+        pol = new
+    raise AssertionError("exact policy iteration did not stabilise")
+
+
+def test_gauss_seidel_equals_exact_policy_iteration_on_a_stochastic_time_mdp():
+    mdp = _time_mdp(shape=(10, 12), goal=(7, 9), spread=0.2)
+    sol = gauss_seidel(mdp, tolerance=1e-11)
+    exact = _exact_policy_iteration(mdp, sol.policy)
+    free = ~mdp.terminal_mask()
+    np.testing.assert_allclose(sol.values[free], exact[free], atol=1e-6)
+
+
+def test_alternating_sweeps_need_far_fewer_sweeps_than_the_grid_is_wide():
+    mdp = _time_mdp(shape=(80, 80), goal=(68, 68))
+    vi = value_iteration(mdp, tolerance=1e-6, max_iter=100_000)
+    gs_optimistic = gauss_seidel(mdp, tolerance=1e-6, start="zero")
+    gs = gauss_seidel(mdp, tolerance=1e-6, start="fail")
+    gs_sp = gauss_seidel(mdp, tolerance=1e-6)
+    mpi = policy_iteration(mdp, tolerance=1e-6)
+    assert vi.iterations > 80  # plain value iteration: more sweeps than the grid is wide
+    # an optimistic start (0 for a cost) is worn down one leg per sweep, as in Jacobi sweeps
+    assert gs.iterations < gs_optimistic.iterations / 2
+    assert gs.iterations < vi.iterations / 2 and gs_sp.iterations <= gs.iterations
+    assert mpi.iterations < vi.iterations / 5
+    for sol in (gs, gs_sp, mpi):
+        np.testing.assert_allclose(sol.values, vi.values, atol=1e-4)
+
+
+def _deterministic_time_mdp():
+    return _time_mdp(shape=(15, 17), goal=(11, 12), spread=0.0)
+
+
+def test_dijkstra_start_equals_scipy_on_the_deterministic_relaxation():
+    mdp = _deterministic_time_mdp()
+    rows, cols = mdp.shape
+    # independent graph: edge s -> neighbour a with cost −r(s, a) (deterministic: mass 1 on neighbour a)
+    src, dst, w = [], [], []
+    for r in range(rows):
+        for c in range(cols):
+            for a in range(8):
+                cost = -mdp.rewards[r, a, c]
+                nr, nc = r + NEIGHBOUR_OFFSETS[a, 0], c + NEIGHBOUR_OFFSETS[a, 1]
+                if np.isfinite(cost) and 0 <= nr < rows and 0 <= nc < cols:
+                    src.append(r * cols + c)
+                    dst.append(nr * cols + nc)
+                    w.append(cost)
+    graph = sp.csr_matrix((w, (src, dst)), shape=(rows * cols, rows * cols))
+    goal = mdp.goal[0] * cols + mdp.goal[1]
+    expected = dijkstra(graph.T.tocsr(), indices=goal).reshape(rows, cols)
+    np.testing.assert_allclose(shortest_path_costs(mdp), expected, rtol=1e-12)
+
+
+def test_on_deterministic_transitions_the_shortest_path_start_is_already_optimal():
+    mdp = _deterministic_time_mdp()
+    sol = gauss_seidel(mdp, tolerance=1e-9)
+    assert sol.iterations == 1  # the first sweep changes nothing: Dijkstra solved the MDP
+    np.testing.assert_allclose(sol.values, shortest_path_values(mdp), atol=1e-9)
+
+
+def test_shortest_path_start_refuses_a_discounted_reward_objective():
+    mdp = build_paper_mdp(paper_case1_wind(), Vehicle(), (17, 16))
+    with pytest.raises(InvalidParameterError, match="cost objective"):
+        gauss_seidel(mdp, start="shortest_path")
+    assert gauss_seidel(mdp).converged  # "auto" falls back to a zero start
+
+
+def test_policy_iteration_counts_its_cheap_evaluation_sweeps():
+    mdp = _time_mdp(shape=(20, 20), goal=(15, 15))
+    sol = policy_iteration(mdp, tolerance=1e-8, start="zero", evaluation_sweeps=6)
+    assert sol.evaluation_sweeps > 0
+    assert sol.evaluation_sweeps <= 6 * sol.iterations
+    vi_like = policy_iteration(mdp, tolerance=1e-8, start="zero", evaluation_sweeps=0, max_iter=100_000)
+    assert vi_like.evaluation_sweeps == 0 and vi_like.iterations > sol.iterations
+
+
+def test_solve_names_the_methods_and_rejects_unknown_ones():
+    mdp = _time_mdp(shape=(8, 8), goal=(5, 5))
+    assert set(METHODS) >= {"value_iteration", "gauss_seidel", "policy_iteration"}
+    with pytest.raises(InvalidParameterError, match="unknown solver method 'sor'.*gauss_seidel"):
+        solve(mdp, "sor")
+    with pytest.raises(InvalidParameterError, match="gauss_seidel"):
+        solve(mdp, "gauss_seidel", backend="jax")  # not a keyword of that solver
+    with pytest.raises(InvalidParameterError, match="start must be one of"):
+        solve(mdp, "gauss_seidel", start="random")
+    with pytest.raises(InvalidParameterError, match="backend must be one of"):
+        solve(mdp, backend="cuda")
+
+
+def test_numpy_backend_gives_the_numba_answer():
+    mdp = _time_mdp(shape=(12, 14), goal=(8, 9))
+    a = value_iteration(mdp, tolerance=1e-9, max_iter=50_000)
+    b = value_iteration(mdp, tolerance=1e-9, max_iter=50_000, backend="numpy")
+    assert a.iterations == b.iterations and b.backend == "numpy"
+    np.testing.assert_allclose(a.values, b.values, rtol=1e-12, atol=1e-9)
+    assert np.array_equal(a.policy, b.policy)
+
+
+@pytest.mark.skipif(not jax_available(), reason="JAX is not installed (optional extra windpath[jax])")
+def test_jax_backend_gives_the_numba_answer():
+    mdp = build_paper_mdp(paper_case2_wind((16, 18)), Vehicle(), (12, 14))
+    a = value_iteration(mdp, tolerance=1e-9)
+    b = value_iteration(mdp, tolerance=1e-9, backend="jax")
+    assert a.iterations == b.iterations and b.backend == "jax"
+    np.testing.assert_allclose(a.values, b.values, rtol=1e-12, atol=1e-9)
+    assert np.array_equal(a.policy, b.policy)
+
+
+def test_stream_sum_reads_the_whole_array(rng):
+    x = rng.random(100_003).astype(np.float32)
+    assert stream_sum(x) == pytest.approx(float(x.astype(np.float64).sum()), rel=1e-5)
