@@ -70,7 +70,9 @@ def test_gauss_seidel_sweep_sees_the_values_updated_before_it():
     mdp = GridMDP(t, -np.ones((rows, 1, cols)), 1.0, (0, cols - 1), 0.0, -1000.0)
     vpad = padded_values(mdp, np.zeros(mdp.shape))
     vpad[1, cols] = 0.0
-    gauss_seidel_sweep(mdp.transitions, mdp.rewards, vpad, 1.0, mdp.terminal_mask(), mdp.fail_value, 1, -1)
+    gauss_seidel_sweep(
+        mdp.transitions, mdp.rewards, vpad, 1.0, mdp.terminal_mask(), mdp.fail_value, 1, -1, np.zeros(mdp.shape, np.int64)
+    )
     # east to west: one sweep gives the exact distances −(cols − 1 − c) on row 0
     np.testing.assert_array_equal(vpad[1, 1:-1], -(cols - 1 - np.arange(cols)))
 

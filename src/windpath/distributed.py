@@ -136,7 +136,7 @@ def _client(scheduler, n_workers: int | None) -> Iterator[Any]:
         if int(workers) != workers or workers < 1:
             raise InvalidParameterError(f"n_workers must be a positive integer, got {n_workers}")
         with LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster, Client(cluster) as client:
+                          dashboard_address=":0") as cluster, Client(cluster) as client:
             yield client
         return
     if isinstance(scheduler, str):

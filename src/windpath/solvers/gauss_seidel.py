@@ -46,17 +46,17 @@ def gauss_seidel(
     vpad = padded_values(mdp, start_values(mdp, initial, start))
     fixed = mdp.terminal_mask()
     rewards = np.ascontiguousarray(mdp.rewards)
+    policy = np.full(mdp.shape, -1, dtype=np.int64)
     residual = np.inf
     iterations = 0
     while iterations < max_iter:
         row_step, col_step = SWEEP_ORDERS[iterations % len(SWEEP_ORDERS)]
         residual = gauss_seidel_sweep(
-            mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step
+            mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, policy
         )
         iterations += 1
         if residual <= tolerance:
             break
-    policy = np.full(mdp.shape, -1, dtype=np.int64)
     bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad.copy(), policy)
     return Solution(
         values=vpad[1:-1, 1:-1].copy(),

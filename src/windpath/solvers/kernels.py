@@ -122,7 +122,7 @@ def bellman_sweep(transitions, rewards, vpad, discount, fixed, fail_value, vpad_
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step):
+def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step, policy):
     """One in-place (Gauss-Seidel) sweep in the order given by ``row_step``, ``col_step`` = ±1.
 
     Each cell's update already sees the new values of the cells visited before it in this sweep,
@@ -130,7 +130,8 @@ def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, 
     order; alternating the four orders covers every direction (the fast-sweeping idea).  Returns
     max |ΔV|.  The seven neighbour terms that do not depend on this row's updates are computed for
     the whole row first (vectorised); only the term of the neighbour just updated in the same row
-    is added in the sequential pass.  Single-threaded and deterministic.
+    is added in the sequential pass.  Single-threaded and deterministic.  ``policy`` (rows, cols)
+    int64 receives the maximising action of each update (−1 where none / fixed).
     """
     rows, n_actions, _, cols = transitions.shape
     partial = np.empty((n_actions, cols))
@@ -155,13 +156,18 @@ def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, 
             c = j if col_step > 0 else cols - 1 - j
             old = vC[c + 1]
             if fixed[r, c]:
+                policy[r, c] = -1
                 continue
             prev = vC[c + 1 - col_step]  # already updated in this sweep
             best = -np.inf
+            best_a = -1
             for a in range(n_actions):
                 q = partial[a, c] + discount * transitions[r, a, k_prev, c] * prev
-                best = q if q > best else best
-            new = best if best > -np.inf else fail_value
+                if q > best:
+                    best = q
+                    best_a = a
+            new = best if best_a >= 0 else fail_value
+            policy[r, c] = best_a
             vC[c + 1] = new
             residual = max(residual, abs(new - old))
     return residual

@@ -33,6 +33,7 @@ def policy_iteration(
     initial: np.ndarray | None = None,
     start: str = "auto",
     evaluation_sweeps: int = 8,
+    improvement: str = "gauss_seidel",
 ) -> Solution:
     """Solve ``mdp`` by modified policy iteration.
 
@@ -40,11 +41,15 @@ def policy_iteration(
         tolerance: stop when an improvement sweep changes no value by more than this.
         max_iter: most improvement sweeps.
         initial, start: start values (see :func:`~windpath.solvers.start.start_values`).
-        evaluation_sweeps: in-place evaluation sweeps of each greedy policy (0 = value iteration).
+        evaluation_sweeps: in-place evaluation sweeps of each greedy policy (0 = no evaluation).
+        improvement: "gauss_seidel" (in place, alternating orders; default) or "jacobi"
+            (synchronous, multi-threaded) improvement sweeps.
     """
     check_stopping(tolerance, max_iter)
     if int(evaluation_sweeps) != evaluation_sweeps or evaluation_sweeps < 0:
         raise InvalidParameterError(f"evaluation_sweeps must be a non-negative integer, got {evaluation_sweeps}")
+    if improvement not in ("gauss_seidel", "jacobi"):
+        raise InvalidParameterError(f"improvement must be 'gauss_seidel' or 'jacobi', got {improvement!r}")
     started = time.perf_counter()
     vpad = padded_values(mdp, start_values(mdp, initial, start))
     vpad_next = vpad.copy()
@@ -54,26 +59,36 @@ def policy_iteration(
     p_policy = np.empty((rows, 1, n_nb, cols), np.float32)
     r_policy = np.empty((rows, 1, cols))
     policy = np.full(mdp.shape, -1, dtype=np.int64)
+    scratch_policy = np.empty(mdp.shape, dtype=np.int64)
     residual = np.inf
     iterations = 0
     n_eval = 0
     while iterations < max_iter:
-        residual = bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy)
-        vpad, vpad_next = vpad_next, vpad
+        if improvement == "jacobi":
+            residual = bellman_sweep(
+                mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy
+            )
+            vpad, vpad_next = vpad_next, vpad
+        else:
+            row_step, col_step = SWEEP_ORDERS[iterations % len(SWEEP_ORDERS)]
+            residual = gauss_seidel_sweep(
+                mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, policy
+            )
         iterations += 1
         if residual <= tolerance:
             break
         policy_stencil(mdp.transitions, rewards, policy, p_policy, r_policy)
-        for _ in range(int(evaluation_sweeps)):
-            row_step, col_step = SWEEP_ORDERS[n_eval % len(SWEEP_ORDERS)]
+        for i in range(int(evaluation_sweeps)):
+            # start each evaluation where the improvement sweep left off in the cycle of orders
+            row_step, col_step = SWEEP_ORDERS[(iterations + i) % len(SWEEP_ORDERS)]
             n_eval += 1
             change = gauss_seidel_sweep(
-                p_policy, r_policy, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step
+                p_policy, r_policy, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, scratch_policy
             )
             if change <= tolerance:
                 break
     # make the policy greedy with respect to the values returned
-    bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy)
+    bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad.copy(), policy)
     return Solution(
         values=vpad[1:-1, 1:-1].copy(),
         policy=policy,

@@ -28,37 +28,52 @@ def check_spread(spread: float) -> float:
     return spread
 
 
+def _action_neighbours(a: int, spread: float) -> tuple[tuple[int, float], ...]:
+    """(neighbour, probability before renormalisation) of action a: the intended one and its two sides."""
+    if spread == 0.0:
+        return ((a, 1.0),)
+    return ((a, 1.0 - spread), ((a + 1) % N_DIRECTIONS, spread / 2), ((a - 1) % N_DIRECTIONS, spread / 2))
+
+
 def track_slice(wind: WindField, airspeed_mps: float, spread: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """(transitions (rows, 8, 8, cols) float32, leg_times_s (rows, 8, cols) float64) in ``wind``.
 
     ``leg_times_s`` is inf where a leg cannot be flown; transitions of an action not offered are 0.
+    Built action by action straight into the solver's layout (no float64 copy of the masses).
     """
     spread = check_spread(spread)
     times = neighbour_leg_times(wind, airspeed_mps)  # (rows, 8, cols)
     flyable = np.isfinite(times)
     rows, _, cols = times.shape
-    masses = np.zeros((rows, N_DIRECTIONS, N_DIRECTIONS, cols))
+    out = np.zeros((rows, N_DIRECTIONS, N_DIRECTIONS, cols), dtype=np.float32)
     for a in range(N_DIRECTIONS):
-        for k, p in ((a, 1.0 - spread), ((a + 1) % N_DIRECTIONS, spread / 2), ((a - 1) % N_DIRECTIONS, spread / 2)):
-            if p > 0:
-                masses[:, a, k, :] += np.where(flyable[:, k, :], p, 0.0)
-    total = masses.sum(axis=2, keepdims=True)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        masses = np.where(total > 0, masses / total, 0.0)
-    # the intended leg itself must be flyable, otherwise the action is not offered
-    intended = flyable[:, :, :]  # (rows, a, cols): neighbour a's leg is the action's own
-    masses *= intended[:, :, None, :]
-    return masses.astype(np.float32), times
+        pairs = _action_neighbours(a, spread)
+        total = np.zeros((rows, cols))
+        for k, p in pairs:
+            total += np.where(flyable[:, k, :], p, 0.0)
+        # the intended leg must be flyable, otherwise the action is not offered
+        scale = np.where(flyable[:, a, :], 1.0 / np.where(total > 0, total, 1.0), 0.0)
+        for k, p in pairs:
+            out[:, a, k, :] = np.where(flyable[:, k, :], p * scale, 0.0)
+    return out, times
 
 
 def slice_mdp(transitions: np.ndarray, leg_times_s: np.ndarray, goal, fail_value: float, blocked=None) -> GridMDP:
     """The steady time MDP of one slice: rewards = −expected leg time, γ = 1, goal worth 0."""
+    rows, n_actions, n_nb, cols = transitions.shape
     finite_times = np.where(np.isfinite(leg_times_s), leg_times_s, 0.0)
-    cost = np.einsum("rakc,rkc->rac", transitions.astype(np.float64), finite_times)
-    offered = transitions.sum(axis=2) > 0
+    rewards = np.zeros((rows, n_actions, cols))
+    offered = np.zeros((rows, n_actions, cols), bool)
+    for a in range(n_actions):
+        for k in range(n_nb):
+            p = transitions[:, a, k, :]
+            if np.any(p):
+                rewards[:, a, :] -= p * finite_times[:, k, :]
+                offered[:, a, :] |= p > 0
+    rewards[~offered] = -np.inf
     return GridMDP(
         transitions=transitions,
-        rewards=np.where(offered, -cost, -np.inf),
+        rewards=rewards,
         discount=1.0,
         goal=tuple(goal),
         goal_value=0.0,
