@@ -21,7 +21,7 @@ from windpath.solvers import (
     value_iteration,
 )
 from windpath.solvers.kernels import bellman_sweep, gauss_seidel_sweep, q_values, stream_sum
-from windpath.solvers.start import padded_values
+from windpath.solvers.start import initial_values, padded_values
 from windpath.backends.numpy_backend import q_values as numpy_q_values
 from windpath.timevarying import track_time_mdp
 from windpath.vehicle import Vehicle
@@ -59,22 +59,26 @@ def test_fused_sweep_matches_the_numpy_q_array_reference(rng):
     assert np.array_equal(policy[free], expected_policy[free])
 
 
-def test_gauss_seidel_sweep_sees_the_values_updated_before_it():
-    # a 1 x n corridor (two rows) where every cell moves east deterministically at cost 1:
-    # one west-to-east... sweep can only help if it flows toward the goal; east-to-west carries the goal's value
+def _corridor(cols=12):
+    """Two rows; every cell moves east deterministically at cost 1; the goal at the east end of row 0."""
     from windpath.mdp import GridMDP
 
-    rows, cols = 2, 12
-    t = np.zeros((rows, 1, 8, cols), np.float32)
-    t[:, 0, 2, :] = 1.0  # always enter the eastern neighbour
-    mdp = GridMDP(t, -np.ones((rows, 1, cols)), 1.0, (0, cols - 1), 0.0, -1000.0)
-    vpad = padded_values(mdp, np.zeros(mdp.shape))
-    vpad[1, cols] = 0.0
-    gauss_seidel_sweep(
-        mdp.transitions, mdp.rewards, vpad, 1.0, mdp.terminal_mask(), mdp.fail_value, 1, -1, np.zeros(mdp.shape, np.int64)
-    )
-    # east to west: one sweep gives the exact distances −(cols − 1 − c) on row 0
-    np.testing.assert_array_equal(vpad[1, 1:-1], -(cols - 1 - np.arange(cols)))
+    t = np.zeros((2, 1, 8, cols), np.float32)
+    t[:, 0, 2, :] = 1.0
+    return GridMDP(t, -np.ones((2, 1, cols)), 1.0, (0, cols - 1), 0.0, -1000.0)
+
+
+def test_one_in_place_sweep_against_the_flow_carries_the_goal_value_across_the_grid():
+    mdp = _corridor()
+    vpad = padded_values(mdp, initial_values(mdp, np.full(mdp.shape, -1000.0)))
+    policy = np.zeros(mdp.shape, np.int64)
+    gauss_seidel_sweep(mdp.transitions, mdp.rewards, vpad, 1.0, mdp.terminal_mask(), mdp.fail_value, 1, -1, policy)
+    # east to west: one sweep gives the exact distances on the goal's row
+    np.testing.assert_array_equal(vpad[1, 1:-1], -(mdp.shape[1] - 1 - np.arange(mdp.shape[1])))
+    # west to east (with the flow, against the information): one cell per sweep, as in Jacobi sweeps
+    vpad = padded_values(mdp, initial_values(mdp, np.full(mdp.shape, -1000.0)))
+    gauss_seidel_sweep(mdp.transitions, mdp.rewards, vpad, 1.0, mdp.terminal_mask(), mdp.fail_value, 1, 1, policy)
+    assert vpad[1, -3] == -1.0 and vpad[1, -4] < -100
 
 
 @pytest.mark.parametrize("method", ["gauss_seidel", "policy_iteration"])

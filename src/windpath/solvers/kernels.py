@@ -48,30 +48,30 @@ def _expected_next(t, vN, vC, vS, c):
 
 
 @njit(inline="always", fastmath=FASTMATH)
-def _without_west(t, vN, vC, vS, c):
-    """:func:`_expected_next` less the term of the west neighbour (k = 6)."""
+def _without_west(t, vN, vC, vS, tc, vc):
+    """:func:`_expected_next` less the west term (k = 6), masses at column tc, values framed at vc."""
     return (
-        t[0, c] * vN[c + 1]
-        + t[1, c] * vN[c + 2]
-        + t[2, c] * vC[c + 2]
-        + t[3, c] * vS[c + 2]
-        + t[4, c] * vS[c + 1]
-        + t[5, c] * vS[c]
-        + t[7, c] * vN[c]
+        t[0, tc] * vN[vc + 1]
+        + t[1, tc] * vN[vc + 2]
+        + t[2, tc] * vC[vc + 2]
+        + t[3, tc] * vS[vc + 2]
+        + t[4, tc] * vS[vc + 1]
+        + t[5, tc] * vS[vc]
+        + t[7, tc] * vN[vc]
     )
 
 
 @njit(inline="always", fastmath=FASTMATH)
-def _without_east(t, vN, vC, vS, c):
-    """:func:`_expected_next` less the term of the east neighbour (k = 2)."""
+def _without_east(t, vN, vC, vS, tc, vc):
+    """:func:`_expected_next` less the east term (k = 2), masses at column tc, values framed at vc."""
     return (
-        t[0, c] * vN[c + 1]
-        + t[1, c] * vN[c + 2]
-        + t[3, c] * vS[c + 2]
-        + t[4, c] * vS[c + 1]
-        + t[5, c] * vS[c]
-        + t[6, c] * vC[c]
-        + t[7, c] * vN[c]
+        t[0, tc] * vN[vc + 1]
+        + t[1, tc] * vN[vc + 2]
+        + t[3, tc] * vS[vc + 2]
+        + t[4, tc] * vS[vc + 1]
+        + t[5, tc] * vS[vc]
+        + t[6, tc] * vC[vc]
+        + t[7, tc] * vN[vc]
     )
 
 
@@ -122,43 +122,37 @@ def bellman_sweep(transitions, rewards, vpad, discount, fixed, fail_value, vpad_
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step, policy):
-    """One in-place (Gauss-Seidel) sweep in the order given by ``row_step``, ``col_step`` = ±1.
-
-    Each cell's update already sees the new values of the cells visited before it in this sweep,
-    so a value travels across the whole grid in one sweep when the flow runs along the sweep
-    order; alternating the four orders covers every direction (the fast-sweeping idea).  Returns
-    max |ΔV|.  The seven neighbour terms that do not depend on this row's updates are computed for
-    the whole row first (vectorised); only the term of the neighbour just updated in the same row
-    is added in the sequential pass.  Single-threaded and deterministic.  ``policy`` (rows, cols)
-    int64 receives the maximising action of each update (−1 where none / fixed).
-    """
-    rows, n_actions, _, cols = transitions.shape
+def _gauss_seidel_rows(transitions, rewards, v, discount, fixed, fail_value, row_step, col_step, policy,
+                       gather, p_out, r_out):
+    """The body of :func:`gauss_seidel_sweep` (``p_out``, ``r_out`` are always arrays here)."""
+    rows, n_actions, n_nb, cols = transitions.shape
     partial = np.empty((n_actions, cols))
     # neighbour index of the cell updated just before, in the same row: W when going east, E when west
     k_prev = 6 if col_step > 0 else 2
     residual = 0.0
     for i in range(rows):
         r = i if row_step > 0 else rows - 1 - i
-        vN = vpad[r + 2]
-        vC = vpad[r + 1]
-        vS = vpad[r]
+        vN = v[r + 2]
+        vC = v[r + 1]
+        vS = v[r]
+        # the seven terms that do not depend on this row's updates, for the whole row (vectorised)
         for a in range(n_actions):
             t = transitions[r, a]
             rw = rewards[r, a]
             if col_step > 0:
                 for c in range(cols):
-                    partial[a, c] = rw[c] + discount * _without_west(t, vN, vC, vS, c)
+                    partial[a, c] = rw[c] + discount * _without_west(t, vN, vC, vS, c, c)
             else:
                 for c in range(cols):
-                    partial[a, c] = rw[c] + discount * _without_east(t, vN, vC, vS, c)
+                    partial[a, c] = rw[c] + discount * _without_east(t, vN, vC, vS, c, c)
+        # the sequential pass adds the term of the neighbour just updated
         for j in range(cols):
             c = j if col_step > 0 else cols - 1 - j
-            old = vC[c + 1]
             if fixed[r, c]:
                 policy[r, c] = -1
                 continue
-            prev = vC[c + 1 - col_step]  # already updated in this sweep
+            old = vC[c + 1]
+            prev = vC[c + 1 - col_step]
             best = -np.inf
             best_a = -1
             for a in range(n_actions):
@@ -170,7 +164,40 @@ def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, 
             policy[r, c] = best_a
             vC[c + 1] = new
             residual = max(residual, abs(new - old))
+            if gather:  # the policy's own stencil, for the evaluation sweeps that follow
+                if best_a < 0:
+                    for k in range(n_nb):
+                        p_out[r, 0, k, c] = 0.0
+                    r_out[r, 0, c] = -np.inf
+                else:
+                    for k in range(n_nb):
+                        p_out[r, 0, k, c] = transitions[r, best_a, k, c]
+                    r_out[r, 0, c] = rewards[r, best_a, c]
     return residual
+
+
+@njit(cache=True)
+def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step, policy,
+                       p_out=None, r_out=None):
+    """One in-place (Gauss-Seidel) sweep in the order given by ``row_step``, ``col_step`` = ±1.
+
+    Each cell's update already sees the new values of the cells visited before it in this sweep,
+    so a value travels across the whole grid in one sweep when the flow runs along the sweep
+    order; alternating the four orders covers every direction (the fast-sweeping idea).  Returns
+    max |ΔV|.  The seven neighbour terms that do not depend on this row's updates are computed for
+    the whole row first (vectorised); only the term of the neighbour just updated in the same row
+    is added in a sequential pass.  Single-threaded and deterministic.
+
+    ``policy`` (rows, cols) int64 receives each update's maximising action (−1 where none or
+    fixed).  When ``p_out`` (rows, 1, 8, cols) float32 and ``r_out`` (rows, 1, cols) are given,
+    the masses and reward of that action are copied into them on the way (the policy's stencil).
+    """
+    n_nb = transitions.shape[2]
+    if p_out is None:
+        return _gauss_seidel_rows(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step,
+                                  policy, False, np.empty((1, 1, n_nb, 1), np.float32), np.empty((1, 1, 1)))
+    return _gauss_seidel_rows(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step,
+                              policy, True, p_out, r_out)
 
 
 @njit(parallel=True, cache=True)

@@ -2,7 +2,8 @@
 
 A full Bellman sweep reads every action's masses (A · 8 per cell).  Once the greedy policy is
 known, evaluating it needs one action's masses per cell: the policy's stencil is gathered into a
-(rows, 1, 8, cols) array and swept ``evaluation_sweeps`` times in place, in the four alternating
+(rows, 1, 8, cols) array (during the in-place improvement sweep itself) and swept
+``evaluation_sweeps`` times in place, in the four alternating
 orders of :mod:`~windpath.solvers.gauss_seidel` — each such sweep reads 1/A of the data.  The loop
 stops when a full (improvement) sweep changes no value by more than the tolerance, so the
 answer satisfies the same stopping rule as value iteration.
@@ -72,12 +73,14 @@ def policy_iteration(
         else:
             row_step, col_step = SWEEP_ORDERS[iterations % len(SWEEP_ORDERS)]
             residual = gauss_seidel_sweep(
-                mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, policy
+                mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, policy,
+                p_policy, r_policy,
             )
         iterations += 1
         if residual <= tolerance:
             break
-        policy_stencil(mdp.transitions, rewards, policy, p_policy, r_policy)
+        if improvement == "jacobi":
+            policy_stencil(mdp.transitions, rewards, policy, p_policy, r_policy)
         for i in range(int(evaluation_sweeps)):
             # start each evaluation where the improvement sweep left off in the cycle of orders
             row_step, col_step = SWEEP_ORDERS[(iterations + i) % len(SWEEP_ORDERS)]

@@ -10,8 +10,6 @@ deterministic shortest-path baseline that reports compare against.
 
 from __future__ import annotations
 
-import heapq
-
 import numpy as np
 from numba import njit, prange
 
@@ -52,14 +50,58 @@ def neighbour_costs(mdp: GridMDP) -> np.ndarray:
 
 
 @njit(cache=True)
+def _heap_push(keys, items, size, key, item):
+    """Push onto the binary min-heap held in keys[:size], items[:size]; returns the new size."""
+    i = size
+    keys[i] = key
+    items[i] = item
+    while i > 0:
+        parent = (i - 1) >> 1
+        if keys[parent] <= keys[i]:
+            break
+        keys[parent], keys[i] = keys[i], keys[parent]
+        items[parent], items[i] = items[i], items[parent]
+        i = parent
+    return size + 1
+
+
+@njit(cache=True)
+def _heap_pop(keys, items, size):
+    """Pop the smallest key: returns (key, item, new size)."""
+    key, item = keys[0], items[0]
+    size -= 1
+    keys[0] = keys[size]
+    items[0] = items[size]
+    i = 0
+    while True:
+        left = 2 * i + 1
+        if left >= size:
+            break
+        child = left
+        if left + 1 < size and keys[left + 1] < keys[left]:
+            child = left + 1
+        if keys[i] <= keys[child]:
+            break
+        keys[child], keys[i] = keys[i], keys[child]
+        items[child], items[i] = items[i], items[child]
+        i = child
+    return key, item, size
+
+
+@njit(cache=True)
 def _dijkstra_to_goal(costs, blocked, goal_row, goal_col):
     rows, n_nb, cols = costs.shape
     dist = np.full((rows, cols), np.inf)
     done = np.zeros((rows, cols), np.bool_)
     dist[goal_row, goal_col] = 0.0
-    heap = [(0.0, goal_row * cols + goal_col)]
-    while len(heap) > 0:
-        d, s = heapq.heappop(heap)
+    # lazy deletion: a cell may sit in the heap once per improvement of its distance; the heap
+    # holds about the frontier, so it starts small and doubles when full
+    capacity = 4 * (rows + cols) + 1024
+    keys = np.empty(capacity)
+    items = np.empty(capacity, np.int64)
+    size = _heap_push(keys, items, 0, 0.0, goal_row * cols + goal_col)
+    while size > 0:
+        d, s, size = _heap_pop(keys, items, size)
         r = s // cols
         c = s - r * cols
         if done[r, c]:
@@ -74,7 +116,13 @@ def _dijkstra_to_goal(costs, blocked, goal_row, goal_col):
             nd = d + costs[pr, k, pc]
             if nd < dist[pr, pc]:
                 dist[pr, pc] = nd
-                heapq.heappush(heap, (nd, pr * cols + pc))
+                if size == keys.size:
+                    grown_keys = np.empty(2 * size)
+                    grown_items = np.empty(2 * size, np.int64)
+                    grown_keys[:size] = keys
+                    grown_items[:size] = items
+                    keys, items = grown_keys, grown_items
+                size = _heap_push(keys, items, size, nd, pr * cols + pc)
     return dist
 
 

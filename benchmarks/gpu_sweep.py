@@ -1,0 +1,56 @@
+"""Value-iteration sweeps through the JAX backend against the numba CPU kernel.
+
+Runs on whatever device JAX finds (a GPU with a CUDA jaxlib, else the CPU), on the same MDP, a
+fixed number of sweeps each, and checks that the values agree.
+
+    python benchmarks/gpu_sweep.py --sizes 256 512
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from windpath.backends import jax_available
+from windpath.solvers import value_iteration
+
+from problems import paper_mdp, scenario
+
+
+def measure(n: int, sweeps: int = 50) -> dict:
+    from windpath.backends.jax_backend import device_name
+
+    sc = scenario(n)
+    mdp = paper_mdp(sc.wind, sc.goal)
+    value_iteration(mdp, max_iter=1)
+    value_iteration(mdp, max_iter=sweeps, tolerance=1e-300, backend="jax")  # compile for these shapes
+    cpu = value_iteration(mdp, max_iter=sweeps, tolerance=1e-300)
+    jax_sol = value_iteration(mdp, max_iter=sweeps, tolerance=1e-300, backend="jax")
+    return {
+        "n": n,
+        "device": device_name(),
+        "sweeps": sweeps,
+        "numba_ms_per_sweep": cpu.solve_s / sweeps * 1e3,
+        "jax_ms_per_sweep": jax_sol.solve_s / sweeps * 1e3,  # includes the host-device copies
+        "max_abs_diff": float(np.abs(cpu.values - jax_sol.values).max()),
+    }
+
+
+def main(argv=None) -> list[dict]:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[256, 512, 1024])
+    parser.add_argument("--sweeps", type=int, default=50)
+    args = parser.parse_args(argv)
+    if not jax_available():
+        print(json.dumps({"skipped": "JAX is not installed (pip install windpath[jax])"}))
+        return []
+    rows = [measure(n, args.sweeps) for n in args.sizes]
+    for row in rows:
+        print(json.dumps(row))
+    return rows
+
+
+if __name__ == "__main__":
+    main()
