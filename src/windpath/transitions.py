@@ -40,8 +40,9 @@ def sector_masses(mean_bearing_rad, sigma_rad) -> np.ndarray:
         raise InvalidParameterError("sigma_omega must be a positive, finite angle")
     sigma = sigma[..., None] if sigma.ndim else sigma
     offset = wrap_pi(DIRECTION_BEARINGS_RAD - omega)  # sector centre relative to the mean
-    # images of the sector at ±2πm; beyond |m| = K they carry < 1e-16 of the mass
-    n_images = int(np.ceil(6.0 * float(np.max(sigma)) / (2 * np.pi))) + 1
+    # images of the sector at ±2πm: |offset| ≤ π, so image m lies at least 2π|m| − π − π/8 from the
+    # mean; past 8.5σ a Gaussian tail holds < 1e-16, which bounds the images worth summing
+    n_images = int(np.floor((8.5 * float(np.max(sigma)) + np.pi + HALF_SECTOR_RAD) / (2 * np.pi)))
     mass = np.zeros(np.broadcast_shapes(offset.shape, np.shape(sigma)))
     for m in range(-n_images, n_images + 1):
         centre = offset + 2 * np.pi * m

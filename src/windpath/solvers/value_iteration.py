@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import time
 
 import numpy as np
@@ -32,6 +33,14 @@ def padded_values(mdp: GridMDP, values: np.ndarray) -> np.ndarray:
     return vpad
 
 
+@functools.cache
+def _load_kernel() -> None:
+    """Compile the sweep (or load it from numba's cache) once per process, outside any timing."""
+    t = np.zeros((1, 1, 8, 1), np.float32)
+    v = np.zeros((3, 3))
+    bellman_sweep(t, np.zeros((1, 1, 1)), v, 0.5, np.zeros((1, 1), bool), 0.0, v.copy(), np.zeros((1, 1), np.int64))
+
+
 def value_iteration(
     mdp: GridMDP,
     *,
@@ -54,6 +63,7 @@ def value_iteration(
     vpad_next = vpad.copy()
     policy = np.full(mdp.shape, -1, dtype=np.int64)
     rewards = np.ascontiguousarray(mdp.rewards)
+    _load_kernel()
     start = time.perf_counter()
     residual = np.inf
     iterations = 0
