@@ -87,7 +87,9 @@ def _still(shape=(6, 8)):
 def test_straight_path_in_still_air_takes_distance_over_airspeed():
     wind, vehicle = _still(), Vehicle(airspeed_mps=20.0)
     points = wind.cell_centre_m(np.array([(0, 0), (4, 7)]))
-    result = simulate_flights(wind, vehicle, PathPilot(points), (0, 0), (4, 7), n_flights=3, rng=np.random.default_rng(0))
+    result = simulate_flights(
+        wind, vehicle, PathPilot(points), (0, 0), (4, 7), n_flights=3, rng=np.random.default_rng(0)
+    )
     assert result.counts["arrived"] == 3
     distance = math.hypot(7000.0, 4000.0)
     np.testing.assert_allclose(result.time_s, distance / 20.0, atol=1e-6)
@@ -101,7 +103,9 @@ def test_policy_flight_in_still_air_flies_the_grid_path(model):
     wind, vehicle = _still(), Vehicle()
     mdp = build_paper_mdp(wind, vehicle, (4, 4))  # no reward in still air: fewest steps, the diagonal
     solution = value_iteration(mdp)
-    result = simulate_flights(wind, vehicle, PolicyPilot(mdp, solution, model), (0, 0), n_flights=2, rng=np.random.default_rng(0))
+    result = simulate_flights(
+        wind, vehicle, PolicyPilot(mdp, solution, model), (0, 0), n_flights=2, rng=np.random.default_rng(0)
+    )
     assert result.counts["arrived"] == 2
     np.testing.assert_allclose(result.time_s, 4000.0 * math.sqrt(2) / vehicle.airspeed_mps, atol=1e-6)
 
@@ -109,7 +113,9 @@ def test_policy_flight_in_still_air_flies_the_grid_path(model):
 def test_same_seed_same_flights_other_seed_other_flights():
     scenario = get_scenario("paper-case2")
     vehicle = Vehicle()
-    pilot = PathPilot(smooth_path(scenario.wind, vehicle, shortest_path(scenario.wind, vehicle, scenario.start, scenario.goal).cells))
+    pilot = PathPilot(
+        smooth_path(scenario.wind, vehicle, shortest_path(scenario.wind, vehicle, scenario.start, scenario.goal).cells)
+    )
     run = lambda seed: simulate_flights(  # noqa: E731
         scenario.wind, vehicle, pilot, scenario.start, scenario.goal, n_flights=20, rng=np.random.default_rng(seed)
     )
@@ -126,8 +132,14 @@ def test_halving_the_step_changes_the_flight_time_by_little():
     points = smooth_path(wind, vehicle, shortest_path(wind, vehicle, scenario.start, scenario.goal).cells)
     times = [
         simulate_flights(
-            wind, vehicle, PathPilot(points), scenario.start, scenario.goal, n_flights=1,
-            rng=np.random.default_rng(0), settings=SimulationSettings(dt_s=dt),
+            wind,
+            vehicle,
+            PathPilot(points),
+            scenario.start,
+            scenario.goal,
+            n_flights=1,
+            rng=np.random.default_rng(0),
+            settings=SimulationSettings(dt_s=dt),
         ).time_s[0]
         for dt in (1.0, 0.5, 0.125)
     ]
@@ -141,7 +153,9 @@ def test_halving_the_step_changes_the_flight_time_by_little():
 def test_flight_blown_off_the_grid_is_out_of_domain():
     wind = WindField.uniform((5, 5), 30.0, 90.0)  # east at 30 m/s, faster than the aircraft flies
     points = wind.cell_centre_m(np.array([(0, 2), (4, 2)]))
-    result = simulate_flights(wind, Vehicle(), PathPilot(points), (0, 2), (4, 2), n_flights=4, rng=np.random.default_rng(0))
+    result = simulate_flights(
+        wind, Vehicle(), PathPilot(points), (0, 2), (4, 2), n_flights=4, rng=np.random.default_rng(0)
+    )
     assert result.counts["out_of_domain"] == 4 and result.arrival_probability == 0.0
     assert math.isnan(result.mean_time_s)
 
@@ -150,7 +164,9 @@ def test_too_small_battery_runs_out_at_the_right_time():
     wind = _still()
     vehicle = Vehicle(airspeed_mps=20.0, cruise_power_w=200.0, battery_wh=5.0)  # 90 s of flight
     points = wind.cell_centre_m(np.array([(0, 0), (0, 7)]))  # 350 s
-    result = simulate_flights(wind, vehicle, PathPilot(points), (0, 0), (0, 7), n_flights=2, rng=np.random.default_rng(0))
+    result = simulate_flights(
+        wind, vehicle, PathPilot(points), (0, 0), (0, 7), n_flights=2, rng=np.random.default_rng(0)
+    )
     assert result.counts["out_of_battery"] == 2
     np.testing.assert_allclose(result.time_s, 90.0, atol=1e-9)
     np.testing.assert_allclose(result.energy_wh, 5.0)
@@ -161,11 +177,20 @@ def test_obstacle_on_the_path_and_time_limit_are_counted_separately():
     blocked = np.zeros(wind.shape, bool)
     blocked[0, 4] = True
     points = wind.cell_centre_m(np.array([(0, 0), (0, 7)]))
-    hit = simulate_flights(wind, Vehicle(), PathPilot(points), (0, 0), (0, 7), n_flights=2,
-                           rng=np.random.default_rng(0), blocked=blocked)
+    hit = simulate_flights(
+        wind, Vehicle(), PathPilot(points), (0, 0), (0, 7), n_flights=2, rng=np.random.default_rng(0), blocked=blocked
+    )
     assert hit.counts["hit_obstacle"] == 2
-    slow = simulate_flights(wind, Vehicle(), PathPilot(points), (0, 0), (0, 7), n_flights=2,
-                            rng=np.random.default_rng(0), settings=SimulationSettings(max_time_s=100.0))
+    slow = simulate_flights(
+        wind,
+        Vehicle(),
+        PathPilot(points),
+        (0, 0),
+        (0, 7),
+        n_flights=2,
+        rng=np.random.default_rng(0),
+        settings=SimulationSettings(max_time_s=100.0),
+    )
     assert slow.counts["timeout"] == 2
     assert sum(slow.counts.values()) == 2 and set(slow.counts) == set(OUTCOMES)
 
@@ -176,7 +201,9 @@ def test_tailwind_flight_is_faster_than_headwind_flight():
     times = {}
     for name, direction in (("tail", 90.0), ("head", 270.0)):
         wind = WindField.uniform((3, 8), 8.0, direction, sigma_speed_mps=1.0, sigma_direction_deg=5.0)
-        r = simulate_flights(wind, vehicle, PathPilot(points), (0, 0), (0, 7), n_flights=50, rng=np.random.default_rng(2))
+        r = simulate_flights(
+            wind, vehicle, PathPilot(points), (0, 0), (0, 7), n_flights=50, rng=np.random.default_rng(2)
+        )
         times[name] = r.mean_time_s
     assert times["tail"] < 7000.0 / 20.0 < times["head"]
     assert times["tail"] == pytest.approx(7000.0 / 28.0, rel=0.02)

@@ -214,7 +214,12 @@ class _Batch:
                 ty = sim.centre_y[self.decided] + NEIGHBOUR_OFFSETS[heading, 0] * sim.h
                 psi_cmd = crab_heading(mu, mv, np.arctan2(tx - self.x, ty - self.y), speed)
         else:
-            p0, ux, uy, length = sim.leg_start[self.leg], sim.leg_ux[self.leg], sim.leg_uy[self.leg], sim.leg_len[self.leg]
+            p0, ux, uy, length = (
+                sim.leg_start[self.leg],
+                sim.leg_ux[self.leg],
+                sim.leg_uy[self.leg],
+                sim.leg_len[self.leg],
+            )
             along = (self.x - p0[:, 0]) * ux + (self.y - p0[:, 1]) * uy
             s = np.clip(along + sim.lookahead_m, 0.0, length)
             tx, ty = p0[:, 0] + s * ux, p0[:, 1] + s * uy

@@ -14,7 +14,9 @@ import numpy as np
 __all__ = ["constant_turn_closed_form", "step_kinematics", "turn_command"]
 
 
-def constant_turn_closed_form(x0_m, y0_m, psi0_rad, turn_cmd, airspeed_mps, min_turn_radius_m, wind_u_mps, wind_v_mps, t_s):
+def constant_turn_closed_form(
+    x0_m, y0_m, psi0_rad, turn_cmd, airspeed_mps, min_turn_radius_m, wind_u_mps, wind_v_mps, t_s
+):
     """Position and heading after ``t_s`` seconds at constant U ≠ 0 in constant wind (Eq. 7–8).
 
     x = x0 − (R/U)(cos ψ(t) − cos ψ0) + W_x t,  y = y0 + (R/U)(sin ψ(t) − sin ψ0) + W_y t,

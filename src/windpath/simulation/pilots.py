@@ -93,7 +93,9 @@ class PathPilot:
     def __post_init__(self) -> None:
         points = np.asarray(self.points_m, dtype=np.float64)
         if points.ndim != 2 or points.shape[1] != 2 or len(points) < 1 or not np.all(np.isfinite(points)):
-            raise InvalidParameterError(f"points_m must be a finite (m, 2) array of x, y metres, got shape {points.shape}")
+            raise InvalidParameterError(
+                f"points_m must be a finite (m, 2) array of x, y metres, got shape {points.shape}"
+            )
         if len(points) == 1:
             points = np.repeat(points, 2, axis=0)
         # repeated waypoints make zero-length legs with no direction; drop them
