@@ -238,3 +238,18 @@ def test_bad_inputs_raise_our_errors():
         mdp = build_paper_mdp(wind, Vehicle(), (0, 1))
         PolicyPilot(mdp, value_iteration(mdp), "crab")
     assert isinstance(build_paper_mdp(wind, Vehicle(), (0, 1)), GridMDP)
+
+
+def test_flights_split_into_batches_keep_every_flight_and_trajectory():
+    wind = WindField.uniform((4, 6), 4.0, 30.0, sigma_speed_mps=1.0, sigma_direction_deg=10.0)
+    points = wind.cell_centre_m(np.array([(0, 0), (3, 5)]))
+    # 24 cells x 24 bytes: 0.002 MB holds three flights per batch
+    settings = SimulationSettings(max_state_mb=0.002, keep_trajectories=5)
+    result = simulate_flights(
+        wind, Vehicle(), PathPilot(points), (0, 0), (3, 5), n_flights=7, rng=np.random.default_rng(0), settings=settings
+    )
+    assert result.n_flights == 7 and result.counts["arrived"] == 7
+    assert len(result.trajectories) == 5
+    for traj, t_end in zip(result.trajectories, result.time_s):
+        assert traj[0, 0] == 0.0 and traj[-1, 0] == pytest.approx(t_end)
+        assert np.all(np.diff(traj[:, 0]) > 0)

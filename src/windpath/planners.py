@@ -7,7 +7,8 @@ Planners:
       (:mod:`windpath.objectives.time`, :mod:`windpath.objectives.energy`), policies flown with
       the track model;
     * ``shortest_path``: the deterministic cheapest path on the mean wind
-      (:func:`windpath.baselines.shortest_path`, time objective), smoothed, flown as a path.
+      (:func:`windpath.baselines.shortest_path`; time cost unless asked for energy), smoothed,
+      flown as a path.
 
 For every planner the *path* is its grid path (the most-likely path of an MDP policy) and that
 path smoothed (:func:`windpath.smoothing.smooth_path`); ``path_time_s`` and ``energy_wh`` are the
@@ -147,6 +148,8 @@ def compare_planners(
     blocked: np.ndarray | None = None,
     settings: SimulationSettings = SimulationSettings(),
     objectives: dict | None = None,
+    shortest_path_objective: str = "time",
+    airspeeds_mps=None,
     solver_tolerance: float = 1e-6,
 ) -> dict[str, PlannerResult]:
     """Plan with each of ``planners``, evaluate the paths, and fly ``n_flights`` Monte-Carlo flights each.
@@ -162,6 +165,8 @@ def compare_planners(
         settings: simulation settings.
         objectives: optional settings object per MDP planner name, e.g. ``{"paper_mdp":
             PaperObjective(goal_reward=3000)}``, passed to its builder as ``objective``.
+        shortest_path_objective: the baseline's leg cost, "time" or "energy".
+        airspeeds_mps: airspeeds the baseline may choose per leg (default: the vehicle's).
         solver_tolerance: value-iteration tolerance.
 
     Returns:
@@ -203,7 +208,15 @@ def compare_planners(
             )
         elif name == "shortest_path":
             try:
-                best = shortest_path(wind, vehicle, start, goal, objective="time", blocked=blocked)
+                best = shortest_path(
+                    wind,
+                    vehicle,
+                    start,
+                    goal,
+                    objective=shortest_path_objective,
+                    blocked=blocked,
+                    airspeeds_mps=airspeeds_mps,
+                )
             except UnreachableGoalError as error:
                 results[name] = _skipped(name, start, str(error))
                 continue
