@@ -253,3 +253,20 @@ def test_flights_split_into_batches_keep_every_flight_and_trajectory():
     for traj, t_end in zip(result.trajectories, result.time_s):
         assert traj[0, 0] == 0.0 and traj[-1, 0] == pytest.approx(t_end)
         assert np.all(np.diff(traj[:, 0]) > 0)
+
+
+def test_energy_integrates_the_power_of_each_legs_airspeed():
+    class SpeedPower(Vehicle):
+        def power_w(self, airspeed_mps=None):
+            v = self.airspeed_mps if airspeed_mps is None else airspeed_mps
+            return 40.0 + 0.03 * v**3
+
+    wind, vehicle = _still(), SpeedPower(airspeed_mps=20.0)
+    points = wind.cell_centre_m(np.array([(0, 0), (0, 3), (0, 7)]))  # collinear: no turn at the waypoint
+    pilot = PathPilot(points, airspeeds_mps=[12.0, 25.0])
+    result = simulate_flights(wind, vehicle, pilot, (0, 0), (0, 7), n_flights=1, rng=np.random.default_rng(0))
+    t1, t2 = 3000.0 / 12.0, 4000.0 / 25.0
+    energy = (vehicle.power_w(12.0) * t1 + vehicle.power_w(25.0) * t2) / 3600.0
+    # the speed changes on the first step after the waypoint is passed: at most one step off
+    assert result.time_s[0] == pytest.approx(t1 + t2, abs=0.5)
+    assert result.energy_wh[0] == pytest.approx(energy, rel=2e-3)

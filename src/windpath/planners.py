@@ -243,6 +243,10 @@ def compare_planners(
             note = "" if solution.converged else f"value iteration did not converge (residual {solution.residual:.3g})"
             if not path.reached:
                 note = f"most-likely path: {path.reason}" + (f"; {note}" if note else "")
-            mc = fly(PolicyPilot(mdp, solution), child) if int(solution.policy[start]) >= 0 or start == goal else None
+            mc = None
+            if int(solution.policy[start]) >= 0 or start == goal:
+                mc = fly(PolicyPilot(mdp, solution), child)
+            else:
+                note = "the policy has no action at the start; no flights" + (f"; {note}" if note else "")
             results[name] = _result(name, wind, vehicle, path.cells, path.reached, speeds, blocked, mc, note)
     return results

@@ -251,17 +251,20 @@ class _Simulation:
             self.policy = pilot.solution.policy.ravel()
             speeds = np.asarray(pilot.mdp.action_speeds_mps, float)
             self.action_speed = np.where(np.isfinite(speeds), speeds, vehicle.airspeed_mps)
+            self.power_table = self._power_table(self.action_speed)
         else:
             pts = pilot.points_m
             d = np.diff(pts, axis=0)
             self.leg_len = np.hypot(d[:, 0], d[:, 1])
             self.leg_start = pts[:-1]
             self.leg_end = pts[1:]
-            self.leg_ux, self.leg_uy = d[:, 0] / self.leg_len, d[:, 1] / self.leg_len
+            safe = np.where(self.leg_len > 0, self.leg_len, 1.0)  # a lone point (start = goal) has one empty leg
+            self.leg_ux, self.leg_uy = d[:, 0] / safe, d[:, 1] / safe
             self.n_legs = len(d)
             self.leg_speed = (
                 np.full(self.n_legs, vehicle.airspeed_mps) if pilot.airspeeds_mps is None else pilot.airspeeds_mps
             )
+            self.power_table = self._power_table(self.leg_speed)
             self.lookahead_m = 2.0 * vehicle.min_turn_radius_m if pilot.lookahead_m is None else pilot.lookahead_m
         self.max_time_s = (
             2.0 * (rows + cols) * self.h / vehicle.airspeed_mps if settings.max_time_s is None else settings.max_time_s
@@ -270,8 +273,16 @@ class _Simulation:
     def flat(self, cell) -> int:
         return int(cell[0]) * self.cols + int(cell[1])
 
-    def power_w(self, speed: np.ndarray) -> np.ndarray:
-        return np.broadcast_to(np.asarray(self.vehicle.power_w(speed), dtype=np.float64), speed.shape)
+    def _power_table(self, speeds: np.ndarray) -> np.ndarray:
+        """Power (W) at each of the few airspeeds flown, asked of the vehicle once each."""
+        power = np.array([float(self.vehicle.power_w(float(v))) for v in speeds])
+        if not np.all(np.isfinite(power) & (power >= 0)):
+            raise InvalidParameterError(f"vehicle.power_w must be finite and non-negative, got {power.tolist()} W")
+        return power
+
+    def power_w(self, batch: "_Batch") -> np.ndarray:
+        """(n_active,) power drawn by each flight, W (its action's or leg's airspeed)."""
+        return self.power_table[batch.action if isinstance(self.pilot, PolicyPilot) else batch.leg]
 
 
 def _fly(sim: _Simulation, n: int, rng: np.random.Generator, n_keep: int):
@@ -289,7 +300,7 @@ def _fly(sim: _Simulation, n: int, rng: np.random.Generator, n_keep: int):
         u, v = b.gusts.sample(b.ids, b.cell, b.t)
         turn = turn_command(b.psi, psi_cmd, b.speed, radius, dt)
         x1, y1, psi1 = step_kinematics(b.x, b.y, b.psi, b.speed, turn, u, v, dt, radius)
-        power = sim.power_w(b.speed)
+        power = sim.power_w(b)
         e1 = b.e + power * dt / 3600.0
         t1 = b.t + dt
         row, col = sim.wind.cell_of(x1, y1)
