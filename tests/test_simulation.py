@@ -270,3 +270,25 @@ def test_energy_integrates_the_power_of_each_legs_airspeed():
     # the speed changes on the first step after the waypoint is passed: at most one step off
     assert result.time_s[0] == pytest.approx(t1 + t2, abs=0.5)
     assert result.energy_wh[0] == pytest.approx(energy, rel=2e-3)
+
+
+def test_heading_model_drifts_with_the_crosswind_and_track_model_holds_the_track():
+    rows, cols = 6, 4
+    wind = WindField.uniform((rows, cols), 5.0, 90.0)  # 5 m/s toward the east
+    transitions = np.zeros((rows, 8, 8, cols), np.float32)
+    transitions[:, np.arange(8), np.arange(8), :] = 1.0
+    rewards = np.full((rows, 8, cols), -np.inf)
+    rewards[:, 0, :] = -1.0  # only "north" is available: the policy is north everywhere
+    mdp = GridMDP(transitions, rewards, 1.0, (4, 1), 0.0, -100.0, None, "time", np.full(8, 20.0))
+    solution = value_iteration(mdp)
+    fly = lambda model: simulate_flights(  # noqa: E731
+        wind, Vehicle(), PolicyPilot(mdp, solution, model), (0, 1), n_flights=1, rng=np.random.default_rng(0)
+    )
+    track = fly("track")
+    assert track.counts["arrived"] == 1
+    assert track.time_s[0] == pytest.approx(4000.0 / math.sqrt(20.0**2 - 5.0**2), abs=1e-6)
+    heading = fly("heading")  # heading north drifts 1 km east per 4 km north: it misses the goal column
+    assert heading.counts["out_of_domain"] == 1
+    traj = heading.trajectories[0]
+    slope = np.polyfit(traj[:, 2], traj[:, 1], 1)[0]
+    assert slope == pytest.approx(5.0 / 20.0, rel=1e-9)
