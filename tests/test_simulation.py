@@ -170,6 +170,7 @@ def test_too_small_battery_runs_out_at_the_right_time():
     assert result.counts["out_of_battery"] == 2
     np.testing.assert_allclose(result.time_s, 90.0, atol=1e-9)
     np.testing.assert_allclose(result.energy_wh, 5.0)
+    np.testing.assert_allclose(result.trajectories[0][-1], [90.0, 1800.0, 0.0], atol=1e-6)  # where it ran out
 
 
 def test_obstacle_on_the_path_and_time_limit_are_counted_separately():

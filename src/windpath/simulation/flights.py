@@ -326,7 +326,8 @@ def _fly(sim: _Simulation, n: int, rng: np.random.Generator, n_keep: int):
         code = np.full(len(b.ids), -1, np.int8)
         empty = e_at > battery  # before the crossing, or anywhere in a step without one (frac = 1)
         with np.errstate(invalid="ignore", divide="ignore"):
-            t_empty = b.t + np.clip((battery - b.e) / (power * dt / 3600.0), 0.0, 1.0) * dt
+            frac_empty = np.clip((battery - b.e) / (power * dt / 3600.0), 0.0, 1.0)
+        t_empty = b.t + frac_empty * dt
         code[crossed] = _ARRIVED
         code[~inside] = _DOMAIN
         code[inside & (code < 0) & sim.blocked[cell1]] = _OBSTACLE
@@ -334,8 +335,9 @@ def _fly(sim: _Simulation, n: int, rng: np.random.Generator, n_keep: int):
         code[(code < 0) & (t1 >= sim.max_time_s)] = _TIMEOUT
         end_t = np.where(code == _ARRIVED, t_at, np.where(code == _BATTERY, t_empty, t1))
         end_e = np.where(code == _ARRIVED, e_at, np.where(code == _BATTERY, np.minimum(e1, battery), e1))
-        xa = np.where(code == _ARRIVED, b.x + frac * (x1 - b.x), x1)
-        ya = np.where(code == _ARRIVED, b.y + frac * (y1 - b.y), y1)
+        # where the flight ends within the step (the kinematics are close to straight over one step)
+        f_end = np.where(code == _ARRIVED, frac, np.where(code == _BATTERY, frac_empty, 1.0))
+        xa, ya = b.x + f_end * (x1 - b.x), b.y + f_end * (y1 - b.y)
         kept = b.ids < n_keep
         if kept.any():
             log.append((b.ids[kept], np.where(code >= 0, end_t, t1)[kept], xa[kept], ya[kept]))
