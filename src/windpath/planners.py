@@ -4,8 +4,9 @@ Planners:
     * ``straight_line``: the straight leg from start to goal (flown as a path);
     * ``paper_mdp``: the paper's MDP (Eq. 13 reward), its policy flown with the heading model;
     * ``time_mdp`` / ``energy_mdp``: the expected-time / expected-energy MDPs
-      (:mod:`windpath.objectives.time`, :mod:`windpath.objectives.energy`), policies flown with
-      the track model;
+      (:mod:`windpath.objectives.time`, :mod:`windpath.objectives.energy`), policies flown by an
+      aim pilot: re-decided in every cell, toward an any-angle aim point, by the rule that flies
+      the plan cheaper in the mean wind (:mod:`windpath.simulation.rehearsal`);
     * ``shortest_path``: the deterministic cheapest path on the mean wind
       (:func:`windpath.baselines.shortest_path`; time cost unless asked for energy), smoothed,
       flown as a path.
@@ -34,6 +35,7 @@ from .evaluation import time_along_cells, time_along_polyline
 from .objectives.paper import PaperObjective
 from .paths import most_likely_path
 from .simulation import FlightResults, PathPilot, PolicyPilot, SimulationSettings, simulate_flights
+from .simulation import rehearsed_aim_pilot
 from .smoothing import smooth_path
 from .solvers import value_iteration
 from .vehicle import Vehicle
@@ -159,8 +161,10 @@ def compare_planners(
         start, goal: (row, col) cells.
         planners: names from :data:`PLANNERS`, in the order wanted.
         n_flights: Monte-Carlo flights per planner.
-        rng: source of randomness; each planner gets its own child generator (``rng.spawn``), so
-            adding a planner does not change the others' flights.
+        rng: source of randomness.  Every planner's flights use the same child seed (common random
+            numbers: the same gust processes wherever their flights visit the same cells), which
+            keeps the differences between planners free of most sampling noise; adding a planner
+            does not change the others' flights.
         blocked: (rows, cols) obstacle cells.
         settings: simulation settings.
         objectives: optional settings object per MDP planner name, e.g. ``{"paper_mdp":
@@ -180,7 +184,8 @@ def compare_planners(
     objectives = {} if objectives is None else dict(objectives)
     start = tuple(int(v) for v in start)
     goal = tuple(int(v) for v in goal)
-    children = dict(zip(planners, rng.spawn(len(planners))))
+    seed = int(rng.integers(2**63))
+    children = {name: np.random.default_rng(seed) for name in planners}
 
     def fly(pilot, child):
         return simulate_flights(
@@ -245,7 +250,14 @@ def compare_planners(
                 note = f"most-likely path: {path.reason}" + (f"; {note}" if note else "")
             mc = None
             if int(solution.policy[start]) >= 0 or start == goal:
-                mc = fly(PolicyPilot(mdp, solution), child)
+                if name == "paper_mdp":  # the paper's planner is flown as published: hold the heading
+                    pilot = PolicyPilot(mdp, solution)
+                else:
+                    pilot, rule = rehearsed_aim_pilot(
+                        mdp, solution, wind, vehicle, start, blocked=blocked, settings=settings
+                    )
+                    note = f"aim rule: {rule}" + (f"; {note}" if note else "")
+                mc = fly(pilot, child)
             else:
                 note = "the policy has no action at the start; no flights" + (f"; {note}" if note else "")
             results[name] = _result(name, wind, vehicle, path.cells, path.reached, speeds, blocked, mc, note)

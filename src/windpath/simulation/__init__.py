@@ -3,6 +3,7 @@
 from .flights import OUTCOMES, FlightResults, SimulationSettings, simulate_flights
 from .kinematics import constant_turn_closed_form, step_kinematics, turn_command
 from .pilots import ACTION_MODELS, PathPilot, PolicyPilot, crab_heading
+from .rehearsal import rehearsed_aim_pilot
 
 __all__ = [
     "ACTION_MODELS",
@@ -15,5 +16,6 @@ __all__ = [
     "crab_heading",
     "simulate_flights",
     "step_kinematics",
+    "rehearsed_aim_pilot",
     "turn_command",
 ]

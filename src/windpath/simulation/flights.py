@@ -209,6 +209,9 @@ class _Batch:
             speed = sim.action_speed[self.action]
             if sim.pilot.action_model == "heading":
                 psi_cmd = heading * (np.pi / 4)
+            elif sim.pilot.action_model == "aim":
+                tx, ty = sim.aim_x[self.decided], sim.aim_y[self.decided]
+                psi_cmd = crab_heading(mu, mv, np.arctan2(tx - self.x, ty - self.y), speed)
             else:
                 tx = sim.centre_x[self.decided] + NEIGHBOUR_OFFSETS[heading, 1] * sim.h
                 ty = sim.centre_y[self.decided] + NEIGHBOUR_OFFSETS[heading, 0] * sim.h
@@ -252,6 +255,8 @@ class _Simulation:
             speeds = np.asarray(pilot.mdp.action_speeds_mps, float)
             self.action_speed = np.where(np.isfinite(speeds), speeds, vehicle.airspeed_mps)
             self.power_table = self._power_table(self.action_speed)
+            if pilot.aim_points_m is not None:
+                self.aim_x, self.aim_y = pilot.aim_points_m[:, 0], pilot.aim_points_m[:, 1]
         else:
             pts = pilot.points_m
             d = np.diff(pts, axis=0)

@@ -8,7 +8,10 @@ enters a cell it takes that cell's action a (heading index a mod 8, airspeed
       drift it; or
     * the *track* model: the track from where it is toward the centre of neighbour a mod 8 of the
       cell where it decided, crabbing into the cell's *mean* wind (the wind the planner knows; the
-      gusts it does not know are corrected by re-aiming every step).
+      gusts it does not know are corrected by re-aiming every step); or
+    * the *aim* model: the same, but toward the cell's any-angle aim point, computed once per
+      policy (:mod:`windpath.simulation.lookahead`: on the MDP's values, or by string pulling
+      along the policy's walk), so a policy is flown without the grid's zigzag.
 
 Where the policy has no action (−1) the aircraft keeps its last command.
 
@@ -34,7 +37,7 @@ from ..solvers.result import Solution
 
 __all__ = ["PolicyPilot", "PathPilot", "ACTION_MODELS", "crab_heading"]
 
-ACTION_MODELS = ("heading", "track")
+ACTION_MODELS = ("heading", "track", "aim")
 
 
 def crab_heading(u_mps, v_mps, track_rad, airspeed_mps):
@@ -54,13 +57,33 @@ class PolicyPilot:
     Attributes:
         mdp: the solved MDP (its goal and obstacles are the simulation's).
         solution: its solution; ``policy`` (rows, cols) gives the action per cell.
-        action_model: "heading" or "track"; None picks "heading" for the paper objective (its
-            transitions model a held heading) and "track" for the others.
+        action_model: "heading", "track" or "aim"; None picks "heading" for the paper
+            objective (its transitions model a held heading) and "track" for the others.
+        aim_points_m: (rows·cols, 2) aim point of each cell, for "aim" (see
+            :meth:`with_value_lookahead` and :meth:`with_walk_lookahead`).
     """
 
     mdp: GridMDP
     solution: Solution
     action_model: str | None = None
+    aim_points_m: np.ndarray | None = field(default=None, repr=False)
+
+    @classmethod
+    def with_walk_lookahead(cls, mdp: GridMDP, solution: Solution, wind, airspeed_mps: float, *, max_cells: int = 6):
+        """An "aim" pilot string-pulling the policy's walk on ``wind``'s mean (no values used)."""
+        from .lookahead import walk_aim_points
+
+        aims = walk_aim_points(mdp, solution, wind, airspeed_mps, max_cells=max_cells)
+        return cls(mdp, solution, "aim", aims)
+
+    @classmethod
+    def with_value_lookahead(cls, mdp: GridMDP, solution: Solution, wind, vehicle):
+        """An "aim" pilot choosing its aim on the MDP's values (time or energy objective)."""
+        from .lookahead import value_aim_points
+
+        rate = 1.0 if mdp.objective != "energy" else float(vehicle.power_w(vehicle.airspeed_mps)) / 3600.0
+        aims = value_aim_points(mdp, solution, wind, vehicle.airspeed_mps, cost_per_second=rate)
+        return cls(mdp, solution, "aim", aims)
 
     def __post_init__(self) -> None:
         if self.solution.policy.shape != self.mdp.shape:
@@ -72,6 +95,12 @@ class PolicyPilot:
             model = "heading" if self.mdp.objective == "paper" else "track"
         if model not in ACTION_MODELS:
             raise InvalidParameterError(f"action_model must be one of {', '.join(ACTION_MODELS)}, got {model!r}")
+        if model == "aim" and (
+            self.aim_points_m is None or np.shape(self.aim_points_m) != (self.mdp.n_states, 2)
+        ):
+            raise InvalidParameterError(
+                "an aim pilot needs aim_points_m of shape (rows*cols, 2): use with_value_lookahead"
+            )
         object.__setattr__(self, "action_model", model)
 
 
