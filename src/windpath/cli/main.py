@@ -18,6 +18,7 @@ COMMANDS: list[tuple[str, str]] = [
     ("paper", "paper"),
     ("run", "run"),
     ("export", "export_mdp"),
+    ("validate", "validate"),
 ]
 
 
@@ -51,7 +52,10 @@ _register()
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     try:
-        cli.main(args=argv, prog_name="windpath", standalone_mode=False)
+        status = cli.main(args=argv, prog_name="windpath", standalone_mode=False)
+        # without standalone mode click returns (not raises) the code of a ctx.exit(n)
+        if isinstance(status, int):
+            return status
     except click.exceptions.Exit as exc:
         return exc.exit_code
     except click.Abort:

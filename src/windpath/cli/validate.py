@@ -1,0 +1,66 @@
+"""``windpath validate``: the time planner against Zermelo's analytic optimum, grid by grid."""
+
+from __future__ import annotations
+
+import click
+
+from ..errors import InvalidParameterError
+from ..validation.zermelo import SHEAR_CASES, UNIFORM_CASES, ConvergenceRow, validation_table
+
+#: the planner must come within this of the analytic optimum at the finest resolution
+TOLERANCE_PCT = 1.0
+
+
+def _parse_sizes(text: str) -> tuple[float, ...]:
+    try:
+        sizes = tuple(float(part) for part in text.split(",") if part.strip())
+    except ValueError:
+        raise InvalidParameterError(f"--cell-sizes must be comma-separated metres, e.g. 1000,500,250; got {text!r}") from None
+    if len(sizes) < 1:
+        raise InvalidParameterError("--cell-sizes needs at least one cell size")
+    return sizes
+
+
+def format_table(rows: list[ConvergenceRow]) -> str:
+    """The validation table as plain text."""
+    header = (
+        f"{'case':<46} {'resolution m':>12} {'analytic s':>11} {'planner s':>10} {'error %':>8} "
+        f"{'true wind s':>11} {'shortcut s':>10} {'grid path s':>11}"
+    )
+    lines = [header, "-" * len(header)]
+    for r in rows:
+        lines.append(
+            f"{r.case:<46} {r.cell_size_m:>12.0f} {r.analytic_s:>11.2f} {r.planner_s:>10.2f} {r.error_pct:>8.3f} "
+            f"{r.true_wind_s:>11.2f} {r.shortcut_s:>10.2f} {r.grid_path_s:>11.2f}"
+        )
+    return "\n".join(lines)
+
+
+@click.command("validate")
+@click.option("--cell-sizes", default="1000,500,250", show_default=True, help="Grid resolutions in metres (each divides 1000).")
+@click.option("--airspeed", "airspeed_mps", default=20.0, show_default=True, type=float, help="Airspeed, m/s.")
+@click.option("--quick", is_flag=True, help="One uniform and one shear case at 1000 m and 500 m (a fast smoke check).")
+@click.pass_context
+def validate(ctx: click.Context, cell_sizes: str, airspeed_mps: float, quick: bool) -> None:
+    """Compare the time planner's smoothed path with Zermelo's least time (uniform wind, linear shear).
+
+    Exit status 0 when every case is within 1 % of the analytic optimum at the finest resolution,
+    1 otherwise.
+    """
+    if quick:
+        rows = validation_table(
+            (1000.0, 500.0),
+            airspeed_mps,
+            uniform_cases=UNIFORM_CASES[:1],
+            shear_cases=SHEAR_CASES[1:],
+            vertex_spacing_m=2000.0,
+        )
+    else:
+        rows = validation_table(_parse_sizes(cell_sizes), airspeed_mps)
+    click.echo(format_table(rows))
+    finest = min(r.cell_size_m for r in rows)
+    worst = max(abs(r.error_pct) for r in rows if r.cell_size_m == finest)
+    verdict = "PASS" if worst <= TOLERANCE_PCT else "FAIL"
+    click.echo(f"\n{verdict}: largest |error| at {finest:g} m is {worst:.3f} % (limit {TOLERANCE_PCT:g} %)")
+    if verdict == "FAIL":
+        ctx.exit(1)

@@ -1,0 +1,28 @@
+"""Checks of the planners against problems with known optimal answers (Zermelo's navigation problem)."""
+
+from .relax import relax_path, resample_polyline
+from .shortcut import shortcut_path
+from .zermelo import (
+    ConvergenceRow,
+    ShearSolution,
+    shear_convergence,
+    shear_wind,
+    uniform_convergence,
+    validation_table,
+    zermelo_shear,
+    zermelo_uniform_time_s,
+)
+
+__all__ = [
+    "ConvergenceRow",
+    "ShearSolution",
+    "relax_path",
+    "resample_polyline",
+    "shear_convergence",
+    "shear_wind",
+    "shortcut_path",
+    "uniform_convergence",
+    "validation_table",
+    "zermelo_shear",
+    "zermelo_uniform_time_s",
+]
