@@ -174,3 +174,35 @@ def test_start_that_cannot_reach_the_goal_raises_naming_cells():
 def test_bad_settings_name_the_parameter(kwargs, name):
     with pytest.raises(InvalidParameterError, match=name):
         TimeObjective(**kwargs)
+
+
+@pytest.mark.parametrize("action_model", ["track", "heading"])
+def test_evaluate_policy_gives_the_optimal_values_for_the_optimal_policy(action_model):
+    from windpath.objectives import evaluate_policy
+
+    wind = paper_case1_wind((7, 8), 1000.0)
+    blocked = np.zeros(wind.shape, bool)
+    blocked[3, 4] = True
+    mdp = build_time_mdp(wind, Vehicle(), (5, 6), TimeObjective(action_model=action_model), blocked)
+    sol = value_iteration(mdp, tolerance=1e-10, max_iter=100_000)
+    np.testing.assert_allclose(evaluate_policy(mdp, sol.policy), sol.values, rtol=1e-7)
+    np.testing.assert_allclose(
+        evaluate_policy(mdp, sol.policy)[~np.isnan(_policy_linear_solve(mdp, sol.policy))],
+        _policy_linear_solve(mdp, sol.policy)[~np.isnan(_policy_linear_solve(mdp, sol.policy))],
+        rtol=1e-9,
+    )
+    # any other policy is no better anywhere
+    worse = sol.policy.copy()
+    worse[worse >= 0] = (worse[worse >= 0] + 1) % 8
+    assert np.all(evaluate_policy(mdp, worse) <= sol.values + 1e-6)
+
+
+def test_a_policy_that_circles_forever_is_refused():
+    from windpath.objectives import evaluate_policy
+
+    wind = WindField.uniform((4, 4), 0.0, 0.0)
+    mdp = build_time_mdp(wind, Vehicle(), (3, 3))
+    policy = np.full((4, 4), -1)
+    policy[0, 0], policy[0, 1] = 2, 6  # east then west: a loop with no way out
+    with pytest.raises(InvalidParameterError, match="never ends"):
+        evaluate_policy(mdp, policy)

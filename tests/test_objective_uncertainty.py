@@ -58,3 +58,15 @@ def test_derived_heading_transitions_sum_to_one_and_spread_with_sigma():
         assert p.shape == (5, 8, 8, 5) and p.dtype == np.float32
         np.testing.assert_allclose(p.sum(axis=2), 1.0, atol=1e-6)
     assert gusty.max(axis=2).mean() < calm.max(axis=2).mean()
+
+
+def test_paper_mdp_with_wind_sigma_keeps_rewards_and_changes_only_transitions():
+    from windpath.objectives import build_paper_mdp, paper_mdp_with_wind_sigma
+
+    wind = paper_case1_wind((6, 6), 1000.0)
+    plain = build_paper_mdp(wind, Vehicle(), (4, 4))
+    derived = paper_mdp_with_wind_sigma(wind, Vehicle(), (4, 4))
+    np.testing.assert_array_equal(derived.rewards, plain.rewards)
+    assert derived.goal_value == plain.goal_value and derived.discount == plain.discount
+    np.testing.assert_allclose(derived.transitions, derived_heading_transitions(wind, Vehicle()))
+    assert not np.allclose(derived.transitions, plain.transitions, atol=1e-3)

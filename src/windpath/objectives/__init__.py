@@ -2,9 +2,15 @@
 
 from .energy import EnergyObjective, build_energy_mdp, energy_airspeeds_mps, require_battery
 from .paper import PaperObjective, build_paper_mdp, paper_rewards
+from .policy_evaluation import evaluate_policy
 from .reachability import reachable_mask, require_reachable
 from .time import TimeObjective, build_time_mdp
-from .uncertainty import derived_heading_transitions, derived_sigma_omega, ground_bearing_spread
+from .uncertainty import (
+    derived_heading_transitions,
+    derived_sigma_omega,
+    ground_bearing_spread,
+    paper_mdp_with_wind_sigma,
+)
 
 __all__ = [
     "EnergyObjective",
@@ -16,7 +22,9 @@ __all__ = [
     "derived_heading_transitions",
     "derived_sigma_omega",
     "energy_airspeeds_mps",
+    "evaluate_policy",
     "ground_bearing_spread",
+    "paper_mdp_with_wind_sigma",
     "paper_rewards",
     "reachable_mask",
     "require_battery",

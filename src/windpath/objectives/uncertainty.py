@@ -33,6 +33,7 @@ __all__ = [
     "derived_sigma_omega",
     "track_sigma_omega",
     "derived_heading_transitions",
+    "paper_mdp_with_wind_sigma",
 ]
 
 #: Gauss–Hermite points per dimension (exact for polynomials of degree ≤ 13 in (δs, δφ))
@@ -143,3 +144,17 @@ def derived_heading_transitions(
 def _check_airspeed(airspeed_mps: float) -> None:
     if not (np.isfinite(airspeed_mps) and airspeed_mps > 0):
         raise InvalidParameterError(f"airspeed_mps must be a positive number, got {airspeed_mps}")
+
+
+def paper_mdp_with_wind_sigma(wind: WindField, vehicle: Vehicle, goal, objective=None, blocked=None):
+    """The paper's MDP (Eq. 13 reward, γ, goal reward) with σ_ω from the wind's σ instead of a constant.
+
+    Everything but the transitions is :func:`~windpath.objectives.paper.build_paper_mdp`'s; the
+    objective's ``sigma_omega_deg`` is not used.
+    """
+    import dataclasses
+
+    from .paper import PaperObjective, build_paper_mdp
+
+    mdp = build_paper_mdp(wind, vehicle, goal, PaperObjective() if objective is None else objective, blocked)
+    return dataclasses.replace(mdp, transitions=derived_heading_transitions(wind, vehicle))

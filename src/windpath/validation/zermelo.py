@@ -257,6 +257,9 @@ def _cell(point_m, cell_size_m: float) -> tuple[int, int]:
     return int(round(row)), int(round(col))
 
 
+#: finest resolution validate accepts (a 10 km domain is then 201 x 201 cells)
+MIN_CELL_SIZE_M = 50.0
+
 # (label, domain (x, y) metres, start, goal, wind (u, v)) — bearings chosen off the 8 grid directions
 UNIFORM_CASES = (
     ("uniform, goal at 63 deg, crosswind", (10_000.0, 6_000.0), (1_000.0, 1_000.0), (9_000.0, 5_000.0), (-4.0, 7.0)),
@@ -315,6 +318,10 @@ def validation_table(
     for h in sizes:
         if not (math.isfinite(h) and h > 0):
             raise InvalidParameterError(f"cell sizes must be positive, got {h}")
+        if h < MIN_CELL_SIZE_M:
+            raise InvalidParameterError(
+                f"cell sizes below {MIN_CELL_SIZE_M:g} m make grids too large for a quick check, got {h:g}"
+            )
         if abs(1000.0 / h - round(1000.0 / h)) > 1e-9:
             raise InvalidParameterError(f"cell sizes must divide 1000 m (start and goal lie on a 1 km lattice), got {h:g}")
     return uniform_convergence(sizes, airspeed_mps, uniform_cases, vertex_spacing_m=vertex_spacing_m) + shear_convergence(
