@@ -48,7 +48,9 @@ def test_chosen_airspeed_minimises_energy_per_metre_of_ground(wind_toward_deg, a
 def test_still_air_choice_is_the_offered_speed_nearest_best_range():
     speeds = tuple(np.arange(9.0, 20.0, 0.25))
     vehicle = Vehicle(airspeed_mps=12.0, power_model=X8.power_model)
-    _, _, chosen, _ = _chosen_speed(WindField.uniform((10, 5), 0.0, 0.0), vehicle, EnergyObjective(airspeeds_mps=speeds))
+    _, _, chosen, _ = _chosen_speed(
+        WindField.uniform((10, 5), 0.0, 0.0), vehicle, EnergyObjective(airspeeds_mps=speeds)
+    )
     v_md = X8.power_model.min_drag_airspeed_mps
     assert abs(chosen - v_md) <= 0.125 + 1e-9
 
@@ -74,8 +76,11 @@ def test_action_speeds_list_eight_directions_per_airspeed():
 def test_battery_too_small_for_any_route_is_a_clear_error():
     wind = WindField.uniform((10, 5), 6.0, 180.0)
     small = Vehicle(
-        airspeed_mps=X8.airspeed_mps, power_model=X8.power_model, battery_wh=1.0,
-        min_airspeed_mps=X8.min_airspeed_mps, max_airspeed_mps=X8.max_airspeed_mps,
+        airspeed_mps=X8.airspeed_mps,
+        power_model=X8.power_model,
+        battery_wh=1.0,
+        min_airspeed_mps=X8.min_airspeed_mps,
+        max_airspeed_mps=X8.max_airspeed_mps,
     )
     mdp, sol, _, _ = _chosen_speed(wind, small, EnergyObjective(n_airspeeds=4))
     with pytest.raises(UnreachableGoalError, match=r"battery of 1 Wh is too small.*least expected energy"):

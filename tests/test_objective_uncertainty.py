@@ -38,7 +38,9 @@ def test_quadrature_matches_monte_carlo():
     sd = direction + s_dir * rng.standard_normal(n)
     fx = airspeed * np.sin(heading) + sp * np.sin(sd)
     fy = airspeed * np.cos(heading) + sp * np.cos(sd)
-    mean = bearing_rad(airspeed * np.sin(heading) + speed * np.sin(direction), airspeed * np.cos(heading) + speed * np.cos(direction))
+    mean = bearing_rad(
+        airspeed * np.sin(heading) + speed * np.sin(direction), airspeed * np.cos(heading) + speed * np.cos(direction)
+    )
     mc = np.sqrt(np.mean(wrap_pi(bearing_rad(fx, fy) - mean) ** 2))
     assert sigma == pytest.approx(mc, rel=0.01)
 

@@ -43,7 +43,9 @@ def test_power_is_vectorised_and_adds_avionics():
 @pytest.mark.parametrize("altitude_m", [0.0, 2500.0])
 def test_best_range_airspeed_is_the_analytic_minimum_drag_speed(altitude_m):
     model = FixedWingPowerModel(3.364, 0.75, 2.1, 0.0205, 0.745, 0.5, altitude_m=altitude_m)
-    best = minimize_scalar(lambda v: model.power_w(v) / v, bounds=(3.0, 60.0), method="bounded", options={"xatol": 1e-8})
+    best = minimize_scalar(
+        lambda v: model.power_w(v) / v, bounds=(3.0, 60.0), method="bounded", options={"xatol": 1e-8}
+    )
     rho, w = isa_density_kgpm3(altitude_m), 3.364 * 9.80665
     k = 1.0 / (math.pi * 0.745 * 2.1**2 / 0.75)
     v_md = math.sqrt(2 * w / (rho * 0.75)) * (k / 0.0205) ** 0.25
@@ -64,7 +66,9 @@ def test_thin_air_needs_more_power_at_the_same_airspeed_near_best_range():
 )
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("nan")])
 def test_non_positive_parameters_are_rejected_by_name(field, bad):
-    kwargs = dict(mass_kg=2.0, wing_area_m2=0.5, wing_span_m=2.0, cd0=0.02, oswald_efficiency=0.8, propulsive_efficiency=0.5)
+    kwargs = dict(
+        mass_kg=2.0, wing_area_m2=0.5, wing_span_m=2.0, cd0=0.02, oswald_efficiency=0.8, propulsive_efficiency=0.5
+    )
     kwargs[field] = bad
     with pytest.raises(InvalidParameterError, match=field):
         FixedWingPowerModel(**kwargs)

@@ -86,7 +86,11 @@ def turn_energy_wh(vehicle: Vehicle, airspeed_mps: float, turn_rad: float) -> fl
     radius = vehicle.min_turn_radius_m
     tan_bank = airspeed_mps**2 / (STANDARD_GRAVITY_MPS2 * radius)
     rho = model.air_density_kgpm3
-    induced_w = 2.0 * model.weight_n**2 / (rho * airspeed_mps * model.wing_area_m2 * math.pi * model.oswald_efficiency * model.aspect_ratio)
+    induced_w = (
+        2.0
+        * model.weight_n**2
+        / (rho * airspeed_mps * model.wing_area_m2 * math.pi * model.oswald_efficiency * model.aspect_ratio)
+    )
     extra_w = tan_bank**2 * induced_w / model.propulsive_efficiency  # n² − 1 = tan² φ
     return extra_w * radius * abs(turn_rad) / airspeed_mps / 3600.0
 
@@ -168,7 +172,12 @@ def build_heading_mdp(
         costs = turn_cost_per_rad * turn_rad
     elif base.objective == "energy":
         speeds = base.action_speeds_mps
-        costs = np.array([[turn_energy_wh(vehicle, float(speeds[a]), float(turn_rad[h, a])) for a in range(n_actions)] for h in range(N_DIRECTIONS)])
+        costs = np.array(
+            [
+                [turn_energy_wh(vehicle, float(speeds[a]), float(turn_rad[h, a])) for a in range(n_actions)]
+                for h in range(N_DIRECTIONS)
+            ]
+        )
     else:
         costs = np.zeros_like(turn_rad)
     return HeadingMDP(base=base, allowed=allowed, turn_costs=np.asarray(costs, float), max_turn_steps=steps)
@@ -194,7 +203,10 @@ def _heading_reachable(mdp: HeadingMDP) -> np.ndarray:
     goal_states = [(base.goal[0] * N_DIRECTIONS + h) * cols + base.goal[1] for h in range(N_DIRECTIONS)]
     # a virtual root joined to every goal heading
     graph = sp.csr_matrix(
-        (np.ones(s.size + N_DIRECTIONS), (np.concatenate([s, np.full(N_DIRECTIONS, n)]), np.concatenate([d, goal_states]))),
+        (
+            np.ones(s.size + N_DIRECTIONS),
+            (np.concatenate([s, np.full(N_DIRECTIONS, n)]), np.concatenate([d, goal_states])),
+        ),
         shape=(n + 1, n + 1),
     )
     order = breadth_first_order(graph, n, directed=True, return_predecessors=False)
@@ -241,7 +253,9 @@ def heading_value_iteration(mdp: HeadingMDP, *, tolerance: float = 1e-6, max_ite
     fixed = np.broadcast_to(base.terminal_mask()[:, None, :], mdp.shape)
     live = reach & ~fixed
     if not live.any():
-        raise UnreachableGoalError(f"no (cell, heading) state can reach the goal {list(base.goal)} within the turn limit")
+        raise UnreachableGoalError(
+            f"no (cell, heading) state can reach the goal {list(base.goal)} within the turn limit"
+        )
     values = np.zeros(mdp.shape)
     values[~reach] = base.fail_value
     values[np.broadcast_to(base.blocked[:, None, :], mdp.shape)] = base.fail_value

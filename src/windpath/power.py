@@ -38,9 +38,7 @@ def isa_density_kgpm3(altitude_m: float) -> float:
     """Air density (kg/m³) of the ISA troposphere at geopotential altitude ``altitude_m`` (0–11 km)."""
     altitude = float(altitude_m)
     if not (math.isfinite(altitude) and -500.0 <= altitude <= _TROPOPAUSE_M):
-        raise InvalidParameterError(
-            f"altitude_m must lie in the troposphere, -500 to 11000 m, got {altitude_m}"
-        )
+        raise InvalidParameterError(f"altitude_m must lie in the troposphere, -500 to 11000 m, got {altitude_m}")
     temperature = _SEA_LEVEL_TEMPERATURE_K - _LAPSE_RATE_KPM * altitude
     exponent = STANDARD_GRAVITY_MPS2 / (_GAS_CONSTANT_JPKGK * _LAPSE_RATE_KPM)
     pressure = _SEA_LEVEL_PRESSURE_PA * (temperature / _SEA_LEVEL_TEMPERATURE_K) ** exponent
@@ -126,9 +124,10 @@ class FixedWingPowerModel:
     @property
     def min_drag_airspeed_mps(self) -> float:
         """V_md = (2W / (ρ S))^½ (K / C_D0)^¼: the least energy per metre in still air (no avionics)."""
-        return math.sqrt(2 * self.weight_n / (self.air_density_kgpm3 * self.wing_area_m2)) * (
-            self.induced_drag_factor / self.cd0
-        ) ** 0.25
+        return (
+            math.sqrt(2 * self.weight_n / (self.air_density_kgpm3 * self.wing_area_m2))
+            * (self.induced_drag_factor / self.cd0) ** 0.25
+        )
 
     @property
     def min_power_airspeed_mps(self) -> float:

@@ -15,7 +15,9 @@ def _parse_sizes(text: str) -> tuple[float, ...]:
     try:
         sizes = tuple(float(part) for part in text.split(",") if part.strip())
     except ValueError:
-        raise InvalidParameterError(f"--cell-sizes must be comma-separated metres, e.g. 1000,500,250; got {text!r}") from None
+        raise InvalidParameterError(
+            f"--cell-sizes must be comma-separated metres, e.g. 1000,500,250; got {text!r}"
+        ) from None
     if len(sizes) < 1:
         raise InvalidParameterError("--cell-sizes needs at least one cell size")
     return sizes
@@ -29,15 +31,18 @@ def format_table(rows: list[ConvergenceRow]) -> str:
     )
     lines = [header, "-" * len(header)]
     for r in rows:
+        error = r.error_pct if abs(r.error_pct) >= 5e-4 else 0.0  # no "-0.000"
         lines.append(
-            f"{r.case:<46} {r.cell_size_m:>12.0f} {r.analytic_s:>11.2f} {r.planner_s:>10.2f} {r.error_pct:>8.3f} "
+            f"{r.case:<46} {r.cell_size_m:>12.0f} {r.analytic_s:>11.2f} {r.planner_s:>10.2f} {error:>8.3f} "
             f"{r.true_wind_s:>11.2f} {r.shortcut_s:>10.2f} {r.grid_path_s:>11.2f}"
         )
     return "\n".join(lines)
 
 
 @click.command("validate")
-@click.option("--cell-sizes", default="1000,500,250", show_default=True, help="Grid resolutions in metres (each divides 1000).")
+@click.option(
+    "--cell-sizes", default="1000,500,250", show_default=True, help="Grid resolutions in metres (each divides 1000)."
+)
 @click.option("--airspeed", "airspeed_mps", default=20.0, show_default=True, type=float, help="Airspeed, m/s.")
 @click.option("--quick", is_flag=True, help="One uniform and one shear case at 1000 m and 500 m (a fast smoke check).")
 @click.pass_context

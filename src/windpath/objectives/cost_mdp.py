@@ -70,9 +70,11 @@ def check_action_model(action_model: str, sigma_source: str, sigma_omega_deg: fl
         raise InvalidParameterError(f"sigma_omega_deg must be a positive angle, got {sigma_omega_deg}")
 
 
-def check_airspeeds(airspeeds_mps, vehicle: Vehicle) -> np.ndarray:
-    """(n,) sorted distinct positive airspeeds; the vehicle's own when ``airspeeds_mps`` is None."""
+def check_airspeeds(airspeeds_mps, vehicle: Vehicle | None = None) -> np.ndarray:
+    """(n,) distinct positive airspeeds; the vehicle's own when ``airspeeds_mps`` is None."""
     if airspeeds_mps is None:
+        if vehicle is None:
+            raise InvalidParameterError("no airspeeds given and no vehicle to take one from")
         return np.array([vehicle.airspeed_mps])
     speeds = np.atleast_1d(np.asarray(airspeeds_mps, dtype=np.float64))
     if speeds.ndim != 1 or speeds.size == 0:
@@ -238,4 +240,3 @@ def build_cost_mdp(
         objective=objective,
         action_speeds_mps=np.repeat(np.asarray(airspeeds_mps, float), N_DIRECTIONS),
     )
-

@@ -66,7 +66,7 @@ class EnergyObjective:
         if int(self.n_airspeeds) != self.n_airspeeds or self.n_airspeeds < 1:
             raise InvalidParameterError(f"n_airspeeds must be a positive integer, got {self.n_airspeeds}")
         if self.airspeeds_mps is not None:
-            speeds = check_airspeeds(self.airspeeds_mps, Vehicle())
+            speeds = check_airspeeds(self.airspeeds_mps)
             object.__setattr__(self, "airspeeds_mps", tuple(float(s) for s in speeds))
 
 

@@ -67,6 +67,8 @@ def evaluate_policy(mdp: GridMDP, policy: np.ndarray) -> np.ndarray:
         warnings.simplefilter("ignore", MatrixRankWarning)  # reported below as a user error
         solved = spsolve(matrix.tocsc(), b)
     if not np.all(np.isfinite(solved)):
-        raise InvalidParameterError("the policy never ends from some cells (a cycle with no way out); it has no finite value")
+        raise InvalidParameterError(
+            "the policy never ends from some cells (a cycle with no way out); it has no finite value"
+        )
     values[live] = solved
     return values

@@ -65,7 +65,7 @@ class TimeObjective:
             raise InvalidParameterError(f"discount must lie in (0, 1], got {self.discount}")
         object.__setattr__(self, "discount", gamma)
         if self.airspeeds_mps is not None:
-            speeds = check_airspeeds(self.airspeeds_mps, Vehicle())
+            speeds = check_airspeeds(self.airspeeds_mps)
             object.__setattr__(self, "airspeeds_mps", tuple(float(s) for s in speeds))
 
 

@@ -45,7 +45,7 @@ from scipy.integrate import quad, solve_ivp
 from scipy.optimize import root
 
 from ..errors import InvalidParameterError, UnreachableGoalError
-from ..evaluation import time_along_cells, time_along_polyline
+from ..evaluation import time_along_polyline
 from ..objectives.reachability import require_reachable
 from ..objectives.time import TimeObjective, build_time_mdp
 from ..paths import most_likely_path
@@ -263,7 +263,13 @@ MIN_CELL_SIZE_M = 50.0
 # (label, domain (x, y) metres, start, goal, wind (u, v)) — bearings chosen off the 8 grid directions
 UNIFORM_CASES = (
     ("uniform, goal at 63 deg, crosswind", (10_000.0, 6_000.0), (1_000.0, 1_000.0), (9_000.0, 5_000.0), (-4.0, 7.0)),
-    ("uniform, goal at 344 deg, quartering headwind", (6_000.0, 10_000.0), (4_000.0, 1_000.0), (2_000.0, 8_000.0), (3.0, -6.0)),
+    (
+        "uniform, goal at 344 deg, quartering headwind",
+        (6_000.0, 10_000.0),
+        (4_000.0, 1_000.0),
+        (2_000.0, 8_000.0),
+        (3.0, -6.0),
+    ),
 )
 # (label, domain, start, goal, shear s)
 SHEAR_CASES = (
@@ -285,7 +291,17 @@ def uniform_convergence(
             wind = WindField(np.full(shape, wind_uv[0]), np.full(shape, wind_uv[1]), cell_size_m=h)
             paths = planner_paths(wind, vehicle, _cell(start, h), _cell(goal, h), vertex_spacing_m=vertex_spacing_m)
             # a uniform field is sampled exactly by the grid: the true-wind time is the grid time
-            rows_out.append(_row(label, h, analytic, wind, vehicle, paths, lambda p, w=wind: time_along_polyline(w, vehicle, p).time_s))
+            rows_out.append(
+                _row(
+                    label,
+                    h,
+                    analytic,
+                    wind,
+                    vehicle,
+                    paths,
+                    lambda p, w=wind: time_along_polyline(w, vehicle, p).time_s,
+                )
+            )
     return rows_out
 
 
@@ -301,7 +317,17 @@ def shear_convergence(
             shape = (int(round(height / h)) + 1, int(round(width / h)) + 1)
             wind = shear_wind(shape, h, shear)
             paths = planner_paths(wind, vehicle, _cell(start, h), _cell(goal, h), vertex_spacing_m=vertex_spacing_m)
-            rows_out.append(_row(label, h, analytic, wind, vehicle, paths, lambda p, s=shear: shear_polyline_time_s(p, s, airspeed_mps)))
+            rows_out.append(
+                _row(
+                    label,
+                    h,
+                    analytic,
+                    wind,
+                    vehicle,
+                    paths,
+                    lambda p, s=shear: shear_polyline_time_s(p, s, airspeed_mps),
+                )
+            )
     return rows_out
 
 
@@ -323,7 +349,9 @@ def validation_table(
                 f"cell sizes below {MIN_CELL_SIZE_M:g} m make grids too large for a quick check, got {h:g}"
             )
         if abs(1000.0 / h - round(1000.0 / h)) > 1e-9:
-            raise InvalidParameterError(f"cell sizes must divide 1000 m (start and goal lie on a 1 km lattice), got {h:g}")
-    return uniform_convergence(sizes, airspeed_mps, uniform_cases, vertex_spacing_m=vertex_spacing_m) + shear_convergence(
-        sizes, airspeed_mps, shear_cases, vertex_spacing_m=vertex_spacing_m
-    )
+            raise InvalidParameterError(
+                f"cell sizes must divide 1000 m (start and goal lie on a 1 km lattice), got {h:g}"
+            )
+    return uniform_convergence(
+        sizes, airspeed_mps, uniform_cases, vertex_spacing_m=vertex_spacing_m
+    ) + shear_convergence(sizes, airspeed_mps, shear_cases, vertex_spacing_m=vertex_spacing_m)
