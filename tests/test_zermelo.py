@@ -7,8 +7,7 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from windpath.errors import UnreachableGoalError
-from windpath.evaluation import time_along_cells, time_along_polyline
-from windpath.validation import shortcut_path, validation_table, zermelo_shear, zermelo_uniform_time_s
+from windpath.validation import validation_table, zermelo_shear, zermelo_uniform_time_s
 from windpath.validation.zermelo import SHEAR_CASES, UNIFORM_CASES, shear_polyline_time_s
 from windpath.vehicle import Vehicle
 from windpath.wind import WindField
@@ -64,14 +63,6 @@ def test_shear_extremal_beats_the_straight_line_and_bent_paths(case):
 def test_small_shear_tends_to_still_air():
     t = zermelo_shear((1000.0, 1000.0), (9000.0, 4000.0), 1e-9, 20.0).time_s
     assert t == pytest.approx(math.hypot(8000.0, 3000.0) / 20.0, rel=1e-6)
-
-
-def test_shortcut_of_a_grid_path_in_uniform_wind_is_the_straight_line():
-    wind = WindField.uniform((6, 9), 5.0, 120.0)
-    cells = np.array([[0, 0], [1, 1], [2, 2], [2, 3], [2, 4], [2, 5], [3, 6], [3, 7]])
-    points = shortcut_path(wind, Vehicle(), cells)
-    np.testing.assert_allclose(points, wind.cell_centre_m(cells[[0, -1]]))
-    assert time_along_polyline(wind, Vehicle(), points).time_s < time_along_cells(wind, Vehicle(), cells).time_s
 
 
 def test_time_planner_converges_to_zermelo_within_one_percent():

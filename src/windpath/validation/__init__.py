@@ -1,7 +1,6 @@
 """Checks of the planners against problems with known optimal answers (Zermelo's navigation problem)."""
 
 from .relax import relax_path, resample_polyline
-from .shortcut import shortcut_path
 from .zermelo import (
     ConvergenceRow,
     ShearSolution,
@@ -20,7 +19,6 @@ __all__ = [
     "resample_polyline",
     "shear_convergence",
     "shear_wind",
-    "shortcut_path",
     "uniform_convergence",
     "validation_table",
     "zermelo_shear",

@@ -1,9 +1,9 @@
 """Relaxation of a path: move its vertices continuously to shorten its flight time.
 
 An 8-connected grid planner finds the right corridor but, in a wind that varies, not the right
-curve: its optimum follows the grid's own metric, and shortcutting it (:mod:`.shortcut`) only
-straightens that route.  Relaxation resamples the polyline to vertices about
-``vertex_spacing_m`` apart and minimises its exact flight time
+curve: its optimum follows the grid's own metric, and shortcutting it
+(:func:`windpath.smoothing.smooth_path`) only straightens that route.  Relaxation resamples the
+polyline to vertices about ``vertex_spacing_m`` apart and minimises its exact flight time
 (:func:`windpath.evaluation.time_along_polyline`) over the interior vertices' positions with
 L-BFGS-B (finite-difference gradients; deterministic).  The endpoints stay fixed.  It is a local
 method: it refines the planner's route, it does not choose it.  The result is never slower than

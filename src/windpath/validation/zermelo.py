@@ -2,7 +2,7 @@
 
 Two cases have answers independent of any grid, and the ``time`` planner must converge to them as
 the grid is refined.  The planner's most-likely path is smoothed in two steps — an any-angle
-shortcut (:func:`~.shortcut.shortcut_path`), then a relaxation of its vertices
+shortcut (:func:`windpath.smoothing.smooth_path`), then a relaxation of its vertices
 (:func:`~.relax.relax_path`) — and timed by :func:`windpath.evaluation.time_along_polyline`.
 Each row of the table keeps all three times: the 8-connected grid path, the shortcut, and the
 relaxed path (the "planner" column).
@@ -49,11 +49,11 @@ from ..evaluation import time_along_polyline
 from ..objectives.reachability import require_reachable
 from ..objectives.time import TimeObjective, build_time_mdp
 from ..paths import most_likely_path
+from ..smoothing import smooth_path
 from ..solvers import value_iteration
 from ..vehicle import Vehicle
 from ..wind import WindField
 from .relax import relax_path
-from .shortcut import shortcut_path
 
 __all__ = [
     "zermelo_uniform_time_s",
@@ -240,7 +240,7 @@ def planner_paths(
     path = most_likely_path(mdp, solution, start_cell)
     if not path.reached:
         raise UnreachableGoalError(f"the planner's path stopped: {path.reason}")
-    shortcut = shortcut_path(wind, vehicle, path.cells)
+    shortcut = smooth_path(wind, vehicle, path.cells)
     relaxed = relax_path(wind, vehicle, shortcut, vertex_spacing_m=vertex_spacing_m)
     return relaxed, shortcut, wind.cell_centre_m(path.cells)
 
