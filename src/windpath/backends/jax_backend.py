@@ -19,7 +19,7 @@ from ..angles import NEIGHBOUR_OFFSETS
 from ..mdp import GridMDP
 from ..solvers.start import padded_values
 
-__all__ = ["value_iteration_loop", "device_name"]
+__all__ = ["load_kernels", "value_iteration_loop", "device_name"]
 
 
 def _x64():
@@ -68,6 +68,10 @@ def _loop(transitions, rewards, vpad, discount, fixed, fail_value, tolerance, ma
     vpad, residual, iterations = jax.lax.while_loop(cond, body, (vpad, jnp.inf, 0))
     _, policy, _ = _sweep(transitions, rewards, vpad, discount, fixed, fail_value)
     return vpad, policy, iterations, residual
+
+
+def load_kernels() -> None:
+    """Nothing to prepare: this backend compiles on its first call."""
 
 
 def value_iteration_loop(

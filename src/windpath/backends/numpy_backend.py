@@ -12,7 +12,7 @@ from ..angles import NEIGHBOUR_OFFSETS
 from ..mdp import GridMDP
 from ..solvers.start import padded_values
 
-__all__ = ["q_values", "jacobi_sweep", "value_iteration_loop"]
+__all__ = ["load_kernels", "q_values", "jacobi_sweep", "value_iteration_loop"]
 
 
 def q_values(transitions: np.ndarray, rewards: np.ndarray, vpad: np.ndarray, discount: float) -> np.ndarray:
@@ -40,6 +40,10 @@ def jacobi_sweep(mdp: GridMDP, vpad: np.ndarray, fixed: np.ndarray) -> tuple[np.
     out = vpad.copy()
     out[1:-1, 1:-1] = new
     return out, policy, float(np.abs(new - old).max())
+
+
+def load_kernels() -> None:
+    """Nothing to prepare: this backend compiles on its first call."""
 
 
 def value_iteration_loop(

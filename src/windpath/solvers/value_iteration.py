@@ -39,10 +39,11 @@ def value_iteration(
     ("numba", "numpy" or "jax", see :mod:`windpath.backends`); all give the same answer.
     """
     check_stopping(tolerance, max_iter)
-    loop = get_backend(backend).value_iteration_loop
+    module = get_backend(backend)
+    module.load_kernels()  # compile (or load from the cache) outside the solver's timing
     values = initial_values(mdp, initial)
     start = time.perf_counter()
-    values, policy, iterations, residual = loop(mdp, values, float(tolerance), int(max_iter))
+    values, policy, iterations, residual = module.value_iteration_loop(mdp, values, float(tolerance), int(max_iter))
     elapsed = time.perf_counter() - start
     return Solution(
         values=values,
