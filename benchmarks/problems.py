@@ -25,21 +25,35 @@ def scenario(n: int):
     return get_scenario("paper-case2").with_grid(n, n)
 
 
-def time_objective_name() -> str:
+#: the two builders of a γ = 1 time MDP the benchmarks can use
+BUILDERS = ("time", "track")
+
+
+def _has_time_objective() -> bool:
     try:
         import windpath.objectives.time  # noqa: F401
     except ImportError:
-        return "track-model time (windpath.timevarying.track_time_mdp)"
-    return "time objective (windpath.objectives.time.build_time_mdp)"
+        return False
+    return True
 
 
-def time_mdp(wind, goal):
-    """The γ = 1 expected-time MDP of ``wind`` with the goal ``goal``."""
-    try:
+def time_objective_name(builder: str = "time") -> str:
+    if builder == "time" and _has_time_objective():
+        return "time objective (windpath.objectives.time.build_time_mdp)"
+    return "track-model time (windpath.timevarying.track_time_mdp, spread 0.1)"
+
+
+def time_mdp(wind, goal, builder: str = "time"):
+    """The γ = 1 expected-time MDP of ``wind`` with the goal ``goal``.
+
+    ``builder`` "time": the time objective (σ of the arrival cell derived from the wind's σ);
+    "track": the lighter track model with a fixed spread (same leg times).
+    """
+    if builder == "time" and _has_time_objective():
         from windpath.objectives.time import build_time_mdp
-    except ImportError:
-        return track_time_mdp(wind, VEHICLE.airspeed_mps, goal, spread=TRACK_SPREAD, fail_cost_s=1e7)
-    return build_time_mdp(wind, VEHICLE, goal)
+
+        return build_time_mdp(wind, VEHICLE, goal)
+    return track_time_mdp(wind, VEHICLE.airspeed_mps, goal, spread=TRACK_SPREAD, fail_cost_s=1e7)
 
 
 def paper_mdp(wind, goal):

@@ -90,16 +90,18 @@ def main(argv=None) -> str:
           r["max_abs_diff_vs_first_s"]] for r in rows],
     ))
     parts += ["", "## End-to-end time-objective plan (wind, build, solve, path) and peak memory", ""]
-    rows = end_to_end.main(["--sizes", *map(str, e2e_sizes)])
+    rows = [r for builder in ("time", "track")
+            for r in end_to_end.main(["--sizes", *map(str, e2e_sizes), "--builder", builder])]
     parts.append(_table(
-        ["grid", "method", "wind s", "build s", "solve s", "path s", "total s", "sweeps (full + eval)", "reached", "peak RSS MB"],
-        [[f"{r['n']}²", r.get("method"), r.get("wind_s", "-"), r.get("build_s", "-"), r.get("solve_s", "-"),
-          r.get("path_s", "-"), r.get("total_s", r.get("error", "-")),
+        ["grid", "MDP builder", "method", "wind s", "build s", "solve s", "path s", "total s", "sweeps (full + eval)",
+         "reached", "peak RSS MB"],
+        [[f"{r['n']}²", r.get("objective"), r.get("method"), r.get("wind_s", "-"), r.get("build_s", "-"),
+          r.get("solve_s", "-"), r.get("path_s", "-"), r.get("total_s", r.get("error", "-")),
           f"{r.get('full_sweeps', '-')} + {r.get('evaluation_sweeps', '-')}", r.get("reached", "-"),
           r.get("peak_rss_mb", "-")] for r in rows],
     ))
-    if rows and "objective" in rows[0]:
-        parts += ["", f"Objective: {rows[0]['objective']}."]
+    parts += ["", "Total = wind + build + solve + path (Python start-up and imports excluded; the solve includes",
+              "loading the compiled kernels from numba's cache in the fresh process)."]
     parts += ["", "## windpath against pymdptoolbox (same MDP via `to_sparse`, same number of sweeps)", "",
               "Paper objective, γ = 0.95, 100 Jacobi sweeps from zero each.", ""]
     rows = vs_pymdptoolbox.main(["--sizes", *map(str, pmt_sizes)])
