@@ -1,7 +1,7 @@
 """Value-iteration sweeps through the JAX backend against the numba CPU kernel.
 
 Runs on whatever device JAX finds (a GPU with a CUDA jaxlib, else the CPU), on the same MDP, a
-fixed number of sweeps each, and checks that the values agree.
+fixed number of sweeps each (best of three runs), and checks that the values agree.
 
     python benchmarks/gpu_sweep.py --sizes 256 512
 """
@@ -26,8 +26,11 @@ def measure(n: int, sweeps: int = 50) -> dict:
     mdp = paper_mdp(sc.wind, sc.goal)
     value_iteration(mdp, max_iter=1)
     value_iteration(mdp, max_iter=sweeps, tolerance=1e-300, backend="jax")  # compile for these shapes
-    cpu = value_iteration(mdp, max_iter=sweeps, tolerance=1e-300)
-    jax_sol = value_iteration(mdp, max_iter=sweeps, tolerance=1e-300, backend="jax")
+    cpu = min((value_iteration(mdp, max_iter=sweeps, tolerance=1e-300) for _ in range(3)), key=lambda s: s.solve_s)
+    jax_sol = min(
+        (value_iteration(mdp, max_iter=sweeps, tolerance=1e-300, backend="jax") for _ in range(3)),
+        key=lambda s: s.solve_s,
+    )
     return {
         "n": n,
         "device": device_name(),

@@ -75,50 +75,77 @@ def _without_east(t, vN, vC, vS, tc, vc):
     )
 
 
+@njit(inline="always", fastmath=FASTMATH)
+def _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy):
+    """Update row r into vpad_out and policy; returns the row's max |ΔV|."""
+    _, n_actions, _, cols = transitions.shape
+    best = np.empty(cols)
+    best_a = np.empty(cols, np.int64)
+    vN = vpad[r + 2]
+    vC = vpad[r + 1]
+    vS = vpad[r]
+    for c in range(cols):
+        best[c] = -np.inf
+        best_a[c] = -1
+    for a in range(n_actions):
+        t = transitions[r, a]
+        rw = rewards[r, a]
+        for c in range(cols):
+            q = rw[c] + discount * _expected_next(t, vN, vC, vS, c)
+            better = q > best[c]
+            best[c] = q if better else best[c]
+            best_a[c] = a if better else best_a[c]
+    res = 0.0
+    for c in range(cols):
+        old = vC[c + 1]
+        if fixed[r, c]:
+            new = old
+            policy[r, c] = -1
+        elif best_a[c] < 0:  # no action available: the flight cannot continue from here
+            new = fail_value
+            policy[r, c] = -1
+        else:
+            new = best[c]
+            policy[r, c] = best_a[c]
+        vpad_out[r + 1, c + 1] = new
+        res = max(res, abs(new - old))
+    return res
+
+
+#: below this many cells a sweep runs on one thread: starting threads would cost more than it saves
+PARALLEL_MIN_CELLS = 128 * 128
+
+
 @njit(parallel=True, cache=True, fastmath=FASTMATH)
+def _bellman_sweep_parallel(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy):
+    rows = transitions.shape[0]
+    row_residual = np.zeros(rows)
+    for r in prange(rows):
+        row_residual[r] = _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy)
+    return row_residual.max()
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def _bellman_sweep_serial(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy):
+    residual = 0.0
+    for r in range(transitions.shape[0]):
+        residual = max(
+            residual, _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy)
+        )
+    return residual
+
+
 def bellman_sweep(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy):
     """One Jacobi sweep: vpad_out ← max_a [r + γ Σ_k P_k V(neighbour k)]; returns max |ΔV|.
 
     transitions (rows, A, 8, cols) float32; rewards (rows, A, cols) float64; vpad, vpad_out
     (rows+2, cols+2) float64; fixed (rows, cols) bool — cells whose value is held (goal,
-    obstacles); policy (rows, cols) int64 is written.  Rows are independent, so the result does
-    not depend on the number of threads.
+    obstacles); policy (rows, cols) int64 is written.  Rows are independent and run in parallel
+    (on one thread for small grids), so the result does not depend on the number of threads.
     """
-    rows, n_actions, _, cols = transitions.shape
-    row_residual = np.zeros(rows)
-    for r in prange(rows):
-        best = np.empty(cols)
-        best_a = np.empty(cols, np.int64)
-        vN = vpad[r + 2]
-        vC = vpad[r + 1]
-        vS = vpad[r]
-        for c in range(cols):
-            best[c] = -np.inf
-            best_a[c] = -1
-        for a in range(n_actions):
-            t = transitions[r, a]
-            rw = rewards[r, a]
-            for c in range(cols):
-                q = rw[c] + discount * _expected_next(t, vN, vC, vS, c)
-                better = q > best[c]
-                best[c] = q if better else best[c]
-                best_a[c] = a if better else best_a[c]
-        res = 0.0
-        for c in range(cols):
-            old = vC[c + 1]
-            if fixed[r, c]:
-                new = old
-                policy[r, c] = -1
-            elif best_a[c] < 0:  # no action available: the flight cannot continue from here
-                new = fail_value
-                policy[r, c] = -1
-            else:
-                new = best[c]
-                policy[r, c] = best_a[c]
-            vpad_out[r + 1, c + 1] = new
-            res = max(res, abs(new - old))
-        row_residual[r] = res
-    return row_residual.max()
+    rows, _, _, cols = transitions.shape
+    kernel = _bellman_sweep_parallel if rows * cols >= PARALLEL_MIN_CELLS else _bellman_sweep_serial
+    return kernel(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy)
 
 
 @njit(cache=True, fastmath=FASTMATH)
