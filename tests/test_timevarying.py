@@ -104,3 +104,16 @@ def test_a_goal_no_wind_lets_anyone_reach_is_reported():
     fc = WindForecast((wind, wind), [0.0, 600.0])
     with pytest.raises(UnreachableGoalError):
         plan_time_varying(fc, VEHICLE, START, GOAL, allow_wait=False)
+
+
+def test_the_time_mdp_built_in_row_blocks_equals_the_one_built_at_once():
+    from windpath.scenarios import paper_case2_wind
+    from windpath.timevarying import slice_mdp, track_slice
+
+    wind = paper_case2_wind((23, 17))
+    whole_p, whole_tau = track_slice(wind, 20.0, 0.1)
+    whole = slice_mdp(whole_p, whole_tau, (20, 14), -1e5)
+    blocks = track_time_mdp(wind, 20.0, (20, 14), spread=0.1, fail_cost_s=1e5, block_rows=5)
+    np.testing.assert_array_equal(blocks.transitions, whole.transitions)
+    np.testing.assert_array_equal(blocks.rewards, whole.rewards)
+    np.testing.assert_allclose(whole.transitions.sum(axis=2)[np.isfinite(whole.rewards)], 1.0, rtol=1e-6)

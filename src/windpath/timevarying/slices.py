@@ -18,7 +18,7 @@ from ..errors import InvalidParameterError
 from ..mdp import GridMDP
 from ..wind import WindField
 
-__all__ = ["track_slice", "check_spread", "slice_mdp", "track_time_mdp"]
+__all__ = ["track_slice", "check_spread", "expected_leg_rewards", "slice_mdp", "track_time_mdp"]
 
 
 def check_spread(spread: float) -> float:
@@ -58,22 +58,28 @@ def track_slice(wind: WindField, airspeed_mps: float, spread: float = 0.0) -> tu
     return out, times
 
 
-def slice_mdp(transitions: np.ndarray, leg_times_s: np.ndarray, goal, fail_value: float, blocked=None) -> GridMDP:
-    """The steady time MDP of one slice: rewards = −expected leg time, γ = 1, goal worth 0."""
+def expected_leg_rewards(transitions: np.ndarray, leg_times_s: np.ndarray) -> np.ndarray:
+    """(rows, A, cols) −Σ_k P_k τ_k, the expected leg time as a reward; −inf where an action is not offered."""
     rows, n_actions, n_nb, cols = transitions.shape
     finite_times = np.where(np.isfinite(leg_times_s), leg_times_s, 0.0)
     rewards = np.zeros((rows, n_actions, cols))
-    offered = np.zeros((rows, n_actions, cols), bool)
+    offered = np.zeros((rows, cols), bool)
     for a in range(n_actions):
+        offered[:] = False
         for k in range(n_nb):
             p = transitions[:, a, k, :]
             if np.any(p):
                 rewards[:, a, :] -= p * finite_times[:, k, :]
-                offered[:, a, :] |= p > 0
-    rewards[~offered] = -np.inf
+                offered |= p > 0
+        rewards[:, a, :][~offered] = -np.inf
+    return rewards
+
+
+def slice_mdp(transitions: np.ndarray, leg_times_s: np.ndarray, goal, fail_value: float, blocked=None) -> GridMDP:
+    """The steady time MDP of one slice: rewards = −expected leg time, γ = 1, goal worth 0."""
     return GridMDP(
         transitions=transitions,
-        rewards=rewards,
+        rewards=expected_leg_rewards(transitions, leg_times_s),
         discount=1.0,
         goal=tuple(goal),
         goal_value=0.0,
@@ -84,8 +90,41 @@ def slice_mdp(transitions: np.ndarray, leg_times_s: np.ndarray, goal, fail_value
 
 
 def track_time_mdp(
-    wind: WindField, airspeed_mps: float, goal, *, spread: float = 0.0, fail_cost_s: float = 1e6, blocked=None
+    wind: WindField,
+    airspeed_mps: float,
+    goal,
+    *,
+    spread: float = 0.0,
+    fail_cost_s: float = 1e6,
+    blocked=None,
+    block_rows: int = 256,
 ) -> GridMDP:
-    """Expected flight time in a steady wind with the track model above (γ = 1, values = −seconds)."""
-    transitions, leg_times = track_slice(wind, airspeed_mps, spread)
-    return slice_mdp(transitions, leg_times, goal, -float(fail_cost_s), blocked)
+    """Expected flight time in a steady wind with the track model above (γ = 1, values = −seconds).
+
+    Built ``block_rows`` rows at a time (each block with one halo row on either side, so every
+    leg's second half sees its neighbour's wind), straight into the final arrays: the temporaries
+    never exceed one block.
+    """
+    if int(block_rows) != block_rows or block_rows < 1:
+        raise InvalidParameterError(f"block_rows must be a positive integer, got {block_rows}")
+    rows, cols = wind.shape
+    transitions = np.empty((rows, N_DIRECTIONS, N_DIRECTIONS, cols), dtype=np.float32)
+    rewards = np.empty((rows, N_DIRECTIONS, cols))
+    for r0 in range(0, rows, int(block_rows)):
+        r1 = min(rows, r0 + int(block_rows))
+        h0, h1 = max(r0 - 1, 0), min(r1 + 1, rows)
+        block = WindField(wind.u_mps[h0:h1], wind.v_mps[h0:h1], cell_size_m=wind.cell_size_m)
+        p, tau = track_slice(block, airspeed_mps, spread)
+        inner = slice(r0 - h0, r0 - h0 + (r1 - r0))
+        transitions[r0:r1] = p[inner]
+        rewards[r0:r1] = expected_leg_rewards(p[inner], tau[inner])
+    return GridMDP(
+        transitions=transitions,
+        rewards=rewards,
+        discount=1.0,
+        goal=tuple(goal),
+        goal_value=0.0,
+        fail_value=-float(fail_cost_s),
+        blocked=blocked,
+        objective="time",
+    )
