@@ -117,3 +117,19 @@ def test_the_time_mdp_built_in_row_blocks_equals_the_one_built_at_once():
     np.testing.assert_array_equal(blocks.transitions, whole.transitions)
     np.testing.assert_array_equal(blocks.rewards, whole.rewards)
     np.testing.assert_allclose(whole.transitions.sum(axis=2)[np.isfinite(whole.rewards)], 1.0, rtol=1e-6)
+
+
+def test_every_leg_of_a_timed_path_takes_its_time_in_the_wind_of_its_moment():
+    fc = _head_then_tail(change_s=300.0, ramp_s=400.0)  # the wind turns slowly: legs see many winds
+    path, sol = plan_time_varying(fc, VEHICLE, START, GOAL)
+    from windpath.angles import NEIGHBOUR_OFFSETS
+
+    for i, a in enumerate(path.actions):
+        step = path.times_s[i + 1] - path.times_s[i]
+        if a == WAIT_ACTION:
+            assert step == pytest.approx(sol.dt_s)
+            continue
+        d = tuple(path.cells[i + 1] - path.cells[i])
+        k = [tuple(o) for o in NEIGHBOUR_OFFSETS.tolist()].index(d)
+        legs = neighbour_leg_times(fc.at(path.times_s[i]), 20.0)
+        assert step == pytest.approx(legs[path.cells[i][0], k, path.cells[i][1]], rel=1e-12)

@@ -9,6 +9,8 @@
 
 from __future__ import annotations
 
+import inspect
+
 from ..errors import InvalidParameterError
 from ..mdp import GridMDP
 from .gauss_seidel import gauss_seidel
@@ -46,6 +48,7 @@ def solve(mdp: GridMDP, method: str = "value_iteration", **kwargs) -> Solution:
     except KeyError:
         raise InvalidParameterError(f"unknown solver method {method!r}; choose one of: {', '.join(METHODS)}") from None
     try:
-        return solver(mdp, **kwargs)
+        inspect.signature(solver).bind(mdp, **kwargs)
     except TypeError as err:
         raise InvalidParameterError(f"solver {method!r}: {err}") from None
+    return solver(mdp, **kwargs)
