@@ -14,6 +14,7 @@ from windpath.distributed import (  # noqa: E402
     plan_problem,
 )
 from windpath.errors import InvalidParameterError  # noqa: E402
+from windpath.objectives.time import TimeObjective  # noqa: E402
 from windpath.paths import path_is_connected  # noqa: E402
 from windpath.scenarios import CASE3_ZETAS, get_scenario  # noqa: E402
 from windpath.vehicle import Vehicle  # noqa: E402
@@ -41,6 +42,14 @@ def test_ensemble_on_two_workers_equals_the_serial_loop(client):
     counts, paths = ensemble_visit_counts(winds, Vehicle(), scenario.start, scenario.goal, scheduler=client)
     assert np.array_equal(counts, serial_counts)
     assert all(np.array_equal(a.cells, b.cells) for a, b in zip(paths, serial_paths))
+
+
+def test_time_objective_ensemble_on_two_workers_equals_the_serial_loop(client):
+    scenario, winds = _case3()
+    kwargs = dict(objective=TimeObjective(), method="policy_iteration")
+    serial, _ = ensemble_visit_counts(winds, Vehicle(), scenario.start, scenario.goal, scheduler="serial", **kwargs)
+    dask_counts, paths = ensemble_visit_counts(winds, Vehicle(), scenario.start, scenario.goal, scheduler=client, **kwargs)
+    assert np.array_equal(serial, dask_counts) and all(p.reached for p in paths)
 
 
 def test_visit_counts_count_each_member_once_per_cell():
@@ -86,3 +95,6 @@ def test_bad_batches_are_reported():
         ensemble_visit_counts([], Vehicle(), (0, 0), (1, 1), scheduler="serial")
     with pytest.raises(InvalidParameterError, match="scheduler must be"):
         plan_many([], scheduler=3.5)
+    scenario = get_scenario("paper-case1")
+    with pytest.raises(InvalidParameterError, match="no MDP builder"):
+        plan_problem(PlanningProblem(scenario.wind, Vehicle(), scenario.start, scenario.goal, objective="time"))

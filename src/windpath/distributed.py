@@ -25,7 +25,9 @@ import numpy as np
 
 from .errors import InvalidParameterError
 from .mdp import GridMDP
+from .objectives.energy import EnergyObjective, build_energy_mdp
 from .objectives.paper import PaperObjective, build_paper_mdp
+from .objectives.time import TimeObjective, build_time_mdp
 from .paths import GridPath, most_likely_path
 from .scenarios import CASE3_ZETAS
 from .solvers import solve
@@ -46,24 +48,18 @@ __all__ = [
 
 
 def build_mdp(wind: WindField, vehicle: Vehicle, goal, objective: Any = None, blocked=None) -> GridMDP:
-    """The MDP of ``objective`` (an objective settings object; default the paper's).
-
-    The builder is chosen by the settings' type: PaperObjective → build_paper_mdp, and the time /
-    energy objectives' settings → their builders, where those modules are installed.
-    """
+    """The MDP of ``objective`` (PaperObjective — the default —, TimeObjective or EnergyObjective)."""
     objective = PaperObjective() if objective is None else objective
-    if isinstance(objective, PaperObjective):
-        return build_paper_mdp(wind, vehicle, tuple(goal), objective, blocked)
-    builders = {"TimeObjective": ("windpath.objectives.time", "build_time_mdp"),
-                "EnergyObjective": ("windpath.objectives.energy", "build_energy_mdp")}
-    name = type(objective).__name__
-    if name in builders:
-        import importlib
-
-        module, attr = builders[name]
-        return getattr(importlib.import_module(module), attr)(wind, vehicle, tuple(goal), objective, blocked)
+    for settings, builder in (
+        (PaperObjective, build_paper_mdp),
+        (TimeObjective, build_time_mdp),
+        (EnergyObjective, build_energy_mdp),
+    ):
+        if isinstance(objective, settings):
+            return builder(wind, vehicle, tuple(goal), objective, blocked)
     raise InvalidParameterError(
-        f"no MDP builder for objective settings of type {name}; use PaperObjective, TimeObjective or EnergyObjective"
+        f"no MDP builder for objective settings of type {type(objective).__name__}; "
+        "use PaperObjective, TimeObjective or EnergyObjective"
     )
 
 
