@@ -30,7 +30,6 @@ from numba import njit, prange
 
 from ..angles import NEIGHBOUR_OFFSETS
 from ..errors import InvalidParameterError, UnreachableGoalError
-from ..mdp import GridMDP
 from ..solvers.gauss_seidel import gauss_seidel
 from ..vehicle import Vehicle
 from .forecast import WindForecast
@@ -199,7 +198,8 @@ def solve_time_expanded(
     fail_value = -float(fail_cost_s)
     steady_mdp = slice_mdp(last_p, last_tau, goal, fail_value, blocked_arr)  # validates goal, blocked
     started = time.perf_counter()
-    steady = gauss_seidel(steady_mdp, tolerance=tolerance).values
+    steady_solution = gauss_seidel(steady_mdp, tolerance=tolerance)
+    steady = steady_solution.values
     values = np.empty((n_levels, rows, cols))
     policy = np.full((n_levels, rows, cols), -1, dtype=np.int8)
     values[-1] = steady
@@ -208,9 +208,7 @@ def solve_time_expanded(
         p, tau = track_slice(forecast.at(level_times[j]), vehicle.airspeed_mps, spread)
         _backward_level(j, p, tau, values, steady, dt, fixed, blocked_arr, goal[0], goal[1], 0.0,
                         fail_value, bool(allow_wait), policy)
-    # the last level acts as in the steady MDP
-    steady_policy = gauss_seidel(steady_mdp, tolerance=tolerance, initial=steady).policy
-    policy[-1] = steady_policy.astype(np.int8)
+    policy[-1] = steady_solution.policy.astype(np.int8)  # the last level acts as in the steady MDP
     if not np.any(values[:, ~fixed] > fail_value):
         raise UnreachableGoalError(
             f"no cell reaches the goal {list(goal)} at airspeed {vehicle.airspeed_mps} m/s in any forecast step"
