@@ -90,8 +90,11 @@ def main(argv=None) -> str:
           r["max_abs_diff_vs_first_s"]] for r in rows],
     ))
     parts += ["", "## End-to-end time-objective plan (wind, build, solve, path) and peak memory", ""]
-    rows = [r for builder in ("time", "track")
-            for r in end_to_end.main(["--sizes", *map(str, e2e_sizes), "--builder", builder])]
+    # the time objective's builder holds ~3.4 GB of temporaries at 1024² (~55 GB at 4096²), so the
+    # 4096² plan runs with the row-blocked track-model builder only
+    time_sizes = [n for n in e2e_sizes if n <= 2048]
+    rows = end_to_end.main(["--sizes", *map(str, time_sizes), "--builder", "time"]) if time_sizes else []
+    rows += end_to_end.main(["--sizes", *map(str, e2e_sizes), "--builder", "track"])
     parts.append(_table(
         ["grid", "MDP builder", "method", "wind s", "build s", "solve s", "path s", "total s", "sweeps (full + eval)",
          "reached", "peak RSS MB"],
