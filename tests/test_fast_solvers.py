@@ -20,7 +20,15 @@ from windpath.solvers import (
     solve,
     value_iteration,
 )
-from windpath.solvers.kernels import bellman_sweep, gauss_seidel_sweep, q_values, stream_sum
+from windpath.solvers.kernels import (
+    PARALLEL_MIN_CELLS,
+    _bellman_sweep_parallel,
+    _bellman_sweep_serial,
+    bellman_sweep,
+    gauss_seidel_sweep,
+    q_values,
+    stream_sum,
+)
 from windpath.solvers.start import initial_values, padded_values
 from windpath.backends.numpy_backend import q_values as numpy_q_values
 from windpath.timevarying import track_time_mdp
@@ -43,8 +51,10 @@ def _random_mdp(rng, rows=7, cols=9, n_actions=5):
     return GridMDP(t, r, 0.9, (3, 4), 5.0, -20.0)
 
 
-def test_fused_sweep_matches_the_numpy_q_array_reference(rng):
-    mdp = _random_mdp(rng)
+@pytest.mark.parametrize("shape", [(7, 9), (130, 131)])  # one thread, and the parallel kernel
+def test_fused_sweep_matches_the_numpy_q_array_reference(rng, shape):
+    assert (shape[0] * shape[1] >= PARALLEL_MIN_CELLS) == (shape == (130, 131))
+    mdp = _random_mdp(rng, *shape)
     vpad = padded_values(mdp, rng.normal(size=mdp.shape) * 10)
     q = numpy_q_values(mdp.transitions, mdp.rewards, vpad, mdp.discount)
     np.testing.assert_allclose(q_values(mdp.transitions, mdp.rewards, vpad, mdp.discount), q, rtol=1e-12, atol=1e-12)
@@ -66,6 +76,18 @@ def _corridor(cols=12):
     t = np.zeros((2, 1, 8, cols), np.float32)
     t[:, 0, 2, :] = 1.0
     return GridMDP(t, -np.ones((2, 1, cols)), 1.0, (0, cols - 1), 0.0, -1000.0)
+
+
+def test_parallel_and_single_thread_sweeps_agree_bit_for_bit(rng):
+    mdp = _random_mdp(rng, 40, 50)
+    vpad = padded_values(mdp, rng.normal(size=mdp.shape))
+    outs = []
+    for kernel in (_bellman_sweep_parallel, _bellman_sweep_serial):
+        out, policy = vpad.copy(), np.zeros(mdp.shape, np.int64)
+        res = kernel(mdp.transitions, mdp.rewards, vpad, mdp.discount, mdp.terminal_mask(), mdp.fail_value, out, policy)
+        outs.append((out, policy, res))
+    assert np.array_equal(outs[0][0], outs[1][0]) and np.array_equal(outs[0][1], outs[1][1])
+    assert outs[0][2] == outs[1][2]
 
 
 def test_one_in_place_sweep_against_the_flow_carries_the_goal_value_across_the_grid():
