@@ -10,7 +10,7 @@ from windpath.export import read_mdp_npz
 
 def test_paper_writes_report_and_figures_for_all_three_cases(run_cli, tmp_path):
     out = tmp_path / "results"
-    code, stdout, err = run_cli("paper", "--out", out)
+    code, stdout, err = run_cli("paper", "--out", out, "--flights", "20")
     assert code == 0, err
     report = json.loads((out / "report.json").read_text())
     cases = report["cases"]
@@ -20,6 +20,12 @@ def test_paper_writes_report_and_figures_for_all_three_cases(run_cli, tmp_path):
         for field in ("path", "path_time_s", "straight_line_time_s", "efficiency_pct", "iterations", "solve_s"):
             assert case[field] is not None, (key, field)
         assert case["path"][0] == case["start"] and case["path"][-1] == case["goal"]
+    for case in cases.values():
+        assert set(case["planners"]) == {"straight_line", "paper_mdp", "time_mdp", "energy_mdp", "shortest_path"}
+        for planner in case["planners"].values():
+            for field in ("path_time_s", "energy_wh", "mc_arrival_probability", "mc_mean_time_s", "mc_mean_energy_wh"):
+                assert planner[field] is not None, field
+    assert (out / "case2_planners.png").stat().st_size > 10_000
     assert cases["case3"]["robust_path"][0] == cases["case3"]["start"]
     assert np.array(cases["case3"]["visit_counts"]).shape == (20, 20)
     assert "29.45" in (out / "report.md").read_text()

@@ -126,3 +126,17 @@ def test_figure_is_written_as_a_non_empty_png(tmp_path, objectives_missing):
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
     with pytest.raises(InvalidParameterError, match="png"):
         save_planners_figure(tmp_path / "planners.svg", wind, results, start, goal)
+
+
+@pytest.mark.parametrize("scenario", ["paper-case1", "paper-case2"])
+def test_time_and_energy_planners_fly_no_worse_than_straight_line_and_paper(scenario):
+    from windpath.scenarios import get_scenario
+    from windpath.vehicle import PAPER_VEHICLE
+
+    sc = get_scenario(scenario)
+    results = compare_planners(sc.wind, PAPER_VEHICLE, sc.start, sc.goal, n_flights=200, rng=np.random.default_rng(7))
+    for ours in ("time_mdp", "energy_mdp"):
+        for other in ("straight_line", "paper_mdp"):
+            assert results[ours].mc_arrival_probability >= results[other].mc_arrival_probability
+            assert results[ours].mc_mean_time_s <= results[other].mc_mean_time_s, (ours, other)
+            assert results[ours].mc_mean_energy_wh <= results[other].mc_mean_energy_wh, (ours, other)

@@ -10,6 +10,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .errors import InvalidParameterError
 from .evaluation import PathTiming, efficiency_pct, straight_line, time_along_cells
 from .mdp import GridMDP
 from .objectives.paper import PaperObjective, build_paper_mdp
@@ -47,6 +48,8 @@ class CaseResult:
         efficiency_pct: Eq. 17 (NaN when the path does not reach the goal).
         robust: Case 3 only — the perturbed plans, visit counts and robust path.
         robust_timing: flight along the robust path (Case 3 only).
+        planners: every planner on the same wind, evaluated and flown in Monte-Carlo flights
+            (:func:`windpath.planners.compare_planners`); None when not asked for.
     """
 
     scenario: Scenario
@@ -58,6 +61,7 @@ class CaseResult:
     efficiency_pct: float
     robust: RobustResult | None = None
     robust_timing: PathTiming | None = None
+    planners: dict | None = None
 
     @property
     def reached(self) -> bool:
@@ -112,8 +116,14 @@ def run_case(
     *,
     zetas=CASE3_ZETAS,
     map_fn=map,
+    n_flights: int = 0,
+    rng: np.random.Generator | None = None,
 ) -> CaseResult:
-    """Run one experiment: plan on the mean field; for a robust scenario also over the ζ fields."""
+    """Run one experiment: plan on the mean field; for a robust scenario also over the ζ fields.
+
+    With ``n_flights`` > 0 every planner of :mod:`windpath.planners` is also run on the field and
+    flown ``n_flights`` times (randomness from ``rng``).
+    """
     wind = scenario.wind
     plan = plan_paper(wind, vehicle, scenario.start, scenario.goal, objective)
     timing = time_along_cells(wind, vehicle, plan.path.cells) if plan.path.reached else None
@@ -126,7 +136,17 @@ def run_case(
         plan_one = partial(_path_of, vehicle=vehicle, start=scenario.start, goal=scenario.goal, objective=objective)
         robust = plan_robust(wind, zetas, plan_one, scenario.start, scenario.goal, map_fn=map_fn)
         robust_timing = time_along_cells(wind, vehicle, robust.robust.cells)
-    return CaseResult(scenario, vehicle, objective, plan, timing, straight, eff, robust, robust_timing)
+    planners = None
+    if n_flights > 0:
+        from .planners import compare_planners
+
+        if rng is None:
+            raise InvalidParameterError("simulated flights need a random generator: pass rng")
+        planners = compare_planners(
+            wind, vehicle, scenario.start, scenario.goal, n_flights=n_flights, rng=rng,
+            objectives={"paper_mdp": objective},
+        )
+    return CaseResult(scenario, vehicle, objective, plan, timing, straight, eff, robust, robust_timing, planners)
 
 
 def sensitivity(

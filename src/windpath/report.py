@@ -66,6 +66,8 @@ def case_to_dict(result: CaseResult) -> dict:
         "solve_s": _num(sol.solve_s, 6),
         "displacement": {"path": _series(timing), "straight_line": _series(straight)},
     }
+    if result.planners is not None:
+        record["planners"] = planners_to_dict(result.planners)
     if result.robust is not None:
         rb = result.robust
         record.update(
@@ -87,6 +89,54 @@ def case_to_dict(result: CaseResult) -> dict:
             }
         )
     return record
+
+
+def planners_to_dict(results: dict) -> dict:
+    """The ``planners`` mapping of a case: planner name → numbers (see the README)."""
+    out = {}
+    for name, r in results.items():
+        mc = r.mc.summary() if r.mc is not None else None
+        out[name] = {
+            "reached": r.reached,
+            "skipped": r.skipped,
+            "note": r.note,
+            "path": r.cells.tolist() if r.reached else [],
+            "path_time_s": _num(r.path_time_s),
+            "energy_wh": _num(r.energy_wh),
+            "smoothed_time_s": _num(r.smoothed_time_s),
+            "mc_arrival_probability": _num(r.mc_arrival_probability, 4),
+            "mc_mean_time_s": _num(r.mc_mean_time_s),
+            "mc_mean_energy_wh": _num(r.mc_mean_energy_wh),
+            "mc_time_p5_p50_p95_s": [_num(v) for v in mc["time_p5_p50_p95_s"]] if mc else None,
+            "mc_energy_p5_p50_p95_wh": [_num(v) for v in mc["energy_p5_p50_p95_wh"]] if mc else None,
+            "mc_outcomes": mc["counts"] if mc else None,
+            "mc_flights": mc["n_flights"] if mc else 0,
+        }
+    return out
+
+
+def planners_markdown(planners: dict) -> list[str]:
+    """The planners of one case as a Markdown table, best simulated mean time first marked."""
+    times = {k: v["mc_mean_time_s"] for k, v in planners.items() if v["mc_mean_time_s"] is not None}
+    best = min(times, key=times.get) if times else None
+    n = max((v["mc_flights"] for v in planners.values()), default=0)
+    lines = [
+        f"Planners on the same wind. Grid path and smoothed path on the mean wind; Monte-Carlo: {n} closed-loop "
+        "3-DOF flights each through gusty wind (the same random numbers for every planner).",
+        "",
+        "| planner | grid path (s) | smoothed (s) | energy (Wh) | MC arrival | MC mean time (s) | MC p5/p50/p95 (s) | MC mean energy (Wh) | note |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    for name, v in planners.items():
+        pct = v["mc_time_p5_p50_p95_s"]
+        mark = " **(best)**" if name == best else ""
+        lines.append(
+            f"| {name}{mark} | {_fmt(v['path_time_s'])} | {_fmt(v['smoothed_time_s'])} | {_fmt(v['energy_wh'], digits=2)} | "
+            f"{_fmt(v['mc_arrival_probability'], digits=3)} | {_fmt(v['mc_mean_time_s'])} | "
+            f"{'/'.join(_fmt(x, digits=0) for x in pct) if pct else '—'} | {_fmt(v['mc_mean_energy_wh'], digits=2)} | {v['note']} |"
+        )
+    lines.append("")
+    return lines
 
 
 def write_json(obj, path: Path) -> None:
@@ -145,6 +195,8 @@ def case_markdown(record: dict, figures: dict[str, str]) -> str:
             "cell costs (N + 1 − visits) per leg: it follows the most visited cells and is always connected.",
             "",
         ]
+    if "planners" in record:
+        lines += planners_markdown(record["planners"])
     lines += [f"![{name}]({fname})" for name, fname in figures.items()]
     lines.append("")
     return "\n".join(lines)
@@ -231,4 +283,13 @@ def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[st
     name = f"{prefix}_displacement.png"
     plot_displacement(timings, folder / name, title=f"{label}: distance flown against time (cf. Fig. 11)")
     figures[f"{label}: displacement against time"] = name
+    if result.planners is not None:
+        from .plots.planners import save_planners_figure
+
+        name = f"{prefix}_planners.png"
+        save_planners_figure(
+            folder / name, sc.wind, result.planners, sc.start, sc.goal,
+            title=f"{label}: planners' paths and one simulated flight each",
+        )
+        figures[f"{label}: planners compared"] = name
     return figures

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
+import numpy as np
 
 from ..experiments import run_case, sensitivity
 from ..outdir import staged_output_dir
@@ -17,13 +18,16 @@ CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-ca
 @click.command("paper")
 @click.option("--out", type=click.Path(path_type=Path), default=Path("results"), show_default=True,
               help="Folder for report.json, report.md and the figures.")
+@click.option("--flights", type=click.IntRange(min=0), default=500, show_default=True,
+              help="Monte-Carlo flights per planner and case (0: no planner comparison).")
+@click.option("--seed", type=int, default=2012, show_default=True, help="Seed of the simulated wind gusts.")
 @click.option("--quiet", is_flag=True, help="Print nothing on success.")
-def paper(out: Path, quiet: bool) -> None:
+def paper(out: Path, flights: int, seed: int, quiet: bool) -> None:
     """Run Cases 1-3 of the paper and write DIR/report.json, DIR/report.md and figures."""
     records, figures = {}, {}
     with staged_output_dir(out) as stage:
         for key, name in CASES:
-            result = run_case(get_scenario(name))
+            result = run_case(get_scenario(name), n_flights=flights, rng=np.random.default_rng(seed))
             records[key] = case_to_dict(result)
             figures[key] = write_case_figures(result, stage, key)
         rows = sensitivity(get_scenario("paper-case2"))
