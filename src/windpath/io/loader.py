@@ -235,7 +235,7 @@ def _times_along(ds, var, dim) -> np.ndarray:
 
 
 def _select_time(ds, var, dim, departure):
-    """(index or None, time used as datetime64 or None, number of steps)."""
+    """(index or None, time used as datetime64 or None, every time step as datetime64)."""
     if dim is None:
         for name in ("valid_time", "time"):
             if name in var.coords and var.coords[name].ndim == 0:
@@ -246,11 +246,11 @@ def _select_time(ds, var, dim, departure):
                         raise DataError(
                             f"departure {_iso(parse_time(departure))} is not covered: the file holds one time, {_iso(t)}"
                         )
-                    return None, t, 1
-        return None, None, 0
+                    return None, t, np.array([t])
+        return None, None, np.array([], dtype="datetime64[s]")
     times = _times_along(ds, var, dim)
     if departure is None:
-        return 0, times[0], times.size
+        return 0, times[0], times
     t = parse_time(departure)
     first, last = times.min(), times.max()
     if t < first or t > last:
@@ -258,23 +258,24 @@ def _select_time(ds, var, dim, departure):
             f"departure {_iso(t)} is outside the file's times {_iso(first)} .. {_iso(last)} ({times.size} steps)"
         )
     index = int(np.argmin(np.abs((times - t).astype(np.int64))))
-    return index, times[index], times.size
+    return index, times[index], times
 
 
 def _select_level(ds, var, dim, level):
+    """(index or None, level value or None, every level value)."""
     if dim is None:
         if level is not None:
             raise DataError(f"level = {level} was asked for but variable {var.name!r} has no vertical level axis")
-        return None, None
+        return None, None, np.array([])
     coord = _coord(ds, var, dim)
     values = np.asarray(coord.values if coord is not None else np.arange(var.sizes[dim]), dtype=np.float64)
     if level is None:
-        return 0, float(values[0])
+        return 0, float(values[0]), values
     matches = np.flatnonzero(np.isclose(values, float(level), rtol=1e-6, atol=1e-6))
     if matches.size == 0:
         listing = ", ".join(f"{x:g}" for x in values[:20])
         raise DataError(f"level {level} is not in the file's {dim!r} axis; it has: {listing}")
-    return int(matches[0]), float(values[matches[0]])
+    return int(matches[0]), float(values[matches[0]]), values
 
 
 # ---- orientation ----------------------------------------------------------------------------
@@ -417,8 +418,8 @@ def load_wind(
                 f"{list(v_var.dims)} shape {v_var.shape}) do not have the same grid"
             )
         by_kind, geographic = _classify(ds, u_var)
-        t_index, t_used, n_times = _select_time(ds, u_var, by_kind.get("time"), departure)
-        lev_index, lev_value = _select_level(ds, u_var, by_kind.get("level"), level)
+        t_index, t_used, all_times = _select_time(ds, u_var, by_kind.get("time"), departure)
+        lev_index, lev_value, all_levels = _select_level(ds, u_var, by_kind.get("level"), level)
         n_members = int(u_var.sizes[by_kind["member"]]) if "member" in by_kind else 1
         if isinstance(ensemble, int):
             if "member" not in by_kind:
@@ -486,7 +487,9 @@ def load_wind(
             v_name=v_name,
             units=str(u_units),
             time_used=None if t_used is None else _iso(t_used),
-            n_times=n_times,
+            n_times=int(all_times.size),
+            times=tuple(_iso(t) for t in all_times),
+            levels=tuple(float(x) for x in all_levels),
             members=n_members,
             member_used=member,
             level=lev_value,

@@ -35,6 +35,8 @@ class WindData:
         units: the units attribute of the u variable, as written in the file.
         time_used: ISO 8601 UTC time of the step used, or None when the file has no time.
         n_times: number of time steps in the file (0 without a time axis).
+        times: ISO 8601 UTC times of every step in the file.
+        levels: values of every vertical level in the file (empty without a level axis).
         members: number of ensemble members reduced (1 without an ensemble axis).
         member_used: the member index picked, or None when members were averaged.
         level: value of the vertical level used, or None; level_name: its axis name.
@@ -58,6 +60,8 @@ class WindData:
     units: str = "m/s"
     time_used: str | None = None
     n_times: int = 0
+    times: tuple[str, ...] = field(default=())
+    levels: tuple[float, ...] = field(default=())
     members: int = 1
     member_used: int | None = None
     level: float | None = None
@@ -101,6 +105,8 @@ class WindData:
         for name, value in (("u_mps", u), ("v_mps", v), ("y", y), ("x", x)):
             object.__setattr__(self, name, value)
         object.__setattr__(self, "alternatives", tuple(tuple(p) for p in self.alternatives))
+        object.__setattr__(self, "times", tuple(str(t) for t in self.times))
+        object.__setattr__(self, "levels", tuple(float(x) for x in self.levels))
 
     @property
     def shape(self) -> tuple[int, int]:

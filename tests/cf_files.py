@@ -1,0 +1,68 @@
+"""Small CF-style wind and current files written by the tests (into tmp_path)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+SPEED = {"units": "m s-1"}
+
+
+def linear_u(lat, lon):
+    """An eastward component that tells latitude and longitude apart: bilinear is exact on it."""
+    return 2.0 + 0.5 * (lon - 150.0) + 0.25 * (lat + 30.0)
+
+
+def linear_v(lat, lon):
+    return -1.0 + 0.1 * (lon - 150.0) - 0.4 * (lat + 30.0)
+
+
+def geographic(
+    lat=None,
+    lon=None,
+    *,
+    u_name="u",
+    v_name="v",
+    lat_name="lat",
+    lon_name="lon",
+    units="m s-1",
+    u_attrs=None,
+    v_attrs=None,
+    lon_values=None,
+    extra_dims=(),
+    u_func=linear_u,
+    v_func=linear_v,
+) -> xr.Dataset:
+    """A lat/lon dataset with u = linear_u, v = linear_v at each point.
+
+    ``lon_values`` overrides the stored longitudes (e.g. 0-360) while the functions are evaluated
+    on ``lon``; ``extra_dims`` is a sequence of (name, values, attrs) put before lat/lon, along
+    which the field is repeated.
+    """
+    lat = np.arange(-29.0, -25.99, 0.5) if lat is None else np.asarray(lat, dtype=float)
+    lon = np.arange(151.0, 155.01, 0.5) if lon is None else np.asarray(lon, dtype=float)
+    la, lo = np.meshgrid(lat, lon, indexing="ij")
+    u = u_func(la, lo)
+    v = v_func(la, lo)
+    dims = [name for name, _, _ in extra_dims] + [lat_name, lon_name]
+    shape = [len(values) for _, values, _ in extra_dims] + [lat.size, lon.size]
+    u = np.broadcast_to(u, shape).copy()
+    v = np.broadcast_to(v, shape).copy()
+    coords = {name: (name, values, attrs) for name, values, attrs in extra_dims}
+    coords[lat_name] = (lat_name, lat, {"units": "degrees_north", "standard_name": "latitude"})
+    coords[lon_name] = (lon_name, lon if lon_values is None else np.asarray(lon_values), {"units": "degrees_east"})
+    ua = {"units": units} if units is not None else {}
+    va = dict(ua)
+    ua.update(u_attrs or {})
+    va.update(v_attrs or {})
+    return xr.Dataset({u_name: (dims, u, ua), v_name: (dims, v, va)}, coords=coords)
+
+
+def times(n=4, start="2026-12-14T00:00", freq="6h"):
+    return pd.date_range(start, periods=n, freq=freq)
+
+
+def write(ds: xr.Dataset, path) -> str:
+    ds.to_netcdf(path)
+    return str(path)

@@ -1,0 +1,310 @@
+"""Reading wind and current files: names, units, orientation, times, levels, ensembles, errors."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import netCDF4
+import numpy as np
+import pytest
+import xarray as xr
+
+from cf_files import geographic, linear_u, linear_v, times, write
+from windpath.errors import DataError
+from windpath.io import load_wind
+
+
+def _assert_linear(data, atol=1e-9):
+    la, lo = np.meshgrid(data.y, data.x, indexing="ij")
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo), atol=atol)
+    np.testing.assert_allclose(data.v_mps, linear_v(la, lo), atol=atol)
+
+
+def test_latitude_stored_north_to_south_is_turned_south_to_north(tmp_path):
+    lat = np.arange(-26.0, -29.01, -0.5)
+    path = write(geographic(lat=lat, lat_name="latitude", lon_name="longitude"), tmp_path / "w.nc")
+    data = load_wind(path)
+    assert np.all(np.diff(data.y) > 0)
+    assert data.y[0] == -29.0
+    _assert_linear(data)
+
+
+def test_values_match_an_independent_netcdf4_read(tmp_path):
+    lat = np.arange(-26.0, -29.01, -0.5)
+    path = write(geographic(lat=lat, u_name="u10", v_name="v10"), tmp_path / "w.nc")
+    with netCDF4.Dataset(path) as nc:
+        raw_u = np.asarray(nc["u10"][:])
+        raw_lat = np.asarray(nc["lat"][:])
+    data = load_wind(path)
+    order = np.argsort(raw_lat)
+    np.testing.assert_array_equal(data.u_mps, raw_u[order])
+
+
+def test_longitude_0_360_across_the_antimeridian_is_continuous(tmp_path):
+    lon = np.arange(170.0, 190.01, 1.0)  # stored as 170..180, then 181..190 written as 0-360
+    path = write(geographic(lon=lon, lon_values=lon), tmp_path / "w.nc")
+    data = load_wind(path)
+    np.testing.assert_allclose(data.x, lon)
+    _assert_linear(data)
+    assert data.contains(-175.0, -27.0)  # -175 is 185 in this grid's range
+    assert not data.contains(-165.0, -27.0)
+
+
+def test_longitude_minus180_180_across_the_antimeridian_is_rearranged(tmp_path):
+    lon = np.arange(170.0, 190.01, 1.0)
+    stored = (lon + 180.0) % 360.0 - 180.0  # 170..179, -180..-170: not monotonic as stored
+    path = write(geographic(lon=lon, lon_values=stored), tmp_path / "w.nc")
+    data = load_wind(path)
+    np.testing.assert_allclose(data.x, lon)
+    _assert_linear(data)
+
+
+def test_0_360_longitudes_west_of_greenwich_become_negative(tmp_path):
+    lon = np.arange(-10.0, 10.01, 2.0)
+    path = write(geographic(lon=lon, lon_values=np.mod(lon, 360.0)), tmp_path / "w.nc")
+    data = load_wind(path)
+    np.testing.assert_allclose(data.x, lon)
+    _assert_linear(data)
+
+
+def test_global_longitudes_wrap_with_a_repeated_column(tmp_path):
+    lon = np.arange(0.0, 359.9, 10.0)
+    ds = geographic(lon=lon, u_func=lambda la, lo: np.cos(np.radians(lo)) + 0 * la, v_func=lambda la, lo: 0 * lo)
+    path = write(ds, tmp_path / "w.nc")
+    data = load_wind(path, centre_lon=175.0)
+    assert data.global_longitude
+    assert data.x[-1] - data.x[0] == pytest.approx(360.0)
+    np.testing.assert_allclose(data.u_mps[0], np.cos(np.radians(data.x)), atol=1e-12)
+    assert data.contains(180.0, -27.0) and data.contains(-5.0, -27.0)
+
+
+@pytest.mark.parametrize(
+    "u_name, v_name, attrs",
+    [
+        ("u", "v", None),
+        ("u10", "v10", None),
+        ("u100", "v100", None),
+        ("uo", "vo", None),
+        ("water_u", "water_v", None),
+        ("UGRD", "VGRD", None),
+        ("east_thing", "north_thing", ("eastward_wind", "northward_wind")),
+        ("cur_e", "cur_n", ("eastward_sea_water_velocity", "northward_sea_water_velocity")),
+    ],
+)
+def test_components_found_by_name_or_standard_name(tmp_path, u_name, v_name, attrs):
+    u_attrs = {"standard_name": attrs[0]} if attrs else None
+    v_attrs = {"standard_name": attrs[1]} if attrs else None
+    ds = geographic(u_name=u_name, v_name=v_name, u_attrs=u_attrs, v_attrs=v_attrs)
+    data = load_wind(write(ds, tmp_path / "w.nc"))
+    assert (data.u_name, data.v_name) == (u_name, v_name)
+    _assert_linear(data)
+
+
+def test_naming_u_alone_finds_its_partner_and_other_pairs_are_listed(tmp_path):
+    ds = geographic(u_name="u10", v_name="v10")
+    ds["u100"] = ds["u10"] * 2
+    ds["v100"] = ds["v10"] * 2
+    path = write(ds, tmp_path / "w.nc")
+    data = load_wind(path, u="u100")
+    assert (data.u_name, data.v_name) == ("u100", "v100")
+    la, lo = np.meshgrid(data.y, data.x, indexing="ij")
+    np.testing.assert_allclose(data.u_mps, 2 * linear_u(la, lo))
+    assert ("u10", "v10") in data.alternatives
+
+
+def test_coordinate_names_latitude_longitude_and_lat_lon_read_the_same(tmp_path):
+    a = load_wind(write(geographic(lat_name="latitude", lon_name="longitude"), tmp_path / "a.nc"))
+    b = load_wind(write(geographic(lat_name="lat", lon_name="lon"), tmp_path / "b.nc"))
+    np.testing.assert_array_equal(a.u_mps, b.u_mps)
+    np.testing.assert_array_equal(a.x, b.x)
+
+
+@pytest.mark.parametrize(
+    "units, factor",
+    [("m s-1", 1.0), ("m/s", 1.0), ("m s**-1", 1.0), ("knots", 1852 / 3600), ("kt", 1852 / 3600), ("cm/s", 0.01), ("km/h", 1 / 3.6)],
+)
+def test_units_are_converted_to_metres_per_second(tmp_path, units, factor):
+    ds = geographic(units=units)
+    data = load_wind(write(ds, tmp_path / "w.nc"))
+    la, lo = np.meshgrid(data.y, data.x, indexing="ij")
+    np.testing.assert_allclose(data.u_mps, factor * linear_u(la, lo))
+    assert data.units == units
+
+
+def test_unknown_units_are_a_data_error(tmp_path):
+    path = write(geographic(units="furlongs per fortnight"), tmp_path / "w.nc")
+    with pytest.raises(DataError, match="furlongs"):
+        load_wind(path)
+
+
+def test_missing_units_are_an_error_unless_given(tmp_path):
+    path = write(geographic(units=None), tmp_path / "w.nc")
+    with pytest.raises(DataError, match="no 'units'"):
+        load_wind(path)
+    data = load_wind(path, units="knots")
+    la, lo = np.meshgrid(data.y, data.x, indexing="ij")
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo) * 1852 / 3600)
+
+
+@pytest.mark.parametrize("time_name", ["time", "valid_time"])
+def test_the_time_nearest_the_departure_is_used_and_reported(tmp_path, time_name):
+    t = times(4)
+    ds = geographic(extra_dims=[(time_name, t, {})])
+    ds["u"] = ds["u"] + xr.DataArray(np.arange(4.0) * 10, dims=time_name)
+    path = write(ds, tmp_path / "w.nc")
+    data = load_wind(path, departure="2026-12-14T08:00:00Z")  # steps at 00, 06, 12, 18
+    assert data.time_used == "2026-12-14T06:00:00Z"
+    assert data.n_times == 4
+    la, lo = np.meshgrid(data.y, data.x, indexing="ij")
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 10.0)
+
+
+def test_a_departure_with_a_time_zone_is_converted_to_utc(tmp_path):
+    ds = geographic(extra_dims=[("time", times(4), {})])
+    ds["u"] = ds["u"] + xr.DataArray(np.arange(4.0), dims="time")
+    data = load_wind(write(ds, tmp_path / "w.nc"), departure="2026-12-14T22:00:00+10:00")  # 12:00 UTC
+    assert data.time_used == "2026-12-14T12:00:00Z"
+
+
+def test_without_departure_the_first_time_is_used(tmp_path):
+    ds = geographic(extra_dims=[("time", times(3), {})])
+    assert load_wind(write(ds, tmp_path / "w.nc")).time_used == "2026-12-14T00:00:00Z"
+
+
+@pytest.mark.parametrize("departure", ["2026-12-13T23:00:00Z", "2026-12-15T00:00:00Z"])
+def test_departure_outside_the_file_times_is_a_data_error(tmp_path, departure):
+    ds = geographic(extra_dims=[("time", times(4), {})])
+    with pytest.raises(DataError, match="outside the file's times"):
+        load_wind(write(ds, tmp_path / "w.nc"), departure=departure)
+
+
+@pytest.mark.parametrize("level_name", ["level", "pressure_level", "isobaricInhPa", "depth"])
+def test_a_named_level_is_picked_by_value(tmp_path, level_name):
+    levels = np.array([1000.0, 850.0, 500.0])
+    ds = geographic(extra_dims=[(level_name, levels, {})])
+    ds["u"] = ds["u"] + xr.DataArray([0.0, 5.0, 9.0], dims=level_name)
+    path = write(ds, tmp_path / "w.nc")
+    first = load_wind(path)
+    assert first.level == 1000.0 and first.level_name == level_name
+    data = load_wind(path, level=850)
+    la, lo = np.meshgrid(data.y, data.x, indexing="ij")
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 5.0)
+    with pytest.raises(DataError, match="level 700"):
+        load_wind(path, level=700)
+
+
+def _ensemble_file(tmp_path, member_dim="number", n=7, seed=3):
+    rng = np.random.default_rng(seed)
+    ds = geographic(extra_dims=[(member_dim, np.arange(n), {})])
+    ds["u"] = ds["u"] + xr.DataArray(rng.normal(0, 2, ds["u"].shape), dims=ds["u"].dims)
+    ds["v"] = ds["v"] + xr.DataArray(rng.normal(0, 2, ds["v"].shape), dims=ds["v"].dims)
+    return ds, write(ds, tmp_path / "ens.nc")
+
+
+@pytest.mark.parametrize("member_dim", ["number", "member", "realization", "ensemble"])
+def test_an_ensemble_is_reduced_to_mean_and_spread(tmp_path, member_dim):
+    from scipy.stats import circstd
+
+    ds, path = _ensemble_file(tmp_path, member_dim)
+    data = load_wind(path)
+    u, v = ds["u"].values, ds["v"].values  # (members, lat, lon), lat already south-to-north
+    assert data.members == 7 and data.sigma_speed_source == "ensemble"
+    np.testing.assert_allclose(data.u_mps, u.mean(axis=0))
+    np.testing.assert_allclose(data.sigma_speed_mps, np.hypot(u, v).std(axis=0, ddof=1))
+    bearings = np.arctan2(u, v)
+    np.testing.assert_allclose(data.sigma_direction_deg, np.degrees(circstd(bearings, axis=0)), rtol=1e-9)
+
+
+def test_ensemble_mean_only_and_a_single_member(tmp_path):
+    ds, path = _ensemble_file(tmp_path)
+    mean = load_wind(path, ensemble="mean")
+    assert mean.sigma_speed_mps is None and mean.sigma_direction_deg is None
+    one = load_wind(path, ensemble=2)
+    np.testing.assert_allclose(one.u_mps, ds["u"].values[2])
+    assert one.member_used == 2
+    with pytest.raises(DataError, match="out of range"):
+        load_wind(path, ensemble=7)
+
+
+def test_nan_cells_are_masked_in_every_array(tmp_path):
+    ds = geographic(u_name="uo", v_name="vo")
+    ds["uo"][2:4, 0:3] = np.nan
+    data = load_wind(write(ds, tmp_path / "c.nc"))
+    assert data.nan_mask.sum() == 6
+    assert np.all(np.isnan(data.v_mps[data.nan_mask]))
+    assert np.all(np.isfinite(data.u_mps[~data.nan_mask]))
+
+
+def test_explicit_sigma_variables_are_used(tmp_path):
+    ds = geographic()
+    ds["su"] = (ds["u"].dims, np.full(ds["u"].shape, 2.0), {"units": "knots"})
+    ds["sd"] = (ds["u"].dims, np.full(ds["u"].shape, np.radians(10.0)), {"units": "radians"})
+    data = load_wind(write(ds, tmp_path / "w.nc"), sigma_speed="su", sigma_direction="sd")
+    np.testing.assert_allclose(data.sigma_speed_mps, 2.0 * 1852 / 3600)
+    np.testing.assert_allclose(data.sigma_direction_deg, 10.0)
+    assert data.sigma_speed_source == "su"
+
+
+def test_projected_grid_in_km_is_read_in_metres_with_its_crs(tmp_path):
+    x = np.arange(0.0, 50.1, 10.0)
+    y = np.arange(0.0, 40.1, 10.0)
+    ds = xr.Dataset(
+        {
+            "u": (("y", "x"), np.add.outer(y, x), {"units": "m/s", "grid_mapping": "crs"}),
+            "v": (("y", "x"), np.zeros((y.size, x.size)), {"units": "m/s", "grid_mapping": "crs"}),
+            "crs": ((), 0, {"grid_mapping_name": "transverse_mercator", "crs_wkt": "EPSG:32756"}),
+        },
+        coords={
+            "x": ("x", x, {"standard_name": "projection_x_coordinate", "units": "km"}),
+            "y": ("y", y, {"standard_name": "projection_y_coordinate", "units": "km"}),
+        },
+    )
+    data = load_wind(write(ds, tmp_path / "p.nc"))
+    assert not data.is_geographic
+    np.testing.assert_allclose(data.x, x * 1000.0)
+    assert data.crs_wkt == "EPSG:32756"
+    np.testing.assert_allclose(data.u_mps, np.add.outer(y, x))
+
+
+def test_missing_file_names_the_path(tmp_path):
+    with pytest.raises(DataError, match="not found: .*nothere.nc"):
+        load_wind(tmp_path / "nothere.nc")
+
+
+def test_unreadable_file_names_the_path(tmp_path):
+    bad = tmp_path / "garbage.nc"
+    bad.write_bytes(b"this is not netcdf at all" * 10)
+    with pytest.raises(DataError, match="cannot read wind file .*garbage.nc"):
+        load_wind(bad)
+
+
+def test_no_wind_variables_is_a_data_error_listing_the_variables(tmp_path):
+    ds = geographic(u_name="temperature", v_name="humidity")
+    with pytest.raises(DataError, match="no wind or current variables found.*humidity, temperature"):
+        load_wind(write(ds, tmp_path / "w.nc"))
+
+
+def test_named_variable_missing_is_a_data_error(tmp_path):
+    with pytest.raises(DataError, match="'u99'"):
+        load_wind(write(geographic(), tmp_path / "w.nc"), u="u99", v="v")
+
+
+def test_mismatched_u_and_v_shapes_are_a_data_error(tmp_path):
+    ds = geographic()
+    ds = ds.assign(v=ds["v"].isel(lon=slice(0, 4)).rename(lon="lon2"))
+    with pytest.raises(DataError, match="do not have the same grid"):
+        load_wind(write(ds, tmp_path / "w.nc"))
+
+
+def test_an_unknown_dimension_longer_than_one_is_a_data_error(tmp_path):
+    ds = geographic(extra_dims=[("mystery", np.arange(3), {})])
+    with pytest.raises(DataError, match="'mystery'"):
+        load_wind(write(ds, tmp_path / "w.nc"))
+
+
+@pytest.mark.skipif(importlib.util.find_spec("cfgrib") is not None, reason="cfgrib is installed")
+def test_grib_without_the_extra_says_how_to_install_it(tmp_path):
+    path = tmp_path / "forecast.grib2"
+    path.write_bytes(b"GRIB")
+    with pytest.raises(DataError, match=r"windpath\[grib\]"):
+        load_wind(path)
