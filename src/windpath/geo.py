@@ -7,9 +7,9 @@ antimeridian and near the poles, and keeps distances from the centre exact: with
 the centre the scale error across is below 0.06 %, well under a planning cell.  A mission on a
 projected file grid (x/y in metres) is planned in the file's own coordinates.
 
-Wind vectors are rotated from true east/north into the local grid's x/y (the meridian
-convergence of the projection, a degree or two at a few hundred kilometres), then resampled
-bilinearly to the planning cells, with σ of speed and direction.  A cell that touches a missing
+Wind is resampled bilinearly to the planning cells (u, v and the σ of speed and direction),
+then each vector is turned from true east/north into the local x/y (the meridian convergence,
+a degree or two at a few hundred kilometres), keeping its speed.  A cell that touches a missing
 value (land in a current file) becomes an obstacle, and so does one outside the data.
 """
 
@@ -136,6 +136,27 @@ class LocalGrid:
             return self.to_lonlat(x_m, y_m)
         return np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
 
+    def east_north_axes(self, x_m, y_m):
+        """Unit vectors of true east and true north in the local frame at local points.
+
+        Returns (east_x, east_y, north_x, north_y), each shaped like the points: the directions
+        of short steps due east and due north, projected.  The projection is not conformal, so
+        the two are not exactly perpendicular away from the centre (by about 0.01° at 150 km).
+        """
+        x_m, y_m = np.broadcast_arrays(np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64))
+        if not self.is_geographic:
+            one, zero = np.ones(x_m.shape), np.zeros(x_m.shape)
+            return one, zero, zero.copy(), one.copy()
+        lon, lat = self.to_lonlat(x_m, y_m)
+        step = 1e-4  # degrees of arc, about 11 m: a local tangent
+        sign = np.where(lat + step <= 90.0, 1.0, -1.0)
+        xn, yn = self.from_lonlat(lon, lat + sign * step)
+        xe, ye = self.from_lonlat(lon + step / np.maximum(np.cos(np.radians(lat)), 1e-9), lat)
+        nx, ny = sign * (xn - x_m), sign * (yn - y_m)
+        ex, ey = xe - x_m, ye - y_m
+        n_len, e_len = np.hypot(nx, ny), np.hypot(ex, ey)
+        return ex / e_len, ey / e_len, nx / n_len, ny / n_len
+
     def north_bearing_rad(self, x_m, y_m):
         """Bearing of true north in the local frame, radians, at local points (0 on a projected grid)."""
         if not self.is_geographic:
@@ -252,10 +273,14 @@ def resample_wind(
     sigma_dir = np.zeros(shape) if data.sigma_direction_deg is None else interp(data.sigma_direction_deg)
     no_data = ~(np.isfinite(u) & np.isfinite(v) & np.isfinite(sigma_speed) & np.isfinite(sigma_dir)) & ~outside
     bad = no_data | outside
-    theta = grid.north_bearing_rad(xx, yy)
-    # True bearing β becomes β + θ in the local frame: rotate (u, v) clockwise by θ.
-    u_local = u * np.cos(theta) + v * np.sin(theta)
-    v_local = -u * np.sin(theta) + v * np.cos(theta)
+    # Carry the vector on the local images of true east and north, keeping its speed.
+    ex, ey, nx, ny = grid.east_north_axes(xx, yy)
+    u_local = u * ex + v * nx
+    v_local = u * ey + v * ny
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(np.hypot(u_local, v_local) > 0, np.hypot(u, v) / np.hypot(u_local, v_local), 1.0)
+    u_local *= scale
+    v_local *= scale
     for arr in (u_local, v_local, sigma_speed, sigma_dir):
         arr[bad] = 0.0
     wind = WindField(

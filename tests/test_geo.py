@@ -1,0 +1,165 @@
+"""The local projected grid and resampling of wind onto it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyproj
+import pytest
+
+from cf_files import geographic, linear_u, linear_v, write
+from windpath.errors import DataError, InvalidParameterError
+from windpath.geo import LocalGrid, mission_grid, resample_wind
+from windpath.io import WindData, load_wind
+
+GEOD = pyproj.Geod(ellps="WGS84")
+
+
+def test_projection_centre_is_the_geodesic_midpoint():
+    grid = LocalGrid.centred_between((152.0, -27.0), (154.0, -28.5))
+    _, _, d1 = GEOD.inv(152.0, -27.0, grid.lon0_deg, grid.lat0_deg)
+    _, _, d2 = GEOD.inv(154.0, -28.5, grid.lon0_deg, grid.lat0_deg)
+    assert d1 == pytest.approx(d2, rel=1e-9)
+
+
+def test_distances_from_the_centre_are_geodesic_distances():
+    grid = LocalGrid(is_geographic=True, lon0_deg=153.0, lat0_deg=-27.5)
+    lon = np.array([151.0, 153.0, 155.5, 152.2])
+    lat = np.array([-26.0, -29.5, -27.5, -28.9])
+    x, y = grid.from_lonlat(lon, lat)
+    _, _, dist = GEOD.inv(np.full(4, 153.0), np.full(4, -27.5), lon, lat)
+    np.testing.assert_allclose(np.hypot(x, y), dist, rtol=1e-9)
+
+
+def test_to_lonlat_inverts_from_lonlat_across_the_antimeridian():
+    grid = LocalGrid.centred_between((179.5, -17.0), (-179.0, -18.0))
+    lon, lat = np.array([179.5, -179.0, 180.0]), np.array([-17.0, -18.0, -17.5])
+    back_lon, back_lat = grid.to_lonlat(*grid.from_lonlat(lon, lat))
+    np.testing.assert_allclose(np.mod(back_lon, 360), np.mod(lon, 360), atol=1e-9)
+    np.testing.assert_allclose(back_lat, lat, atol=1e-9)
+    x, _ = grid.from_lonlat(np.array([179.5, -179.0]), np.array([-17.0, -18.0]))
+    assert x[1] - x[0] == pytest.approx(GEOD.inv(179.5, -17.0, -179.0, -17.0)[2], rel=0.01)
+
+
+def test_true_north_is_grid_north_on_the_central_meridian_and_turns_away_from_it():
+    grid = LocalGrid(is_geographic=True, lon0_deg=153.0, lat0_deg=-27.5)
+    x, y = grid.from_lonlat(np.array([153.0, 155.0]), np.array([-28.0, -28.0]))
+    theta = np.degrees(grid.north_bearing_rad(x, y))
+    assert theta[0] == pytest.approx(0.0, abs=1e-6)
+    # Meridians converge toward the south pole: east of the centre, true north leans east of grid
+    # north in the south (about Δlon·sin|lat| ≈ 2° · 0.47).
+    assert 0.5 < abs(theta[1]) < 1.5
+
+
+def _data(lat=None, lon=None, tmp_path=None, **kw):
+    return load_wind(write(geographic(lat, lon, **kw), tmp_path / "w.nc"))
+
+
+def test_bilinear_resampling_reproduces_a_linear_field(tmp_path):
+    data = _data(tmp_path=tmp_path)
+    grid = LocalGrid(is_geographic=True, lon0_deg=153.0, lat0_deg=-27.5)
+    local = resample_wind(data, grid, origin_x_m=-60e3, origin_y_m=-40e3, shape=(9, 13), cell_size_m=10e3)
+    xx, yy = local.wind.cell_centres_m()
+    lon, lat = grid.to_lonlat(xx, yy)
+    u, v = linear_u(lat, lon), linear_v(lat, lon)
+    assert not local.blocked.any()
+    # Speed: bilinear is exact on a linear field, and turning the vector keeps its length.
+    np.testing.assert_allclose(local.wind.speed_mps, np.hypot(u, v), atol=1e-9)
+    # Direction: the wind's true bearing, carried by a short geodesic step and projected.
+    bearing = np.degrees(np.arctan2(u, v))
+    lon2, lat2, _ = GEOD.fwd(lon, lat, bearing, np.full(lon.shape, 20.0))
+    x2, y2 = grid.from_lonlat(lon2, lat2)
+    np.testing.assert_allclose(np.arctan2(local.wind.u_mps, local.wind.v_mps), np.arctan2(x2 - xx, y2 - yy), atol=1e-5)
+
+
+def test_a_uniform_east_wind_points_along_the_local_east_line(tmp_path):
+    data = _data(tmp_path=tmp_path, u_func=lambda la, lo: 10.0 + 0 * la, v_func=lambda la, lo: 0 * la)
+    grid = LocalGrid(is_geographic=True, lon0_deg=153.0, lat0_deg=-27.5)
+    local = resample_wind(data, grid, origin_x_m=-150e3, origin_y_m=-100e3, shape=(21, 31), cell_size_m=10e3)
+    xx, yy = local.wind.cell_centres_m()
+    # Independent check: the bearing of a short step due east, projected.
+    lon, lat = grid.to_lonlat(xx, yy)
+    lon2, lat2, _ = GEOD.fwd(lon, lat, np.full(lon.shape, 90.0), np.full(lon.shape, 50.0))
+    x2, y2 = grid.from_lonlat(lon2, lat2)
+    expected = np.arctan2(x2 - xx, y2 - yy)
+    got = np.arctan2(local.wind.u_mps, local.wind.v_mps)
+    np.testing.assert_allclose(got, expected, atol=1e-6)
+
+
+def test_nan_cells_become_blocked_and_hold_no_nan(tmp_path):
+    ds = geographic(u_name="uo", v_name="vo")
+    ds["uo"][3, 4] = np.nan  # lat -27.5, lon 153.0
+    data = load_wind(write(ds, tmp_path / "w.nc"))
+    grid = LocalGrid(is_geographic=True, lon0_deg=153.0, lat0_deg=-27.5)
+    local = resample_wind(data, grid, origin_x_m=-100e3, origin_y_m=-100e3, shape=(21, 21), cell_size_m=10e3)
+    assert local.no_data[10, 10]
+    assert not local.no_data[0, 0]
+    # Only cells within one data spacing (0.5° ≈ 50 km) of the missing point are affected.
+    xx, yy = local.wind.cell_centres_m()
+    assert np.all(np.hypot(xx, yy)[local.no_data] < 80e3)
+    assert np.all(np.isfinite(local.wind.u_mps))
+    assert np.all(local.wind.u_mps[local.no_data] == 0.0)
+
+
+def test_cells_outside_the_data_are_marked_outside(tmp_path):
+    data = _data(tmp_path=tmp_path)  # lon 151..155
+    grid = LocalGrid(is_geographic=True, lon0_deg=155.0, lat0_deg=-27.5)
+    local = resample_wind(data, grid, origin_x_m=-50e3, origin_y_m=0.0, shape=(2, 11), cell_size_m=10e3)
+    assert local.outside[0, -1] and not local.outside[0, 0]
+    assert np.all(local.blocked[local.outside])
+
+
+def test_mission_grid_covers_both_points_with_the_margin_and_centres_the_start(tmp_path):
+    data = _data(tmp_path=tmp_path)
+    grid = LocalGrid.centred_between((152.5, -27.0), (153.5, -28.0))
+    start = np.array(grid.from_lonlat(152.5, -27.0), dtype=float)
+    goal = np.array(grid.from_lonlat(153.5, -28.0), dtype=float)
+    ox, oy, (rows, cols) = mission_grid(data, grid, [start, goal], 2000.0, 10e3)
+    xs = ox + np.arange(cols) * 2000.0
+    ys = oy + np.arange(rows) * 2000.0
+    assert np.min(np.abs(xs - start[0])) < 1e-6 and np.min(np.abs(ys - start[1])) < 1e-6
+    for p in (start, goal):
+        assert xs[0] <= p[0] - 10e3 and xs[-1] >= p[0] + 10e3 - 2000.0
+        assert ys[0] <= p[1] - 10e3 and ys[-1] >= p[1] + 10e3 - 2000.0
+
+
+def test_mission_grid_is_trimmed_to_the_data(tmp_path):
+    data = _data(tmp_path=tmp_path)  # lat -29..-26
+    grid = LocalGrid.centred_between((153.0, -26.2), (153.0, -26.8))
+    pts = [grid.from_lonlat(153.0, -26.2), grid.from_lonlat(153.0, -26.8)]
+    ox, oy, (rows, cols) = mission_grid(data, grid, pts, 5000.0, 200e3)
+    lon, lat = grid.to_lonlat(ox, oy + (rows - 1) * 5000.0)
+    assert lat <= -26.0 + 0.05  # the top row stops at the data's northern edge
+
+
+def test_too_many_cells_is_an_invalid_parameter(tmp_path):
+    data = _data(tmp_path=tmp_path)
+    grid = LocalGrid.centred_between((152.0, -27.0), (154.0, -28.0))
+    with pytest.raises(InvalidParameterError, match="larger cell_size_m"):
+        mission_grid(data, grid, [(-1e5, 0.0), (1e5, 0.0)], 50.0, 50e3)
+
+
+def test_projected_grid_is_the_identity_and_has_no_lonlat_without_crs():
+    grid = LocalGrid.projected(None)
+    x, y = grid.from_source(5.0, 7.0)
+    assert (float(x), float(y)) == (5.0, 7.0)
+    assert not grid.has_lonlat
+    with pytest.raises(DataError, match="no coordinate reference system"):
+        grid.to_lonlat(0.0, 0.0)
+
+
+def test_projected_grid_with_a_crs_converts_to_lonlat():
+    grid = LocalGrid.projected("EPSG:32756")
+    lon, lat = grid.to_lonlat(500000.0, 10000000.0 - 3_000_000.0)
+    assert float(lon) == pytest.approx(153.0, abs=1e-9)  # zone 56's central meridian
+    assert float(lat) < -26.0
+
+
+def test_resampling_a_projected_grid_needs_no_rotation():
+    x = np.arange(0.0, 10001.0, 1000.0)
+    y = np.arange(0.0, 8001.0, 1000.0)
+    u = np.add.outer(0 * y, x / 1000.0)
+    data = WindData(u, np.ones_like(u), None, None, y, x, False, "mem", "u", "v")
+    local = resample_wind(data, LocalGrid.projected(), origin_x_m=250.0, origin_y_m=0.0, shape=(9, 10), cell_size_m=1000.0)
+    xx, _ = local.wind.cell_centres_m()
+    np.testing.assert_allclose(local.wind.u_mps, xx / 1000.0)
+    np.testing.assert_allclose(local.wind.v_mps, 1.0)
