@@ -66,3 +66,40 @@ def times(n=4, start="2026-12-14T00:00", freq="6h"):
 def write(ds: xr.Dataset, path) -> str:
     ds.to_netcdf(path)
     return str(path)
+
+
+def write_grib(path, lat, lon, fields: dict, *, date=20261214, steps_h=(0, 6)) -> str:
+    """A GRIB2 file (ecCodes) with one message per field and step; ``fields`` maps shortName to
+    a function (lat, lon) -> values.  ``lat`` is written north to south, as GRIB usually is.
+    The value of each step adds ``step`` (hours) so steps can be told apart."""
+    import eccodes
+
+    lat = np.sort(np.asarray(lat, dtype=float))[::-1]
+    lon = np.asarray(lon, dtype=float)
+    la, lo = np.meshgrid(lat, lon, indexing="ij")
+    step = float(lat[0] - lat[1])
+    with open(path, "wb") as fh:
+        for hours in steps_h:
+            for short_name, func in fields.items():
+                gid = eccodes.codes_grib_new_from_samples("regular_ll_sfc_grib2")
+                settings = {
+                    "Ni": lon.size,
+                    "Nj": lat.size,
+                    "latitudeOfFirstGridPointInDegrees": lat[0],
+                    "longitudeOfFirstGridPointInDegrees": lon[0],
+                    "latitudeOfLastGridPointInDegrees": lat[-1],
+                    "longitudeOfLastGridPointInDegrees": lon[-1],
+                    "iDirectionIncrementInDegrees": float(lon[1] - lon[0]),
+                    "jDirectionIncrementInDegrees": step,
+                    "dataDate": date,
+                    "dataTime": 0,
+                    "stepUnits": 1,
+                    "step": hours,
+                }
+                for key, value in settings.items():
+                    eccodes.codes_set(gid, key, value)
+                eccodes.codes_set_string(gid, "shortName", short_name)
+                eccodes.codes_set_values(gid, (func(la, lo) + hours).ravel())
+                eccodes.codes_write(gid, fh)
+                eccodes.codes_release(gid)
+    return str(path)

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import importlib.util
+import sys
 
 import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
 
-from cf_files import geographic, linear_u, linear_v, times, write
+from cf_files import geographic, linear_u, linear_v, times, write, write_grib
 from windpath.errors import DataError
 from windpath.io import load_wind
 
@@ -302,9 +303,24 @@ def test_an_unknown_dimension_longer_than_one_is_a_data_error(tmp_path):
         load_wind(write(ds, tmp_path / "w.nc"))
 
 
-@pytest.mark.skipif(importlib.util.find_spec("cfgrib") is not None, reason="cfgrib is installed")
-def test_grib_without_the_extra_says_how_to_install_it(tmp_path):
+def test_grib_without_the_extra_says_how_to_install_it(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "cfgrib", None)  # import cfgrib now raises ImportError
     path = tmp_path / "forecast.grib2"
     path.write_bytes(b"GRIB")
     with pytest.raises(DataError, match=r"windpath\[grib\]"):
         load_wind(path)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("cfgrib") is None, reason="the grib extra is not installed")
+def test_grib_file_reads_like_netcdf_and_picks_the_step_nearest_departure(tmp_path):
+    lat = np.arange(-29.0, -25.99, 0.5)
+    lon = np.arange(151.0, 155.01, 0.5)
+    path = write_grib(tmp_path / "f.grib2", lat, lon, {"10u": linear_u, "10v": linear_v}, steps_h=(0, 6, 12))
+    data = load_wind(path, departure="2026-12-14T07:00:00Z")
+    assert (data.u_name, data.v_name) == ("u10", "v10")
+    assert data.time_used == "2026-12-14T06:00:00Z" and data.n_times == 3
+    assert np.all(np.diff(data.y) > 0)
+    la, lo = np.meshgrid(data.y, data.x, indexing="ij")
+    # GRIB packs values (here 16 bits over the field's range), so compare to the packing step.
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 6.0, atol=1e-3)
+    np.testing.assert_allclose(data.v_mps, linear_v(la, lo) + 6.0, atol=1e-3)

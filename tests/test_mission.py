@@ -72,7 +72,7 @@ def test_toml_datetimes_and_relative_paths_work_from_another_directory(tmp_path,
     (tmp_path / "sub").mkdir()
     _wind(tmp_path / "sub")
     text = BASE.format(wind="", vehicle="", mission="", planner="").replace('"2026-12-14T06:00:00Z"', "2026-12-14T12:00:00Z")
-    path = _mission(tmp_path / "sub", text)
+    _mission(tmp_path / "sub", text)
     monkeypatch.chdir(tmp_path)
     m = load_mission("sub/m.toml")
     assert m.wind_time_used == "2026-12-14T12:00:00Z"
