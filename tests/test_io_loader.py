@@ -324,3 +324,34 @@ def test_grib_file_reads_like_netcdf_and_picks_the_step_nearest_departure(tmp_pa
     # GRIB packs values (here 16 bits over the field's range), so compare to the packing step.
     np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 6.0, atol=1e-3)
     np.testing.assert_allclose(data.v_mps, linear_v(la, lo) + 6.0, atol=1e-3)
+
+
+def test_reading_a_region_gives_the_same_values_as_the_whole_file(tmp_path):
+    lon = np.arange(0.0, 359.9, 2.0)
+    lat = np.arange(-60.0, 60.1, 2.0)
+    path = write(geographic(lat=lat, lon=lon, lon_values=lon), tmp_path / "g.nc")
+    whole = load_wind(path, centre_lon=-170.0)
+    part = load_wind(path, centre_lon=-170.0, region_lonlat=(175.0, 195.0, -31.0, -20.0))
+    # One point beyond each side: lon 174..196, lat -32..-18.
+    np.testing.assert_allclose(part.x, np.arange(174.0, 196.1, 2.0))
+    np.testing.assert_allclose(part.y, np.arange(-32.0, -17.9, 2.0))
+    cols = np.searchsorted(whole.x, part.x)
+    rows = np.searchsorted(whole.y, part.y)
+    np.testing.assert_array_equal(part.u_mps, whole.u_mps[np.ix_(rows, cols)])
+    assert part.file_extent == whole.extent
+    with pytest.raises(DataError, match="does not overlap"):
+        load_wind(path, region_lonlat=(0.0, 10.0, 70.0, 80.0))
+
+
+def test_a_region_between_two_grid_points_keeps_the_two_around_it(tmp_path):
+    path = write(geographic(), tmp_path / "w.nc")  # lat -29..-26 and lon 151..155, step 0.5
+    part = load_wind(path, region_lonlat=(152.1, 152.2, -27.4, -27.3))
+    np.testing.assert_allclose(part.x, [152.0, 152.5])
+    np.testing.assert_allclose(part.y, [-27.5, -27.0])
+
+
+def test_a_region_given_in_the_other_longitude_convention_is_found(tmp_path):
+    lon = np.arange(170.0, 190.01, 1.0)
+    path = write(geographic(lon=lon, lon_values=lon), tmp_path / "w.nc")
+    part = load_wind(path, region_lonlat=(-178.5, -176.5, -28.0, -27.0))  # 181.5 .. 183.5
+    np.testing.assert_allclose(part.x, [181.0, 182.0, 183.0, 184.0])

@@ -224,3 +224,20 @@ def test_a_projected_mission_uses_x_and_y_metres(tmp_path):
     assert m.wind.origin_x_m == pytest.approx(1000.0) and m.wind.origin_y_m == pytest.approx(1000.0)
     with pytest.raises(DataError, match="lat/lon|projected grid with no named CRS"):
         load_mission(_mission(tmp_path, text.replace("x_m = 5000.0, y_m = 5000.0", "lat = 1.0, lon = 1.0").replace("x_m = 30000.0, y_m = 20000.0", "lat = 1.1, lon = 1.1")))
+
+
+def test_a_mission_across_the_antimeridian_reads_only_its_region_of_a_global_file(tmp_path):
+    lon = np.arange(0.0, 359.9, 1.0)
+    lat = np.arange(-40.0, 0.1, 1.0)
+    ds = geographic(lat=lat, lon=lon, lon_values=lon, u_func=lambda la, lo: 5.0 + 0 * la, v_func=lambda la, lo: 0 * la)
+    write(ds, tmp_path / "wind.nc")
+    text = BASE.format(wind="", vehicle="", mission="", planner="").replace('departure = "2026-12-14T06:00:00Z"\n', "")
+    text = text.replace("lat = -27.5, lon = 152.5", "lat = -17.0, lon = 179.5").replace("lat = -27.9, lon = 153.3", "lat = -18.0, lon = -179.0")
+    text = text.replace("cell_size_m = 2000.0", "cell_size_m = 5000.0")
+    m = load_mission(_mission(tmp_path, text))
+    assert not m.blocked.any()
+    assert m.wind_data.shape[1] < 20  # a few degrees of longitude, not 360
+    assert m.wind_data.x[0] < 180.0 < m.wind_data.x[-1]
+    # Goal east of start across the date line: its x is ~160 km east.
+    assert 150e3 < m.goal_xy_m[0] - m.start_xy_m[0] < 170e3
+    np.testing.assert_allclose(m.wind.speed_mps, 5.0)

@@ -343,6 +343,23 @@ def _default_margin(cell_size_m: float, start_m, goal_m) -> float:
     return max(10.0 * cell_size_m, 0.25 * distance)
 
 
+def _lonlat_box(grid: LocalGrid, box_m, lon_ref: float):
+    """(lon_min, lon_max, lat_min, lat_max) covering a local rectangle, longitudes kept
+    continuous near ``lon_ref`` (so a box across the antimeridian is not the whole world)."""
+    x0, x1, y0, y1 = box_m
+    t = np.linspace(0.0, 1.0, 33)
+    xs = np.concatenate([x0 + (x1 - x0) * t, np.full(t.size, x1), x1 - (x1 - x0) * t, np.full(t.size, x0)])
+    ys = np.concatenate([np.full(t.size, y0), y0 + (y1 - y0) * t, np.full(t.size, y1), y1 - (y1 - y0) * t])
+    lon, lat = grid.to_lonlat(xs, ys)
+    lon = lon_ref + (np.mod(lon - lon_ref + 180.0, 360.0) - 180.0)
+    lat_min, lat_max = float(lat.min()), float(lat.max())
+    # A box around a pole holds every longitude.
+    x_origin, y_origin = grid.from_lonlat(0.0, 90.0 if lat_max > 0 else -90.0)
+    if x0 <= float(x_origin) <= x1 and y0 <= float(y_origin) <= y1:
+        return (-180.0, 540.0, lat_min if lat_max > 0 else -90.0, 90.0 if lat_max > 0 else lat_max)
+    return (float(lon.min()), float(lon.max()), lat_min, lat_max)
+
+
 # ---- the loader ----------------------------------------------------------------------------------
 def load_mission(path) -> Mission:
     """Read a mission TOML file and build its planning grid.
@@ -402,6 +419,21 @@ def load_mission(path) -> Mission:
     if departure is not None:
         departure_iso = str(np.datetime_as_string(parse_time(departure), unit="s")) + "Z"
 
+    # The local frame and the grid's reach are known before the file is read, so only the
+    # region the mission needs is read (a global forecast is hundreds of megabytes).
+    cell = planner.cell_size_m
+    if start_kind == "lonlat":
+        grid = LocalGrid.centred_between(start_raw, goal_raw)
+        start_m = tuple(float(c) for c in grid.from_lonlat(*start_raw))
+        goal_m = tuple(float(c) for c in grid.from_lonlat(*goal_raw))
+    else:
+        start_m, goal_m = tuple(start_raw), tuple(goal_raw)
+    margin = planner.margin_m if planner.margin_m is not None else _default_margin(cell, start_m, goal_m)
+    reach = margin + 2.0 * cell
+    xy = np.array([start_m, goal_m])
+    region_xy = (xy[:, 0].min() - reach, xy[:, 0].max() + reach, xy[:, 1].min() - reach, xy[:, 1].max() + reach)
+    region_lonlat = _lonlat_box(grid, region_xy, start_raw[0]) if start_kind == "lonlat" else None
+
     data = load_wind(
         wind_file,
         u=wind_t.get("u"),
@@ -413,21 +445,20 @@ def load_mission(path) -> Mission:
         ensemble=ensemble,
         units=wind_t.get("units"),
         centre_lon=start_raw[0] if start_kind == "lonlat" else None,
+        region_lonlat=region_lonlat,
+        region_xy=region_xy if start_kind == "xy" else None,
     )
 
     # ---- frame and positions
+    x0, x1, y0, y1 = data.file_extent
     if data.is_geographic:
         if start_kind != "lonlat":
             raise DataError("the wind file is a latitude/longitude grid: give start and goal as { lat = ..., lon = ... }")
         for name, (lon, lat) in (("start", start_raw), ("goal", goal_raw)):
             if not data.contains(lon, lat):
-                x0, x1, y0, y1 = data.extent
                 raise DataError(
                     f"{name} (lat {lat}, lon {lon}) is outside the wind data (lat {y0:g} .. {y1:g}, lon {x0:g} .. {x1:g})"
                 )
-        grid = LocalGrid.centred_between(start_raw, goal_raw)
-        start_m = tuple(float(c) for c in grid.from_lonlat(*start_raw))
-        goal_m = tuple(float(c) for c in grid.from_lonlat(*goal_raw))
     else:
         grid = LocalGrid.projected(data.crs_wkt)
         if start_kind == "lonlat":
@@ -437,17 +468,13 @@ def load_mission(path) -> Mission:
                 )
             start_m = tuple(float(c) for c in grid.from_lonlat(*start_raw))
             goal_m = tuple(float(c) for c in grid.from_lonlat(*goal_raw))
-        else:
-            start_m, goal_m = tuple(start_raw), tuple(goal_raw)
+            margin = planner.margin_m if planner.margin_m is not None else _default_margin(cell, start_m, goal_m)
         for name, (x, y) in (("start", start_m), ("goal", goal_m)):
             if not data.contains(x, y):
-                x0, x1, y0, y1 = data.extent
                 raise DataError(
                     f"{name} (x {x:g} m, y {y:g} m) is outside the wind data (x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g})"
                 )
 
-    cell = planner.cell_size_m
-    margin = planner.margin_m if planner.margin_m is not None else _default_margin(cell, start_m, goal_m)
     try:
         origin_x, origin_y, shape = mission_grid(data, grid, [start_m, goal_m], cell, margin)
     except InvalidParameterError as exc:

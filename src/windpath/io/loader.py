@@ -58,9 +58,40 @@ def open_wind_dataset(path):
 
 
 # ---- the loader -----------------------------------------------------------------------------
-def _extract(ds, var, by_kind, time_index, level_index, member):
-    """The variable at one time and level as (ny, nx), or (members, ny, nx) when members are kept."""
-    sel = {}
+def _region_indices(x, y, region, geographic):
+    """Indices of the x and y points inside ``region`` = (x_min, x_max, y_min, y_max), plus one
+    point beyond each side so that bilinear interpolation reaches the region's edge."""
+    x_min, x_max, y_min, y_max = (float(r) for r in region)
+    if not (x_min <= x_max and y_min <= y_max):
+        raise DataError(f"region {region} must be (x_min, x_max, y_min, y_max) with min <= max")
+    if geographic and x_max - x_min < 360.0:
+        # Move the region by whole turns to lie nearest the axis (its longitudes may be -180..180,
+        # 0..360 or run past 180 across the antimeridian).
+        turns = np.round(((x[0] + x[-1]) / 2.0 - (x_min + x_max) / 2.0) / 360.0)
+        x_min, x_max = x_min + 360.0 * turns, x_max + 360.0 * turns
+    elif geographic:
+        x_min, x_max = -np.inf, np.inf
+
+    def inside(axis, lo, hi):
+        if hi < axis[0] or lo > axis[-1]:
+            return None
+        first = int(np.searchsorted(axis, lo, side="left"))  # first point >= lo
+        last = int(np.searchsorted(axis, hi, side="right")) - 1  # last point <= hi
+        return np.arange(max(first - 1, 0), min(last + 1, axis.size - 1) + 1)
+
+    keep_x = inside(x, x_min, x_max)
+    keep_y = inside(y, y_min, y_max)
+    if keep_x is None or keep_y is None:
+        raise DataError(
+            f"the region {tuple(region)} does not overlap the data (x {x[0]:g} .. {x[-1]:g}, y {y[0]:g} .. {y[-1]:g})"
+        )
+    return keep_x, keep_y
+
+
+def _extract(ds, var, by_kind, time_index, level_index, member, where):
+    """The variable at one time and level as (ny, nx), or (members, ny, nx) when members are kept;
+    ``where`` maps the y and x dimensions to the indices to read, in output order."""
+    sel = dict(where)
     if time_index is not None:
         sel[by_kind["time"]] = time_index
     if level_index is not None:
@@ -78,14 +109,14 @@ def _extract(ds, var, by_kind, time_index, level_index, member):
     return np.asarray(out.transpose(*lead, ykey, xkey).values, dtype=np.float64)
 
 
-def _speed_values(ds, var, by_kind, t, lev, member, units_override):
-    values = _extract(ds, var, by_kind, t, lev, member)
+def _speed_values(ds, var, by_kind, t, lev, member, units_override, where):
+    values = _extract(ds, var, by_kind, t, lev, member, where)
     units = units_override if units_override is not None else var.attrs.get("units")
     return values * speed_factor_to_mps(units, str(var.name)), units
 
 
-def _direction_values(ds, var, by_kind, t, lev, member):
-    values = _extract(ds, var, by_kind, t, lev, member)
+def _direction_values(ds, var, by_kind, t, lev, member, where):
+    values = _extract(ds, var, by_kind, t, lev, member, where)
     units = attr(var, "units")
     if units in N.DEGREE_UNITS or units == "":
         return values
@@ -106,6 +137,8 @@ def load_wind(
     ensemble: str | int = "spread",
     units: str | None = None,
     centre_lon: float | None = None,
+    region_lonlat: tuple[float, float, float, float] | None = None,
+    region_xy: tuple[float, float, float, float] | None = None,
 ) -> WindData:
     """Read one wind (or current) field from a NetCDF or GRIB file.
 
@@ -122,6 +155,10 @@ def load_wind(
             member index.
         units: units of u and v when the file's attribute is missing or wrong.
         centre_lon: longitude the mission is near, so a global grid is cut far from it.
+        region_lonlat, region_xy: (x_min, x_max, y_min, y_max) to read, in degrees (lon, lat)
+            on a geographic grid or in metres on a projected grid (the one that does not match
+            the file is ignored), so that only the part a mission needs leaves the disk; one
+            point beyond each side is kept for interpolation.  Default: the whole file.
     """
     if not (ensemble in ("spread", "mean") or (isinstance(ensemble, int) and not isinstance(ensemble, bool))):
         raise DataError(f"ensemble must be \"spread\", \"mean\" or a member number, got {ensemble!r}")
@@ -147,30 +184,6 @@ def load_wind(
                 raise DataError(f"member {ensemble} is out of range: the file has {n_members} members (0 .. {n_members - 1})")
         member = ensemble if isinstance(ensemble, int) else None
 
-        u_vals, u_units = _speed_values(ds, u_var, by_kind, t_index, lev_index, member, units)
-        v_vals, _ = _speed_values(ds, v_var, by_kind, t_index, lev_index, member, units)
-        sigma = {"speed": None, "direction": None}
-        sources = {"speed": None, "direction": None}
-        if u_vals.ndim == 3:
-            u_vals, v_vals, s_s, s_d = ensemble_mean_and_spread(u_vals, v_vals)
-            if ensemble == "spread" and n_members > 1:
-                sigma = {"speed": s_s, "direction": s_d}
-                sources = {"speed": "ensemble", "direction": "ensemble"}
-        for name, kind in ((sigma_speed, "speed"), (sigma_direction, "direction")):
-            if name is None:
-                continue
-            if name not in ds.variables:
-                raise DataError(f"sigma variable {name!r} ({kind}) is not in the file")
-            var = ds[name]
-            if var.dims != u_var.dims:
-                raise DataError(f"sigma variable {name!r} has dims {list(var.dims)}, not those of u {list(u_var.dims)}")
-            if kind == "speed":
-                values, _ = _speed_values(ds, var, by_kind, t_index, lev_index, member, None)
-            else:
-                values = _direction_values(ds, var, by_kind, t_index, lev_index, member)
-            sigma[kind] = values.mean(axis=0) if values.ndim == 3 else values
-            sources[kind] = name
-
         ykey = by_kind.get("lat", by_kind.get("y"))
         xkey = by_kind.get("lon", by_kind.get("x"))
         crs = None
@@ -187,15 +200,42 @@ def load_wind(
             crs = crs_wkt(ds, u_var)
         y_index = np.argsort(y)
         y = y[y_index]
+        file_extent = (float(x[0]), float(x[-1]), float(y[0]), float(y[-1]))
+        region = region_lonlat if geographic else region_xy
+        if region is not None:
+            keep_x, keep_y = _region_indices(x, y, region, geographic)
+            x, x_index, y, y_index = x[keep_x], x_index[keep_x], y[keep_y], y_index[keep_y]
+        where = {ykey: y_index, xkey: x_index}
 
-        def arrange(a):
-            return None if a is None else a[np.ix_(y_index, x_index)]
+        u_vals, u_units = _speed_values(ds, u_var, by_kind, t_index, lev_index, member, units, where)
+        v_vals, _ = _speed_values(ds, v_var, by_kind, t_index, lev_index, member, units, where)
+        sigma = {"speed": None, "direction": None}
+        sources = {"speed": None, "direction": None}
+        if u_vals.ndim == 3:
+            u_vals, v_vals, s_s, s_d = ensemble_mean_and_spread(u_vals, v_vals)
+            if ensemble == "spread" and n_members > 1:
+                sigma = {"speed": s_s, "direction": s_d}
+                sources = {"speed": "ensemble", "direction": "ensemble"}
+        for name, kind in ((sigma_speed, "speed"), (sigma_direction, "direction")):
+            if name is None:
+                continue
+            if name not in ds.variables:
+                raise DataError(f"sigma variable {name!r} ({kind}) is not in the file")
+            var = ds[name]
+            if var.dims != u_var.dims:
+                raise DataError(f"sigma variable {name!r} has dims {list(var.dims)}, not those of u {list(u_var.dims)}")
+            if kind == "speed":
+                values, _ = _speed_values(ds, var, by_kind, t_index, lev_index, member, None, where)
+            else:
+                values = _direction_values(ds, var, by_kind, t_index, lev_index, member, where)
+            sigma[kind] = values.mean(axis=0) if values.ndim == 3 else values
+            sources[kind] = name
 
         return WindData(
-            u_mps=arrange(u_vals),
-            v_mps=arrange(v_vals),
-            sigma_speed_mps=arrange(sigma["speed"]),
-            sigma_direction_deg=arrange(sigma["direction"]),
+            u_mps=u_vals,
+            v_mps=v_vals,
+            sigma_speed_mps=sigma["speed"],
+            sigma_direction_deg=sigma["direction"],
             y=y,
             x=x,
             is_geographic=geographic,
@@ -216,4 +256,5 @@ def load_wind(
             crs_wkt=crs,
             alternatives=tuple(others),
             global_longitude=is_global,
+            file_extent=file_extent,
         )

@@ -45,6 +45,7 @@ class WindData:
         crs_wkt: the projected grid's coordinate reference system (WKT) when the file names one.
         alternatives: other (u, v) pairs found in the file and not used.
         global_longitude: True when the longitudes wrap around the whole earth.
+        file_extent: (x_min, x_max, y_min, y_max) of the whole file when only a region was read.
     """
 
     u_mps: np.ndarray
@@ -71,6 +72,7 @@ class WindData:
     crs_wkt: str | None = None
     alternatives: tuple[tuple[str, str], ...] = field(default=())
     global_longitude: bool = False
+    file_extent: tuple[float, float, float, float] | None = None
 
     def __post_init__(self) -> None:
         u, v = _frozen(self.u_mps), _frozen(self.v_mps)
@@ -107,6 +109,8 @@ class WindData:
         object.__setattr__(self, "alternatives", tuple(tuple(p) for p in self.alternatives))
         object.__setattr__(self, "times", tuple(str(t) for t in self.times))
         object.__setattr__(self, "levels", tuple(float(x) for x in self.levels))
+        if self.file_extent is None:
+            object.__setattr__(self, "file_extent", self.extent)
 
     @property
     def shape(self) -> tuple[int, int]:
