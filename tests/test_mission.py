@@ -241,3 +241,22 @@ def test_a_mission_across_the_antimeridian_reads_only_its_region_of_a_global_fil
     # Goal east of start across the date line: its x is ~160 km east.
     assert 150e3 < m.goal_xy_m[0] - m.start_xy_m[0] < 170e3
     np.testing.assert_allclose(m.wind.speed_mps, 5.0)
+
+
+def test_a_preset_unknown_to_the_marine_registry_is_looked_up_in_the_aircraft_one(tmp_path, monkeypatch):
+    import sys
+    import types
+
+    from windpath.errors import InvalidParameterError
+    from windpath.vehicle import Vehicle
+
+    def vehicle_from_preset(name):
+        if name == "test-plane":
+            return Vehicle(airspeed_mps=25.0, name="test-plane")
+        raise InvalidParameterError(f"unknown vehicle preset {name!r}; known presets: test-plane")
+
+    monkeypatch.setitem(sys.modules, "windpath.presets", types.SimpleNamespace(vehicle_from_preset=vehicle_from_preset))
+    text = _base(tmp_path).read_text().replace('preset = "paper"', 'preset = "test-plane"')
+    assert load_mission(_mission(tmp_path, text)).vehicle.airspeed_mps == 25.0
+    with pytest.raises(DataError, match="test-plane.*marine presets: .*slocum-glider"):
+        load_mission(_mission(tmp_path, text.replace("test-plane", "zeppelin")))

@@ -27,6 +27,7 @@ Example::
 from __future__ import annotations
 
 import datetime as _dt
+import importlib
 import math
 import tomllib
 from dataclasses import dataclass, field, replace
@@ -39,7 +40,7 @@ from .geo import LocalGrid, mission_grid, resample_wind
 from .io.loader import load_wind, parse_time
 from .io.winddata import WindData
 from .nofly import load_no_fly, no_fly_mask, zone_containing
-from .presets_marine import vehicle_from_preset
+from .presets_marine import preset_names, vehicle_from_preset
 from .vehicle import Vehicle
 from .wind import WindField
 
@@ -298,10 +299,28 @@ def _resolve(base: Path, value, what: str) -> Path:
     return p if p.is_absolute() else base / p
 
 
+def _preset(name) -> Vehicle:
+    """A preset from the marine registry, else from the aircraft registry ``windpath.presets``
+    when that module is installed."""
+    if not isinstance(name, str):
+        raise InvalidParameterError(f"preset must be a name (a string), got {name!r}")
+    try:
+        return vehicle_from_preset(name)
+    except InvalidParameterError as marine_error:
+        try:
+            aircraft = importlib.import_module("windpath.presets")
+        except ModuleNotFoundError:
+            raise marine_error from None
+        try:
+            return aircraft.vehicle_from_preset(name)
+        except InvalidParameterError as exc:
+            raise InvalidParameterError(f"{exc}; marine presets: {', '.join(preset_names())}") from None
+
+
 def _vehicle(table: dict) -> Vehicle:
     overrides = {k: v for k, v in table.items() if k != "preset"}
     try:
-        base = vehicle_from_preset(table["preset"]) if "preset" in table else None
+        base = _preset(table["preset"]) if "preset" in table else None
         for k, v in overrides.items():
             if k == "name":
                 if not isinstance(v, str):
