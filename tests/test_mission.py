@@ -260,3 +260,16 @@ def test_a_preset_unknown_to_the_marine_registry_is_looked_up_in_the_aircraft_on
     assert load_mission(_mission(tmp_path, text)).vehicle.airspeed_mps == 25.0
     with pytest.raises(DataError, match="test-plane.*marine presets: .*slocum-glider"):
         load_mission(_mission(tmp_path, text.replace("test-plane", "zeppelin")))
+
+
+def test_metric_positions_on_a_geographic_file_are_refused(tmp_path):
+    text = _base(tmp_path).read_text()
+    text = text.replace("lat = -27.5, lon = 152.5", "x_m = 0.0, y_m = 0.0").replace("lat = -27.9, lon = 153.3", "x_m = 9000.0, y_m = 0.0")
+    with pytest.raises(DataError, match="latitude/longitude grid: give start and goal as"):
+        load_mission(_mission(tmp_path, text))
+
+
+def test_a_point_with_other_keys_lists_the_allowed_ones(tmp_path):
+    text = _base(tmp_path).read_text().replace("lat = -27.5, lon = 152.5", "lat = -27.5, lon = 152.5, alt = 100")
+    with pytest.raises(DataError, match="allowed: lat and lon, or x_m and y_m"):
+        load_mission(_mission(tmp_path, text))

@@ -38,7 +38,7 @@ def open_wind_dataset(path):
     if path.suffix.lower() in GRIB_SUFFIXES:
         try:
             import cfgrib  # noqa: F401  (an optional extra; only GRIB files need it)
-        except ImportError as exc:
+        except (ImportError, RuntimeError, OSError) as exc:  # cfgrib raises RuntimeError without ecCodes
             raise DataError(
                 f"{path} is a GRIB file; reading GRIB needs the optional extra: pip install 'windpath[grib]'"
             ) from exc
