@@ -63,3 +63,18 @@ def test_auv_example_blocks_land(example_dir):
     # The current outruns a glider somewhere: such cells must still be finite numbers.
     g = load_mission(example_dir / "moreton_glider.toml")
     assert g.wind.speed_mps.max() > g.vehicle.airspeed_mps
+
+
+def test_a_plan_on_the_auv_example_reaches_the_goal_without_crossing_land(example_dir):
+    from windpath.objectives.paper import build_paper_mdp
+    from windpath.paths import most_likely_path
+    from windpath.solvers import value_iteration
+
+    m = load_mission(example_dir / "moreton_auv.toml")
+    mdp = build_paper_mdp(m.wind, m.vehicle, m.goal_cell, m.planner.paper_objective(), m.blocked)
+    path = most_likely_path(mdp, value_iteration(mdp, tolerance=1e-6), m.start_cell)
+    assert path.reached
+    rows, cols = path.cells[:, 0], path.cells[:, 1]
+    assert not m.blocked[rows, cols].any()
+    lon, lat = m.cell_lonlat(path.cells[-1:])
+    assert abs(lon[0] - 154.05) < 0.02 and abs(lat[0] + 27.05) < 0.02

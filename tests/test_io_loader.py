@@ -355,3 +355,15 @@ def test_a_region_given_in_the_other_longitude_convention_is_found(tmp_path):
     path = write(geographic(lon=lon, lon_values=lon), tmp_path / "w.nc")
     part = load_wind(path, region_lonlat=(-178.5, -176.5, -28.0, -27.0))  # 181.5 .. 183.5
     np.testing.assert_allclose(part.x, [181.0, 182.0, 183.0, 184.0])
+
+
+def test_a_curvilinear_grid_is_refused_with_a_clear_message(tmp_path):
+    y, x = np.arange(4.0), np.arange(5.0)
+    lat2d = -27.0 + 0.1 * np.add.outer(y, 0.2 * x)
+    lon2d = 153.0 + 0.1 * np.add.outer(0.2 * y, x)
+    ds = xr.Dataset(
+        {"u": (("y", "x"), np.ones((4, 5)), {"units": "m/s"}), "v": (("y", "x"), np.ones((4, 5)), {"units": "m/s"})},
+        coords={"nav_lat": (("y", "x"), lat2d, {"standard_name": "latitude"}), "nav_lon": (("y", "x"), lon2d, {"standard_name": "longitude"})},
+    )
+    with pytest.raises(DataError, match="curvilinear"):
+        load_wind(write(ds, tmp_path / "c.nc"))

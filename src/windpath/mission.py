@@ -142,13 +142,13 @@ class PlannerSettings:
         return 0.95 if self.objective == "paper" else 1.0
 
     def paper_objective(self):
-        """The settings as a :class:`windpath.objectives.paper.PaperObjective`."""
+        """The settings as a :class:`windpath.objectives.paper.PaperObjective` (γ = 0.95 unless set)."""
         from .objectives.paper import PaperObjective
 
         return PaperObjective(
             reward_weight=self.reward_weight,
             max_wind_mps=self.max_wind_mps,
-            discount=self.discount,
+            discount=0.95 if self.gamma is None else self.gamma,
             goal_reward=self.goal_reward,
             sigma_omega_deg=self.sigma_omega_deg,
         )
@@ -553,8 +553,10 @@ def load_mission(path) -> Mission:
     for arr in (blocked, no_fly):
         arr.flags.writeable = False
     lonlat = {}
-    for name, xy in (("start", start_m), ("goal", goal_m)):
-        if grid.has_lonlat:
+    for name, xy, raw in (("start", start_m, start_raw), ("goal", goal_m, goal_raw)):
+        if start_kind == "lonlat":
+            lonlat[name] = (float((raw[0] + 180.0) % 360.0 - 180.0), float(raw[1]))
+        elif grid.has_lonlat:
             lon, lat = grid.to_lonlat(*xy)
             lonlat[name] = (float(lon), float(lat))
         else:

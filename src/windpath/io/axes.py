@@ -11,10 +11,12 @@ __all__ = ["arrange_longitude", "attr", "axis_kind", "classify", "coord_of", "cr
 
 
 def attr(var, key) -> str:
+    """An attribute of a variable as stripped lower-case text ('' when absent)."""
     return str(var.attrs.get(key, "")).strip().lower()
 
 
 def coord_of(ds, var, dim):
+    """The coordinate variable of a dimension, or None when the file has none."""
     if dim in var.coords:
         return var.coords[dim]
     if dim in ds.variables:
@@ -51,6 +53,7 @@ def axis_kind(ds, var, dim) -> str:
 
 
 def classify(ds, var):
+    """({kind: dimension name}, is_geographic) for a variable; DataError for a grid windpath cannot use."""
     kinds: dict[str, str] = {}
     for dim in var.dims:
         kind = axis_kind(ds, var, dim)
@@ -60,6 +63,14 @@ def classify(ds, var):
     by_kind = {kind: dim for dim, kind in kinds.items()}
     geographic = "lat" in by_kind and "lon" in by_kind
     projected = "y" in by_kind and "x" in by_kind
+    if projected and not geographic:
+        for name in var.coords:
+            c = var.coords[name]
+            if c.ndim == 2 and (attr(c, "standard_name") == "latitude" or attr(c, "units") in N.LATITUDE_UNITS):
+                raise DataError(
+                    f"variable {var.name!r} is on a curvilinear grid (2-D {name!r}); windpath reads regular "
+                    "latitude/longitude grids or projected x/y grids: regrid the file first"
+                )
     if not (geographic or projected):
         raise DataError(
             f"variable {var.name!r} has dimensions {list(var.dims)}; windpath needs a latitude/longitude grid "
