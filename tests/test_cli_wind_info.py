@@ -53,3 +53,19 @@ def test_wind_info_through_the_main_entry_point(tmp_path, capsys):
     assert main(["wind", "info", path]) == 0
     assert "u = u, v = v" in capsys.readouterr().out
     assert main(["wind", "info", str(tmp_path / "none.nc")]) == 2
+
+
+def test_info_as_json_matches_the_loader(tmp_path):
+    import json
+
+    from windpath.io import load_wind
+
+    ds = geographic(extra_dims=[("time", times(2), {}), ("member", np.arange(3), {})])
+    path = write(ds, tmp_path / "w.nc")
+    code, out, _ = _run(["info", path, "--json"])
+    assert code == 0
+    summary = json.loads(out)
+    data = load_wind(path)
+    assert summary["shape"] == list(data.shape) and summary["members"] == 3
+    assert summary["speed_mps"]["max"] == pytest.approx(float(np.nanmax(data.speed_mps)))
+    assert summary["times"] == ["2026-12-14T00:00:00Z", "2026-12-14T06:00:00Z"]

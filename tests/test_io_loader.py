@@ -367,3 +367,28 @@ def test_a_curvilinear_grid_is_refused_with_a_clear_message(tmp_path):
     )
     with pytest.raises(DataError, match="curvilinear"):
         load_wind(write(ds, tmp_path / "c.nc"))
+
+
+def test_packed_int16_values_with_scale_and_offset_are_decoded(tmp_path):
+    ds = geographic(u_name="u10", v_name="v10", units="m s**-1")
+    encoding = {name: {"dtype": "int16", "scale_factor": 0.001, "add_offset": 0.0, "_FillValue": -32767} for name in ("u10", "v10")}
+    path = tmp_path / "packed.nc"
+    ds.to_netcdf(path, encoding=encoding)
+    with netCDF4.Dataset(path) as nc:
+        assert nc["u10"].dtype == np.int16
+    _assert_linear(load_wind(path), atol=6e-4)
+
+
+def test_longitudes_0_and_360_both_present_are_read_once(tmp_path):
+    lon = np.arange(0.0, 360.01, 30.0)  # 0 and 360 are the same meridian
+    ds = geographic(lon=lon, lon_values=lon, u_func=lambda la, lo: np.cos(np.radians(lo)) + 0 * la, v_func=lambda la, lo: 0 * la)
+    data = load_wind(write(ds, tmp_path / "w.nc"))
+    assert data.global_longitude and data.x.size == 13  # 12 meridians + the repeated seam column
+    np.testing.assert_allclose(data.u_mps[0], np.cos(np.radians(data.x)), atol=1e-12)
+
+
+def test_implausible_speeds_point_at_fill_values_or_units(tmp_path):
+    ds = geographic()
+    ds["u"][0, 0] = 9.96921e36  # a fill value the file does not declare
+    with pytest.raises(DataError, match="undeclared fill value"):
+        load_wind(write(ds, tmp_path / "w.nc"))

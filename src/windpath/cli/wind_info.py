@@ -7,7 +7,7 @@ import numpy as np
 
 from ..errors import WindpathError
 
-__all__ = ["wind", "describe_wind"]
+__all__ = ["wind", "describe_wind", "wind_summary"]
 
 
 class _UserError(click.ClickException):
@@ -24,6 +24,45 @@ def _range(values: np.ndarray, unit: str) -> str:
     if finite.size == 0:
         return "no values"
     return f"{finite.min():.3g} .. {finite.max():.3g} {unit} (mean {finite.mean():.3g})"
+
+
+def _stats(values) -> dict | None:
+    if values is None:
+        return None
+    finite = values[np.isfinite(values)]
+    if finite.size == 0:
+        return None
+    return {"min": float(finite.min()), "max": float(finite.max()), "mean": float(finite.mean())}
+
+
+def wind_summary(data) -> dict:
+    """A JSON-ready summary of a :class:`windpath.io.WindData`."""
+    x0, x1, y0, y1 = data.extent
+    return {
+        "file": data.path,
+        "u": data.u_name,
+        "v": data.v_name,
+        "units": data.units,
+        "other_pairs": [list(p) for p in data.alternatives],
+        "geographic": data.is_geographic,
+        "shape": list(data.shape),
+        "extent": {"x_min": x0, "x_max": x1, "y_min": y0, "y_max": y1},
+        "global_longitude": data.global_longitude,
+        "crs_wkt": data.crs_wkt,
+        "times": list(data.times),
+        "time_used": data.time_used,
+        "level_name": data.level_name,
+        "levels": list(data.levels),
+        "level_used": data.level,
+        "members": data.members,
+        "member_used": data.member_used,
+        "speed_mps": _stats(data.speed_mps),
+        "sigma_speed_mps": _stats(data.sigma_speed_mps),
+        "sigma_speed_source": data.sigma_speed_source,
+        "sigma_direction_deg": _stats(data.sigma_direction_deg),
+        "sigma_direction_source": data.sigma_direction_source,
+        "nan_share": float(data.nan_mask.mean()),
+    }
 
 
 def describe_wind(data) -> list[str]:
@@ -83,7 +122,8 @@ def wind() -> None:
 @click.option("--time", "departure", default=None, help="ISO time; the nearest step is shown (default: the first)")
 @click.option("--member", type=int, default=None, help="one ensemble member instead of mean and spread")
 @click.option("--units", default=None, help="units of u and v when the file's are missing or wrong")
-def info(file, u_name, v_name, level, departure, member, units) -> None:
+@click.option("--json", "as_json", is_flag=True, help="print a JSON object instead of text")
+def info(file, u_name, v_name, level, departure, member, units, as_json) -> None:
     """Print the variables, grid, extent, times, ensemble, speed range and NaN share of FILE."""
     from ..io import load_wind
 
@@ -99,5 +139,10 @@ def info(file, u_name, v_name, level, departure, member, units) -> None:
         )
     except WindpathError as err:
         raise _UserError(str(err).replace("\n", " ")) from err
+    if as_json:
+        import json
+
+        click.echo(json.dumps(wind_summary(data), indent=2))
+        return
     for line in describe_wind(data):
         click.echo(line)

@@ -24,6 +24,10 @@ __all__ = ["load_wind", "open_wind_dataset", "parse_time"]
 
 GRIB_SUFFIXES = (".grib", ".grb", ".grib2", ".grb2", ".grib1", ".grb1")
 
+#: Faster than any wind near the ground or the jet stream's record (~120 m/s): a value above it is
+#: an undeclared fill value or wrong units, not weather.
+MAX_PLAUSIBLE_SPEED_MPS = 150.0
+
 
 # ---- opening ------------------------------------------------------------------------------
 def open_wind_dataset(path):
@@ -230,6 +234,15 @@ def load_wind(
                 values = _direction_values(ds, var, by_kind, t_index, lev_index, member, where)
             sigma[kind] = values.mean(axis=0) if values.ndim == 3 else values
             sources[kind] = name
+
+        with np.errstate(invalid="ignore"):
+            too_fast = np.hypot(u_vals, v_vals) > MAX_PLAUSIBLE_SPEED_MPS
+        if too_fast.any():
+            peak = float(np.nanmax(np.hypot(u_vals, v_vals)))
+            raise DataError(
+                f"{u_name}/{v_name} reach {peak:.3g} m/s at {int(too_fast.sum())} points, more than any wind "
+                f"({MAX_PLAUSIBLE_SPEED_MPS:g} m/s): check the units ({u_units!r}) or an undeclared fill value"
+            )
 
         return WindData(
             u_mps=u_vals,
