@@ -108,6 +108,10 @@ class WindData:
             object.__setattr__(self, name, value)
         object.__setattr__(self, "alternatives", tuple(tuple(p) for p in self.alternatives))
         object.__setattr__(self, "times", tuple(str(t) for t in self.times))
+        object.__setattr__(self, "is_geographic", bool(self.is_geographic))
+        object.__setattr__(self, "global_longitude", bool(self.global_longitude))
+        object.__setattr__(self, "members", int(self.members))
+        object.__setattr__(self, "n_times", int(self.n_times))
         object.__setattr__(self, "levels", tuple(float(x) for x in self.levels))
         if self.file_extent is None:
             object.__setattr__(self, "file_extent", self.extent)
