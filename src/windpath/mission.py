@@ -27,10 +27,7 @@ Example::
 from __future__ import annotations
 
 import datetime as _dt
-import importlib
-import math
-import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -39,119 +36,22 @@ from .errors import DataError, InvalidParameterError
 from .geo import LocalGrid, mission_grid, resample_wind
 from .io.loader import load_wind, parse_time
 from .io.winddata import WindData
+from .mission_toml import (
+    ALLOWED_KEYS,
+    OBJECTIVES,
+    PlannerSettings,
+    planner_settings,
+    point_setting,
+    read_mission_toml,
+    resolve_path,
+    vehicle_settings,
+    wind_options,
+)
 from .nofly import load_no_fly, no_fly_mask, zone_containing
-from .presets_marine import preset_names, vehicle_from_preset
 from .vehicle import Vehicle
 from .wind import WindField
 
-__all__ = ["Mission", "PlannerSettings", "WindSource", "load_mission", "OBJECTIVES", "ALLOWED_KEYS"]
-
-OBJECTIVES = ("paper", "time", "energy")
-
-ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
-    "wind": (
-        "file",
-        "u",
-        "v",
-        "units",
-        "level",
-        "ensemble",
-        "sigma_speed",
-        "sigma_direction",
-        "sigma_speed_mps",
-        "sigma_direction_deg",
-    ),
-    "vehicle": ("preset", "name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh"),
-    "mission": ("name", "start", "goal", "no_fly", "departure"),
-    "planner": (
-        "objective",
-        "cell_size_m",
-        "margin_m",
-        "gamma",
-        "goal_reward",
-        "sigma_omega_deg",
-        "reward_weight",
-        "max_wind_mps",
-        "tolerance",
-        "max_iter",
-        "action_model",
-    ),
-}
-_POINT_KEYS = (("lat", "lon"), ("x_m", "y_m"))
-
-
-# ---- settings ---------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class PlannerSettings:
-    """How to plan a mission.
-
-    Attributes:
-        objective: "paper" (Eq. 13 reward), "time" or "energy" (expected cost).
-        cell_size_m: side of a planning cell, metres.
-        margin_m: distance the grid extends beyond start and goal, metres (None: the larger of
-            10 cells and a quarter of the start-goal distance).
-        gamma: discount (None: the objective's own default, 0.95 for paper, 1 for time/energy).
-        goal_reward, sigma_omega_deg, reward_weight, max_wind_mps: the paper objective's goal
-            reward, σ_ω (degrees), C and W_max (m/s).
-        tolerance, max_iter: value-iteration stopping rule.
-        action_model: how actions map to transitions, passed to the planner ("paper" unless set).
-    """
-
-    objective: str = "paper"
-    cell_size_m: float = 1000.0
-    margin_m: float | None = None
-    gamma: float | None = None
-    goal_reward: float = 1000.0
-    sigma_omega_deg: float = 20.0
-    reward_weight: float = 30.0
-    max_wind_mps: float = 15.0
-    tolerance: float = 1e-6
-    max_iter: int = 10_000
-    action_model: str = "paper"
-
-    def __post_init__(self) -> None:
-        if self.objective not in OBJECTIVES:
-            raise InvalidParameterError(f"objective must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
-        for name in ("cell_size_m", "goal_reward", "sigma_omega_deg", "reward_weight", "max_wind_mps", "tolerance"):
-            value = _number(name, getattr(self, name))
-            if not value > 0:
-                raise InvalidParameterError(f"{name} must be positive, got {value}")
-            object.__setattr__(self, name, value)
-        if self.margin_m is not None:
-            margin = _number("margin_m", self.margin_m)
-            if margin < 0:
-                raise InvalidParameterError(f"margin_m must be non-negative, got {margin}")
-            object.__setattr__(self, "margin_m", margin)
-        if self.gamma is not None:
-            gamma = _number("gamma", self.gamma)
-            if not 0.0 < gamma <= 1.0:
-                raise InvalidParameterError(f"gamma must lie in (0, 1], got {gamma}")
-            if self.objective == "paper" and gamma == 1.0:
-                raise InvalidParameterError("the paper objective needs gamma < 1")
-            object.__setattr__(self, "gamma", gamma)
-        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) or self.max_iter < 1:
-            raise InvalidParameterError(f"max_iter must be a positive integer, got {self.max_iter!r}")
-        if not isinstance(self.action_model, str) or not self.action_model.strip():
-            raise InvalidParameterError(f"action_model must be a non-empty string, got {self.action_model!r}")
-
-    @property
-    def discount(self) -> float:
-        """γ in use: the one set, else 0.95 for the paper objective and 1 for time or energy."""
-        if self.gamma is not None:
-            return self.gamma
-        return 0.95 if self.objective == "paper" else 1.0
-
-    def paper_objective(self):
-        """The settings as a :class:`windpath.objectives.paper.PaperObjective` (γ = 0.95 unless set)."""
-        from .objectives.paper import PaperObjective
-
-        return PaperObjective(
-            reward_weight=self.reward_weight,
-            max_wind_mps=self.max_wind_mps,
-            discount=0.95 if self.gamma is None else self.gamma,
-            goal_reward=self.goal_reward,
-            sigma_omega_deg=self.sigma_omega_deg,
-        )
+__all__ = ["ALLOWED_KEYS", "OBJECTIVES", "Mission", "PlannerSettings", "WindSource", "load_mission"]
 
 
 @dataclass(frozen=True)
@@ -242,121 +142,6 @@ class Mission:
         return self.grid.to_lonlat(xy[..., 0], xy[..., 1])
 
 
-# ---- parsing helpers -----------------------------------------------------------------------------
-def _number(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InvalidParameterError(f"{name} must be a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise InvalidParameterError(f"{name} must be finite, got {value}")
-    return value
-
-
-def _check_keys(table: dict, allowed, where: str) -> None:
-    for key in table:
-        if key not in allowed:
-            raise DataError(f"unknown key {key!r} in {where}; allowed keys: {', '.join(allowed)}")
-
-
-def _table(doc: dict, name: str, required: bool) -> dict:
-    value = doc.get(name)
-    if value is None:
-        if required:
-            raise DataError(f"the mission file has no [{name}] table")
-        return {}
-    if not isinstance(value, dict):
-        raise DataError(f"[{name}] must be a table")
-    _check_keys(value, ALLOWED_KEYS[name], f"[{name}]")
-    return value
-
-
-def _point(mission: dict, key: str):
-    """('lonlat', (lon, lat)) or ('xy', (x, y)) of the [mission] start or goal."""
-    if key not in mission:
-        raise DataError(f"[mission] needs {key} = {{ lat = ..., lon = ... }} (or {{ x_m = ..., y_m = ... }})")
-    value = mission[key]
-    if not isinstance(value, dict):
-        raise DataError(f"[mission] {key} must be a table such as {{ lat = -27.5, lon = 153.0 }}")
-    keys = set(value)
-    for pair in _POINT_KEYS:
-        if keys == set(pair):
-            try:
-                a, b = (_number(f"{key}.{k}", value[k]) for k in pair)
-            except InvalidParameterError as exc:
-                raise DataError(str(exc)) from exc
-            if pair == ("lat", "lon"):
-                if not -90.0 <= a <= 90.0:
-                    raise DataError(f"{key}.lat must lie in [-90, 90], got {a}")
-                return "lonlat", (b, a)
-            return "xy", (a, b)
-    raise DataError(f"[mission] {key} has keys {sorted(keys)}; allowed: lat and lon, or x_m and y_m")
-
-
-def _resolve(base: Path, value, what: str) -> Path:
-    if not isinstance(value, str) or not value.strip():
-        raise DataError(f"{what} must be a file name (a string)")
-    p = Path(value).expanduser()
-    return p if p.is_absolute() else base / p
-
-
-def _preset(name) -> Vehicle:
-    """A preset from the marine registry, else from the aircraft registry ``windpath.presets``
-    when that module is installed."""
-    if not isinstance(name, str):
-        raise InvalidParameterError(f"preset must be a name (a string), got {name!r}")
-    try:
-        return vehicle_from_preset(name)
-    except InvalidParameterError as marine_error:
-        try:
-            aircraft = importlib.import_module("windpath.presets")
-        except ModuleNotFoundError:
-            raise marine_error from None
-        try:
-            return aircraft.vehicle_from_preset(name)
-        except InvalidParameterError as exc:
-            raise InvalidParameterError(f"{exc}; marine presets: {', '.join(preset_names())}") from None
-
-
-def _vehicle(table: dict) -> Vehicle:
-    overrides = {k: v for k, v in table.items() if k != "preset"}
-    try:
-        base = _preset(table["preset"]) if "preset" in table else None
-        for k, v in overrides.items():
-            if k == "name":
-                if not isinstance(v, str):
-                    raise InvalidParameterError("[vehicle] name must be a string")
-            else:
-                _number(f"[vehicle] {k}", v)
-        if base is None:
-            if "airspeed_mps" not in overrides:
-                raise InvalidParameterError("[vehicle] needs preset = \"...\" or airspeed_mps")
-            overrides.setdefault("name", "custom")
-            return Vehicle(**overrides)
-        return replace(base, **overrides)
-    except InvalidParameterError as exc:
-        raise DataError(f"[vehicle]: {exc}") from exc
-
-
-def _planner(table: dict) -> PlannerSettings:
-    try:
-        return PlannerSettings(**table)
-    except (InvalidParameterError, TypeError) as exc:
-        raise DataError(f"[planner]: {exc}") from exc
-
-
-def _read_toml(path: Path) -> dict:
-    if not path.is_file():
-        raise DataError(f"mission file not found: {path}")
-    try:
-        with path.open("rb") as fh:
-            return tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        # tomllib's message carries "(at line L, column C)".
-        raise DataError(f"mission file {path} is not valid TOML: {exc}") from exc
-    except OSError as exc:
-        raise DataError(f"cannot read mission file {path}: {exc}") from exc
-
-
 def _default_margin(cell_size_m: float, start_m, goal_m) -> float:
     distance = float(np.hypot(*(np.asarray(goal_m) - np.asarray(start_m))))
     return max(10.0 * cell_size_m, 0.25 * distance)
@@ -379,6 +164,40 @@ def _lonlat_box(grid: LocalGrid, box_m, lon_ref: float):
     return (float(lon.min()), float(lon.max()), lat_min, lat_max)
 
 
+def _no_fly_zones(mission_t: dict, base: Path):
+    """(zones, the file of each zone) from [mission] no_fly."""
+    raw = mission_t.get("no_fly", [])
+    paths = [raw] if isinstance(raw, str) else raw
+    if not isinstance(paths, list):
+        raise DataError("[mission] no_fly must be a file name or a list of file names")
+    zones: list = []
+    files: list[str] = []
+    for item in paths:
+        zone_path = resolve_path(base, item, "[mission] no_fly")
+        loaded = load_no_fly(zone_path)
+        zones.extend(loaded)
+        files.extend([str(zone_path)] * len(loaded))
+    return zones, files
+
+
+def _endpoint_cell(name, xy, wind, local, no_fly, zones, zone_files, grid) -> tuple[int, int]:
+    """The (row, col) of the start or goal; DataError when it cannot be planned from or to."""
+    x, y = xy
+    row, col = (int(a) for a in wind.cell_of(x, y))
+    if not wind.contains((row, col)) or local.outside[row, col]:
+        raise DataError(f"{name} falls outside the planning grid's data; move it inside the wind file's extent")
+    hit = zone_containing(zones, grid, x, y)
+    if hit is not None:
+        raise DataError(f"{name} is inside no-fly zone {hit} of {zone_files[hit]}")
+    if no_fly[row, col]:
+        raise DataError(
+            f"{name} cell {(row, col)} touches a no-fly zone: move the {name} away from it or use a smaller cell_size_m"
+        )
+    if local.no_data[row, col]:
+        raise DataError(f"{name} lies on cell {(row, col)} with no wind/current data in the file (land or missing values)")
+    return row, col
+
+
 # ---- the loader ----------------------------------------------------------------------------------
 def load_mission(path) -> Mission:
     """Read a mission TOML file and build its planning grid.
@@ -388,47 +207,17 @@ def load_mission(path) -> Mission:
     a no-fly zone or on a cell a no-fly zone touches.
     """
     path = Path(path)
-    doc = _read_toml(path)
-    _check_keys(doc, tuple(ALLOWED_KEYS), "the mission file (tables)")
-    wind_t = _table(doc, "wind", True)
-    vehicle_t = _table(doc, "vehicle", True)
-    mission_t = _table(doc, "mission", True)
-    planner_t = _table(doc, "planner", False)
+    tables = read_mission_toml(path)
+    wind_t, vehicle_t, mission_t, planner_t = (tables[k] for k in ("wind", "vehicle", "mission", "planner"))
     base = path.parent
 
-    if "file" not in wind_t:
-        raise DataError("[wind] needs file = \"...\" (a NetCDF or GRIB file, relative to the mission file)")
-    wind_file = _resolve(base, wind_t["file"], "[wind] file")
-    for quantity in ("speed", "direction"):
-        unit = "mps" if quantity == "speed" else "deg"
-        if f"sigma_{quantity}" in wind_t and f"sigma_{quantity}_{unit}" in wind_t:
-            raise DataError(
-                f"[wind] gives both sigma_{quantity} (a variable) and sigma_{quantity}_{unit} (a value); keep one"
-            )
-    sigma_values = {}
-    for key in ("sigma_speed_mps", "sigma_direction_deg"):
-        if key in wind_t:
-            try:
-                value = _number(f"[wind] {key}", wind_t[key])
-            except InvalidParameterError as exc:
-                raise DataError(str(exc)) from exc
-            if value < 0:
-                raise DataError(f"[wind] {key} must be non-negative, got {value}")
-            sigma_values[key] = value
-    for key in ("u", "v", "units", "sigma_speed", "sigma_direction"):
-        if key in wind_t and not isinstance(wind_t[key], str):
-            raise DataError(f"[wind] {key} must be a string")
-    level = wind_t.get("level")
-    if level is not None and (isinstance(level, bool) or not isinstance(level, (int, float))):
-        raise DataError(f"[wind] level must be a number (the level's value), got {level!r}")
-    ensemble = wind_t.get("ensemble", "spread")
-
-    vehicle = _vehicle(vehicle_t)
-    planner = _planner(planner_t)
+    wind_file, load_options, sigma_values = wind_options(wind_t, base)
+    vehicle = vehicle_settings(vehicle_t)
+    planner = planner_settings(planner_t)
     if "name" in mission_t and not isinstance(mission_t["name"], str):
         raise DataError("[mission] name must be a string")
-    start_kind, start_raw = _point(mission_t, "start")
-    goal_kind, goal_raw = _point(mission_t, "goal")
+    start_kind, start_raw = point_setting(mission_t, "start")
+    goal_kind, goal_raw = point_setting(mission_t, "goal")
     if start_kind != goal_kind:
         raise DataError("[mission] start and goal must both use lat/lon or both x_m/y_m")
     departure = mission_t.get("departure")
@@ -455,14 +244,8 @@ def load_mission(path) -> Mission:
 
     data = load_wind(
         wind_file,
-        u=wind_t.get("u"),
-        v=wind_t.get("v"),
-        sigma_speed=wind_t.get("sigma_speed"),
-        sigma_direction=wind_t.get("sigma_direction"),
-        level=level,
+        **load_options,
         departure=departure,
-        ensemble=ensemble,
-        units=wind_t.get("units"),
         centre_lon=start_raw[0] if start_kind == "lonlat" else None,
         region_lonlat=region_lonlat,
         region_xy=region_xy if start_kind == "xy" else None,
@@ -515,37 +298,14 @@ def load_mission(path) -> Mission:
             sources["direction"] = "mission"
 
     # ---- no-fly zones
-    raw_no_fly = mission_t.get("no_fly", [])
-    no_fly_paths = [raw_no_fly] if isinstance(raw_no_fly, str) else raw_no_fly
-    if not isinstance(no_fly_paths, list):
-        raise DataError("[mission] no_fly must be a file name or a list of file names")
-    zones: list = []
-    zone_files: list[str] = []
-    for item in no_fly_paths:
-        zone_path = _resolve(base, item, "[mission] no_fly")
-        loaded = load_no_fly(zone_path)
-        zones.extend(loaded)
-        zone_files.extend([str(zone_path)] * len(loaded))
+    zones, zone_files = _no_fly_zones(mission_t, base)
     no_fly = no_fly_mask(zones, grid, shape=shape, cell_size_m=cell, origin_x_m=origin_x, origin_y_m=origin_y)
 
     # ---- start and goal cells
-    cells = {}
-    for name, (x, y) in (("start", start_m), ("goal", goal_m)):
-        row, col = (int(a) for a in wind.cell_of(x, y))
-        if not wind.contains((row, col)) or local.outside[row, col]:
-            raise DataError(f"{name} falls outside the planning grid's data; move it inside the wind file's extent")
-        hit = zone_containing(zones, grid, x, y)
-        if hit is not None:
-            raise DataError(f"{name} is inside no-fly zone {hit} of {zone_files[hit]}")
-        if no_fly[row, col]:
-            raise DataError(
-                f"{name} cell {(row, col)} touches a no-fly zone: move the {name} away from it or use a smaller cell_size_m"
-            )
-        if local.no_data[row, col]:
-            raise DataError(
-                f"{name} lies on cell {(row, col)} with no wind/current data in the file (land or missing values)"
-            )
-        cells[name] = (row, col)
+    cells = {
+        name: _endpoint_cell(name, xy, wind, local, no_fly, zones, zone_files, grid)
+        for name, xy in (("start", start_m), ("goal", goal_m))
+    }
     if cells["start"] == cells["goal"]:
         raise DataError(f"start and goal fall in the same cell {cells['start']}; use a smaller cell_size_m")
 
