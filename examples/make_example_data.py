@@ -54,14 +54,34 @@ def era5_like_wind(seed: int = 2026, members: int = 10) -> xr.Dataset:
     dims = ("valid_time", "number", "latitude", "longitude")
     ds = xr.Dataset(
         {
-            "u10": (dims, u.astype(np.float32), {"long_name": "10 metre U wind component", "standard_name": "eastward_wind", "units": "m s**-1"}),
-            "v10": (dims, v.astype(np.float32), {"long_name": "10 metre V wind component", "standard_name": "northward_wind", "units": "m s**-1"}),
+            "u10": (
+                dims,
+                u.astype(np.float32),
+                {"long_name": "10 metre U wind component", "standard_name": "eastward_wind", "units": "m s**-1"},
+            ),
+            "v10": (
+                dims,
+                v.astype(np.float32),
+                {"long_name": "10 metre V wind component", "standard_name": "northward_wind", "units": "m s**-1"},
+            ),
         },
         coords={
             "valid_time": ("valid_time", times, {"standard_name": "time", "long_name": "time"}),
-            "number": ("number", np.arange(members), {"long_name": "ensemble member numerical id", "standard_name": "realization"}),
-            "latitude": ("latitude", lat, {"units": "degrees_north", "standard_name": "latitude", "long_name": "latitude"}),
-            "longitude": ("longitude", lon, {"units": "degrees_east", "standard_name": "longitude", "long_name": "longitude"}),
+            "number": (
+                "number",
+                np.arange(members),
+                {"long_name": "ensemble member numerical id", "standard_name": "realization"},
+            ),
+            "latitude": (
+                "latitude",
+                lat,
+                {"units": "degrees_north", "standard_name": "latitude", "long_name": "latitude"},
+            ),
+            "longitude": (
+                "longitude",
+                lon,
+                {"units": "degrees_east", "standard_name": "longitude", "long_name": "longitude"},
+            ),
         },
         attrs={"Conventions": "CF-1.7", "title": "synthetic ERA5-shaped 10 m wind ensemble (windpath example)"},
     )
@@ -96,8 +116,16 @@ def cmems_like_currents(seed: int = 2026) -> tuple[xr.Dataset, dict]:
     encoding = {name: {"_FillValue": np.float32(-32767.0), "dtype": "float32"} for name in ("uo", "vo")}
     ds = xr.Dataset(
         {
-            "uo": (dims, u.astype(np.float32), {"standard_name": "eastward_sea_water_velocity", "units": "m s-1", "long_name": "Eastward velocity"}),
-            "vo": (dims, v.astype(np.float32), {"standard_name": "northward_sea_water_velocity", "units": "m s-1", "long_name": "Northward velocity"}),
+            "uo": (
+                dims,
+                u.astype(np.float32),
+                {"standard_name": "eastward_sea_water_velocity", "units": "m s-1", "long_name": "Eastward velocity"},
+            ),
+            "vo": (
+                dims,
+                v.astype(np.float32),
+                {"standard_name": "northward_sea_water_velocity", "units": "m s-1", "long_name": "Northward velocity"},
+            ),
         },
         coords={
             "time": ("time", times, {"standard_name": "time", "axis": "T"}),

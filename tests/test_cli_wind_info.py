@@ -18,7 +18,12 @@ def _run(args):
 
 
 def test_info_prints_variables_grid_times_ensemble_speed_and_nan_share(tmp_path):
-    ds = geographic(u_name="u10", v_name="v10", units="m s**-1", extra_dims=[("valid_time", times(3), {}), ("number", np.arange(4), {})])
+    ds = geographic(
+        u_name="u10",
+        v_name="v10",
+        units="m s**-1",
+        extra_dims=[("valid_time", times(3), {}), ("number", np.arange(4), {})],
+    )
     ds["u10"][:, :, 0, 0] = np.nan
     code, out, err = _run(["info", write(ds, tmp_path / "w.nc"), "--time", "2026-12-14T07:00:00Z"])
     assert code == 0, err
@@ -45,7 +50,9 @@ def test_errors_exit_2_with_one_line(tmp_path, args, message):
     assert err.count("\n") == 1 and err.startswith("windpath: error:") and message in err
 
 
-@pytest.mark.skipif(importlib.util.find_spec("windpath.cli.paper") is None, reason="the full command set is not installed")
+@pytest.mark.skipif(
+    importlib.util.find_spec("windpath.cli.paper") is None, reason="the full command set is not installed"
+)
 def test_wind_info_through_the_main_entry_point(tmp_path, capsys):
     from windpath.cli.main import main
 

@@ -159,7 +159,9 @@ def test_resampling_a_projected_grid_needs_no_rotation():
     y = np.arange(0.0, 8001.0, 1000.0)
     u = np.add.outer(0 * y, x / 1000.0)
     data = WindData(u, np.ones_like(u), None, None, y, x, False, "mem", "u", "v")
-    local = resample_wind(data, LocalGrid.projected(), origin_x_m=250.0, origin_y_m=0.0, shape=(9, 10), cell_size_m=1000.0)
+    local = resample_wind(
+        data, LocalGrid.projected(), origin_x_m=250.0, origin_y_m=0.0, shape=(9, 10), cell_size_m=1000.0
+    )
     xx, _ = local.wind.cell_centres_m()
     np.testing.assert_allclose(local.wind.u_mps, xx / 1000.0)
     np.testing.assert_allclose(local.wind.v_mps, 1.0)

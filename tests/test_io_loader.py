@@ -122,7 +122,15 @@ def test_coordinate_names_latitude_longitude_and_lat_lon_read_the_same(tmp_path)
 
 @pytest.mark.parametrize(
     "units, factor",
-    [("m s-1", 1.0), ("m/s", 1.0), ("m s**-1", 1.0), ("knots", 1852 / 3600), ("kt", 1852 / 3600), ("cm/s", 0.01), ("km/h", 1 / 3.6)],
+    [
+        ("m s-1", 1.0),
+        ("m/s", 1.0),
+        ("m s**-1", 1.0),
+        ("knots", 1852 / 3600),
+        ("kt", 1852 / 3600),
+        ("cm/s", 0.01),
+        ("km/h", 1 / 3.6),
+    ],
 )
 def test_units_are_converted_to_metres_per_second(tmp_path, units, factor):
     ds = geographic(units=units)
@@ -363,7 +371,10 @@ def test_a_curvilinear_grid_is_refused_with_a_clear_message(tmp_path):
     lon2d = 153.0 + 0.1 * np.add.outer(0.2 * y, x)
     ds = xr.Dataset(
         {"u": (("y", "x"), np.ones((4, 5)), {"units": "m/s"}), "v": (("y", "x"), np.ones((4, 5)), {"units": "m/s"})},
-        coords={"nav_lat": (("y", "x"), lat2d, {"standard_name": "latitude"}), "nav_lon": (("y", "x"), lon2d, {"standard_name": "longitude"})},
+        coords={
+            "nav_lat": (("y", "x"), lat2d, {"standard_name": "latitude"}),
+            "nav_lon": (("y", "x"), lon2d, {"standard_name": "longitude"}),
+        },
     )
     with pytest.raises(DataError, match="curvilinear"):
         load_wind(write(ds, tmp_path / "c.nc"))
@@ -371,7 +382,10 @@ def test_a_curvilinear_grid_is_refused_with_a_clear_message(tmp_path):
 
 def test_packed_int16_values_with_scale_and_offset_are_decoded(tmp_path):
     ds = geographic(u_name="u10", v_name="v10", units="m s**-1")
-    encoding = {name: {"dtype": "int16", "scale_factor": 0.001, "add_offset": 0.0, "_FillValue": -32767} for name in ("u10", "v10")}
+    encoding = {
+        name: {"dtype": "int16", "scale_factor": 0.001, "add_offset": 0.0, "_FillValue": -32767}
+        for name in ("u10", "v10")
+    }
     path = tmp_path / "packed.nc"
     ds.to_netcdf(path, encoding=encoding)
     with netCDF4.Dataset(path) as nc:
@@ -381,7 +395,9 @@ def test_packed_int16_values_with_scale_and_offset_are_decoded(tmp_path):
 
 def test_longitudes_0_and_360_both_present_are_read_once(tmp_path):
     lon = np.arange(0.0, 360.01, 30.0)  # 0 and 360 are the same meridian
-    ds = geographic(lon=lon, lon_values=lon, u_func=lambda la, lo: np.cos(np.radians(lo)) + 0 * la, v_func=lambda la, lo: 0 * la)
+    ds = geographic(
+        lon=lon, lon_values=lon, u_func=lambda la, lo: np.cos(np.radians(lo)) + 0 * la, v_func=lambda la, lo: 0 * la
+    )
     data = load_wind(write(ds, tmp_path / "w.nc"))
     assert data.global_longitude and data.x.size == 13  # 12 meridians + the repeated seam column
     np.testing.assert_allclose(data.u_mps[0], np.cos(np.radians(data.x)), atol=1e-12)

@@ -71,7 +71,9 @@ def test_a_mission_loads_onto_a_local_grid_with_start_and_goal_cells(tmp_path):
 def test_toml_datetimes_and_relative_paths_work_from_another_directory(tmp_path, monkeypatch):
     (tmp_path / "sub").mkdir()
     _wind(tmp_path / "sub")
-    text = BASE.format(wind="", vehicle="", mission="", planner="").replace('"2026-12-14T06:00:00Z"', "2026-12-14T12:00:00Z")
+    text = BASE.format(wind="", vehicle="", mission="", planner="").replace(
+        '"2026-12-14T06:00:00Z"', "2026-12-14T12:00:00Z"
+    )
     _mission(tmp_path / "sub", text)
     monkeypatch.chdir(tmp_path)
     m = load_mission("sub/m.toml")
@@ -110,8 +112,10 @@ def test_unknown_preset_lists_the_known_ones(tmp_path):
 
 @pytest.mark.parametrize("table", ["wind", "vehicle", "mission", "planner"])
 def test_an_unknown_key_names_the_key_and_the_allowed_ones(tmp_path, table):
-    kwargs = {table: "colour = \"blue\""}
-    with pytest.raises(DataError, match=rf"unknown key 'colour' in \[{table}\]; allowed keys: {ALLOWED_KEYS[table][0]}"):
+    kwargs = {table: 'colour = "blue"'}
+    with pytest.raises(
+        DataError, match=rf"unknown key 'colour' in \[{table}\]; allowed keys: {ALLOWED_KEYS[table][0]}"
+    ):
         load_mission(_base(tmp_path, **kwargs))
 
 
@@ -139,10 +143,12 @@ def test_missing_wind_file_names_the_path(tmp_path):
         load_mission(path)
 
 
-@pytest.mark.parametrize("which, point", [("start", "{ lat = -20.0, lon = 152.5 }"), ("goal", "{ lat = -27.9, lon = 160.0 }")])
+@pytest.mark.parametrize(
+    "which, point", [("start", "{ lat = -20.0, lon = 152.5 }"), ("goal", "{ lat = -27.9, lon = 160.0 }")]
+)
 def test_start_or_goal_outside_the_data_is_named(tmp_path, which, point):
     text = _base(tmp_path).read_text()
-    line = [l for l in text.splitlines() if l.startswith(which)][0]
+    line = [row for row in text.splitlines() if row.startswith(which)][0]
     with pytest.raises(DataError, match=rf"{which} .* is outside the wind data"):
         load_mission(_mission(tmp_path, text.replace(line, f"{which} = {point}")))
 
@@ -155,7 +161,9 @@ def test_departure_outside_the_file_times_is_a_data_error(tmp_path):
 
 def _zones(tmp_path, x0, y0, x1, y1):
     poly = {"type": "Polygon", "coordinates": [[[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]]]}
-    (tmp_path / "zones.geojson").write_text(json.dumps({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {}, "geometry": poly}]}))
+    (tmp_path / "zones.geojson").write_text(
+        json.dumps({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {}, "geometry": poly}]})
+    )
 
 
 def test_no_fly_zone_cells_are_blocked_and_kept_as_lonlat_polygons(tmp_path):
@@ -186,13 +194,17 @@ def test_a_no_fly_file_without_polygons_is_a_data_error(tmp_path):
 @pytest.mark.parametrize("which", ["start", "goal"])
 def test_start_or_goal_on_a_nan_cell_is_named(tmp_path, which):
     lat_i, lon_i = (3, 3) if which == "start" else (2, 5)  # grid lat -29..-26, lon 151..155 step 0.5
+
     def u_func(la, lo, lat_i=lat_i, lon_i=lon_i):
         u = 1.0 + 0 * la
         u[lat_i, lon_i] = np.nan
         return u
+
     _wind(tmp_path, u_func=u_func)
     text = BASE.format(wind="", vehicle="", mission="", planner="")
-    text = text.replace("lat = -27.5, lon = 152.5", "lat = -27.5, lon = 152.5").replace("lat = -27.9, lon = 153.3", "lat = -28.0, lon = 153.5")
+    text = text.replace("lat = -27.5, lon = 152.5", "lat = -27.5, lon = 152.5").replace(
+        "lat = -27.9, lon = 153.3", "lat = -28.0, lon = 153.5"
+    )
     with pytest.raises(DataError, match=rf"{which} lies on cell .* no wind/current data"):
         load_mission(_mission(tmp_path, text))
 
@@ -210,12 +222,20 @@ def test_a_projected_mission_uses_x_and_y_metres(tmp_path):
     x = np.arange(0.0, 40001.0, 2000.0)
     y = np.arange(0.0, 30001.0, 2000.0)
     ds = xr.Dataset(
-        {"u": (("y", "x"), np.full((y.size, x.size), 3.0), {"units": "m/s"}), "v": (("y", "x"), np.zeros((y.size, x.size)), {"units": "m/s"})},
-        coords={"x": ("x", x, {"standard_name": "projection_x_coordinate", "units": "m"}), "y": ("y", y, {"standard_name": "projection_y_coordinate", "units": "m"})},
+        {
+            "u": (("y", "x"), np.full((y.size, x.size), 3.0), {"units": "m/s"}),
+            "v": (("y", "x"), np.zeros((y.size, x.size)), {"units": "m/s"}),
+        },
+        coords={
+            "x": ("x", x, {"standard_name": "projection_x_coordinate", "units": "m"}),
+            "y": ("y", y, {"standard_name": "projection_y_coordinate", "units": "m"}),
+        },
     )
     write(ds, tmp_path / "wind.nc")
     text = BASE.format(wind="", vehicle="", mission="", planner="margin_m = 4000.0")
-    text = text.replace("lat = -27.5, lon = 152.5", "x_m = 5000.0, y_m = 5000.0").replace("lat = -27.9, lon = 153.3", "x_m = 30000.0, y_m = 20000.0")
+    text = text.replace("lat = -27.5, lon = 152.5", "x_m = 5000.0, y_m = 5000.0").replace(
+        "lat = -27.9, lon = 153.3", "x_m = 30000.0, y_m = 20000.0"
+    )
     text = text.replace('departure = "2026-12-14T06:00:00Z"\n', "")
     m = load_mission(_mission(tmp_path, text))
     assert not m.is_geographic and m.start_lonlat is None
@@ -223,7 +243,14 @@ def test_a_projected_mission_uses_x_and_y_metres(tmp_path):
     np.testing.assert_allclose(m.wind.u_mps, 3.0)
     assert m.wind.origin_x_m == pytest.approx(1000.0) and m.wind.origin_y_m == pytest.approx(1000.0)
     with pytest.raises(DataError, match="lat/lon|projected grid with no named CRS"):
-        load_mission(_mission(tmp_path, text.replace("x_m = 5000.0, y_m = 5000.0", "lat = 1.0, lon = 1.0").replace("x_m = 30000.0, y_m = 20000.0", "lat = 1.1, lon = 1.1")))
+        load_mission(
+            _mission(
+                tmp_path,
+                text.replace("x_m = 5000.0, y_m = 5000.0", "lat = 1.0, lon = 1.0").replace(
+                    "x_m = 30000.0, y_m = 20000.0", "lat = 1.1, lon = 1.1"
+                ),
+            )
+        )
 
 
 def test_a_mission_across_the_antimeridian_reads_only_its_region_of_a_global_file(tmp_path):
@@ -232,7 +259,9 @@ def test_a_mission_across_the_antimeridian_reads_only_its_region_of_a_global_fil
     ds = geographic(lat=lat, lon=lon, lon_values=lon, u_func=lambda la, lo: 5.0 + 0 * la, v_func=lambda la, lo: 0 * la)
     write(ds, tmp_path / "wind.nc")
     text = BASE.format(wind="", vehicle="", mission="", planner="").replace('departure = "2026-12-14T06:00:00Z"\n', "")
-    text = text.replace("lat = -27.5, lon = 152.5", "lat = -17.0, lon = 179.5").replace("lat = -27.9, lon = 153.3", "lat = -18.0, lon = -179.0")
+    text = text.replace("lat = -27.5, lon = 152.5", "lat = -17.0, lon = 179.5").replace(
+        "lat = -27.9, lon = 153.3", "lat = -18.0, lon = -179.0"
+    )
     text = text.replace("cell_size_m = 2000.0", "cell_size_m = 5000.0")
     m = load_mission(_mission(tmp_path, text))
     assert not m.blocked.any()
@@ -264,7 +293,9 @@ def test_a_preset_unknown_to_the_marine_registry_is_looked_up_in_the_aircraft_on
 
 def test_metric_positions_on_a_geographic_file_are_refused(tmp_path):
     text = _base(tmp_path).read_text()
-    text = text.replace("lat = -27.5, lon = 152.5", "x_m = 0.0, y_m = 0.0").replace("lat = -27.9, lon = 153.3", "x_m = 9000.0, y_m = 0.0")
+    text = text.replace("lat = -27.5, lon = 152.5", "x_m = 0.0, y_m = 0.0").replace(
+        "lat = -27.9, lon = 153.3", "x_m = 9000.0, y_m = 0.0"
+    )
     with pytest.raises(DataError, match="latitude/longitude grid: give start and goal as"):
         load_mission(_mission(tmp_path, text))
 

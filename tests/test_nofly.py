@@ -35,16 +35,23 @@ def test_cells_whose_square_overlaps_a_rectangle_are_blocked(tmp_path):
 
 def test_a_zone_touching_a_cell_edge_blocks_that_cell(tmp_path):
     path = _write(tmp_path, _square(150, 150, 160, 160))  # touches the edge x = 150 of cells 1 and 2
-    mask = no_fly_mask(load_no_fly(path), LocalGrid.projected(), shape=(4, 4), cell_size_m=100.0, origin_x_m=0.0, origin_y_m=0.0)
+    mask = no_fly_mask(
+        load_no_fly(path), LocalGrid.projected(), shape=(4, 4), cell_size_m=100.0, origin_x_m=0.0, origin_y_m=0.0
+    )
     assert mask[1:3, 1:3].all() and mask.sum() == 4
 
 
 def test_geographic_zone_blocks_the_cells_around_its_position(tmp_path):
     multi = {
         "type": "MultiPolygon",
-        "coordinates": [_square(152.9, -27.6, 153.1, -27.4)["coordinates"], _square(154.0, -28.0, 154.01, -27.99)["coordinates"]],
+        "coordinates": [
+            _square(152.9, -27.6, 153.1, -27.4)["coordinates"],
+            _square(154.0, -28.0, 154.01, -27.99)["coordinates"],
+        ],
     }
-    path = _write(tmp_path, {"type": "FeatureCollection", "features": [{"type": "Feature", "geometry": multi, "properties": {}}]})
+    path = _write(
+        tmp_path, {"type": "FeatureCollection", "features": [{"type": "Feature", "geometry": multi, "properties": {}}]}
+    )
     zones = load_no_fly(path)
     grid = LocalGrid(is_geographic=True, lon0_deg=153.0, lat0_deg=-27.5)
     mask = no_fly_mask(zones, grid, shape=(41, 41), cell_size_m=1000.0, origin_x_m=-20e3, origin_y_m=-20e3)
@@ -58,7 +65,9 @@ def test_geographic_zone_blocks_the_cells_around_its_position(tmp_path):
 
 
 def test_zone_containing_finds_the_zone_of_a_point(tmp_path):
-    path = _write(tmp_path, {"type": "GeometryCollection", "geometries": [_square(0, 0, 10, 10), _square(20, 0, 30, 10)]})
+    path = _write(
+        tmp_path, {"type": "GeometryCollection", "geometries": [_square(0, 0, 10, 10), _square(20, 0, 30, 10)]}
+    )
     zones = load_no_fly(path)
     grid = LocalGrid.projected()
     assert zone_containing(zones, grid, 25.0, 5.0) == 1
@@ -77,7 +86,12 @@ def test_points_and_lines_are_ignored_next_to_polygons(tmp_path):
 
 
 def test_geojson_without_polygons_is_a_data_error(tmp_path):
-    obj = {"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {}, "geometry": {"type": "LineString", "coordinates": [[0, 0], [1, 1]]}}]}
+    obj = {
+        "type": "FeatureCollection",
+        "features": [
+            {"type": "Feature", "properties": {}, "geometry": {"type": "LineString", "coordinates": [[0, 0], [1, 1]]}}
+        ],
+    }
     with pytest.raises(DataError, match="no Polygon or MultiPolygon"):
         load_no_fly(_write(tmp_path, obj))
 

@@ -194,7 +194,9 @@ def _endpoint_cell(name, xy, wind, local, no_fly, zones, zone_files, grid) -> tu
             f"{name} cell {(row, col)} touches a no-fly zone: move the {name} away from it or use a smaller cell_size_m"
         )
     if local.no_data[row, col]:
-        raise DataError(f"{name} lies on cell {(row, col)} with no wind/current data in the file (land or missing values)")
+        raise DataError(
+            f"{name} lies on cell {(row, col)} with no wind/current data in the file (land or missing values)"
+        )
     return row, col
 
 
@@ -255,18 +257,22 @@ def load_mission(path) -> Mission:
     x0, x1, y0, y1 = data.file_extent
     if data.is_geographic:
         if start_kind != "lonlat":
-            raise DataError("the wind file is a latitude/longitude grid: give start and goal as { lat = ..., lon = ... }")
+            raise DataError(
+                "the wind file is a latitude/longitude grid: give start and goal as { lat = ..., lon = ... }"
+            )
         for name, (lon, lat) in (("start", start_raw), ("goal", goal_raw)):
             if not data.contains(lon, lat):
                 raise DataError(
-                    f"{name} (lat {lat}, lon {lon}) is outside the wind data (lat {y0:g} .. {y1:g}, lon {x0:g} .. {x1:g})"
+                    f"{name} (lat {lat}, lon {lon}) is outside the wind data "
+                    f"(lat {y0:g} .. {y1:g}, lon {x0:g} .. {x1:g})"
                 )
     else:
         grid = LocalGrid.projected(data.crs_wkt)
         if start_kind == "lonlat":
             if not grid.has_lonlat:
                 raise DataError(
-                    "the wind file is a projected grid with no named CRS: give start and goal as { x_m = ..., y_m = ... }"
+                    "the wind file is a projected grid with no named CRS: "
+                    "give start and goal as { x_m = ..., y_m = ... }"
                 )
             start_m = tuple(float(c) for c in grid.from_lonlat(*start_raw))
             goal_m = tuple(float(c) for c in grid.from_lonlat(*goal_raw))

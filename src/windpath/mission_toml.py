@@ -222,7 +222,7 @@ def vehicle_settings(table: dict) -> Vehicle:
                 _number(f"[vehicle] {k}", v)
         if base is None:
             if "airspeed_mps" not in overrides:
-                raise InvalidParameterError("[vehicle] needs preset = \"...\" or airspeed_mps")
+                raise InvalidParameterError('[vehicle] needs preset = "..." or airspeed_mps')
             overrides.setdefault("name", "custom")
             return Vehicle(**overrides)
         return replace(base, **overrides)
@@ -253,7 +253,7 @@ def _read_toml(path: Path) -> dict:
 def wind_options(wind_t: dict, base: Path):
     """(wind file, load_wind keyword arguments, {sigma key: constant}) from the [wind] table."""
     if "file" not in wind_t:
-        raise DataError("[wind] needs file = \"...\" (a NetCDF or GRIB file, relative to the mission file)")
+        raise DataError('[wind] needs file = "..." (a NetCDF or GRIB file, relative to the mission file)')
     wind_file = resolve_path(base, wind_t["file"], "[wind] file")
     for quantity, unit in (("speed", "mps"), ("direction", "deg")):
         if f"sigma_{quantity}" in wind_t and f"sigma_{quantity}_{unit}" in wind_t:

@@ -90,8 +90,12 @@ def describe_wind(data) -> list[str]:
     if data.level_name is None:
         lines.append("level: none")
     else:
-        lines.append(f"level: {data.level_name} = {data.level:g} ({len(data.levels)} levels: "
-                     + ", ".join(f"{x:g}" for x in data.levels[:8]) + (" ..." if len(data.levels) > 8 else "") + ")")
+        lines.append(
+            f"level: {data.level_name} = {data.level:g} ({len(data.levels)} levels: "
+            + ", ".join(f"{x:g}" for x in data.levels[:8])
+            + (" ..." if len(data.levels) > 8 else "")
+            + ")"
+        )
     if data.members > 1:
         how = f"member {data.member_used} used" if data.member_used is not None else "reduced to mean vector"
         lines.append(f"ensemble: {data.members} members, {how}")

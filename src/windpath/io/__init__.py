@@ -5,4 +5,11 @@ from .loader import load_wind, open_wind_dataset, parse_time
 from .units import speed_factor_to_mps
 from .winddata import WindData
 
-__all__ = ["WindData", "ensemble_mean_and_spread", "load_wind", "open_wind_dataset", "parse_time", "speed_factor_to_mps"]
+__all__ = [
+    "WindData",
+    "ensemble_mean_and_spread",
+    "load_wind",
+    "open_wind_dataset",
+    "parse_time",
+    "speed_factor_to_mps",
+]

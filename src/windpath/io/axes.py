@@ -78,7 +78,9 @@ def classify(ds, var):
         )
     for dim, kind in kinds.items():
         if kind == "other" and var.sizes[dim] > 1:
-            raise DataError(f"variable {var.name!r} has a dimension {dim!r} of size {var.sizes[dim]} that windpath does not know")
+            raise DataError(
+                f"variable {var.name!r} has a dimension {dim!r} of size {var.sizes[dim]} that windpath does not know"
+            )
     return by_kind, geographic
 
 

@@ -63,18 +63,18 @@ def pick_components(ds, u_name, v_name):
         if v_name is None:
             v_name = partner_of(ds, u_name)
             if v_name is None:
-                raise DataError(f"found {u_name!r} but no matching northward variable; name it with v = \"...\"")
+                raise DataError(f'found {u_name!r} but no matching northward variable; name it with v = "..."')
         elif v_name not in ds.variables:
             raise DataError(f"variable {v_name!r} (v) is not in the file; its variables are: {listing}")
         others = [p for p in find_pairs(ds) if p != (u_name, v_name)]
         return u_name, v_name, others
     if v_name is not None:
-        raise DataError("v is named but u is not; name both components (u = \"...\", v = \"...\")")
+        raise DataError('v is named but u is not; name both components (u = "...", v = "...")')
     pairs = find_pairs(ds)
     if not pairs:
         raise DataError(
             "no wind or current variables found: expected standard_name eastward_wind/northward_wind or "
             "eastward_sea_water_velocity/northward_sea_water_velocity, or names such as u/v, u10/v10, uo/vo, "
-            f"water_u/water_v; the file has: {listing}. Name them with u = \"...\" and v = \"...\""
+            f'water_u/water_v; the file has: {listing}. Name them with u = "..." and v = "..."'
         )
     return pairs[0][0], pairs[0][1], pairs[1:]

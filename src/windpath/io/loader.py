@@ -165,7 +165,7 @@ def load_wind(
             point beyond each side is kept for interpolation.  Default: the whole file.
     """
     if not (ensemble in ("spread", "mean") or (isinstance(ensemble, int) and not isinstance(ensemble, bool))):
-        raise DataError(f"ensemble must be \"spread\", \"mean\" or a member number, got {ensemble!r}")
+        raise DataError(f'ensemble must be "spread", "mean" or a member number, got {ensemble!r}')
     ds = open_wind_dataset(path)
     with ds:
         u_name, v_name, others = pick_components(ds, u, v)
@@ -185,7 +185,9 @@ def load_wind(
                     raise DataError(f"member {ensemble} was asked for but the file has no ensemble dimension")
                 ensemble = "mean"
             elif not 0 <= ensemble < n_members:
-                raise DataError(f"member {ensemble} is out of range: the file has {n_members} members (0 .. {n_members - 1})")
+                raise DataError(
+                    f"member {ensemble} is out of range: the file has {n_members} members (0 .. {n_members - 1})"
+                )
         member = ensemble if isinstance(ensemble, int) else None
 
         ykey = by_kind.get("lat", by_kind.get("y"))

@@ -50,7 +50,9 @@ def times_along(ds, var, dim) -> np.ndarray:
             return values.astype("datetime64[s]")
         if np.issubdtype(values.dtype, np.timedelta64) and "time" in ds.coords and ds["time"].ndim == 0:
             return (np.asarray(ds["time"].values).astype("datetime64[s]") + values).astype("datetime64[s]")
-    raise DataError(f"the time axis {dim!r} does not hold dates (check its units attribute, e.g. 'hours since 1970-01-01')")
+    raise DataError(
+        f"the time axis {dim!r} does not hold dates (check its units attribute, e.g. 'hours since 1970-01-01')"
+    )
 
 
 def select_time(ds, var, dim, departure):
