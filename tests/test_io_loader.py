@@ -408,3 +408,13 @@ def test_implausible_speeds_point_at_fill_values_or_units(tmp_path):
     ds["u"][0, 0] = 9.96921e36  # a fill value the file does not declare
     with pytest.raises(DataError, match="undeclared fill value"):
         load_wind(write(ds, tmp_path / "w.nc"))
+
+
+def test_a_dataset_in_memory_reads_like_the_file(tmp_path):
+    from windpath.io import wind_from_dataset
+
+    ds = geographic(lat=np.arange(-26.0, -29.01, -0.5))
+    a = wind_from_dataset(ds, source="memory")
+    b = load_wind(write(ds, tmp_path / "w.nc"))
+    np.testing.assert_array_equal(a.u_mps, b.u_mps)
+    assert a.path == "memory"

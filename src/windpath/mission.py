@@ -195,7 +195,7 @@ def _endpoint_cell(name, xy, wind, local, no_fly, zones, zone_files, grid) -> tu
         )
     if local.no_data[row, col]:
         raise DataError(
-            f"{name} lies on cell {(row, col)} with no wind/current data in the file (land or missing values)"
+            f"{name} lies on cell {(row, col)} with no wind/current data in the file (land or missing values, or within one data spacing of them)"
         )
     return row, col
 

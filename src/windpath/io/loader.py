@@ -20,7 +20,7 @@ from .times import iso, parse_time, select_time
 from .units import speed_factor_to_mps
 from .winddata import WindData
 
-__all__ = ["load_wind", "open_wind_dataset", "parse_time"]
+__all__ = ["load_wind", "open_wind_dataset", "parse_time", "wind_from_dataset"]
 
 GRIB_SUFFIXES = (".grib", ".grb", ".grib2", ".grb2", ".grib1", ".grb1")
 
@@ -129,9 +129,21 @@ def _direction_values(ds, var, by_kind, t, lev, member, where):
     raise DataError(f"direction spread variable {var.name!r} has units {units!r}; expected degrees or radians")
 
 
-def load_wind(
-    path,
+def load_wind(path, **options) -> WindData:
+    """Read one wind (or current) field from a NetCDF or GRIB file.
+
+    ``options`` are those of :func:`wind_from_dataset` (u, v, sigma_speed, sigma_direction,
+    level, departure, ensemble, units, centre_lon, region_lonlat, region_xy).
+    """
+    ds = open_wind_dataset(path)
+    with ds:
+        return wind_from_dataset(ds, source=str(path), **options)
+
+
+def wind_from_dataset(
+    ds,
     *,
+    source: str = "<dataset>",
     u: str | None = None,
     v: str | None = None,
     sigma_speed: str | None = None,
@@ -144,10 +156,11 @@ def load_wind(
     region_lonlat: tuple[float, float, float, float] | None = None,
     region_xy: tuple[float, float, float, float] | None = None,
 ) -> WindData:
-    """Read one wind (or current) field from a NetCDF or GRIB file.
+    """One wind (or current) field from an open xarray Dataset.
 
     Args:
-        path: the file.
+        ds: the dataset (as opened by :func:`open_wind_dataset`, or built in memory).
+        source: a label for reports (the file's path).
         u, v: names of the eastward / northward variables (default: found by standard_name or
             common names; naming u alone finds its partner).
         sigma_speed, sigma_direction: variables holding the standard deviation of speed (a
@@ -166,110 +179,108 @@ def load_wind(
     """
     if not (ensemble in ("spread", "mean") or (isinstance(ensemble, int) and not isinstance(ensemble, bool))):
         raise DataError(f'ensemble must be "spread", "mean" or a member number, got {ensemble!r}')
-    ds = open_wind_dataset(path)
-    with ds:
-        u_name, v_name, others = pick_components(ds, u, v)
-        u_var, v_var = ds[u_name], ds[v_name]
-        if u_var.dims != v_var.dims or u_var.shape != v_var.shape:
-            raise DataError(
-                f"u ({u_name!r}, dims {list(u_var.dims)} shape {u_var.shape}) and v ({v_name!r}, dims "
-                f"{list(v_var.dims)} shape {v_var.shape}) do not have the same grid"
-            )
-        by_kind, geographic = classify(ds, u_var)
-        t_index, t_used, all_times = select_time(ds, u_var, by_kind.get("time"), departure)
-        lev_index, lev_value, all_levels = select_level(ds, u_var, by_kind.get("level"), level)
-        n_members = int(u_var.sizes[by_kind["member"]]) if "member" in by_kind else 1
-        if isinstance(ensemble, int):
-            if "member" not in by_kind:
-                if ensemble != 0:
-                    raise DataError(f"member {ensemble} was asked for but the file has no ensemble dimension")
-                ensemble = "mean"
-            elif not 0 <= ensemble < n_members:
-                raise DataError(
-                    f"member {ensemble} is out of range: the file has {n_members} members (0 .. {n_members - 1})"
-                )
-        member = ensemble if isinstance(ensemble, int) else None
-
-        ykey = by_kind.get("lat", by_kind.get("y"))
-        xkey = by_kind.get("lon", by_kind.get("x"))
-        crs = None
-        is_global = False
-        if geographic:
-            y = np.asarray(coord_of(ds, u_var, ykey).values, dtype=np.float64)
-            x_raw = np.asarray(coord_of(ds, u_var, xkey).values, dtype=np.float64)
-            x_index, x, is_global = arrange_longitude(x_raw, centre_lon)
-        else:
-            y = metre_axis(ds, u_var, ykey)
-            x = metre_axis(ds, u_var, xkey)
-            x_index = np.argsort(x)
-            x = x[x_index]
-            crs = crs_wkt(ds, u_var)
-        y_index = np.argsort(y)
-        y = y[y_index]
-        file_extent = (float(x[0]), float(x[-1]), float(y[0]), float(y[-1]))
-        region = region_lonlat if geographic else region_xy
-        if region is not None:
-            keep_x, keep_y = _region_indices(x, y, region, geographic)
-            x, x_index, y, y_index = x[keep_x], x_index[keep_x], y[keep_y], y_index[keep_y]
-        where = {ykey: y_index, xkey: x_index}
-
-        u_vals, u_units = _speed_values(ds, u_var, by_kind, t_index, lev_index, member, units, where)
-        v_vals, _ = _speed_values(ds, v_var, by_kind, t_index, lev_index, member, units, where)
-        sigma = {"speed": None, "direction": None}
-        sources = {"speed": None, "direction": None}
-        if u_vals.ndim == 3:
-            u_vals, v_vals, s_s, s_d = ensemble_mean_and_spread(u_vals, v_vals)
-            if ensemble == "spread" and n_members > 1:
-                sigma = {"speed": s_s, "direction": s_d}
-                sources = {"speed": "ensemble", "direction": "ensemble"}
-        for name, kind in ((sigma_speed, "speed"), (sigma_direction, "direction")):
-            if name is None:
-                continue
-            if name not in ds.variables:
-                raise DataError(f"sigma variable {name!r} ({kind}) is not in the file")
-            var = ds[name]
-            if var.dims != u_var.dims:
-                raise DataError(f"sigma variable {name!r} has dims {list(var.dims)}, not those of u {list(u_var.dims)}")
-            if kind == "speed":
-                values, _ = _speed_values(ds, var, by_kind, t_index, lev_index, member, None, where)
-            else:
-                values = _direction_values(ds, var, by_kind, t_index, lev_index, member, where)
-            sigma[kind] = values.mean(axis=0) if values.ndim == 3 else values
-            sources[kind] = name
-
-        with np.errstate(invalid="ignore"):
-            too_fast = np.hypot(u_vals, v_vals) > MAX_PLAUSIBLE_SPEED_MPS
-        if too_fast.any():
-            peak = float(np.nanmax(np.hypot(u_vals, v_vals)))
-            raise DataError(
-                f"{u_name}/{v_name} reach {peak:.3g} m/s at {int(too_fast.sum())} points, more than any wind "
-                f"({MAX_PLAUSIBLE_SPEED_MPS:g} m/s): check the units ({u_units!r}) or an undeclared fill value"
-            )
-
-        return WindData(
-            u_mps=u_vals,
-            v_mps=v_vals,
-            sigma_speed_mps=sigma["speed"],
-            sigma_direction_deg=sigma["direction"],
-            y=y,
-            x=x,
-            is_geographic=geographic,
-            path=str(path),
-            u_name=u_name,
-            v_name=v_name,
-            units=str(u_units),
-            time_used=None if t_used is None else iso(t_used),
-            n_times=int(all_times.size),
-            times=tuple(iso(t) for t in all_times),
-            levels=tuple(float(x) for x in all_levels),
-            members=n_members,
-            member_used=member,
-            level=lev_value,
-            level_name=by_kind.get("level"),
-            sigma_speed_source=sources["speed"],
-            sigma_direction_source=sources["direction"],
-            crs_wkt=crs,
-            alternatives=tuple(others),
-            global_longitude=is_global,
-            file_extent=file_extent,
+    u_name, v_name, others = pick_components(ds, u, v)
+    u_var, v_var = ds[u_name], ds[v_name]
+    if u_var.dims != v_var.dims or u_var.shape != v_var.shape:
+        raise DataError(
+            f"u ({u_name!r}, dims {list(u_var.dims)} shape {u_var.shape}) and v ({v_name!r}, dims "
+            f"{list(v_var.dims)} shape {v_var.shape}) do not have the same grid"
         )
+    by_kind, geographic = classify(ds, u_var)
+    t_index, t_used, all_times = select_time(ds, u_var, by_kind.get("time"), departure)
+    lev_index, lev_value, all_levels = select_level(ds, u_var, by_kind.get("level"), level)
+    n_members = int(u_var.sizes[by_kind["member"]]) if "member" in by_kind else 1
+    if isinstance(ensemble, int):
+        if "member" not in by_kind:
+            if ensemble != 0:
+                raise DataError(f"member {ensemble} was asked for but the file has no ensemble dimension")
+            ensemble = "mean"
+        elif not 0 <= ensemble < n_members:
+            raise DataError(
+                f"member {ensemble} is out of range: the file has {n_members} members (0 .. {n_members - 1})"
+            )
+    member = ensemble if isinstance(ensemble, int) else None
+
+    ykey = by_kind.get("lat", by_kind.get("y"))
+    xkey = by_kind.get("lon", by_kind.get("x"))
+    crs = None
+    is_global = False
+    if geographic:
+        y = np.asarray(coord_of(ds, u_var, ykey).values, dtype=np.float64)
+        x_raw = np.asarray(coord_of(ds, u_var, xkey).values, dtype=np.float64)
+        x_index, x, is_global = arrange_longitude(x_raw, centre_lon)
+    else:
+        y = metre_axis(ds, u_var, ykey)
+        x = metre_axis(ds, u_var, xkey)
+        x_index = np.argsort(x)
+        x = x[x_index]
+        crs = crs_wkt(ds, u_var)
+    y_index = np.argsort(y)
+    y = y[y_index]
+    file_extent = (float(x[0]), float(x[-1]), float(y[0]), float(y[-1]))
+    region = region_lonlat if geographic else region_xy
+    if region is not None:
+        keep_x, keep_y = _region_indices(x, y, region, geographic)
+        x, x_index, y, y_index = x[keep_x], x_index[keep_x], y[keep_y], y_index[keep_y]
+    where = {ykey: y_index, xkey: x_index}
+
+    u_vals, u_units = _speed_values(ds, u_var, by_kind, t_index, lev_index, member, units, where)
+    v_vals, _ = _speed_values(ds, v_var, by_kind, t_index, lev_index, member, units, where)
+    sigma = {"speed": None, "direction": None}
+    sources = {"speed": None, "direction": None}
+    if u_vals.ndim == 3:
+        u_vals, v_vals, s_s, s_d = ensemble_mean_and_spread(u_vals, v_vals)
+        if ensemble == "spread" and n_members > 1:
+            sigma = {"speed": s_s, "direction": s_d}
+            sources = {"speed": "ensemble", "direction": "ensemble"}
+    for name, kind in ((sigma_speed, "speed"), (sigma_direction, "direction")):
+        if name is None:
+            continue
+        if name not in ds.variables:
+            raise DataError(f"sigma variable {name!r} ({kind}) is not in the file")
+        var = ds[name]
+        if var.dims != u_var.dims:
+            raise DataError(f"sigma variable {name!r} has dims {list(var.dims)}, not those of u {list(u_var.dims)}")
+        if kind == "speed":
+            values, _ = _speed_values(ds, var, by_kind, t_index, lev_index, member, None, where)
+        else:
+            values = _direction_values(ds, var, by_kind, t_index, lev_index, member, where)
+        sigma[kind] = values.mean(axis=0) if values.ndim == 3 else values
+        sources[kind] = name
+
+    with np.errstate(invalid="ignore"):
+        too_fast = np.hypot(u_vals, v_vals) > MAX_PLAUSIBLE_SPEED_MPS
+    if too_fast.any():
+        peak = float(np.nanmax(np.hypot(u_vals, v_vals)))
+        raise DataError(
+            f"{u_name}/{v_name} reach {peak:.3g} m/s at {int(too_fast.sum())} points, more than any wind "
+            f"({MAX_PLAUSIBLE_SPEED_MPS:g} m/s): check the units ({u_units!r}) or an undeclared fill value"
+        )
+
+    return WindData(
+        u_mps=u_vals,
+        v_mps=v_vals,
+        sigma_speed_mps=sigma["speed"],
+        sigma_direction_deg=sigma["direction"],
+        y=y,
+        x=x,
+        is_geographic=geographic,
+        path=source,
+        u_name=u_name,
+        v_name=v_name,
+        units=str(u_units),
+        time_used=None if t_used is None else iso(t_used),
+        n_times=int(all_times.size),
+        times=tuple(iso(t) for t in all_times),
+        levels=tuple(float(x) for x in all_levels),
+        members=n_members,
+        member_used=member,
+        level=lev_value,
+        level_name=by_kind.get("level"),
+        sigma_speed_source=sources["speed"],
+        sigma_direction_source=sources["direction"],
+        crs_wkt=crs,
+        alternatives=tuple(others),
+        global_longitude=is_global,
+        file_extent=file_extent,
+    )
