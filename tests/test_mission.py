@@ -304,3 +304,10 @@ def test_a_point_with_other_keys_lists_the_allowed_ones(tmp_path):
     text = _base(tmp_path).read_text().replace("lat = -27.5, lon = 152.5", "lat = -27.5, lon = 152.5, alt = 100")
     with pytest.raises(DataError, match="allowed: lat and lon, or x_m and y_m"):
         load_mission(_mission(tmp_path, text))
+
+
+def test_a_binary_mission_file_is_a_data_error_naming_it(tmp_path):
+    path = tmp_path / "binary.toml"
+    path.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(DataError, match="binary.toml"):
+        load_mission(path)

@@ -246,6 +246,8 @@ def _read_toml(path: Path) -> dict:
     except tomllib.TOMLDecodeError as exc:
         # tomllib's message carries "(at line L, column C)".
         raise DataError(f"mission file {path} is not valid TOML: {exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise DataError(f"mission file {path} is not UTF-8 text (byte {exc.start})") from exc
     except OSError as exc:
         raise DataError(f"cannot read mission file {path}: {exc}") from exc
 
