@@ -96,11 +96,15 @@ def cmems_like_currents(seed: int = 2026) -> tuple[xr.Dataset, dict]:
     times = pd.date_range("2026-12-14T00:00", periods=3, freq="1D")
     depth = np.array([0.494, 9.82])
     la, lo = np.meshgrid(lat, lon, indexing="ij")
-    # Coastline: the mainland west of ~153.45° E; North Stradbroke and Moreton islands as ridges.
-    coast = 153.43 + 0.05 * np.sin((la + 27.5) * 6.0)
+    # Rough outlines (a few km): the mainland shore of Moreton Bay near 153.17° E, the Gold Coast
+    # shore near 153.42° E south of 27.85° S, and Moreton, North and South Stradbroke islands,
+    # which close the bay on the east.  Moreton Bay itself is water, with weak currents.
+    coast = np.where(la > -27.80, 153.17 + 0.03 * np.sin((la + 27.5) * 9.0), 153.42)
     land = lo < coast
-    land |= (np.abs(lo - 153.42) < 0.035) & (la > -27.42) & (la < -27.02)  # Moreton Island
-    land |= (np.abs(lo - 153.47) < 0.04) & (la > -27.75) & (la < -27.43)  # North Stradbroke Island
+    land |= (lo > 153.36) & (lo < 153.46) & (la > -27.40) & (la < -27.03)  # Moreton Island
+    land |= (lo > 153.40) & (lo < 153.54) & (la > -27.74) & (la < -27.42)  # North Stradbroke Island
+    land |= (lo > 153.40) & (lo < 153.44) & (la > -27.94) & (la < -27.76)  # South Stradbroke Island
+    bay = (lo < 153.40) & (la > -27.80) & ~land
     # The East Australian Current: a southward jet centred ~0.4° offshore, up to ~1 m/s.
     jet = -1.0 * np.exp(-(((lo - 153.85) / 0.15) ** 2))
     u_t, v_t = [], []
@@ -108,6 +112,8 @@ def cmems_like_currents(seed: int = 2026) -> tuple[xr.Dataset, dict]:
         wobble = 0.15 * _smooth_noise(rng, la.shape, 3.0)
         u_t.append(0.08 * np.sin((la + 27.5) * 8.0 + k) + 0.5 * wobble)
         v_t.append(jet * (1.0 + 0.1 * k) + wobble)
+    u_t = [np.where(bay, 0.2 * u_k, u_k) for u_k in u_t]
+    v_t = [np.where(bay, 0.2 * v_k, v_k) for v_k in v_t]
     u = np.stack(u_t)[:, None] * np.array([1.0, 0.85])[None, :, None, None]
     v = np.stack(v_t)[:, None] * np.array([1.0, 0.85])[None, :, None, None]
     u[:, :, land] = np.nan
