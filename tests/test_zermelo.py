@@ -9,8 +9,6 @@ from scipy.optimize import minimize_scalar
 from windpath.errors import UnreachableGoalError
 from windpath.validation import validation_table, zermelo_shear, zermelo_uniform_time_s
 from windpath.validation.zermelo import SHEAR_CASES, UNIFORM_CASES, shear_polyline_time_s
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
 from windpath.wind_triangle import track_ground_speed
 
 

@@ -1,4 +1,5 @@
-"""Named vehicles: the paper's aircraft and a few real small airframes with published aerodynamics.
+"""Named vehicles: the paper's aircraft, real small airframes with published aerodynamics, and
+two vehicles for ocean currents (an underwater glider and a small AUV).
 
 Each fixed-wing preset takes mass, wing area, span, zero-lift drag coefficient and span efficiency
 from a published model (sources and the honest uncertainty of each number in docs/objectives.md).
@@ -14,6 +15,10 @@ What those sources do not give is an assumption, named here:
 
 All fly at sea level (ISA, ρ = 1.225 kg/m³) unless replaced with ``dataclasses.replace`` on the
 power model (``altitude_m``).
+
+The marine vehicles fly at constant power; their ``airspeed_mps`` is the speed through the water.
+Where a current is faster than the vehicle some tracks cannot be held in that cell, and the cost
+builders see those legs as not flyable (sources and uncertain numbers in docs/missions.md).
 """
 
 from __future__ import annotations
@@ -22,9 +27,9 @@ import math
 
 from .errors import InvalidParameterError
 from .power import STANDARD_GRAVITY_MPS2, FixedWingPowerModel
-from .vehicle import Vehicle
+from .vehicle import PAPER_VEHICLE, Vehicle
 
-__all__ = ["PRESETS", "get_preset", "preset_names", "PROPULSIVE_EFFICIENCY"]
+__all__ = ["PRESETS", "ALIASES", "SLOCUM_GLIDER", "SMALL_AUV", "get_preset", "preset_names", "PROPULSIVE_EFFICIENCY"]
 
 #: assumed overall propulsive efficiency of every fixed-wing preset (not in the sources)
 PROPULSIVE_EFFICIENCY = 0.5
@@ -46,9 +51,34 @@ def _fixed_wing(name, model: FixedWingPowerModel, cruise, low, high, battery_wh)
     )
 
 
+#: A Slocum-class buoyancy glider (Teledyne Webb Research): ~0.35 m/s horizontal (maker's maximum;
+#: 0.25-0.4 m/s reported in service).  Mean power ~1 W (buoyancy pump + hotel, sensors light) and a
+#: ~4 kWh lithium primary pack are estimates consistent with the published 600-6000 km range
+#: (4000 Wh / 1 W × 0.35 m/s ≈ 5000 km): uncertain.  Turn radius: uncertain, order of 10 m.
+SLOCUM_GLIDER = Vehicle(
+    airspeed_mps=0.35,
+    min_turn_radius_m=10.0,
+    cruise_power_w=1.0,
+    battery_wh=4000.0,
+    name="slocum-glider",
+)
+
+#: A small propeller AUV of the REMUS 100 class: 1.5 m/s (3 kn) cruise, ~1 kWh Li-ion battery; about
+#: 10 h at cruise gives ~100 W mean power (endurance figures vary with payload: uncertain).
+#: Turn radius: uncertain, order of 10 m.
+SMALL_AUV = Vehicle(
+    airspeed_mps=1.5,
+    min_turn_radius_m=10.0,
+    cruise_power_w=100.0,
+    battery_wh=1000.0,
+    name="small-auv",
+)
+
 PRESETS: dict[str, Vehicle] = {
     # Al-Sabban et al. 2012: constant throttle, V_min = 20 m/s (power and turn radius assumed)
-    "paper": Vehicle(),
+    "paper": PAPER_VEHICLE,
+    "slocum-glider": SLOCUM_GLIDER,
+    "small-auv": SMALL_AUV,
     # Beard & McLain, Small Unmanned Aircraft (2012), App. E, Aerosonde: m 13.5 kg, S 0.55 m²,
     # b 2.8956 m, C_D,p 0.0437, e 0.9.  (The real Aerosonde has a piston engine: an electric
     # airframe of its class.)
@@ -84,13 +114,21 @@ PRESETS: dict[str, Vehicle] = {
 }
 
 
+#: other names people use for the presets
+ALIASES = {"glider": "slocum-glider", "auv": "small-auv", "x8": "skywalker-x8"}
+
+
 def preset_names() -> list[str]:
     return sorted(PRESETS)
 
 
 def get_preset(name: str) -> Vehicle:
-    """The vehicle called ``name``; a clear error listing the known names otherwise."""
+    """The vehicle called ``name`` (case-insensitive, aliases allowed); a clear error otherwise."""
+    if not isinstance(name, str):
+        raise InvalidParameterError(f"a vehicle preset is a name (a string), got {name!r}")
+    key = name.strip().lower()
+    key = ALIASES.get(key, key)
     try:
-        return PRESETS[name]
+        return PRESETS[key]
     except KeyError:
         raise InvalidParameterError(f"unknown vehicle {name!r}; choose one of: {', '.join(preset_names())}") from None

@@ -19,6 +19,7 @@ COMMANDS: list[tuple[str, str]] = [
     ("run", "run"),
     ("export", "export_mdp"),
     ("validate", "validate"),
+    ("wind_info", "wind"),
 ]
 
 
