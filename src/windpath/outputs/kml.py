@@ -1,0 +1,71 @@
+"""KML 2.2 (OGC 07-147r2): the route as a LineString Placemark, start and goal as Points.
+
+Coordinates are ``lon,lat,alt`` tuples; the altitude is relative to the ground
+(``relativeToGround``), which is what the other formats' "above home" means on flat terrain.
+No-fly zones are Polygon Placemarks clamped to the ground.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+from .atomic import write_bytes_atomic
+from .route import Route
+
+__all__ = ["KML_NAMESPACE", "kml_tree", "write_kml"]
+
+KML_NAMESPACE = "http://www.opengis.net/kml/2.2"
+
+
+def _coords(points) -> str:
+    return " ".join(f"{lon!r},{lat!r},{alt!r}" for lon, lat, alt in points)
+
+
+def _sub(parent, tag: str, text: str | None = None) -> ET.Element:
+    el = ET.SubElement(parent, f"{{{KML_NAMESPACE}}}{tag}")
+    if text is not None:
+        el.text = text
+    return el
+
+
+def _point_placemark(doc, name: str, lon: float, lat: float, alt: float) -> None:
+    pm = _sub(doc, "Placemark")
+    _sub(pm, "name", name)
+    point = _sub(pm, "Point")
+    _sub(point, "altitudeMode", "relativeToGround")
+    _sub(point, "coordinates", _coords([(lon, lat, alt)]))
+
+
+def kml_tree(route: Route) -> ET.ElementTree:
+    """The KML document of ``route``."""
+    ET.register_namespace("", KML_NAMESPACE)
+    root = ET.Element(f"{{{KML_NAMESPACE}}}kml")
+    doc = _sub(root, "Document")
+    _sub(doc, "name", route.name)
+    details = ", ".join(f"{k} = {v}" for k, v in route.properties.items() if not isinstance(v, (dict, list)))
+    summary = f"altitude {route.altitude_m:g} m above home, cruise {route.cruise_speed_mps:g} m/s"
+    _sub(doc, "description", f"{summary}; {details}" if details else summary)
+    pm = _sub(doc, "Placemark")
+    _sub(pm, "name", "route")
+    line = _sub(pm, "LineString")
+    _sub(line, "tessellate", "1")
+    _sub(line, "altitudeMode", "relativeToGround")
+    alt = route.altitude_m
+    _sub(line, "coordinates", _coords((float(lon), float(lat), alt) for lon, lat in route.lonlat_deg))
+    _point_placemark(doc, "start", float(route.lon_deg[0]), float(route.lat_deg[0]), alt)
+    _point_placemark(doc, "goal", float(route.lon_deg[-1]), float(route.lat_deg[-1]), alt)
+    for k, polygon in enumerate(route.no_fly_polygons()):
+        zone = _sub(doc, "Placemark")
+        _sub(zone, "name", f"no-fly zone {k + 1}")
+        poly = _sub(zone, "Polygon")
+        _sub(poly, "altitudeMode", "clampToGround")
+        ring = _sub(_sub(poly, "outerBoundaryIs"), "LinearRing")
+        _sub(ring, "coordinates", _coords((float(x), float(y), 0.0) for x, y in polygon.exterior.coords))
+    ET.indent(root)
+    return ET.ElementTree(root)
+
+
+def write_kml(route: Route, path):
+    """Write ``route`` as a KML 2.2 file; returns the path."""
+    data = ET.tostring(kml_tree(route).getroot(), encoding="utf-8", xml_declaration=True)
+    return write_bytes_atomic(path, data + b"\n")

@@ -1,0 +1,90 @@
+"""QGroundControl ``.plan`` files (JSON; the "Plan File Format" of the QGC developer guide).
+
+The mission is written for ArduPilot (``firmwareType`` 3 = MAV_AUTOPILOT_ARDUPILOTMEGA, i.e.
+ArduPlane) and a fixed-wing vehicle (``vehicleType`` 1 = MAV_TYPE_FIXED_WING).  Every waypoint,
+the start included, is a ``SimpleItem`` with MAV_CMD_NAV_WAYPOINT (16) in
+MAV_FRAME_GLOBAL_RELATIVE_ALT (3): altitude above home, ``AltitudeMode`` 1 ("relative").  The
+planned home position is the start waypoint at AMSL altitude 0 (windpath knows no terrain; QGC
+uses it only to draw the plan).  No-fly zones become exclusion polygons of the geofence
+(``inclusion`` false, clockwise vertices as the format asks); holes in a zone are not written,
+which makes the fence larger, never smaller.
+"""
+
+from __future__ import annotations
+
+import json
+
+from shapely.geometry.polygon import orient
+
+from .atomic import write_text_atomic
+from .route import Route
+
+__all__ = [
+    "plan_document",
+    "write_qgc_plan",
+    "FIRMWARE_ARDUPILOT",
+    "VEHICLE_FIXED_WING",
+    "MAV_CMD_NAV_WAYPOINT",
+    "MAV_FRAME_GLOBAL_RELATIVE_ALT",
+]
+
+FIRMWARE_ARDUPILOT = 3  # MAV_AUTOPILOT_ARDUPILOTMEGA
+VEHICLE_FIXED_WING = 1  # MAV_TYPE_FIXED_WING
+MAV_CMD_NAV_WAYPOINT = 16
+MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
+ALTITUDE_MODE_RELATIVE = 1
+
+
+def _waypoint_item(seq: int, lat: float, lon: float, route: Route) -> dict:
+    return {
+        "AMSLAltAboveTerrain": None,
+        "Altitude": route.altitude_m,
+        "AltitudeMode": ALTITUDE_MODE_RELATIVE,
+        "autoContinue": True,
+        "command": MAV_CMD_NAV_WAYPOINT,
+        "doJumpId": seq,
+        "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        # hold s, acceptance radius m, pass radius m (0 = through the waypoint), yaw deg, lat, lon, alt
+        "params": [0, route.acceptance_radius_m, 0, 0, lat, lon, route.altitude_m],
+        "type": "SimpleItem",
+    }
+
+
+def _exclusion_polygon(polygon) -> dict:
+    ring = list(orient(polygon, sign=-1.0).exterior.coords)[:-1]  # clockwise, not closed
+    return {"inclusion": False, "polygon": [[lat, lon] for lon, lat in ring], "version": 1}
+
+
+def plan_document(route: Route) -> dict:
+    """The ``.plan`` JSON document of ``route`` as a dict."""
+    items = [
+        _waypoint_item(i + 1, float(lat), float(lon), route)
+        for i, (lat, lon) in enumerate(zip(route.lat_deg, route.lon_deg))
+    ]
+    return {
+        "fileType": "Plan",
+        "version": 1,
+        "groundStation": "QGroundControl",
+        "mission": {
+            "version": 2,
+            "firmwareType": FIRMWARE_ARDUPILOT,
+            "vehicleType": VEHICLE_FIXED_WING,
+            "globalPlanAltitudeMode": ALTITUDE_MODE_RELATIVE,
+            "cruiseSpeed": route.cruise_speed_mps,
+            "hoverSpeed": route.cruise_speed_mps,
+            "plannedHomePosition": [float(route.lat_deg[0]), float(route.lon_deg[0]), 0.0],
+            "items": items,
+        },
+        "geoFence": {
+            "circles": [],
+            "polygons": [_exclusion_polygon(p) for p in route.no_fly_polygons()],
+            "version": 2,
+        },
+        "rallyPoints": {"points": [], "version": 2},
+    }
+
+
+def write_qgc_plan(route: Route, path):
+    """Write ``route`` as a QGroundControl ``.plan`` file; returns the path."""
+    text = json.dumps(plan_document(route), indent=4, allow_nan=False)
+    return write_text_atomic(path, text + "\n")

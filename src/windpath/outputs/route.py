@@ -1,0 +1,107 @@
+"""A route ready for export: waypoints in WGS 84 latitude / longitude, altitude and speed.
+
+Every mission writer in :mod:`windpath.outputs` takes a :class:`Route`; none of them knows about
+grids, MDPs or projections.  Altitudes are metres above the home position (the start waypoint),
+the frame ground stations call "relative altitude".
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..errors import InvalidParameterError
+
+__all__ = ["Route"]
+
+
+def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
+    value = float(value)
+    ok = math.isfinite(value) and (value >= 0 if allow_zero else value > 0)
+    if not ok:
+        kind = "a non-negative" if allow_zero else "a positive"
+        raise InvalidParameterError(f"{name} must be {kind} number, got {value}")
+    return value
+
+
+@dataclass(frozen=True)
+class Route:
+    """Waypoints of one flight, start first and goal last.
+
+    Attributes:
+        lat_deg, lon_deg: (n,) WGS 84 latitude and longitude of each waypoint, degrees, n ≥ 2.
+        altitude_m: flight altitude above the home position (the first waypoint), metres.
+        cruise_speed_mps: commanded airspeed, m/s.
+        acceptance_radius_m: distance at which a waypoint counts as reached, metres
+            (0 = the autopilot's own default).
+        name: a label for the mission files.
+        no_fly: shapely (Multi)Polygons in lon / lat that the route avoids (written as exclusion
+            geofences where the format has them).
+        properties: JSON-serialisable facts about the route (times, energy, settings) that the
+            formats with free-form properties carry along.
+    """
+
+    lat_deg: np.ndarray
+    lon_deg: np.ndarray
+    altitude_m: float
+    cruise_speed_mps: float
+    acceptance_radius_m: float = 0.0
+    name: str = "windpath route"
+    no_fly: tuple = ()
+    properties: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        lat = np.asarray(self.lat_deg, dtype=np.float64).reshape(-1)
+        lon = np.asarray(self.lon_deg, dtype=np.float64).reshape(-1)
+        if lat.shape != lon.shape:
+            raise InvalidParameterError(f"lat_deg has {lat.size} values but lon_deg has {lon.size}")
+        if lat.size < 2:
+            raise InvalidParameterError(
+                f"a route needs at least 2 waypoints (start and goal), got {lat.size}; "
+                "are the start and the goal the same cell?"
+            )
+        if not (np.all(np.isfinite(lat)) and np.all(np.isfinite(lon))):
+            raise InvalidParameterError("waypoint latitudes and longitudes must be finite")
+        if np.any(np.abs(lat) > 90) or np.any(np.abs(lon) > 180):
+            raise InvalidParameterError(
+                "waypoints must have latitude in [-90, 90] and longitude in [-180, 180] degrees "
+                "(are latitude and longitude swapped?)"
+            )
+        for arr in (lat, lon):
+            arr.flags.writeable = False
+        object.__setattr__(self, "lat_deg", lat)
+        object.__setattr__(self, "lon_deg", lon)
+        object.__setattr__(self, "altitude_m", _positive("altitude_m", self.altitude_m))
+        object.__setattr__(self, "cruise_speed_mps", _positive("cruise_speed_mps", self.cruise_speed_mps))
+        object.__setattr__(
+            self, "acceptance_radius_m", _positive("acceptance_radius_m", self.acceptance_radius_m, allow_zero=True)
+        )
+        object.__setattr__(self, "no_fly", tuple(self.no_fly))
+        object.__setattr__(self, "properties", dict(self.properties))
+
+    @classmethod
+    def from_lonlat(cls, lonlat_deg, **kwargs) -> "Route":
+        """A route from an (n, 2) array of (lon, lat) degrees — GeoJSON's order."""
+        arr = np.asarray(lonlat_deg, dtype=np.float64)
+        if arr.ndim != 2 or arr.shape[1] != 2:
+            raise InvalidParameterError(f"lonlat_deg must have shape (n, 2), got {arr.shape}")
+        return cls(lat_deg=arr[:, 1], lon_deg=arr[:, 0], **kwargs)
+
+    def __len__(self) -> int:
+        return int(self.lat_deg.size)
+
+    @property
+    def lonlat_deg(self) -> np.ndarray:
+        """(n, 2) (lon, lat) of the waypoints, degrees."""
+        return np.stack([self.lon_deg, self.lat_deg], axis=1)
+
+    def no_fly_polygons(self) -> list:
+        """The no-fly zones as a flat list of shapely Polygons (MultiPolygons split)."""
+        polygons = []
+        for geom in self.no_fly:
+            parts = getattr(geom, "geoms", None)
+            polygons.extend(parts if parts is not None else [geom])
+        return [p for p in polygons if not p.is_empty]

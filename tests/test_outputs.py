@@ -1,0 +1,180 @@
+"""Every writer is read back by an independent parser (json, xml.etree, pymavlink)."""
+
+import json
+import math
+import os
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from shapely.geometry import MultiPolygon, Polygon
+
+from windpath.errors import DataError, InvalidParameterError
+from windpath.outputs import (
+    Route,
+    staged_folder,
+    write_geojson,
+    write_gpx,
+    write_kml,
+    write_qgc_plan,
+    write_qgc_wpl,
+)
+
+KML = "{http://www.opengis.net/kml/2.2}"
+GPX = "{http://www.topografix.com/GPX/1/1}"
+
+
+@pytest.fixture
+def route():
+    lat = np.array([-27.4698, -27.4650, -27.4603, -27.4590])
+    lon = np.array([153.0251, 153.0302, 153.0303, 153.0400])
+    zone = Polygon([(153.031, -27.468), (153.036, -27.468), (153.036, -27.464), (153.031, -27.464)])
+    return Route(
+        lat_deg=lat,
+        lon_deg=lon,
+        altitude_m=120.0,
+        cruise_speed_mps=20.0,
+        acceptance_radius_m=40.0,
+        name="test route",
+        no_fly=(zone,),
+        properties={"path_time_s": 812.5, "reached": True},
+    )
+
+
+def _signed_area(ring_xy) -> float:
+    x, y = np.asarray(ring_xy, float).T
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def test_qgc_plan_has_the_documented_structure(route, tmp_path):
+    doc = json.loads(write_qgc_plan(route, tmp_path / "mission.plan").read_text())
+    assert doc["fileType"] == "Plan" and doc["groundStation"] == "QGroundControl" and doc["version"] == 1
+    mission = doc["mission"]
+    assert mission["version"] == 2 and mission["firmwareType"] == 3 and mission["vehicleType"] == 1
+    assert mission["cruiseSpeed"] == 20.0
+    assert mission["plannedHomePosition"] == [-27.4698, 153.0251, 0.0]
+    items = mission["items"]
+    assert len(items) == 4
+    for k, item in enumerate(items):
+        assert item["type"] == "SimpleItem" and item["command"] == 16 and item["frame"] == 3
+        assert item["doJumpId"] == k + 1 and item["autoContinue"] is True
+        assert item["AMSLAltAboveTerrain"] is None and item["Altitude"] == 120.0 and item["AltitudeMode"] == 1
+        hold, accept, pass_r, yaw, lat, lon, alt = item["params"]
+        assert (lat, lon, alt) == (route.lat_deg[k], route.lon_deg[k], 120.0)
+        assert accept == 40.0 and hold == 0
+    assert doc["rallyPoints"] == {"points": [], "version": 2}
+    fence = doc["geoFence"]
+    assert fence["version"] == 2 and fence["circles"] == []
+    (poly,) = fence["polygons"]
+    assert poly["inclusion"] is False and len(poly["polygon"]) == 4
+    # [lat, lon] pairs, clockwise in (lon, lat): negative signed area
+    lonlat = [(p[1], p[0]) for p in poly["polygon"]]
+    assert _signed_area(lonlat) < 0
+    assert all(-28 < p[0] < -27 and 153 < p[1] < 154 for p in poly["polygon"])
+
+
+def test_qgc_wpl_reads_back_with_pymavlink(route, tmp_path):
+    mavwp = pytest.importorskip("pymavlink.mavwp")
+    path = write_qgc_wpl(route, tmp_path / "mission.waypoints")
+    assert path.read_text().splitlines()[0] == "QGC WPL 110"
+    assert all(len(line.split("\t")) == 12 for line in path.read_text().splitlines()[1:])
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(path)) == len(route) + 1  # home + every waypoint
+    home = loader.wp(0)
+    assert (home.x, home.y) == (route.lat_deg[0], route.lon_deg[0])
+    geo = json.loads(write_geojson(route, tmp_path / "path.geojson").read_text())
+    line = geo["features"][0]["geometry"]["coordinates"]
+    for k in range(1, loader.count()):
+        wp = loader.wp(k)
+        assert wp.seq == k and wp.command == 16 and wp.frame == 3 and wp.z == 120.0
+        assert [wp.y, wp.x] == line[k - 1][:2]  # the very same numbers, lon first in GeoJSON
+
+
+def test_geojson_is_rfc7946_lon_lat_feature_collection(route, tmp_path):
+    doc = json.loads(write_geojson(route, tmp_path / "path.geojson").read_text())
+    assert doc["type"] == "FeatureCollection"
+    by_role = {f["properties"]["role"]: f for f in doc["features"]}
+    assert set(by_role) == {"route", "start", "goal", "no-fly"}
+    line = by_role["route"]
+    assert line["geometry"]["type"] == "LineString"
+    coords = np.array(line["geometry"]["coordinates"])
+    assert np.array_equal(coords[:, 0], route.lon_deg) and np.array_equal(coords[:, 1], route.lat_deg)
+    assert line["properties"]["path_time_s"] == 812.5 and line["properties"]["reached"] is True
+    assert by_role["start"]["geometry"]["coordinates"][:2] == [route.lon_deg[0], route.lat_deg[0]]
+    assert by_role["goal"]["geometry"]["coordinates"][:2] == [route.lon_deg[-1], route.lat_deg[-1]]
+    ring = by_role["no-fly"]["geometry"]["coordinates"][0]
+    assert ring[0] == ring[-1] and _signed_area(ring[:-1]) > 0  # closed, right-hand rule
+
+
+def test_kml_linestring_and_placemarks_parse_back(route, tmp_path):
+    root = ET.parse(write_kml(route, tmp_path / "path.kml")).getroot()
+    assert root.tag == f"{KML}kml"
+    doc = root.find(f"{KML}Document")
+    names = [pm.findtext(f"{KML}name") for pm in doc.findall(f"{KML}Placemark")]
+    assert names == ["route", "start", "goal", "no-fly zone 1"]
+    text = doc.find(f"{KML}Placemark/{KML}LineString/{KML}coordinates").text.split()
+    triples = np.array([[float(v) for v in t.split(",")] for t in text])
+    assert np.array_equal(triples[:, 0], route.lon_deg) and np.array_equal(triples[:, 1], route.lat_deg)
+    assert np.all(triples[:, 2] == 120.0)
+    start = doc.findall(f"{KML}Placemark")[1].find(f"{KML}Point/{KML}coordinates").text
+    assert [float(v) for v in start.split(",")][:2] == [route.lon_deg[0], route.lat_deg[0]]
+
+
+def test_gpx_route_points_carry_lat_lon_attributes(route, tmp_path):
+    root = ET.parse(write_gpx(route, tmp_path / "path.gpx")).getroot()
+    assert root.tag == f"{GPX}gpx" and root.get("version") == "1.1" and root.get("creator")
+    pts = root.findall(f"{GPX}rte/{GPX}rtept")
+    assert [float(p.get("lat")) for p in pts] == route.lat_deg.tolist()
+    assert [float(p.get("lon")) for p in pts] == route.lon_deg.tolist()
+    assert pts[0].findtext(f"{GPX}name") == "start" and pts[-1].findtext(f"{GPX}name") == "goal"
+
+
+def test_multipolygon_no_fly_zone_becomes_two_fences(route, tmp_path):
+    a = Polygon([(153.0, -27.0), (153.1, -27.0), (153.1, -26.9)])
+    b = Polygon([(153.2, -27.0), (153.3, -27.0), (153.3, -26.9)])
+    r = Route(route.lat_deg, route.lon_deg, 100.0, 18.0, no_fly=(MultiPolygon([a, b]),))
+    doc = json.loads(write_qgc_plan(r, tmp_path / "m.plan").read_text())
+    assert len(doc["geoFence"]["polygons"]) == 2
+
+
+def test_writer_replaces_an_existing_file_whole(route, tmp_path):
+    target = tmp_path / "mission.plan"
+    target.write_text("old contents that are much longer than nothing " * 1000)
+    write_qgc_plan(route, target)
+    assert json.loads(target.read_text())["fileType"] == "Plan"
+    assert os.listdir(tmp_path) == ["mission.plan"]  # no temporary file left over
+
+
+def test_writing_into_a_missing_folder_is_a_data_error(route, tmp_path):
+    with pytest.raises(DataError, match="cannot write"):
+        write_gpx(route, tmp_path / "no such folder" / "path.gpx")
+
+
+def test_staged_folder_leaves_nothing_on_failure(tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(RuntimeError):
+        with staged_folder(out) as stage:
+            (stage / "a.txt").write_text("a")
+            raise RuntimeError("a writer failed")
+    assert not out.exists()
+    out.mkdir()
+    (out / "keep.txt").write_text("keep")
+    with pytest.raises(RuntimeError):
+        with staged_folder(out) as stage:
+            (stage / "a.txt").write_text("a")
+            raise RuntimeError("a writer failed")
+    assert os.listdir(out) == ["keep.txt"]
+    with staged_folder(out) as stage:
+        (stage / "a.txt").write_text("a")
+    assert sorted(os.listdir(out)) == ["a.txt", "keep.txt"]
+
+
+def test_route_rejects_swapped_or_short_coordinates():
+    with pytest.raises(InvalidParameterError, match="swapped"):
+        Route(lat_deg=[153.0, 153.1], lon_deg=[-27.0, -27.1], altitude_m=100, cruise_speed_mps=20)
+    with pytest.raises(InvalidParameterError, match="at least 2"):
+        Route(lat_deg=[1.0], lon_deg=[2.0], altitude_m=100, cruise_speed_mps=20)
+    with pytest.raises(InvalidParameterError, match="altitude_m"):
+        Route(lat_deg=[1.0, 1.1], lon_deg=[2.0, 2.1], altitude_m=-5, cruise_speed_mps=20)
+    with pytest.raises(InvalidParameterError, match="finite"):
+        Route(lat_deg=[1.0, math.nan], lon_deg=[2.0, 2.1], altitude_m=100, cruise_speed_mps=20)
