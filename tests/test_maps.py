@@ -1,0 +1,83 @@
+import json
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+
+from mission_standin import TangentPlaneGrid, standin_mission
+from windpath.errors import DataError
+from windpath.plots.maps import OFFLINE_NOTE, ROUTE_CLASS, MapLayers, map_figure, map_html, map_png_bytes
+
+
+def _layers(geographic=True):
+    m = standin_mission(geographic=geographic)
+    cells = np.array([m.start_cell, (2, 3), (3, 4), (4, 4), (8, 4), (9, 5), (10, 7), m.goal_cell])
+    path = m.wind.cell_centre_m(cells)
+    return MapLayers(
+        wind=m.wind, path_m=path, waypoints_m=path[[0, 3, -1]], blocked=m.blocked, no_fly=m.no_fly,
+        grid=m.grid if geographic else None, title="test mission",
+    )
+
+
+def test_png_map_is_a_real_image_with_lonlat_axes(tmp_path):
+    layers = _layers()
+    data = map_png_bytes(layers, dpi=60)
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    (tmp_path / "map.png").write_bytes(data)
+    img = imread(tmp_path / "map.png")
+    assert img.shape[0] > 200 and img.shape[1] > 200
+    ax = map_figure(layers).axes[0]
+    assert "longitude" in ax.get_xlabel() and "latitude" in ax.get_ylabel()
+    lon0, lat0 = TangentPlaneGrid().to_lonlat(0.0, 0.0)
+    assert ax.get_xlim()[0] < lon0 < ax.get_xlim()[1] and ax.get_ylim()[0] < lat0 < ax.get_ylim()[1]
+    labels = {t.get_text() for t in ax.get_legend().get_texts()}
+    assert {"planned path", "start", "goal", "no-fly zone", "obstacle / no wind data"} <= labels
+
+
+def test_png_map_of_a_local_grid_is_in_km():
+    ax = map_figure(_layers(geographic=False)).axes[0]
+    assert "km" in ax.get_xlabel() and "km" in ax.get_ylabel()
+    assert ax.get_xlim()[1] == pytest.approx(11.5)  # 12 cells of 1 km, centres from 0
+
+
+def test_html_map_inlines_leaflet_and_states_the_tile_note():
+    html = map_html(_layers())
+    assert "Leaflet 1.9.4" in html and "BSD 2-Clause License" in html
+    # no script or style sheet comes from the network: only the tile URL template and links remain
+    assert not re.search(r"<script[^>]+src=", html)
+    assert not re.search(r"<link[^>]+stylesheet", html)
+    assert OFFLINE_NOTE in html
+    assert ROUTE_CLASS in html
+
+
+def test_html_map_needs_lonlat():
+    with pytest.raises(DataError, match="longitude"):
+        map_html(_layers(geographic=False))
+
+
+def _chromium():
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.mark.skipif(_chromium() is None, reason="chromium is not installed (apt-get install chromium); .ci/run installs it")
+def test_html_map_draws_the_route_in_a_real_headless_browser(tmp_path):
+    page = tmp_path / "map.html"
+    page.write_text(map_html(_layers()), encoding="utf-8")
+    cmd = [
+        _chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+        "--virtual-time-budget=5000", "--dump-dom", page.as_uri(),
+    ]
+    dom = subprocess.run(cmd, capture_output=True, text=True, timeout=120).stdout
+    # Leaflet ran (offline: it is inlined) and drew the route as an SVG path with geometry
+    paths = re.findall(r"<path[^>]*>", dom)
+    route = [p for p in paths if ROUTE_CLASS in p]
+    assert route, "the route polyline was not drawn"
+    assert "leaflet-interactive" in route[0]
+    d = re.search(r'\sd="([^"]+)"', route[0]).group(1)
+    assert d.startswith("M") and len(re.findall(r"[ML]", d)) >= 2
+    assert sum("windpath-start" in p for p in paths) == 1 and sum("windpath-goal" in p for p in paths) == 1
+    assert any("windpath-no-fly" in p for p in paths) and any("windpath-wind" in p for p in paths)
+    assert "windpath-offline-note" in dom
