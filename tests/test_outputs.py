@@ -178,3 +178,12 @@ def test_route_rejects_swapped_or_short_coordinates():
         Route(lat_deg=[1.0, 1.1], lon_deg=[2.0, 2.1], altitude_m=-5, cruise_speed_mps=20)
     with pytest.raises(InvalidParameterError, match="finite"):
         Route(lat_deg=[1.0, math.nan], lon_deg=[2.0, 2.1], altitude_m=100, cruise_speed_mps=20)
+
+
+def test_written_files_get_the_usual_mode_not_0600(route, tmp_path):
+    old = os.umask(0o022)
+    try:
+        path = write_kml(route, tmp_path / "path.kml")
+    finally:
+        os.umask(old)
+    assert path.stat().st_mode & 0o777 == 0o644

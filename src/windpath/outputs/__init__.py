@@ -11,7 +11,7 @@ from .gpx import gpx_tree, write_gpx
 from .kml import kml_tree, write_kml
 from .qgc_plan import plan_document, write_qgc_plan
 from .qgc_wpl import wpl_text, write_qgc_wpl
-from .route import Route
+from .route import Route, project_to_lonlat
 
 __all__ = [
     "Route",
@@ -19,6 +19,7 @@ __all__ = [
     "gpx_tree",
     "kml_tree",
     "plan_document",
+    "project_to_lonlat",
     "staged_folder",
     "wpl_text",
     "write_bytes_atomic",

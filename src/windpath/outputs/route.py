@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import InvalidParameterError
 
-__all__ = ["Route"]
+__all__ = ["Route", "project_to_lonlat"]
 
 
 def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
@@ -25,6 +25,23 @@ def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
         kind = "a non-negative" if allow_zero else "a positive"
         raise InvalidParameterError(f"{name} must be {kind} number, got {value}")
     return value
+
+
+def project_to_lonlat(grid, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
+    """(lon, lat) degrees of metric points through ``grid.to_lonlat`` (vectorised or not).
+
+    ``grid`` is the mission's projection object; a projection that takes scalars only is called
+    point by point.
+    """
+    x = np.asarray(x_m, dtype=np.float64)
+    y = np.asarray(y_m, dtype=np.float64)
+    lon, lat = grid.to_lonlat(x, y)
+    lon, lat = np.asarray(lon, dtype=np.float64), np.asarray(lat, dtype=np.float64)
+    if lon.shape != x.shape or lat.shape != y.shape:
+        pairs = [grid.to_lonlat(float(a), float(b)) for a, b in zip(x.ravel(), y.ravel())]
+        lon = np.array([p[0] for p in pairs], dtype=np.float64).reshape(x.shape)
+        lat = np.array([p[1] for p in pairs], dtype=np.float64).reshape(y.shape)
+    return lon, lat
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ from importlib import resources
 import numpy as np
 
 from ..errors import DataError, InvalidParameterError
+from ..outputs.route import project_to_lonlat
 from ..wind import WindField
 
 __all__ = ["MapLayers", "map_figure", "map_png_bytes", "map_html", "OFFLINE_NOTE"]
@@ -81,15 +82,7 @@ class MapLayers:
         """Arrays (lon, lat) in degrees of metric points (any matching shapes)."""
         if not self.has_lonlat:
             raise DataError("this mission's grid has no projection to longitude / latitude")
-        x = np.asarray(x_m, dtype=np.float64)
-        y = np.asarray(y_m, dtype=np.float64)
-        lon, lat = self.grid.to_lonlat(x, y)
-        lon, lat = np.asarray(lon, dtype=np.float64), np.asarray(lat, dtype=np.float64)
-        if lon.shape != x.shape:  # a projection that takes scalars only
-            pairs = [self.grid.to_lonlat(float(a), float(b)) for a, b in zip(x.ravel(), y.ravel())]
-            lon = np.array([p[0] for p in pairs]).reshape(x.shape)
-            lat = np.array([p[1] for p in pairs]).reshape(x.shape)
-        return lon, lat
+        return project_to_lonlat(self.grid, x_m, y_m)
 
     def zone_rings_m(self) -> list[np.ndarray]:
         """Exterior rings (k, 2) of the no-fly zones in metres, if the grid converts from lon / lat."""

@@ -1,0 +1,175 @@
+import json
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from mission_standin import PlannerStandin, standin_mission
+from windpath.errors import DataError, InvalidParameterError, UnreachableGoalError
+from windpath.evaluation import time_along_polyline
+from windpath.objectives.paper import PaperObjective, build_paper_mdp
+from windpath.paths import most_likely_path, path_is_connected
+from windpath.planning import OUTPUT_FILES, objective_builder, plan_mission, write_plan_outputs
+from windpath.solvers import value_iteration
+from windpath.wind import WindField
+
+
+@pytest.fixture(scope="module")
+def mission():
+    return standin_mission()
+
+
+@pytest.fixture(scope="module")
+def plan(mission):
+    return plan_mission(mission)
+
+
+def test_plan_matches_solving_the_paper_mdp_by_hand(mission, plan):
+    objective = PaperObjective(discount=0.95, goal_reward=1000.0, sigma_omega_deg=20.0)
+    mdp = build_paper_mdp(mission.wind, mission.vehicle, mission.goal_cell, objective, mission.blocked)
+    path = most_likely_path(mdp, value_iteration(mdp), mission.start_cell)
+    assert plan.objective == "paper" and plan.objective_settings == objective
+    assert np.array_equal(plan.path.cells, path.cells)
+    assert plan.reached and path_is_connected(plan.path.cells)
+
+
+def test_plan_avoids_the_no_fly_cells(mission, plan):
+    assert not mission.blocked[plan.path.cells[:, 0], plan.path.cells[:, 1]].any()
+
+
+def test_waypoints_fly_the_same_time_as_the_path(mission, plan):
+    assert len(plan.waypoints_m) < len(plan.path_m)
+    t = time_along_polyline(mission.wind, mission.vehicle, plan.waypoints_m).time_s
+    assert t == pytest.approx(plan.path_time_s, rel=1e-12)
+    assert plan.efficiency_pct == pytest.approx(
+        100 * (plan.straight_line_time_s - plan.path_time_s) / plan.straight_line_time_s
+    )
+    assert plan.energy_wh == pytest.approx(mission.vehicle.cruise_power_w * plan.path_time_s / 3600)
+
+
+def test_waypoints_convert_through_the_mission_grid(mission, plan):
+    lon, lat = mission.grid.to_lonlat(plan.waypoints_m[:, 0], plan.waypoints_m[:, 1])
+    assert np.array_equal(plan.waypoints_lonlat, np.stack([lon, lat], axis=1))
+    assert plan.waypoints_lonlat[0].tolist() == pytest.approx(list(mission.start_lonlat))
+    assert plan.waypoints_lonlat[-1].tolist() == pytest.approx(list(mission.goal_lonlat))
+
+
+def test_written_outputs_agree_with_each_other(mission, plan, tmp_path):
+    written = write_plan_outputs(plan, mission, tmp_path / "out")
+    assert sorted(p.name for p in written) == sorted(OUTPUT_FILES)
+    assert sorted(os.listdir(tmp_path / "out")) == sorted(OUTPUT_FILES)  # no temp folder left
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    for key in ("reached", "path_time_s", "straight_line_time_s", "efficiency_pct", "energy_wh", "solve_s"):
+        assert key in report
+    assert report["reached"] is True and report["path_time_s"] == pytest.approx(plan.path_time_s)
+    assert report["wind_time_used"] == mission.wind_time_used
+    assert report["planner"]["objective"] == "paper" and report["planner"]["gamma"] == 0.95
+    geo = json.loads((tmp_path / "out" / "path.geojson").read_text())
+    line = [c[:2] for c in geo["features"][0]["geometry"]["coordinates"]]
+    assert line == [[wp["lon"], wp["lat"]] for wp in report["waypoints"]]
+    plan_doc = json.loads((tmp_path / "out" / "mission.plan").read_text())
+    assert [it["params"][4:6] for it in plan_doc["mission"]["items"]] == [[wp["lat"], wp["lon"]] for wp in report["waypoints"]]
+    assert len(plan_doc["geoFence"]["polygons"]) == 1
+    gpx = ET.parse(tmp_path / "out" / "path.gpx").getroot()
+    assert len(gpx.findall("{http://www.topografix.com/GPX/1/1}rte/{http://www.topografix.com/GPX/1/1}rtept")) == len(
+        report["waypoints"]
+    )
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert "paper" in md and f"{plan.path_time_s:.1f} s" in md
+
+
+def test_existing_output_folder_keeps_other_files(mission, plan, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    write_plan_outputs(plan, mission, out)
+    assert (out / "notes.txt").read_text() == "mine" and (out / "mission.plan").exists()
+
+
+def test_failed_write_leaves_nothing(mission, plan, tmp_path, monkeypatch):
+    import windpath.plots.maps as maps
+
+    def broken(layers):
+        raise RuntimeError("rendering failed")
+
+    monkeypatch.setattr(maps, "map_html", broken)
+    with pytest.raises(RuntimeError):
+        write_plan_outputs(plan, mission, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+def test_output_folder_that_is_a_file_is_a_data_error(mission, plan, tmp_path):
+    blocker = tmp_path / "taken"
+    blocker.write_text("a file, not a folder")
+    with pytest.raises(DataError, match="output folder"):
+        write_plan_outputs(plan, mission, blocker)
+    with pytest.raises(DataError):
+        write_plan_outputs(plan, mission, blocker / "sub")
+    assert blocker.read_text() == "a file, not a folder"
+
+
+def test_projected_mission_writes_metres_and_says_what_it_skipped(tmp_path):
+    mission = standin_mission(geographic=False)
+    plan = plan_mission(mission)
+    assert plan.waypoints_lonlat is None and "longitude" in plan.lonlat_note
+    written = {p.name for p in write_plan_outputs(plan, mission, tmp_path / "out")}
+    assert written == {"report.json", "report.md", "map.png"}
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert set(report["waypoints"][0]) == {"x_m", "y_m"}
+    assert set(report["skipped"]) == {"map.html", "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx"}
+    assert "Not written" in (tmp_path / "out" / "report.md").read_text()
+
+
+def test_unreachable_goal_is_reported_not_returned():
+    # a wall of obstacles across the whole grid between start and goal
+    mission = standin_mission(no_fly_zone=False)
+    blocked = np.zeros(mission.wind.shape, bool)
+    blocked[6, :] = True
+    with pytest.raises(UnreachableGoalError, match="does not reach the goal"):
+        plan_mission(replace(mission, blocked=blocked))
+
+
+def test_headwind_too_strong_to_beat_is_unreachable():
+    mission = standin_mission(no_fly_zone=False)
+    # 30 m/s toward the south-west against a 20 m/s aircraft heading north-east
+    wind = WindField.uniform(mission.wind.shape, 30.0, 225.0, 1.0, 5.0)
+    with pytest.raises(UnreachableGoalError):
+        plan_mission(replace(mission, wind=wind))
+
+
+def test_unknown_objective_is_a_clear_error():
+    mission = standin_mission(objective="no_such_objective")
+    with pytest.raises(InvalidParameterError, match="not available.*paper"):
+        plan_mission(mission)
+    with pytest.raises(InvalidParameterError):
+        objective_builder("../paper")
+
+
+def test_bad_planner_setting_raises_our_error():
+    mission = replace(standin_mission(), planner=PlannerStandin(gamma=1.5))
+    with pytest.raises(InvalidParameterError, match="gamma"):
+        plan_mission(mission)
+
+
+def test_start_in_an_obstacle_raises():
+    mission = standin_mission()
+    blocked = mission.blocked.copy()
+    blocked[mission.start_cell] = True
+    with pytest.raises(InvalidParameterError, match="start"):
+        plan_mission(replace(mission, blocked=blocked))
+
+
+def test_progress_stages_are_reported(mission):
+    seen = []
+
+    class Recorder:
+        def stage(self, description, total=None):
+            import contextlib
+
+            seen.append(description)
+            return contextlib.nullcontext(type("H", (), {"advance": lambda self, n=1: None})())
+
+    plan_mission(mission, progress=Recorder())
+    assert any("Solving" in s for s in seen) and any("MDP" in s for s in seen)
