@@ -18,6 +18,7 @@ COMMANDS: list[tuple[str, str]] = [
     ("paper", "paper"),
     ("run", "run"),
     ("export", "export_mdp"),
+    ("plan", "plan"),
 ]
 
 

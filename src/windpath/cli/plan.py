@@ -1,0 +1,37 @@
+"""``windpath plan MISSION.toml --out DIR``: plan a mission and write its flyable files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+
+@click.command("plan")
+@click.argument("mission_file", metavar="MISSION.toml", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option(
+    "--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
+    help="Folder for report.json, report.md, mission.plan, mission.waypoints, path.geojson/.kml/.gpx, map.png/.html.",
+)
+@click.option("--quiet", is_flag=True, help="No progress bars and no summary line.")
+def plan(mission_file: Path, out_dir: Path, quiet: bool) -> None:
+    """Plan MISSION.toml through its forecast wind and write mission files to --out.
+
+    All files are written, or none: a failure leaves the output folder as it was.
+    """
+    from ..mission import load_mission
+    from ..planning import plan_mission, write_plan_outputs
+    from ..progress import progress_for
+
+    with progress_for(quiet=quiet) as progress:
+        with progress.stage(f"Loading {mission_file.name}"):
+            mission = load_mission(mission_file)
+        result = plan_mission(mission, progress=progress)
+        written = write_plan_outputs(result, mission, out_dir, progress=progress)
+    if not quiet:
+        eff = result.efficiency_pct
+        eff_text = f"{eff:+.1f} % vs straight line" if eff == eff else "straight line not flyable"
+        click.echo(
+            f"{result.objective}: {result.path_time_s:.0f} s ({eff_text}), {result.energy_wh:.1f} Wh, "
+            f"{len(result.waypoints_m)} waypoints; wrote {len(written)} files to {out_dir}"
+        )

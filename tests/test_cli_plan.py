@@ -1,0 +1,123 @@
+"""``windpath plan`` in-process, on the stand-in mission (the TOML loader is built separately)."""
+
+import importlib
+import importlib.util
+import io
+import json
+import sys
+import types
+
+import click
+import pytest
+
+from mission_standin import standin_mission
+from windpath.errors import DataError
+
+
+def _stub_missing_modules(monkeypatch):
+    """Stand-ins for modules this branch does not have yet: sibling CLI commands and the loader."""
+    import windpath.cli as cli_pkg
+
+    source = (importlib.util.find_spec("windpath.cli.main").origin)
+    text = open(source, encoding="utf-8").read()
+    for module, attr in (("paper", "paper"), ("run", "run"), ("export", "export_mdp")):
+        if f'("{module}", "{attr}")' in text and importlib.util.find_spec(f"windpath.cli.{module}") is None:
+            stub = types.ModuleType(f"windpath.cli.{module}")
+            setattr(stub, attr, click.Command(module))
+            monkeypatch.setitem(sys.modules, f"windpath.cli.{module}", stub)
+    if importlib.util.find_spec("windpath.mission") is None:
+        loader = types.ModuleType("windpath.mission")
+
+        def load_mission(path):
+            text = open(path, encoding="utf-8").read()
+            if "broken" in text:
+                raise DataError(f"{path}: [wind] needs a 'file' or a 'scenario'")
+            objective = "paper"
+            if "objective" in text:
+                objective = text.split("objective", 1)[1].split('"')[1]
+            return standin_mission(objective=objective)
+
+        loader.load_mission = load_mission
+        monkeypatch.setitem(sys.modules, "windpath.mission", loader)
+        monkeypatch.setattr(cli_pkg, "mission", loader, raising=False)
+    monkeypatch.delitem(sys.modules, "windpath.cli.main", raising=False)
+    return importlib.import_module("windpath.cli.main")
+
+
+@pytest.fixture
+def cli_main(monkeypatch):
+    return _stub_missing_modules(monkeypatch).main
+
+
+@pytest.fixture
+def mission_file(tmp_path):
+    path = tmp_path / "mission.toml"
+    path.write_text('[planner]\nobjective = "paper"\n')
+    return path
+
+
+def test_plan_writes_all_files_and_one_summary_line(cli_main, mission_file, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert cli_main(["plan", str(mission_file), "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == ""  # stderr is not a terminal here: no progress bars
+    assert captured.out.count("\n") == 1 and "paper" in captured.out and "wrote 9 files" in captured.out
+    report = json.loads((out / "report.json").read_text())
+    assert report["reached"] is True
+    assert (out / "mission.plan").exists() and (out / "map.html").exists()
+
+
+def test_quiet_prints_nothing(cli_main, mission_file, tmp_path, capsys):
+    assert cli_main(["plan", str(mission_file), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err == ""
+
+
+def test_unwritable_output_folder_exits_2_with_one_line(cli_main, mission_file, tmp_path, capsys):
+    taken = tmp_path / "taken"
+    taken.write_text("a file")
+    assert cli_main(["plan", str(mission_file), "--out", str(taken / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("windpath: error:") and "output folder" in err
+
+
+def test_missing_mission_file_exits_2(cli_main, tmp_path, capsys):
+    assert cli_main(["plan", str(tmp_path / "nope.toml"), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "nope.toml" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_loader_error_exits_2(cli_main, tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("broken = true\n")
+    assert cli_main(["plan", str(bad), "--out", str(tmp_path / "out")]) == 2
+    assert "windpath: error:" in capsys.readouterr().err
+
+
+def test_unknown_objective_exits_2(cli_main, tmp_path, capsys):
+    path = tmp_path / "m.toml"
+    path.write_text('[planner]\nobjective = "warp_drive"\n')
+    assert cli_main(["plan", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "warp_drive" in err and "paper" in err and err.count("\n") == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_progress_bars_appear_on_a_terminal():
+    from windpath.progress import NullProgress, RichProgress, progress_for
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    stream = Tty()
+    progress = progress_for(stream=stream)
+    assert isinstance(progress, RichProgress)
+    with progress:
+        with progress.stage("Solving", total=2) as bar:
+            bar.advance()
+            bar.advance()
+    assert "Solving" in stream.getvalue() and "2/2" in stream.getvalue()
+    assert isinstance(progress_for(stream=Tty(), quiet=True), NullProgress)
+    assert isinstance(progress_for(stream=io.StringIO()), NullProgress)
