@@ -53,13 +53,22 @@ class LocalGrid:
 
 @dataclass(frozen=True)
 class PlannerStandin:
+    """Like the loader's PlannerSettings: gamma None means the objective's own default."""
+
     objective: str = "paper"
     cell_size_m: float = 1000.0
-    gamma: float = 0.95
+    gamma: float | None = None
     goal_reward: float = 1000.0
     sigma_omega_deg: float = 20.0
     tolerance: float = 1e-6
     max_iter: int = 10_000
+    action_model: str = "paper"
+
+    @property
+    def discount(self) -> float:
+        if self.gamma is not None:
+            return self.gamma
+        return 0.95 if self.objective == "paper" else 1.0
 
 
 @dataclass(frozen=True)

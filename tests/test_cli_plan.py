@@ -1,4 +1,4 @@
-"""``windpath plan`` in-process, on the stand-in mission (the TOML loader is built separately)."""
+"""``windpath plan`` in-process, with the mission loader replaced by the stand-in mission."""
 
 import importlib
 import importlib.util
@@ -7,46 +7,31 @@ import json
 import sys
 import types
 
-import click
 import pytest
 
 from mission_standin import standin_mission
 from windpath.errors import DataError
 
 
-def _stub_missing_modules(monkeypatch):
-    """Stand-ins for modules this branch does not have yet: sibling CLI commands and the loader."""
-    import windpath.cli as cli_pkg
-
-    source = (importlib.util.find_spec("windpath.cli.main").origin)
-    text = open(source, encoding="utf-8").read()
-    for module, attr in (("paper", "paper"), ("run", "run"), ("export", "export_mdp")):
-        if f'("{module}", "{attr}")' in text and importlib.util.find_spec(f"windpath.cli.{module}") is None:
-            stub = types.ModuleType(f"windpath.cli.{module}")
-            setattr(stub, attr, click.Command(module))
-            monkeypatch.setitem(sys.modules, f"windpath.cli.{module}", stub)
-    if importlib.util.find_spec("windpath.mission") is None:
-        loader = types.ModuleType("windpath.mission")
-
-        def load_mission(path):
-            text = open(path, encoding="utf-8").read()
-            if "broken" in text:
-                raise DataError(f"{path}: [wind] needs a 'file' or a 'scenario'")
-            objective = "paper"
-            if "objective" in text:
-                objective = text.split("objective", 1)[1].split('"')[1]
-            return standin_mission(objective=objective)
-
-        loader.load_mission = load_mission
-        monkeypatch.setitem(sys.modules, "windpath.mission", loader)
-        monkeypatch.setattr(cli_pkg, "mission", loader, raising=False)
-    monkeypatch.delitem(sys.modules, "windpath.cli.main", raising=False)
-    return importlib.import_module("windpath.cli.main")
+def _fake_load_mission(path):
+    """Reads only what these tests vary; the wind and the rest come from the stand-in mission."""
+    text = open(path, encoding="utf-8").read()
+    if "broken" in text:
+        raise DataError(f"{path}: [wind] needs a 'file'")
+    objective = text.split("objective", 1)[1].split('"')[1] if "objective" in text else "paper"
+    return standin_mission(objective=objective)
 
 
 @pytest.fixture
 def cli_main(monkeypatch):
-    return _stub_missing_modules(monkeypatch).main
+    """``windpath.cli.main.main`` with the mission loader replaced by the stand-in."""
+    if importlib.util.find_spec("windpath.mission") is None:
+        loader = types.ModuleType("windpath.mission")
+        loader.load_mission = _fake_load_mission
+        monkeypatch.setitem(sys.modules, "windpath.mission", loader)
+    else:
+        monkeypatch.setattr(importlib.import_module("windpath.mission"), "load_mission", _fake_load_mission)
+    return importlib.import_module("windpath.cli.main").main
 
 
 @pytest.fixture

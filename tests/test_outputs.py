@@ -54,10 +54,13 @@ def test_qgc_plan_has_the_documented_structure(route, tmp_path):
     assert mission["cruiseSpeed"] == 20.0
     assert mission["plannedHomePosition"] == [-27.4698, 153.0251, 0.0]
     items = mission["items"]
-    assert len(items) == 4
-    for k, item in enumerate(items):
-        assert item["type"] == "SimpleItem" and item["command"] == 16 and item["frame"] == 3
-        assert item["doJumpId"] == k + 1 and item["autoContinue"] is True
+    # every waypoint, and after the first one the command to fly the planned airspeed
+    assert [it["command"] for it in items] == [16, 178, 16, 16, 16]
+    assert [it["doJumpId"] for it in items] == [1, 2, 3, 4, 5]
+    assert items[1]["params"][:3] == [0, 20.0, -1] and items[1]["frame"] == 2
+    waypoints = [it for it in items if it["command"] == 16]
+    for k, item in enumerate(waypoints):
+        assert item["type"] == "SimpleItem" and item["frame"] == 3 and item["autoContinue"] is True
         assert item["AMSLAltAboveTerrain"] is None and item["Altitude"] == 120.0 and item["AltitudeMode"] == 1
         hold, accept, pass_r, yaw, lat, lon, alt = item["params"]
         assert (lat, lon, alt) == (route.lat_deg[k], route.lon_deg[k], 120.0)
@@ -79,15 +82,19 @@ def test_qgc_wpl_reads_back_with_pymavlink(route, tmp_path):
     assert path.read_text().splitlines()[0] == "QGC WPL 110"
     assert all(len(line.split("\t")) == 12 for line in path.read_text().splitlines()[1:])
     loader = mavwp.MAVWPLoader()
-    assert loader.load(str(path)) == len(route) + 1  # home + every waypoint
+    assert loader.load(str(path)) == len(route) + 2  # home, every waypoint, one speed command
     home = loader.wp(0)
     assert (home.x, home.y) == (route.lat_deg[0], route.lon_deg[0])
+    assert [loader.wp(k).seq for k in range(loader.count())] == list(range(loader.count()))
+    speed = [loader.wp(k) for k in range(1, loader.count()) if loader.wp(k).command == 178]
+    assert len(speed) == 1 and speed[0].param2 == 20.0
+    waypoints = [loader.wp(k) for k in range(1, loader.count()) if loader.wp(k).command == 16]
     geo = json.loads(write_geojson(route, tmp_path / "path.geojson").read_text())
     line = geo["features"][0]["geometry"]["coordinates"]
-    for k in range(1, loader.count()):
-        wp = loader.wp(k)
-        assert wp.seq == k and wp.command == 16 and wp.frame == 3 and wp.z == 120.0
-        assert [wp.y, wp.x] == line[k - 1][:2]  # the very same numbers, lon first in GeoJSON
+    assert len(waypoints) == len(line) == len(route)
+    for wp, position in zip(waypoints, line):
+        assert wp.frame == 3 and wp.z == 120.0
+        assert [wp.y, wp.x] == position[:2]  # the very same numbers, lon first in GeoJSON
 
 
 def test_geojson_is_rfc7946_lon_lat_feature_collection(route, tmp_path):
@@ -187,3 +194,25 @@ def test_written_files_get_the_usual_mode_not_0600(route, tmp_path):
     finally:
         os.umask(old)
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+def test_speed_changes_become_do_change_speed_items(route, tmp_path):
+    mavwp = pytest.importorskip("pymavlink.mavwp")
+    r = Route(route.lat_deg, route.lon_deg, 100.0, 20.0, leg_airspeeds_mps=[20.0, 20.0, 15.0])
+    doc = json.loads(write_qgc_plan(r, tmp_path / "m.plan").read_text())
+    commands = [it["command"] for it in doc["mission"]["items"]]
+    assert commands == [16, 178, 16, 16, 178, 16]  # 20 m/s from the start, 15 m/s from waypoint 2
+    assert doc["mission"]["items"][4]["params"][:3] == [0, 15.0, -1]
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(write_qgc_wpl(r, tmp_path / "m.waypoints"))) == 7
+    assert [loader.wp(k).command for k in range(7)] == [16, 16, 178, 16, 16, 178, 16]
+    assert loader.wp(5).param2 == 15.0
+    waypoints = [(loader.wp(k).x, loader.wp(k).y) for k in range(1, 7) if loader.wp(k).command == 16]
+    assert waypoints == list(zip(r.lat_deg, r.lon_deg))
+    geo = json.loads(write_geojson(r, tmp_path / "p.geojson").read_text())
+    assert geo["features"][0]["properties"]["leg_airspeeds_mps"] == [20.0, 20.0, 15.0]
+
+
+def test_leg_airspeeds_need_one_per_leg(route):
+    with pytest.raises(InvalidParameterError, match="one value per leg"):
+        Route(route.lat_deg, route.lon_deg, 100.0, 20.0, leg_airspeeds_mps=[20.0])

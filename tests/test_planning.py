@@ -65,12 +65,13 @@ def test_written_outputs_agree_with_each_other(mission, plan, tmp_path):
         assert key in report
     assert report["reached"] is True and report["path_time_s"] == pytest.approx(plan.path_time_s)
     assert report["wind_time_used"] == mission.wind_time_used
-    assert report["planner"]["objective"] == "paper" and report["planner"]["gamma"] == 0.95
+    assert report["planner"]["objective"] == "paper" and report["objective_settings"]["discount"] == 0.95
     geo = json.loads((tmp_path / "out" / "path.geojson").read_text())
     line = [c[:2] for c in geo["features"][0]["geometry"]["coordinates"]]
     assert line == [[wp["lon"], wp["lat"]] for wp in report["waypoints"]]
     plan_doc = json.loads((tmp_path / "out" / "mission.plan").read_text())
-    assert [it["params"][4:6] for it in plan_doc["mission"]["items"]] == [[wp["lat"], wp["lon"]] for wp in report["waypoints"]]
+    items = [it for it in plan_doc["mission"]["items"] if it["command"] == 16]
+    assert [it["params"][4:6] for it in items] == [[wp["lat"], wp["lon"]] for wp in report["waypoints"]]
     assert len(plan_doc["geoFence"]["polygons"]) == 1
     gpx = ET.parse(tmp_path / "out" / "path.gpx").getroot()
     assert len(gpx.findall("{http://www.topografix.com/GPX/1/1}rte/{http://www.topografix.com/GPX/1/1}rtept")) == len(
@@ -117,7 +118,8 @@ def test_projected_mission_writes_metres_and_says_what_it_skipped(tmp_path):
     written = {p.name for p in write_plan_outputs(plan, mission, tmp_path / "out")}
     assert written == {"report.json", "report.md", "map.png"}
     report = json.loads((tmp_path / "out" / "report.json").read_text())
-    assert set(report["waypoints"][0]) == {"x_m", "y_m"}
+    assert set(report["waypoints"][0]) == {"x_m", "y_m", "airspeed_to_next_mps"}
+    assert set(report["waypoints"][-1]) == {"x_m", "y_m"}
     assert set(report["skipped"]) == {"map.html", "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx"}
     assert "Not written" in (tmp_path / "out" / "report.md").read_text()
 
@@ -173,3 +175,51 @@ def test_progress_stages_are_reported(mission):
 
     plan_mission(mission, progress=Recorder())
     assert any("Solving" in s for s in seen) and any("MDP" in s for s in seen)
+
+
+@pytest.mark.parametrize("objective", ["time", "energy"])
+def test_cost_objectives_plan_through_the_same_pipeline(objective, tmp_path):
+    mission = standin_mission(objective=objective)
+    plan = plan_mission(mission)
+    assert plan.objective == objective and plan.reached
+    assert plan.objective_settings.discount == 1.0  # the objective's own default: gamma not set
+    assert not mission.blocked[plan.path.cells[:, 0], plan.path.cells[:, 1]].any()
+    written = {p.name for p in write_plan_outputs(plan, mission, tmp_path / objective)}
+    assert written == set(OUTPUT_FILES)
+
+
+def test_time_objective_is_no_slower_than_the_paper_objective():
+    # the time objective minimises expected time; its most-likely path should not lose to Eq. 13's
+    paper = plan_mission(standin_mission(no_fly_zone=False))
+    timed = plan_mission(standin_mission(no_fly_zone=False, objective="time"))
+    assert timed.path_time_s <= paper.path_time_s * 1.02
+
+
+def test_energy_objective_may_choose_airspeeds_and_the_files_command_them(tmp_path):
+    from windpath.presets import get_preset
+
+    mission = replace(standin_mission(objective="energy"), vehicle=get_preset("skywalker-x8"))
+    plan = plan_mission(mission)
+    speeds = plan.leg_airspeeds_mps
+    assert len(speeds) == len(plan.waypoints_m) - 1
+    assert np.all((speeds >= 13.0) & (speeds <= 28.0))
+    # energy summed leg by leg at each leg's own airspeed
+    vehicle = mission.vehicle
+    legs = [
+        time_along_polyline(mission.wind, replace(vehicle, airspeed_mps=s), plan.waypoints_m[k : k + 2])
+        for k, s in enumerate(speeds)
+    ]
+    assert plan.path_time_s == pytest.approx(sum(t.time_s for t in legs), rel=1e-9)
+    assert plan.energy_wh == pytest.approx(sum(vehicle.energy_wh(t.time_s, s) for t, s in zip(legs, speeds)), rel=1e-9)
+    write_plan_outputs(plan, mission, tmp_path / "out")
+    doc = json.loads((tmp_path / "out" / "mission.plan").read_text())
+    commanded = [it["params"][1] for it in doc["mission"]["items"] if it["command"] == 178]
+    assert commanded[0] == speeds[0] and set(commanded) == set(speeds.tolist())
+
+
+def test_paper_action_model_name_maps_to_heading_for_cost_objectives():
+    from windpath.planning import _objective_settings
+    from windpath.objectives.time import TimeObjective
+
+    planner = type("P", (), {"action_model": "paper", "discount": 1.0, "sigma_omega_deg": 20.0})()
+    assert _objective_settings(TimeObjective, planner).action_model == "heading"

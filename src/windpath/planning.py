@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InvalidParameterError, UnreachableGoalError, WindpathError
-from .evaluation import PathTiming, efficiency_pct, straight_line, time_along_cells
+from .evaluation import PathTiming, efficiency_pct, straight_line, time_along_polyline
 from .mdp import GridMDP
 from .paths import GridPath, most_likely_path
 from .progress import NullProgress
@@ -73,11 +73,16 @@ class MissionPlan:
         solution: values and policy of the solved MDP.
         path: the most-likely grid path, start to goal (always reached: see plan_mission).
         path_m: (n, 2) its cell centres (x, y), metres.
-        waypoints_m: (m, 2) the turning points of the path (x, y), metres, start and goal included.
+        waypoints_m: (m, 2) the turning points of the path (x, y), metres, start and goal
+            included, and the points where the chosen airspeed changes.
+        leg_airspeeds_mps: (m − 1,) the airspeed of each leg between waypoints (the energy
+            objective may choose one per move; the others fly the vehicle's airspeed).
         waypoints_lonlat: (m, 2) their (lon, lat) degrees, or None when the grid has no lon/lat.
         lonlat_note: why there is no lon/lat ("" when there is).
-        path_timing: the flight along the path (cell by cell, holding the track).
-        straight_line_timing: the flight along the straight start–goal line.
+        path_timing: the flight along the path (cell by cell, holding the track, each leg at its
+            airspeed; energy at that airspeed).
+        straight_line_timing: the flight along the straight start–goal line at the vehicle's
+            airspeed.
         build_s: seconds spent building the MDP.
         altitude_m: flight altitude above home, metres.
     """
@@ -88,6 +93,7 @@ class MissionPlan:
     path: GridPath
     path_m: np.ndarray
     waypoints_m: np.ndarray
+    leg_airspeeds_mps: np.ndarray
     waypoints_lonlat: np.ndarray | None
     lonlat_note: str
     path_timing: PathTiming
@@ -166,9 +172,13 @@ def _objective_settings(settings_cls, planner):
     for f in dataclasses.fields(settings_cls):
         source = "gamma" if f.name == "discount" and not hasattr(planner, "discount") else f.name
         value = getattr(planner, source, None)
+        if f.name == "action_model" and value == "paper":
+            # the cost objectives call the paper's action model (hold the heading, drift) "heading"
+            value = "heading"
         if value is not None:
             kwargs[f.name] = value
     return settings_cls(**kwargs)
+
 
 
 def _build_mdp(mission, planner) -> tuple[GridMDP, str, Any]:
@@ -188,7 +198,7 @@ def _lonlat_of(mission, points_m: np.ndarray) -> tuple[np.ndarray | None, str]:
     from .outputs.route import project_to_lonlat
 
     grid = getattr(mission, "grid", None)
-    if not callable(getattr(grid, "to_lonlat", None)):
+    if not callable(getattr(grid, "to_lonlat", None)) or getattr(grid, "has_lonlat", True) is False:
         return None, "the mission's grid has no projection to longitude / latitude"
     try:
         lon, lat = project_to_lonlat(grid, points_m[:, 0], points_m[:, 1])
@@ -197,6 +207,63 @@ def _lonlat_of(mission, points_m: np.ndarray) -> tuple[np.ndarray | None, str]:
     if not (np.all(np.isfinite(lon)) and np.all(np.isfinite(lat))):
         return None, "the mission's projection gave non-finite longitude / latitude for the waypoints"
     return np.stack([lon, lat], axis=1), ""
+
+
+def _leg_airspeeds(mdp: GridMDP, path: GridPath, vehicle) -> np.ndarray:
+    """(n − 1,) airspeed the policy flies on each leg of the path (the vehicle's where unknown)."""
+    speeds = np.asarray(mdp.action_speeds_mps, dtype=np.float64)[path.actions]
+    return np.where(np.isfinite(speeds), speeds, vehicle.airspeed_mps)
+
+
+def _speed_runs(leg_speeds: np.ndarray) -> list[tuple[int, int, float]]:
+    """(first point, last point, airspeed) of each run of legs flown at one airspeed."""
+    runs, start = [], 0
+    for k in range(1, len(leg_speeds) + 1):
+        if k == len(leg_speeds) or leg_speeds[k] != leg_speeds[start]:
+            runs.append((start, k, float(leg_speeds[start])))
+            start = k
+    return runs
+
+
+def _timing_at_airspeeds(wind, vehicle, points_m: np.ndarray, leg_speeds: np.ndarray) -> PathTiming:
+    """The flight along ``points_m`` with each leg at its own airspeed (energy at that airspeed)."""
+    parts = []
+    for i0, i1, speed in _speed_runs(leg_speeds):
+        flyer = vehicle if speed == vehicle.airspeed_mps else dataclasses.replace(vehicle, airspeed_mps=speed)
+        timing = time_along_polyline(wind, flyer, points_m[i0 : i1 + 1])
+        parts.append((timing, vehicle.energy_wh(timing.time_s, speed)))
+    if len(parts) == 1 and leg_speeds[0] == vehicle.airspeed_mps:
+        return parts[0][0]
+    t_off, d_off = 0.0, 0.0
+    cum_t, cum_d, pts = [np.zeros(1)], [np.zeros(1)], [points_m[:1]]
+    for timing, _ in parts:
+        cum_t.append(timing.cumulative_time_s[1:] + t_off)
+        cum_d.append(timing.cumulative_distance_m[1:] + d_off)
+        pts.append(timing.points_m[1:])
+        t_off += timing.time_s
+        d_off += timing.distance_m
+    feasible = all(t.feasible for t, _ in parts)
+    return PathTiming(
+        time_s=float(t_off) if feasible else float("inf"),
+        distance_m=float(d_off),
+        feasible=feasible,
+        energy_wh=float(sum(e for _, e in parts)) if feasible else float("inf"),
+        points_m=np.concatenate(pts),
+        cumulative_time_s=np.concatenate(cum_t),
+        cumulative_distance_m=np.concatenate(cum_d),
+        cells=np.concatenate([t.cells for t, _ in parts]),
+        ground_speed_mps=np.concatenate([t.ground_speed_mps for t, _ in parts]),
+    )
+
+
+def _waypoints(points_m: np.ndarray, leg_speeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Turning points, and the points where the airspeed changes; (m, 2) and their (m − 1,) speeds."""
+    kept, speeds = [points_m[:1]], []
+    for i0, i1, speed in _speed_runs(leg_speeds):
+        run = simplify_path(points_m[i0 : i1 + 1])
+        kept.append(run[1:])
+        speeds.extend([speed] * (len(run) - 1))
+    return np.concatenate(kept), np.asarray(speeds, dtype=np.float64)
 
 
 def _altitude(mission) -> float:
@@ -240,10 +307,11 @@ def plan_mission(mission, *, progress=None) -> MissionPlan:
         )
     with progress.stage("Evaluating the path"):
         wind, vehicle = mission.wind, mission.vehicle
-        path_timing = time_along_cells(wind, vehicle, path.cells)
-        straight = straight_line(wind, vehicle, start, mdp.goal)
         path_m = wind.cell_centre_m(path.cells)
-        waypoints_m = simplify_path(path_m)
+        leg_speeds = _leg_airspeeds(mdp, path, vehicle)
+        path_timing = _timing_at_airspeeds(wind, vehicle, path_m, leg_speeds)
+        straight = straight_line(wind, vehicle, start, mdp.goal)
+        waypoints_m, waypoint_speeds = _waypoints(path_m, leg_speeds)
         lonlat, note = _lonlat_of(mission, waypoints_m)
     return MissionPlan(
         objective=name,
@@ -252,6 +320,7 @@ def plan_mission(mission, *, progress=None) -> MissionPlan:
         path=path,
         path_m=path_m,
         waypoints_m=waypoints_m,
+        leg_airspeeds_mps=waypoint_speeds,
         waypoints_lonlat=lonlat,
         lonlat_note=note,
         path_timing=path_timing,
@@ -314,6 +383,8 @@ def plan_report(plan: MissionPlan, mission) -> dict:
         wp = {"x_m": float(x), "y_m": float(y)}
         if plan.waypoints_lonlat is not None:
             wp = {"lat": float(plan.waypoints_lonlat[k, 1]), "lon": float(plan.waypoints_lonlat[k, 0]), **wp}
+        if k < len(plan.leg_airspeeds_mps):
+            wp["airspeed_to_next_mps"] = float(plan.leg_airspeeds_mps[k])
         waypoints.append(wp)
     return _jsonable({
         "windpath_version": _version(),
@@ -349,11 +420,29 @@ def plan_report(plan: MissionPlan, mission) -> dict:
         "cells": plan.path.cells,
         "wind_time_used": getattr(mission, "wind_time_used", None),
         "wind_source": getattr(mission, "wind_source", None),
+        "wind_source_text": _wind_source_text(getattr(mission, "wind_source", None)),
         "planner": _planner_settings(mission),
         "objective_settings": plan.objective_settings,
         "vehicle": _vehicle_dict(mission.vehicle),
         "lonlat_note": plan.lonlat_note or None,
     })
+
+
+def _wind_source_text(source) -> str:
+    if source is None:
+        return "an unknown source"
+    return str(getattr(source, "file", source))
+
+
+def _zones_m(mission) -> tuple:
+    """No-fly zones in local metres on a grid without lon / lat (there they are in file x / y)."""
+    from shapely.ops import transform
+
+    zones = tuple(getattr(mission, "no_fly", ()) or ())
+    convert = getattr(getattr(mission, "grid", None), "from_source", None)
+    if not callable(convert):
+        return zones
+    return tuple(transform(lambda x, y, z=None: convert(x, y), zone) for zone in zones)
 
 
 def _fmt(value, unit: str = "", digits: int = 1) -> str:
@@ -366,8 +455,8 @@ def _report_md(report: dict, files: list[str], skipped: dict[str, str]) -> str:
     lines = [
         f"# Mission plan: {report['mission'] or 'mission'}",
         "",
-        f"Objective **{report['objective']}**; wind from {report['wind_source'] or 'unknown source'}"
-        f" at {report['wind_time_used'] or 'unknown time'}.",
+        f"Objective **{report['objective']}**; wind from {report['wind_source_text']}"
+        f" at {report['wind_time_used'] or 'an unknown time'}.",
         "",
         "| quantity | value |",
         "| --- | --- |",
@@ -390,13 +479,15 @@ def _report_md(report: dict, files: list[str], skipped: dict[str, str]) -> str:
         lines += ["The straight line cannot be flown in this wind, so the efficiency is not defined.", ""]
     lines += ["## Waypoints", ""]
     geo = "lat" in report["waypoints"][0]
-    lines += ["| # | latitude | longitude | x (m) | y (m) |" if geo else "| # | x (m) | y (m) |"]
-    lines += ["| --- | --- | --- | --- | --- |" if geo else "| --- | --- | --- |"]
+    lines += ["| # | latitude | longitude | x (m) | y (m) | airspeed to next (m/s) |" if geo
+              else "| # | x (m) | y (m) | airspeed to next (m/s) |"]
+    lines += ["| --- | --- | --- | --- | --- | --- |" if geo else "| --- | --- | --- | --- |"]
     for k, wp in enumerate(report["waypoints"]):
+        speed = _fmt(wp.get("airspeed_to_next_mps"))
         if geo:
-            lines.append(f"| {k} | {wp['lat']:.6f} | {wp['lon']:.6f} | {wp['x_m']:.0f} | {wp['y_m']:.0f} |")
+            lines.append(f"| {k} | {wp['lat']:.6f} | {wp['lon']:.6f} | {wp['x_m']:.0f} | {wp['y_m']:.0f} | {speed} |")
         else:
-            lines.append(f"| {k} | {wp['x_m']:.0f} | {wp['y_m']:.0f} |")
+            lines.append(f"| {k} | {wp['x_m']:.0f} | {wp['y_m']:.0f} | {speed} |")
     lines += ["", "## Files", ""] + [f"- `{name}`" for name in files]
     if skipped:
         lines += ["", "Not written:"] + [f"- `{name}`: {why}" for name, why in skipped.items()]
@@ -446,6 +537,7 @@ def write_plan_outputs(plan: MissionPlan, mission, out_dir, *, progress=None) ->
         waypoints_m=plan.waypoints_m,
         blocked=mission.blocked,
         no_fly=tuple(getattr(mission, "no_fly", ()) or ()) if geo else (),
+        no_fly_m=() if geo else _zones_m(mission),
         grid=mission.grid if geo else None,
         title=title,
     )
@@ -461,7 +553,8 @@ def write_plan_outputs(plan: MissionPlan, mission, out_dir, *, progress=None) ->
             cruise_speed_mps=mission.vehicle.airspeed_mps,
             # a fixed wing cannot pass a corner tighter than its turn radius
             acceptance_radius_m=round(float(getattr(mission.vehicle, "min_turn_radius_m", 0.0)), 1),
-            name=Path(str(getattr(mission, "path", "") or "windpath mission")).stem or "windpath mission",
+            leg_airspeeds_mps=plan.leg_airspeeds_mps,
+            name=getattr(mission, "name", None) or Path(str(getattr(mission, "path", "") or "mission")).stem,
             no_fly=layers.no_fly,
             properties={
                 k: report[k]

@@ -43,6 +43,7 @@ def geojson_document(route: Route) -> dict:
             "name": route.name,
             "altitude_above_home_m": route.altitude_m,
             "cruise_speed_mps": route.cruise_speed_mps,
+            "leg_airspeeds_mps": route.leg_speeds_mps().tolist(),
         },
     }
     zones = [

@@ -5,7 +5,8 @@ ArduPlane) and a fixed-wing vehicle (``vehicleType`` 1 = MAV_TYPE_FIXED_WING).  
 the start included, is a ``SimpleItem`` with MAV_CMD_NAV_WAYPOINT (16) in
 MAV_FRAME_GLOBAL_RELATIVE_ALT (3): altitude above home, ``AltitudeMode`` 1 ("relative").  The
 planned home position is the start waypoint at AMSL altitude 0 (windpath knows no terrain; QGC
-uses it only to draw the plan).  No-fly zones become exclusion polygons of the geofence
+uses it only to draw the plan).  A MAV_CMD_DO_CHANGE_SPEED (178) item after the first waypoint
+commands the planned airspeed, and another follows each waypoint where the airspeed changes.  No-fly zones become exclusion polygons of the geofence
 (``inclusion`` false, clockwise vertices as the format asks); holes in a zone are not written,
 which makes the fence larger, never smaller.
 """
@@ -25,12 +26,17 @@ __all__ = [
     "FIRMWARE_ARDUPILOT",
     "VEHICLE_FIXED_WING",
     "MAV_CMD_NAV_WAYPOINT",
+    "MAV_CMD_DO_CHANGE_SPEED",
+    "mission_items",
     "MAV_FRAME_GLOBAL_RELATIVE_ALT",
 ]
 
 FIRMWARE_ARDUPILOT = 3  # MAV_AUTOPILOT_ARDUPILOTMEGA
 VEHICLE_FIXED_WING = 1  # MAV_TYPE_FIXED_WING
 MAV_CMD_NAV_WAYPOINT = 16
+MAV_CMD_DO_CHANGE_SPEED = 178
+SPEED_TYPE_AIRSPEED = 0
+MAV_FRAME_MISSION = 2
 MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
 ALTITUDE_MODE_RELATIVE = 1
 
@@ -50,6 +56,29 @@ def _waypoint_item(seq: int, lat: float, lon: float, route: Route) -> dict:
     }
 
 
+def _speed_item(seq: int, speed_mps: float) -> dict:
+    return {
+        "autoContinue": True,
+        "command": MAV_CMD_DO_CHANGE_SPEED,
+        "doJumpId": seq,
+        "frame": MAV_FRAME_MISSION,
+        # speed type (airspeed), speed m/s, throttle (-1 = no change), then unused
+        "params": [SPEED_TYPE_AIRSPEED, speed_mps, -1, 0, 0, 0, 0],
+        "type": "SimpleItem",
+    }
+
+
+def mission_items(route: Route) -> list[dict]:
+    """The mission's SimpleItems in order: waypoints, with speed changes where needed."""
+    items: list[dict] = []
+    changes = route.speed_changes()
+    for k, (lat, lon) in enumerate(zip(route.lat_deg, route.lon_deg)):
+        items.append(_waypoint_item(len(items) + 1, float(lat), float(lon), route))
+        if k in changes:
+            items.append(_speed_item(len(items) + 1, changes[k]))
+    return items
+
+
 def _exclusion_polygon(polygon) -> dict:
     ring = list(orient(polygon, sign=-1.0).exterior.coords)[:-1]  # clockwise, not closed
     return {"inclusion": False, "polygon": [[lat, lon] for lon, lat in ring], "version": 1}
@@ -57,10 +86,7 @@ def _exclusion_polygon(polygon) -> dict:
 
 def plan_document(route: Route) -> dict:
     """The ``.plan`` JSON document of ``route`` as a dict."""
-    items = [
-        _waypoint_item(i + 1, float(lat), float(lon), route)
-        for i, (lat, lon) in enumerate(zip(route.lat_deg, route.lon_deg))
-    ]
+    items = mission_items(route)
     return {
         "fileType": "Plan",
         "version": 1,

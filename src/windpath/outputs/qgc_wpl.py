@@ -3,13 +3,14 @@
 One line per item, tab-separated: index, current, frame, command, param1..param4, latitude,
 longitude, altitude, autocontinue.  Item 0 is the home position (the start, frame 0 = global,
 altitude 0, current = 1); items 1..n are the route's waypoints, the start included, as
-MAV_CMD_NAV_WAYPOINT in the relative-altitude frame — the same items as the ``.plan`` file.
+MAV_CMD_NAV_WAYPOINT in the relative-altitude frame, with MAV_CMD_DO_CHANGE_SPEED after the
+first waypoint and wherever the airspeed changes — the same items as the ``.plan`` file.
 """
 
 from __future__ import annotations
 
 from .atomic import write_text_atomic
-from .qgc_plan import MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL_RELATIVE_ALT
+from .qgc_plan import MAV_CMD_NAV_WAYPOINT, mission_items
 from .route import Route
 
 __all__ = ["wpl_text", "write_qgc_wpl"]
@@ -27,9 +28,9 @@ def wpl_text(route: Route) -> str:
     """The ``QGC WPL 110`` text of ``route`` (home, then every waypoint)."""
     lines = ["QGC WPL 110"]
     lines.append(_line(0, 1, MAV_FRAME_GLOBAL, MAV_CMD_NAV_WAYPOINT, (0, 0, 0, 0), route.lat_deg[0], route.lon_deg[0], 0.0))
-    for i, (lat, lon) in enumerate(zip(route.lat_deg, route.lon_deg), start=1):
-        params = (0, route.acceptance_radius_m, 0, 0)
-        lines.append(_line(i, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_WAYPOINT, params, lat, lon, route.altitude_m))
+    for item in mission_items(route):
+        p = item["params"]
+        lines.append(_line(item["doJumpId"], 0, item["frame"], item["command"], p[:4], p[4], p[5], p[6]))
     return "\n".join(lines) + "\n"
 
 

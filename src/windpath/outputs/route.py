@@ -54,6 +54,8 @@ class Route:
         cruise_speed_mps: commanded airspeed, m/s.
         acceptance_radius_m: distance at which a waypoint counts as reached, metres
             (0 = the autopilot's own default).
+        leg_airspeeds_mps: (n − 1,) airspeed of each leg, m/s, or None to fly every leg at
+            ``cruise_speed_mps``; the mission formats command a change of speed where it changes.
         name: a label for the mission files.
         no_fly: shapely (Multi)Polygons in lon / lat that the route avoids (written as exclusion
             geofences where the format has them).
@@ -66,6 +68,7 @@ class Route:
     altitude_m: float
     cruise_speed_mps: float
     acceptance_radius_m: float = 0.0
+    leg_airspeeds_mps: np.ndarray | None = None
     name: str = "windpath route"
     no_fly: tuple = ()
     properties: Mapping[str, Any] = field(default_factory=dict)
@@ -96,6 +99,16 @@ class Route:
         object.__setattr__(
             self, "acceptance_radius_m", _positive("acceptance_radius_m", self.acceptance_radius_m, allow_zero=True)
         )
+        if self.leg_airspeeds_mps is not None:
+            legs = np.asarray(self.leg_airspeeds_mps, dtype=np.float64).reshape(-1)
+            if legs.size != lat.size - 1:
+                raise InvalidParameterError(
+                    f"leg_airspeeds_mps needs one value per leg ({lat.size - 1}), got {legs.size}"
+                )
+            if not np.all(np.isfinite(legs) & (legs > 0)):
+                raise InvalidParameterError("leg_airspeeds_mps must be positive numbers")
+            legs.flags.writeable = False
+            object.__setattr__(self, "leg_airspeeds_mps", legs)
         object.__setattr__(self, "no_fly", tuple(self.no_fly))
         object.__setattr__(self, "properties", dict(self.properties))
 
@@ -114,6 +127,25 @@ class Route:
     def lonlat_deg(self) -> np.ndarray:
         """(n, 2) (lon, lat) of the waypoints, degrees."""
         return np.stack([self.lon_deg, self.lat_deg], axis=1)
+
+    def leg_speeds_mps(self) -> np.ndarray:
+        """(n − 1,) airspeed of each leg, m/s."""
+        if self.leg_airspeeds_mps is None:
+            return np.full(len(self) - 1, self.cruise_speed_mps)
+        return self.leg_airspeeds_mps
+
+    def speed_changes(self) -> dict[int, float]:
+        """{waypoint index k: new airspeed} where the leg leaving waypoint k changes the speed.
+
+        The first leg always has one: an autopilot flies its own cruise-speed parameter unless
+        told otherwise, and the planned times hold only at the planned airspeed.
+        """
+        changes, current = {}, None
+        for k, speed in enumerate(self.leg_speeds_mps()):
+            if speed != current:
+                changes[k] = float(speed)
+                current = speed
+        return changes
 
     def no_fly_polygons(self) -> list:
         """The no-fly zones as a flat list of shapely Polygons (MultiPolygons split)."""

@@ -47,7 +47,9 @@ class MapLayers:
         path_m: (n, 2) the planned path (x, y) metres, start to goal.
         waypoints_m: (m, 2) the waypoints flown (x, y) metres.
         blocked: (rows, cols) bool, cells the planner may not enter (obstacles, no wind data).
-        no_fly: shapely (Multi)Polygons in lon / lat.
+        no_fly: shapely (Multi)Polygons in lon / lat (drawn when the grid has lon / lat).
+        no_fly_m: shapely (Multi)Polygons in the local metric frame (drawn on a grid without
+            lon / lat, where zones are given in the file's x / y).
         grid: the mission's projection — an object with ``to_lonlat(x_m, y_m) -> (lon, lat)``
             and ``from_lonlat(lon, lat) -> (x_m, y_m)`` — or None for a purely local grid.
         title: one line drawn above the map.
@@ -58,6 +60,7 @@ class MapLayers:
     waypoints_m: np.ndarray
     blocked: np.ndarray | None = None
     no_fly: tuple = ()
+    no_fly_m: tuple = ()
     grid: object | None = None
     title: str = ""
 
@@ -72,11 +75,12 @@ class MapLayers:
             raise InvalidParameterError(f"blocked has shape {blocked.shape} but the wind grid is {self.wind.shape}")
         object.__setattr__(self, "blocked", blocked)
         object.__setattr__(self, "no_fly", tuple(self.no_fly))
+        object.__setattr__(self, "no_fly_m", tuple(self.no_fly_m))
 
     @property
     def has_lonlat(self) -> bool:
         """True when the grid converts to longitude / latitude."""
-        return callable(getattr(self.grid, "to_lonlat", None))
+        return callable(getattr(self.grid, "to_lonlat", None)) and getattr(self.grid, "has_lonlat", True) is not False
 
     def to_lonlat(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         """Arrays (lon, lat) in degrees of metric points (any matching shapes)."""
@@ -85,16 +89,8 @@ class MapLayers:
         return project_to_lonlat(self.grid, x_m, y_m)
 
     def zone_rings_m(self) -> list[np.ndarray]:
-        """Exterior rings (k, 2) of the no-fly zones in metres, if the grid converts from lon / lat."""
-        convert = getattr(self.grid, "from_lonlat", None)
-        if not callable(convert):
-            return []
-        rings = []
-        for polygon in _polygons(self.no_fly):
-            lon, lat = np.asarray(polygon.exterior.coords).T
-            xy = [convert(float(a), float(b)) for a, b in zip(lon, lat)]
-            rings.append(np.asarray(xy, dtype=np.float64))
-        return rings
+        """Exterior rings (k, 2) in metres of the zones to draw on metric axes."""
+        return [np.asarray(p.exterior.coords, dtype=np.float64) for p in _polygons(self.no_fly_m)]
 
 
 def _polygons(geoms) -> list:
