@@ -223,3 +223,18 @@ def test_paper_action_model_name_maps_to_heading_for_cost_objectives():
 
     planner = type("P", (), {"action_model": "paper", "discount": 1.0, "sigma_omega_deg": 20.0})()
     assert _objective_settings(TimeObjective, planner).action_model == "heading"
+
+
+def test_report_says_when_the_straight_line_crosses_a_no_fly_zone(tmp_path):
+    # a wall across the middle with a gap at the west edge: the straight line must cross it
+    mission = standin_mission(no_fly_zone=False, objective="time")
+    blocked = np.zeros(mission.wind.shape, bool)
+    blocked[6, 1:] = True
+    plan = plan_mission(replace(mission, blocked=blocked))
+    write_plan_outputs(plan, mission, tmp_path / "a")
+    assert json.loads((tmp_path / "a" / "report.json").read_text())["straight_line_crosses_blocked"] is False
+    write_plan_outputs(plan, replace(mission, blocked=blocked), tmp_path / "b")
+    report = json.loads((tmp_path / "b" / "report.json").read_text())
+    assert report["straight_line_crosses_blocked"] is True
+    assert "not a legal route" in (tmp_path / "b" / "report.md").read_text()
+    assert not blocked[plan.path.cells[:, 0], plan.path.cells[:, 1]].any()

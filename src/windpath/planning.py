@@ -375,6 +375,17 @@ def _version() -> str:
         return "unknown"
 
 
+def _crosses_blocked(timing: PathTiming, blocked) -> bool:
+    """True when a flight's pieces pass through a blocked cell (or off the grid)."""
+    if blocked is None or len(timing.cells) == 0:
+        return False
+    blocked = np.asarray(blocked, bool)
+    rows, cols = blocked.shape
+    r, c = timing.cells[:, 0], timing.cells[:, 1]
+    inside = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+    return bool((~inside).any() or blocked[r[inside], c[inside]].any())
+
+
 def plan_report(plan: MissionPlan, mission) -> dict:
     """The content of report.json (without the list of files)."""
     battery = float(getattr(mission.vehicle, "battery_wh", math.inf))
@@ -399,6 +410,7 @@ def plan_report(plan: MissionPlan, mission) -> dict:
         "within_battery": bool(plan.energy_wh <= battery),
         "path_feasible": plan.path_timing.feasible,
         "straight_line_feasible": plan.straight_line_timing.feasible,
+        "straight_line_crosses_blocked": _crosses_blocked(plan.straight_line_timing, getattr(mission, "blocked", None)),
         "path_distance_m": plan.path_timing.distance_m,
         "straight_line_distance_m": plan.straight_line_timing.distance_m,
         "build_s": plan.build_s,
@@ -477,6 +489,12 @@ def _report_md(report: dict, files: list[str], skipped: dict[str, str]) -> str:
         lines += ["**Warning:** the flight needs more energy than the battery holds.", ""]
     if report["straight_line_feasible"] is False:
         lines += ["The straight line cannot be flown in this wind, so the efficiency is not defined.", ""]
+    if report["straight_line_crosses_blocked"]:
+        lines += [
+            "The straight line crosses obstacle or no-fly cells: it is not a legal route, and the "
+            "efficiency compares the plan with a baseline that may not be flown.",
+            "",
+        ]
     lines += ["## Waypoints", ""]
     geo = "lat" in report["waypoints"][0]
     lines += ["| # | latitude | longitude | x (m) | y (m) | airspeed to next (m/s) |" if geo

@@ -130,7 +130,10 @@ def map_figure(layers: MapLayers):
             return layers.to_lonlat(x_m, y_m)
         return np.asarray(x_m) * scale, np.asarray(y_m) * scale
 
-    fig = Figure(figsize=(8, 7), layout="constrained")
+    rows, cols = wind.shape
+    # the figure follows the grid's shape, so a long thin domain is not lost in white space
+    height_in = float(np.clip(8.0 * rows / cols, 3.5, 9.0)) + 1.2
+    fig = Figure(figsize=(9.0, height_in), layout="constrained")
     ax = fig.add_subplot()
     cx, cy = xy(*_cell_corners_m(wind))
     if layers.blocked.any():
@@ -147,7 +150,7 @@ def map_figure(layers: MapLayers):
     # whatever the axes' aspect
     q = ax.quiver(ax_x, ax_y, wind.u_mps[r, c], wind.v_mps[r, c], speed, cmap="viridis",
                   angles="uv", pivot="middle", zorder=2)
-    fig.colorbar(q, ax=ax, shrink=0.8, label="wind speed (m/s)")
+    fig.colorbar(q, ax=ax, shrink=0.9, fraction=0.04, label="wind speed (m/s)")
     if geo:
         for k, polygon in enumerate(_polygons(layers.no_fly)):
             lon, lat = np.asarray(polygon.exterior.coords).T
