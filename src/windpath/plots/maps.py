@@ -137,12 +137,15 @@ def map_figure(layers: MapLayers):
     ax = fig.add_subplot()
     cx, cy = xy(*_cell_corners_m(wind))
     if layers.blocked.any():
+        # opaque and edge-free: a translucent mesh shows seams between cells
         ax.pcolormesh(
             cx, cy, np.ma.masked_where(~layers.blocked, layers.blocked.astype(float)),
-            cmap=ListedColormap(["0.55"]), shading="flat", alpha=0.6, zorder=1,
+            cmap=ListedColormap(["0.78"]), shading="flat", edgecolors="face", linewidth=0, zorder=1,
         )
-        ax.plot([], [], "s", color="0.55", alpha=0.6, label="obstacle / no wind data")
+        ax.plot([], [], "s", color="0.78", label="obstacle / no wind data")
     r, c = _arrow_cells(wind.shape)
+    open_cell = ~layers.blocked[r, c]  # no arrows on land or in cells without data
+    r, c = r[open_cell], c[open_cell]
     centres = wind.cell_centre_m(np.stack([r, c], axis=1))
     ax_x, ax_y = xy(centres[:, 0], centres[:, 1])
     speed = wind.speed_mps[r, c]
@@ -150,7 +153,7 @@ def map_figure(layers: MapLayers):
     # whatever the axes' aspect
     q = ax.quiver(ax_x, ax_y, wind.u_mps[r, c], wind.v_mps[r, c], speed, cmap="viridis",
                   angles="uv", pivot="middle", zorder=2)
-    fig.colorbar(q, ax=ax, shrink=0.9, fraction=0.04, label="wind speed (m/s)")
+    fig.colorbar(q, ax=ax, shrink=0.9, fraction=0.04, label="wind (or current) speed (m/s)")
     if geo:
         for k, polygon in enumerate(_polygons(layers.no_fly)):
             lon, lat = np.asarray(polygon.exterior.coords).T
@@ -218,6 +221,8 @@ def _arrow_lines_lonlat(layers: MapLayers) -> list[list[list[float]]]:
     """Wind arrows as polylines of [lat, lon]: shaft tail → tip, then the two barbs of the head."""
     wind = layers.wind
     r, c = _arrow_cells(wind.shape)
+    open_cell = ~layers.blocked[r, c]
+    r, c = r[open_cell], c[open_cell]
     step = max(1, math.ceil(max(wind.shape) / MAX_ARROWS_PER_AXIS))
     vmax = max(wind.max_speed_mps, 1e-9)
     length = 0.8 * step * wind.cell_size_m / vmax  # metres per m/s: the strongest wind fills a cell
@@ -259,7 +264,7 @@ def map_html(layers: MapLayers) -> str:
     lon_c, lat_c = layers.to_lonlat(cx[[0, 0, -1, -1], [0, -1, 0, -1]], cy[[0, 0, -1, -1], [0, -1, 0, -1]])
     bounds = [[float(lat_c.min()), float(lon_c.min())], [float(lat_c.max()), float(lon_c.max())]]
     fmap = folium.Map(location=np.mean(bounds, axis=0).tolist(), zoom_start=8, tiles="OpenStreetMap",
-                      control_scale=True)
+                      control_scale=True, zoom_snap=0.25)
     # folium links Leaflet, jQuery, Bootstrap and marker fonts from CDNs; we use Leaflet only,
     # inlined below, so the layers draw offline
     fmap.default_js = []
@@ -276,7 +281,7 @@ def map_html(layers: MapLayers) -> str:
         f'border-radius:4px;font:12px sans-serif;">{title}{_escape(OFFLINE_NOTE)}</div>'
     ))
 
-    wind_layer = folium.FeatureGroup(name="wind (arrows)").add_to(fmap)
+    wind_layer = folium.FeatureGroup(name="wind or current (arrows)").add_to(fmap)
     for line in _arrow_lines_lonlat(layers):
         folium.PolyLine(line, color="#1f5fa8", weight=1.5, opacity=0.8, class_name="windpath-wind").add_to(wind_layer)
     if layers.blocked.any():
