@@ -50,6 +50,10 @@ class LocalGrid:
 
         raise DataError("this grid has no geographic reference")
 
+    def from_source(self, x, y):
+        """The file's own x / y are the local metres."""
+        return np.asarray(x, float), np.asarray(y, float)
+
 
 @dataclass(frozen=True)
 class PlannerStandin:
@@ -123,5 +127,8 @@ def standin_mission(*, shape=(12, 12), no_fly_zone=True, objective="paper", geog
         no_fly=zones,
     )
     if not geographic:
-        mission = replace(mission, grid=LocalGrid(), is_geographic=False, start_lonlat=None, goal_lonlat=None, no_fly=())
+        # on a grid without CRS the zones are given in the file's x / y metres
+        zones_m = tuple(Polygon(zip(*grid.from_lonlat(*np.asarray(z.exterior.coords).T))) for z in zones)
+        mission = replace(mission, grid=LocalGrid(), is_geographic=False, start_lonlat=None, goal_lonlat=None,
+                          no_fly=zones_m)
     return mission

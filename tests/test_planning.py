@@ -238,3 +238,22 @@ def test_report_says_when_the_straight_line_crosses_a_no_fly_zone(tmp_path):
     assert report["straight_line_crosses_blocked"] is True
     assert "not a legal route" in (tmp_path / "b" / "report.md").read_text()
     assert not blocked[plan.path.cells[:, 0], plan.path.cells[:, 1]].any()
+
+
+def test_start_and_goal_in_one_cell_is_a_clear_error():
+    mission = standin_mission()
+    with pytest.raises(InvalidParameterError, match="same cell"):
+        plan_mission(replace(mission, goal_cell=mission.start_cell))
+
+
+def test_projected_mission_map_draws_zones_given_in_metres():
+    from windpath.planning import _zones_m
+    from windpath.plots.maps import MapLayers, map_figure
+
+    mission = standin_mission(geographic=False)
+    plan = plan_mission(mission)
+    zones = _zones_m(mission)
+    assert zones and zones[0].bounds == pytest.approx((4500.0, 4500.0, 7500.0, 7500.0), abs=1e-6)
+    layers = MapLayers(mission.wind, plan.path_m, plan.waypoints_m, mission.blocked, no_fly_m=zones)
+    labels = {t.get_text() for t in map_figure(layers).axes[0].get_legend().get_texts()}
+    assert "no-fly zone" in labels

@@ -278,11 +278,18 @@ def plan_mission(mission, *, progress=None) -> MissionPlan:
     """Plan ``mission``: the optimal policy of its objective, its most-likely path, and timings.
 
     Raises:
-        InvalidParameterError: bad settings, an unknown objective, a start in an obstacle.
+        InvalidParameterError: bad settings, an unknown objective, a start in an obstacle, a
+            start and goal in one cell.
         UnreachableGoalError: the most-likely path of the optimal policy does not reach the goal.
     """
     progress = progress or NullProgress()
     planner = _planner(mission)
+    altitude_m = _altitude(mission)
+    if tuple(int(v) for v in mission.start_cell) == tuple(int(v) for v in mission.goal_cell):
+        raise InvalidParameterError(
+            f"the start and the goal fall in the same cell {list(mission.start_cell)}; "
+            "move them apart or use a smaller cell_size_m"
+        )
     with progress.stage("Building the MDP"):
         t0 = time.perf_counter()
         mdp, name, settings = _build_mdp(mission, planner)
@@ -326,7 +333,7 @@ def plan_mission(mission, *, progress=None) -> MissionPlan:
         path_timing=path_timing,
         straight_line_timing=straight,
         build_s=build_s,
-        altitude_m=_altitude(mission),
+        altitude_m=altitude_m,
     )
 
 
@@ -448,13 +455,18 @@ def _wind_source_text(source) -> str:
 
 def _zones_m(mission) -> tuple:
     """No-fly zones in local metres on a grid without lon / lat (there they are in file x / y)."""
-    from shapely.ops import transform
+    import shapely
 
     zones = tuple(getattr(mission, "no_fly", ()) or ())
     convert = getattr(getattr(mission, "grid", None), "from_source", None)
     if not callable(convert):
         return zones
-    return tuple(transform(lambda x, y, z=None: convert(x, y), zone) for zone in zones)
+
+    def to_local(xy: np.ndarray) -> np.ndarray:
+        x, y = convert(xy[:, 0], xy[:, 1])
+        return np.stack([np.asarray(x, float), np.asarray(y, float)], axis=1)
+
+    return tuple(shapely.transform(zone, to_local) for zone in zones)
 
 
 def _fmt(value, unit: str = "", digits: int = 1) -> str:
