@@ -407,6 +407,7 @@ def plan_report(plan: MissionPlan, mission) -> dict:
     return _jsonable({
         "windpath_version": _version(),
         "mission": str(getattr(mission, "path", "")),
+        "mission_name": getattr(mission, "name", None),
         "reached": plan.reached,
         "objective": plan.objective,
         "path_time_s": plan.path_time_s,
@@ -477,7 +478,7 @@ def _fmt(value, unit: str = "", digits: int = 1) -> str:
 
 def _report_md(report: dict, files: list[str], skipped: dict[str, str]) -> str:
     lines = [
-        f"# Mission plan: {report['mission'] or 'mission'}",
+        f"# Mission plan: {report['mission_name'] or report['mission'] or 'mission'}",
         "",
         f"Objective **{report['objective']}**; wind from {report['wind_source_text']}"
         f" at {report['wind_time_used'] or 'an unknown time'}.",
