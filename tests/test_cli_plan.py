@@ -106,3 +106,10 @@ def test_progress_bars_appear_on_a_terminal():
     assert "Solving" in stream.getvalue() and "2/2" in stream.getvalue()
     assert isinstance(progress_for(stream=Tty(), quiet=True), NullProgress)
     assert isinstance(progress_for(stream=io.StringIO()), NullProgress)
+
+
+def test_smooth_flag_reaches_the_report(cli_main, mission_file, tmp_path):
+    out = tmp_path / "out"
+    assert cli_main(["plan", str(mission_file), "--out", str(out), "--smooth", "--quiet"]) == 0
+    report = json.loads((out / "report.json").read_text())
+    assert report["smoothed"] is True and report["path_time_s"] <= report["grid_path_time_s"]

@@ -9,6 +9,7 @@ from matplotlib.image import imread
 
 from mission_standin import TangentPlaneGrid, standin_mission
 from windpath.errors import DataError
+from windpath.waypoints import simplify_path
 from windpath.plots.maps import OFFLINE_NOTE, ROUTE_CLASS, MapLayers, map_figure, map_html, map_png_bytes
 
 
@@ -17,7 +18,7 @@ def _layers(geographic=True):
     cells = np.array([m.start_cell, (2, 3), (3, 4), (4, 4), (8, 4), (9, 5), (10, 7), m.goal_cell])
     path = m.wind.cell_centre_m(cells)
     return MapLayers(
-        wind=m.wind, path_m=path, waypoints_m=path[[0, 3, -1]], blocked=m.blocked, no_fly=m.no_fly,
+        wind=m.wind, path_m=path, waypoints_m=simplify_path(path), blocked=m.blocked, no_fly=m.no_fly,
         grid=m.grid if geographic else None, title="test mission",
     )
 
@@ -33,8 +34,18 @@ def test_png_map_is_a_real_image_with_lonlat_axes(tmp_path):
     assert "longitude" in ax.get_xlabel() and "latitude" in ax.get_ylabel()
     lon0, lat0 = TangentPlaneGrid().to_lonlat(0.0, 0.0)
     assert ax.get_xlim()[0] < lon0 < ax.get_xlim()[1] and ax.get_ylim()[0] < lat0 < ax.get_ylim()[1]
-    labels = {t.get_text() for t in ax.get_legend().get_texts()}
-    assert {"planned path", "start", "goal", "no-fly zone", "obstacle / no wind data"} <= labels
+    labels = {t.get_text() for t in ax.figure.legends[0].get_texts()}
+    assert {"route flown", "waypoints", "start", "goal", "no-fly zone", "obstacle / no wind data"} <= labels
+    assert "grid path (cells)" not in labels  # the waypoints trace the grid path: no second line
+
+
+def test_smoothed_route_is_drawn_beside_the_grid_path():
+    layers = _layers()
+    shortcut = MapLayers(layers.wind, layers.path_m, layers.path_m[[0, -1]], layers.blocked, grid=layers.grid)
+    assert layers.route_is_grid_path and not shortcut.route_is_grid_path
+    labels = {t.get_text() for t in map_figure(shortcut).legends[0].get_texts()}
+    assert {"grid path (cells)", "route flown"} <= labels
+    assert "windpath-grid-path" in map_html(shortcut) and "windpath-grid-path" not in map_html(layers)
 
 
 def test_png_map_of_a_local_grid_is_in_km():

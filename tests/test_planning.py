@@ -255,5 +255,23 @@ def test_projected_mission_map_draws_zones_given_in_metres():
     zones = _zones_m(mission)
     assert zones and zones[0].bounds == pytest.approx((4500.0, 4500.0, 7500.0, 7500.0), abs=1e-6)
     layers = MapLayers(mission.wind, plan.path_m, plan.waypoints_m, mission.blocked, no_fly_m=zones)
-    labels = {t.get_text() for t in map_figure(layers).axes[0].get_legend().get_texts()}
+    labels = {t.get_text() for t in map_figure(layers).legends[0].get_texts()}
     assert "no-fly zone" in labels
+
+
+@pytest.mark.parametrize("objective", ["paper", "time"])
+def test_smoothed_route_is_never_slower_and_clears_the_no_fly_cells(objective, tmp_path):
+    mission = standin_mission(objective=objective)
+    grid = plan_mission(mission)
+    smooth = plan_mission(mission, smooth=True)
+    assert smooth.smoothed and np.array_equal(smooth.path.cells, grid.path.cells)
+    assert len(smooth.waypoints_m) <= len(grid.waypoints_m)
+    assert smooth.path_time_s <= grid.path_time_s * (1 + 1e-12)
+    assert smooth.grid_path_timing.time_s == pytest.approx(grid.path_time_s)
+    flown = time_along_polyline(mission.wind, mission.vehicle, smooth.waypoints_m)
+    assert flown.time_s == pytest.approx(smooth.path_time_s, rel=1e-12)
+    assert not mission.blocked[flown.cells[:, 0], flown.cells[:, 1]].any()
+    assert np.array_equal(smooth.waypoints_m[[0, -1]], grid.waypoints_m[[0, -1]])
+    write_plan_outputs(smooth, mission, tmp_path / "out")
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["smoothed"] is True and report["grid_path_time_s"] == pytest.approx(grid.path_time_s)

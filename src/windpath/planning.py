@@ -79,8 +79,11 @@ class MissionPlan:
             objective may choose one per move; the others fly the vehicle's airspeed).
         waypoints_lonlat: (m, 2) their (lon, lat) degrees, or None when the grid has no lon/lat.
         lonlat_note: why there is no lon/lat ("" when there is).
-        path_timing: the flight along the path (cell by cell, holding the track, each leg at its
-            airspeed; energy at that airspeed).
+        path_timing: the flight along the route flown — the waypoints — holding the track, each
+            leg at its airspeed, energy at that airspeed.  Without smoothing the route is the grid
+            path itself, so this is also the time cell by cell.
+        grid_path_timing: the same flight along the grid path's cell centres.
+        smoothed: whether the grid path was shortcut (:func:`windpath.smoothing.smooth_path`).
         straight_line_timing: the flight along the straight start–goal line at the vehicle's
             airspeed.
         build_s: seconds spent building the MDP.
@@ -97,6 +100,8 @@ class MissionPlan:
     waypoints_lonlat: np.ndarray | None
     lonlat_note: str
     path_timing: PathTiming
+    grid_path_timing: PathTiming
+    smoothed: bool
     straight_line_timing: PathTiming
     build_s: float
     altitude_m: float
@@ -256,11 +261,14 @@ def _timing_at_airspeeds(wind, vehicle, points_m: np.ndarray, leg_speeds: np.nda
     )
 
 
-def _waypoints(points_m: np.ndarray, leg_speeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Turning points, and the points where the airspeed changes; (m, 2) and their (m − 1,) speeds."""
+def _waypoints(points_m: np.ndarray, leg_speeds: np.ndarray, smooth=None) -> tuple[np.ndarray, np.ndarray]:
+    """Turning points, and the points where the airspeed changes; (m, 2) and their (m − 1,) speeds.
+
+    ``smooth(i0, i1, speed)``, when given, returns the shortcut polyline of points i0..i1.
+    """
     kept, speeds = [points_m[:1]], []
     for i0, i1, speed in _speed_runs(leg_speeds):
-        run = simplify_path(points_m[i0 : i1 + 1])
+        run = simplify_path(points_m[i0 : i1 + 1] if smooth is None else smooth(i0, i1, speed))
         kept.append(run[1:])
         speeds.extend([speed] * (len(run) - 1))
     return np.concatenate(kept), np.asarray(speeds, dtype=np.float64)
@@ -274,8 +282,12 @@ def _altitude(mission) -> float:
     return altitude
 
 
-def plan_mission(mission, *, progress=None) -> MissionPlan:
+def plan_mission(mission, *, smooth: bool = False, progress=None) -> MissionPlan:
     """Plan ``mission``: the optimal policy of its objective, its most-likely path, and timings.
+
+    With ``smooth``, runs of grid legs are replaced by straight legs wherever that crosses no
+    obstacle and is no slower in the mean wind (:func:`windpath.smoothing.smooth_path`, applied
+    within each run of legs flown at one airspeed): fewer waypoints, never a slower route.
 
     Raises:
         InvalidParameterError: bad settings, an unknown objective, a start in an obstacle, a
@@ -316,9 +328,18 @@ def plan_mission(mission, *, progress=None) -> MissionPlan:
         wind, vehicle = mission.wind, mission.vehicle
         path_m = wind.cell_centre_m(path.cells)
         leg_speeds = _leg_airspeeds(mdp, path, vehicle)
-        path_timing = _timing_at_airspeeds(wind, vehicle, path_m, leg_speeds)
+        grid_timing = _timing_at_airspeeds(wind, vehicle, path_m, leg_speeds)
         straight = straight_line(wind, vehicle, start, mdp.goal)
-        waypoints_m, waypoint_speeds = _waypoints(path_m, leg_speeds)
+        shortcut = None
+        if smooth:
+            from .smoothing import smooth_path
+
+            def shortcut(i0, i1, speed):
+                flyer = vehicle if speed == vehicle.airspeed_mps else dataclasses.replace(vehicle, airspeed_mps=speed)
+                return smooth_path(wind, flyer, path.cells[i0 : i1 + 1], mdp.blocked)
+
+        waypoints_m, waypoint_speeds = _waypoints(path_m, leg_speeds, shortcut)
+        path_timing = _timing_at_airspeeds(wind, vehicle, waypoints_m, waypoint_speeds) if smooth else grid_timing
         lonlat, note = _lonlat_of(mission, waypoints_m)
     return MissionPlan(
         objective=name,
@@ -331,6 +352,8 @@ def plan_mission(mission, *, progress=None) -> MissionPlan:
         waypoints_lonlat=lonlat,
         lonlat_note=note,
         path_timing=path_timing,
+        grid_path_timing=grid_timing,
+        smoothed=bool(smooth),
         straight_line_timing=straight,
         build_s=build_s,
         altitude_m=altitude_m,
@@ -411,6 +434,8 @@ def plan_report(plan: MissionPlan, mission) -> dict:
         "reached": plan.reached,
         "objective": plan.objective,
         "path_time_s": plan.path_time_s,
+        "grid_path_time_s": plan.grid_path_timing.time_s,
+        "smoothed": plan.smoothed,
         "straight_line_time_s": plan.straight_line_time_s,
         "efficiency_pct": plan.efficiency_pct,
         "energy_wh": plan.energy_wh,
@@ -486,7 +511,8 @@ def _report_md(report: dict, files: list[str], skipped: dict[str, str]) -> str:
         "| quantity | value |",
         "| --- | --- |",
         f"| reached the goal | {'yes' if report['reached'] else 'no'} |",
-        f"| flight time along the path | {_fmt(report['path_time_s'], 's')} |",
+        f"| flight time along the route{' (smoothed)' if report['smoothed'] else ''} | {_fmt(report['path_time_s'], 's')} |",
+        *([f"| flight time along the grid path | {_fmt(report['grid_path_time_s'], 's')} |"] if report["smoothed"] else []),
         f"| flight time along the straight line | {_fmt(report['straight_line_time_s'], 's')} |",
         f"| efficiency vs straight line (Eq. 17) | {_fmt(report['efficiency_pct'], '%', 2)} |",
         f"| battery energy | {_fmt(report['energy_wh'], 'Wh')}"

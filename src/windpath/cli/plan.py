@@ -13,8 +13,12 @@ import click
     "--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
     help="Folder for report.json, report.md, mission.plan, mission.waypoints, path.geojson/.kml/.gpx, map.png/.html.",
 )
+@click.option(
+    "--smooth", is_flag=True,
+    help="Shortcut the grid path where a straight leg crosses no obstacle and is no slower (fewer waypoints).",
+)
 @click.option("--quiet", is_flag=True, help="No progress bars and no summary line.")
-def plan(mission_file: Path, out_dir: Path, quiet: bool) -> None:
+def plan(mission_file: Path, out_dir: Path, smooth: bool, quiet: bool) -> None:
     """Plan MISSION.toml through its forecast wind and write mission files to --out.
 
     All files are written, or none: a failure leaves the output folder as it was.
@@ -26,7 +30,7 @@ def plan(mission_file: Path, out_dir: Path, quiet: bool) -> None:
     with progress_for(quiet=quiet) as progress:
         with progress.stage(f"Loading {mission_file.name}"):
             mission = load_mission(mission_file)
-        result = plan_mission(mission, progress=progress)
+        result = plan_mission(mission, smooth=smooth, progress=progress)
         written = write_plan_outputs(result, mission, out_dir, progress=progress)
     if not quiet:
         eff = result.efficiency_pct

@@ -44,8 +44,9 @@ class MapLayers:
 
     Attributes:
         wind: the wind field the plan used.
-        path_m: (n, 2) the planned path (x, y) metres, start to goal.
-        waypoints_m: (m, 2) the waypoints flown (x, y) metres.
+        path_m: (n, 2) the planned grid path (cell centres, x, y) metres, start to goal.
+        waypoints_m: (m, 2) the waypoints flown (x, y) metres; the route is the polyline through
+            them (the grid path itself unless it was smoothed).
         blocked: (rows, cols) bool, cells the planner may not enter (obstacles, no wind data).
         no_fly: shapely (Multi)Polygons in lon / lat (drawn when the grid has lon / lat).
         no_fly_m: shapely (Multi)Polygons in the local metric frame (drawn on a grid without
@@ -81,6 +82,15 @@ class MapLayers:
     def has_lonlat(self) -> bool:
         """True when the grid converts to longitude / latitude."""
         return callable(getattr(self.grid, "to_lonlat", None)) and getattr(self.grid, "has_lonlat", True) is not False
+
+    @property
+    def route_is_grid_path(self) -> bool:
+        """True when the waypoints trace the grid path itself (same ground, not smoothed)."""
+        if len(self.path_m) < 2 or len(self.waypoints_m) < 2:
+            return True
+        from shapely.geometry import LineString
+
+        return LineString(self.path_m).equals(LineString(self.waypoints_m))
 
     def to_lonlat(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         """Arrays (lon, lat) in degrees of metric points (any matching shapes)."""
@@ -164,8 +174,10 @@ def map_figure(layers: MapLayers):
             ax.fill(ring[:, 0] * scale, ring[:, 1] * scale, facecolor="red", edgecolor="darkred", alpha=0.25,
                     hatch="//", zorder=3, label="no-fly zone" if k == 0 else None)
     px, py = xy(layers.path_m[:, 0], layers.path_m[:, 1])
-    ax.plot(px, py, "-", color="tab:orange", lw=2.5, zorder=4, label="planned path")
+    if not layers.route_is_grid_path:
+        ax.plot(px, py, "--", color="0.25", lw=1.2, zorder=4, label="grid path (cells)")
     wx, wy = xy(layers.waypoints_m[:, 0], layers.waypoints_m[:, 1])
+    ax.plot(wx, wy, "-", color="tab:orange", lw=2.5, zorder=4, label="route flown")
     ax.plot(wx, wy, "o", color="black", ms=4, zorder=5, label="waypoints")
     ax.plot(px[0], py[0], "^", color="tab:green", ms=12, mec="black", zorder=6, label="start")
     ax.plot(px[-1], py[-1], "*", color="tab:red", ms=16, mec="black", zorder=6, label="goal")
@@ -180,7 +192,8 @@ def map_figure(layers: MapLayers):
         ax.set_ylabel("y north (km)")
     ax.set_xlim(float(np.min(cx)), float(np.max(cx)))
     ax.set_ylim(float(np.min(cy)), float(np.max(cy)))
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
+    # below the map, so it never hides the route
+    fig.legend(loc="outside lower center", ncols=4, fontsize=8, frameon=False)
     if layers.title:
         ax.set_title(layers.title, fontsize=10)
     return fig
@@ -301,9 +314,12 @@ def map_html(layers: MapLayers) -> str:
                            class_name="windpath-no-fly").add_to(zone_layer)
     route_layer = folium.FeatureGroup(name="planned route").add_to(fmap)
     lon, lat = layers.to_lonlat(layers.path_m[:, 0], layers.path_m[:, 1])
-    folium.PolyLine(np.stack([lat, lon], axis=1).tolist(), color="#e8710a", weight=4, tooltip="planned path",
-                    class_name=ROUTE_CLASS).add_to(route_layer)
+    if not layers.route_is_grid_path:
+        folium.PolyLine(np.stack([lat, lon], axis=1).tolist(), color="#333", weight=2, dash_array="6 6",
+                        tooltip="grid path (cells)", class_name="windpath-grid-path").add_to(route_layer)
     wlon, wlat = layers.to_lonlat(layers.waypoints_m[:, 0], layers.waypoints_m[:, 1])
+    folium.PolyLine(np.stack([wlat, wlon], axis=1).tolist(), color="#e8710a", weight=4, tooltip="route flown",
+                    class_name=ROUTE_CLASS).add_to(route_layer)
     for k, (a, b) in enumerate(zip(wlat, wlon)):
         folium.CircleMarker([float(a), float(b)], radius=3, color="black", fill=True, fill_opacity=1.0,
                             tooltip=f"waypoint {k}: {a:.6f}, {b:.6f}", class_name="windpath-waypoint").add_to(route_layer)
