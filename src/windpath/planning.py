@@ -14,22 +14,20 @@ What the pipeline reads from the mission:
 
 The objective ``NAME`` is found at run time: module ``windpath.objectives.NAME`` with a
 ``build_NAME_mdp(wind, vehicle, goal, objective, blocked)`` function and, when present, a settings
-dataclass ``NAMEObjective`` (``PaperObjective``, ``TimeObjective``, ...) filled from the planner
-settings (``gamma`` fills its ``discount``).
+dataclass ``NAMEObjective`` (``PaperObjective``, ``TimeObjective``, ...) filled field by field
+from the planner settings of the same names; its ``discount`` comes from the planner's
+``discount`` (else ``gamma``), and an ``action_model`` of "paper" is the cost objectives'
+"heading" model (hold the heading and drift, as in the paper).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import datetime as _dt
 import importlib
-import json
 import math
 import pkgutil
 import time
 from dataclasses import dataclass
-from importlib import metadata
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -37,6 +35,7 @@ import numpy as np
 from .errors import InvalidParameterError, UnreachableGoalError, WindpathError
 from .evaluation import PathTiming, efficiency_pct, straight_line, time_along_polyline
 from .mdp import GridMDP
+from .outputs.plan_files import OUTPUT_FILES, write_plan_outputs  # the second step, with the formats
 from .paths import GridPath, most_likely_path
 from .progress import NullProgress
 from .solvers import Solution, value_iteration
@@ -54,13 +53,6 @@ __all__ = [
 
 #: flight altitude above home when the mission gives none, metres
 DEFAULT_ALTITUDE_M = 100.0
-#: every file :func:`write_plan_outputs` writes (the lon/lat ones only when the grid has lon/lat)
-OUTPUT_FILES = (
-    "report.json", "report.md", "map.png", "map.html",
-    "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx",
-)
-_LONLAT_FILES = ("map.html", "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx")
-_PLANNER_NAMES = ("objective", "cell_size_m", "gamma", "goal_reward", "sigma_omega_deg", "tolerance", "max_iter")
 
 
 @dataclass(frozen=True)
@@ -274,6 +266,19 @@ def _waypoints(points_m: np.ndarray, leg_speeds: np.ndarray, smooth=None) -> tup
     return np.concatenate(kept), np.asarray(speeds, dtype=np.float64)
 
 
+def _shortcut(mission, path: GridPath, mdp: GridMDP):
+    """smooth(i0, i1, speed): the smoothed polyline of path cells i0..i1 flown at ``speed``."""
+    from .smoothing import smooth_path
+
+    wind, vehicle = mission.wind, mission.vehicle
+
+    def smooth(i0: int, i1: int, speed: float) -> np.ndarray:
+        flyer = vehicle if speed == vehicle.airspeed_mps else dataclasses.replace(vehicle, airspeed_mps=speed)
+        return smooth_path(wind, flyer, path.cells[i0 : i1 + 1], mdp.blocked)
+
+    return smooth
+
+
 def _altitude(mission) -> float:
     value = getattr(mission, "altitude_m", None)
     altitude = DEFAULT_ALTITUDE_M if value is None else float(value)
@@ -330,15 +335,7 @@ def plan_mission(mission, *, smooth: bool = False, progress=None) -> MissionPlan
         leg_speeds = _leg_airspeeds(mdp, path, vehicle)
         grid_timing = _timing_at_airspeeds(wind, vehicle, path_m, leg_speeds)
         straight = straight_line(wind, vehicle, start, mdp.goal)
-        shortcut = None
-        if smooth:
-            from .smoothing import smooth_path
-
-            def shortcut(i0, i1, speed):
-                flyer = vehicle if speed == vehicle.airspeed_mps else dataclasses.replace(vehicle, airspeed_mps=speed)
-                return smooth_path(wind, flyer, path.cells[i0 : i1 + 1], mdp.blocked)
-
-        waypoints_m, waypoint_speeds = _waypoints(path_m, leg_speeds, shortcut)
+        waypoints_m, waypoint_speeds = _waypoints(path_m, leg_speeds, _shortcut(mission, path, mdp) if smooth else None)
         path_timing = _timing_at_airspeeds(wind, vehicle, waypoints_m, waypoint_speeds) if smooth else grid_timing
         lonlat, note = _lonlat_of(mission, waypoints_m)
     return MissionPlan(
@@ -358,278 +355,3 @@ def plan_mission(mission, *, smooth: bool = False, progress=None) -> MissionPlan
         build_s=build_s,
         altitude_m=altitude_m,
     )
-
-
-# ---- outputs ---------------------------------------------------------------------------------
-def _jsonable(value):
-    """Plain JSON values: inf / NaN become null, numpy scalars and arrays become numbers and lists."""
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, (_dt.datetime, _dt.date)):
-        return value.isoformat()
-    if value is None or isinstance(value, str):
-        return value
-    if isinstance(value, np.datetime64):
-        return str(value)
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return _jsonable({f.name: getattr(value, f.name) for f in dataclasses.fields(value)})
-    return str(value)
-
-
-def _planner_settings(mission) -> dict:
-    planner = _planner(mission)
-    if planner is not mission and dataclasses.is_dataclass(planner):
-        return {f.name: getattr(planner, f.name) for f in dataclasses.fields(planner)}
-    return {name: getattr(planner, name) for name in _PLANNER_NAMES if hasattr(planner, name)}
-
-
-def _vehicle_dict(vehicle) -> dict:
-    names = ("name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh")
-    return {n: getattr(vehicle, n) for n in names if hasattr(vehicle, n)}
-
-
-def _version() -> str:
-    try:
-        return metadata.version("windpath")
-    except metadata.PackageNotFoundError:  # running from a source tree that is not installed
-        return "unknown"
-
-
-def _crosses_blocked(timing: PathTiming, blocked) -> bool:
-    """True when a flight's pieces pass through a blocked cell (or off the grid)."""
-    if blocked is None or len(timing.cells) == 0:
-        return False
-    blocked = np.asarray(blocked, bool)
-    rows, cols = blocked.shape
-    r, c = timing.cells[:, 0], timing.cells[:, 1]
-    inside = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
-    return bool((~inside).any() or blocked[r[inside], c[inside]].any())
-
-
-def plan_report(plan: MissionPlan, mission) -> dict:
-    """The content of report.json (without the list of files)."""
-    battery = float(getattr(mission.vehicle, "battery_wh", math.inf))
-    waypoints = []
-    for k, (x, y) in enumerate(plan.waypoints_m):
-        wp = {"x_m": float(x), "y_m": float(y)}
-        if plan.waypoints_lonlat is not None:
-            wp = {"lat": float(plan.waypoints_lonlat[k, 1]), "lon": float(plan.waypoints_lonlat[k, 0]), **wp}
-        if k < len(plan.leg_airspeeds_mps):
-            wp["airspeed_to_next_mps"] = float(plan.leg_airspeeds_mps[k])
-        waypoints.append(wp)
-    return _jsonable({
-        "windpath_version": _version(),
-        "mission": str(getattr(mission, "path", "")),
-        "mission_name": getattr(mission, "name", None),
-        "reached": plan.reached,
-        "objective": plan.objective,
-        "path_time_s": plan.path_time_s,
-        "grid_path_time_s": plan.grid_path_timing.time_s,
-        "smoothed": plan.smoothed,
-        "straight_line_time_s": plan.straight_line_time_s,
-        "efficiency_pct": plan.efficiency_pct,
-        "energy_wh": plan.energy_wh,
-        "battery_wh": battery,
-        "within_battery": bool(plan.energy_wh <= battery),
-        "path_feasible": plan.path_timing.feasible,
-        "straight_line_feasible": plan.straight_line_timing.feasible,
-        "straight_line_crosses_blocked": _crosses_blocked(plan.straight_line_timing, getattr(mission, "blocked", None)),
-        "path_distance_m": plan.path_timing.distance_m,
-        "straight_line_distance_m": plan.straight_line_timing.distance_m,
-        "build_s": plan.build_s,
-        "solve_s": plan.solve_s,
-        "solver": {
-            "method": plan.solution.method,
-            "iterations": plan.solution.iterations,
-            "converged": plan.solution.converged,
-            "residual": plan.solution.residual,
-            "tolerance": plan.solution.tolerance,
-        },
-        "start_cell": list(plan.path.cells[0]),
-        "goal_cell": list(plan.path.cells[-1]),
-        "start_lonlat": getattr(mission, "start_lonlat", None),
-        "goal_lonlat": getattr(mission, "goal_lonlat", None),
-        "altitude_above_home_m": plan.altitude_m,
-        "cruise_speed_mps": mission.vehicle.airspeed_mps,
-        "waypoints": waypoints,
-        "cells": plan.path.cells,
-        "wind_time_used": getattr(mission, "wind_time_used", None),
-        "wind_source": getattr(mission, "wind_source", None),
-        "wind_source_text": _wind_source_text(getattr(mission, "wind_source", None)),
-        "planner": _planner_settings(mission),
-        "objective_settings": plan.objective_settings,
-        "vehicle": _vehicle_dict(mission.vehicle),
-        "lonlat_note": plan.lonlat_note or None,
-    })
-
-
-def _wind_source_text(source) -> str:
-    if source is None:
-        return "an unknown source"
-    return str(getattr(source, "file", source))
-
-
-def _zones_m(mission) -> tuple:
-    """No-fly zones in local metres on a grid without lon / lat (there they are in file x / y)."""
-    import shapely
-
-    zones = tuple(getattr(mission, "no_fly", ()) or ())
-    convert = getattr(getattr(mission, "grid", None), "from_source", None)
-    if not callable(convert):
-        return zones
-
-    def to_local(xy: np.ndarray) -> np.ndarray:
-        x, y = convert(xy[:, 0], xy[:, 1])
-        return np.stack([np.asarray(x, float), np.asarray(y, float)], axis=1)
-
-    return tuple(shapely.transform(zone, to_local) for zone in zones)
-
-
-def _fmt(value, unit: str = "", digits: int = 1) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "n/a"
-    return f"{value:.{digits}f}{(' ' + unit) if unit else ''}"
-
-
-def _report_md(report: dict, files: list[str], skipped: dict[str, str]) -> str:
-    lines = [
-        f"# Mission plan: {report['mission_name'] or report['mission'] or 'mission'}",
-        "",
-        f"Objective **{report['objective']}**; wind from {report['wind_source_text']}"
-        f" at {report['wind_time_used'] or 'an unknown time'}.",
-        "",
-        "| quantity | value |",
-        "| --- | --- |",
-        f"| reached the goal | {'yes' if report['reached'] else 'no'} |",
-        f"| flight time along the route{' (smoothed)' if report['smoothed'] else ''} | {_fmt(report['path_time_s'], 's')} |",
-        *([f"| flight time along the grid path | {_fmt(report['grid_path_time_s'], 's')} |"] if report["smoothed"] else []),
-        f"| flight time along the straight line | {_fmt(report['straight_line_time_s'], 's')} |",
-        f"| efficiency vs straight line (Eq. 17) | {_fmt(report['efficiency_pct'], '%', 2)} |",
-        f"| battery energy | {_fmt(report['energy_wh'], 'Wh')}"
-        f" ({'battery not limiting' if report['battery_wh'] is None else 'of ' + _fmt(report['battery_wh'], 'Wh')}) |",
-        f"| path length | {_fmt(report['path_distance_m'] / 1000 if report['path_distance_m'] is not None else None, 'km', 2)} |",
-        f"| altitude above home | {_fmt(report['altitude_above_home_m'], 'm', 0)} |",
-        f"| cruise airspeed | {_fmt(report['cruise_speed_mps'], 'm/s')} |",
-        f"| solver | {report['solver']['method']}, {report['solver']['iterations']} sweeps, "
-        f"{'converged' if report['solver']['converged'] else 'NOT converged'}, {_fmt(report['solve_s'], 's', 3)} |",
-        "",
-    ]
-    if not report["within_battery"]:
-        lines += ["**Warning:** the flight needs more energy than the battery holds.", ""]
-    if report["straight_line_feasible"] is False:
-        lines += ["The straight line cannot be flown in this wind, so the efficiency is not defined.", ""]
-    if report["straight_line_crosses_blocked"]:
-        lines += [
-            "The straight line crosses obstacle or no-fly cells: it is not a legal route, and the "
-            "efficiency compares the plan with a baseline that may not be flown.",
-            "",
-        ]
-    lines += ["## Waypoints", ""]
-    geo = "lat" in report["waypoints"][0]
-    lines += ["| # | latitude | longitude | x (m) | y (m) | airspeed to next (m/s) |" if geo
-              else "| # | x (m) | y (m) | airspeed to next (m/s) |"]
-    lines += ["| --- | --- | --- | --- | --- | --- |" if geo else "| --- | --- | --- | --- |"]
-    for k, wp in enumerate(report["waypoints"]):
-        speed = _fmt(wp.get("airspeed_to_next_mps"))
-        if geo:
-            lines.append(f"| {k} | {wp['lat']:.6f} | {wp['lon']:.6f} | {wp['x_m']:.0f} | {wp['y_m']:.0f} | {speed} |")
-        else:
-            lines.append(f"| {k} | {wp['x_m']:.0f} | {wp['y_m']:.0f} | {speed} |")
-    lines += ["", "## Files", ""] + [f"- `{name}`" for name in files]
-    if skipped:
-        lines += ["", "Not written:"] + [f"- `{name}`: {why}" for name, why in skipped.items()]
-    lines += ["", "Planner settings: `" + json.dumps(report["planner"], sort_keys=True) + "`", ""]
-    return "\n".join(lines)
-
-
-def write_plan_outputs(plan: MissionPlan, mission, out_dir, *, progress=None) -> list[Path]:
-    """Write every output file of ``plan`` into ``out_dir``; returns their paths.
-
-    All files are written into a temporary folder and moved into ``out_dir`` only when every one
-    succeeded; an existing ``out_dir`` is fine (files of the same names are replaced).  Formats
-    that need longitude / latitude are skipped, with the reason in the reports, when the
-    mission's grid has none.
-
-    Raises:
-        DataError: the output folder cannot be created or written.
-    """
-    from .outputs import (
-        Route,
-        staged_folder,
-        write_bytes_atomic,
-        write_geojson,
-        write_gpx,
-        write_kml,
-        write_qgc_plan,
-        write_qgc_wpl,
-        write_text_atomic,
-    )
-    from .plots.maps import MapLayers, map_html, map_png_bytes
-
-    progress = progress or NullProgress()
-    out_dir = Path(out_dir)
-    report = plan_report(plan, mission)
-    geo = plan.waypoints_lonlat is not None
-    skipped = {} if geo else {name: plan.lonlat_note for name in _LONLAT_FILES}
-    files = [name for name in OUTPUT_FILES if name not in skipped]
-    report["files"] = files
-    report["skipped"] = skipped
-    title = (
-        f"{plan.objective} objective: {_fmt(plan.path_time_s, 's', 0)} vs straight line "
-        f"{_fmt(plan.straight_line_time_s, 's', 0)} ({_fmt(plan.efficiency_pct, '%')})"
-    )
-    layers = MapLayers(
-        wind=mission.wind,
-        path_m=plan.path_m,
-        waypoints_m=plan.waypoints_m,
-        blocked=mission.blocked,
-        no_fly=tuple(getattr(mission, "no_fly", ()) or ()) if geo else (),
-        no_fly_m=() if geo else _zones_m(mission),
-        grid=mission.grid if geo else None,
-        title=title,
-    )
-    writers = {
-        "report.json": lambda p: write_text_atomic(p, json.dumps(report, indent=2, allow_nan=False) + "\n"),
-        "report.md": lambda p: write_text_atomic(p, _report_md(report, files, skipped)),
-        "map.png": lambda p: write_bytes_atomic(p, map_png_bytes(layers)),
-    }
-    if geo:
-        route = Route.from_lonlat(
-            plan.waypoints_lonlat,
-            altitude_m=plan.altitude_m,
-            cruise_speed_mps=mission.vehicle.airspeed_mps,
-            # a fixed wing cannot pass a corner tighter than its turn radius
-            acceptance_radius_m=round(float(getattr(mission.vehicle, "min_turn_radius_m", 0.0)), 1),
-            leg_airspeeds_mps=plan.leg_airspeeds_mps,
-            name=getattr(mission, "name", None) or Path(str(getattr(mission, "path", "") or "mission")).stem,
-            no_fly=layers.no_fly,
-            properties={
-                k: report[k]
-                for k in ("objective", "reached", "path_time_s", "straight_line_time_s", "efficiency_pct",
-                          "energy_wh", "wind_time_used", "wind_source")
-            },
-        )
-        writers.update({
-            "map.html": lambda p: write_text_atomic(p, map_html(layers)),
-            "mission.plan": lambda p: write_qgc_plan(route, p),
-            "mission.waypoints": lambda p: write_qgc_wpl(route, p),
-            "path.geojson": lambda p: write_geojson(route, p),
-            "path.kml": lambda p: write_kml(route, p),
-            "path.gpx": lambda p: write_gpx(route, p),
-        })
-    with progress.stage(f"Writing {len(files)} files", total=len(files)) as bar:
-        with staged_folder(out_dir) as stage:
-            for name in files:
-                writers[name](stage / name)
-                bar.advance()
-    return [out_dir / name for name in files]

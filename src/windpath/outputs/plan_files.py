@@ -1,0 +1,115 @@
+"""Every file of a planned mission, written all or nothing (:func:`write_plan_outputs`)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..progress import NullProgress
+from .atomic import staged_folder, write_bytes_atomic, write_text_atomic
+from .geojson import write_geojson
+from .gpx import write_gpx
+from .kml import write_kml
+from .qgc_plan import write_qgc_plan
+from .qgc_wpl import write_qgc_wpl
+from .report import format_value, plan_report, report_markdown
+from .route import Route
+
+__all__ = ["write_plan_outputs", "no_fly_in_metres", "OUTPUT_FILES"]
+
+#: every file :func:`write_plan_outputs` writes (the lon/lat ones only when the grid has lon/lat)
+OUTPUT_FILES = (
+    "report.json", "report.md", "map.png", "map.html",
+    "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx",
+)
+_LONLAT_FILES = ("map.html", "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx")
+
+
+def no_fly_in_metres(mission) -> tuple:
+    """No-fly zones in local metres on a grid without lon / lat (there they are in file x / y)."""
+    import shapely
+
+    zones = tuple(getattr(mission, "no_fly", ()) or ())
+    convert = getattr(getattr(mission, "grid", None), "from_source", None)
+    if not callable(convert):
+        return zones
+
+    def to_local(xy: np.ndarray) -> np.ndarray:
+        x, y = convert(xy[:, 0], xy[:, 1])
+        return np.stack([np.asarray(x, float), np.asarray(y, float)], axis=1)
+
+    return tuple(shapely.transform(zone, to_local) for zone in zones)
+
+
+def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
+    """Write every output file of ``plan`` into ``out_dir``; returns their paths.
+
+    All files are written into a temporary folder and moved into ``out_dir`` only when every one
+    succeeded; an existing ``out_dir`` is fine (files of the same names are replaced).  Formats
+    that need longitude / latitude are skipped, with the reason in the reports, when the
+    mission's grid has none.
+
+    Raises:
+        DataError: the output folder cannot be created or written.
+    """
+    from ..plots.maps import MapLayers, map_html, map_png_bytes
+
+    progress = progress or NullProgress()
+    out_dir = Path(out_dir)
+    report = plan_report(plan, mission)
+    geo = plan.waypoints_lonlat is not None
+    skipped = {} if geo else {name: plan.lonlat_note for name in _LONLAT_FILES}
+    files = [name for name in OUTPUT_FILES if name not in skipped]
+    report["files"] = files
+    report["skipped"] = skipped
+    title = (
+        f"{plan.objective} objective: {format_value(plan.path_time_s, 's', 0)} vs straight line "
+        f"{format_value(plan.straight_line_time_s, 's', 0)} ({format_value(plan.efficiency_pct, '%')})"
+    )
+    layers = MapLayers(
+        wind=mission.wind,
+        path_m=plan.path_m,
+        waypoints_m=plan.waypoints_m,
+        blocked=mission.blocked,
+        no_fly=tuple(getattr(mission, "no_fly", ()) or ()) if geo else (),
+        no_fly_m=() if geo else no_fly_in_metres(mission),
+        grid=mission.grid if geo else None,
+        title=title,
+    )
+    writers = {
+        "report.json": lambda p: write_text_atomic(p, json.dumps(report, indent=2, allow_nan=False) + "\n"),
+        "report.md": lambda p: write_text_atomic(p, report_markdown(report, files, skipped)),
+        "map.png": lambda p: write_bytes_atomic(p, map_png_bytes(layers)),
+    }
+    if geo:
+        route = Route.from_lonlat(
+            plan.waypoints_lonlat,
+            altitude_m=plan.altitude_m,
+            cruise_speed_mps=mission.vehicle.airspeed_mps,
+            # a fixed wing cannot pass a corner tighter than its turn radius
+            acceptance_radius_m=round(float(getattr(mission.vehicle, "min_turn_radius_m", 0.0)), 1),
+            leg_airspeeds_mps=plan.leg_airspeeds_mps,
+            name=getattr(mission, "name", None) or Path(str(getattr(mission, "path", "") or "mission")).stem,
+            no_fly=layers.no_fly,
+            properties={
+                k: report[k]
+                for k in ("objective", "reached", "path_time_s", "straight_line_time_s", "efficiency_pct",
+                          "energy_wh", "wind_time_used", "wind_source")
+            },
+        )
+        writers.update({
+            "map.html": lambda p: write_text_atomic(p, map_html(layers)),
+            "mission.plan": lambda p: write_qgc_plan(route, p),
+            "mission.waypoints": lambda p: write_qgc_wpl(route, p),
+            "path.geojson": lambda p: write_geojson(route, p),
+            "path.kml": lambda p: write_kml(route, p),
+            "path.gpx": lambda p: write_gpx(route, p),
+        })
+    with progress.stage(f"Writing {len(files)} files", total=len(files)) as bar:
+        with staged_folder(out_dir) as stage:
+            for name in files:
+                writers[name](stage / name)
+                bar.advance()
+    return [out_dir / name for name in files]

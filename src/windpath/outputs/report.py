@@ -1,0 +1,196 @@
+"""report.json and report.md of a planned mission.
+
+:func:`plan_report` gathers every number of a :class:`~windpath.planning.MissionPlan` and the
+mission's settings into plain JSON values (inf and NaN become null); :func:`report_markdown`
+renders the same for people.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as _dt
+import json
+import math
+from importlib import metadata
+
+import numpy as np
+
+__all__ = ["plan_report", "report_markdown", "jsonable", "format_value"]
+
+_PLANNER_NAMES = ("objective", "cell_size_m", "gamma", "goal_reward", "sigma_omega_deg", "tolerance", "max_iter")
+
+
+def jsonable(value):
+    """Plain JSON values: inf / NaN become null, numpy scalars and arrays become numbers and lists."""
+    if isinstance(value, dict):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, (_dt.datetime, _dt.date)):
+        return value.isoformat()
+    if value is None or isinstance(value, str):
+        return value
+    if isinstance(value, np.datetime64):
+        return str(value)
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return jsonable({f.name: getattr(value, f.name) for f in dataclasses.fields(value)})
+    return str(value)
+
+
+def _planner_settings(mission) -> dict:
+    planner = getattr(mission, "planner", None) or mission
+    if planner is not mission and dataclasses.is_dataclass(planner):
+        return {f.name: getattr(planner, f.name) for f in dataclasses.fields(planner)}
+    return {name: getattr(planner, name) for name in _PLANNER_NAMES if hasattr(planner, name)}
+
+
+def _vehicle_dict(vehicle) -> dict:
+    names = ("name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh")
+    return {n: getattr(vehicle, n) for n in names if hasattr(vehicle, n)}
+
+
+def _version() -> str:
+    try:
+        return metadata.version("windpath")
+    except metadata.PackageNotFoundError:  # running from a source tree that is not installed
+        return "unknown"
+
+
+def _crosses_blocked(timing, blocked) -> bool:
+    """True when a flight's pieces pass through a blocked cell (or off the grid)."""
+    if blocked is None or len(timing.cells) == 0:
+        return False
+    blocked = np.asarray(blocked, bool)
+    rows, cols = blocked.shape
+    r, c = timing.cells[:, 0], timing.cells[:, 1]
+    inside = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+    return bool((~inside).any() or blocked[r[inside], c[inside]].any())
+
+
+def plan_report(plan, mission) -> dict:
+    """The content of report.json (without the list of files)."""
+    battery = float(getattr(mission.vehicle, "battery_wh", math.inf))
+    waypoints = []
+    for k, (x, y) in enumerate(plan.waypoints_m):
+        wp = {"x_m": float(x), "y_m": float(y)}
+        if plan.waypoints_lonlat is not None:
+            wp = {"lat": float(plan.waypoints_lonlat[k, 1]), "lon": float(plan.waypoints_lonlat[k, 0]), **wp}
+        if k < len(plan.leg_airspeeds_mps):
+            wp["airspeed_to_next_mps"] = float(plan.leg_airspeeds_mps[k])
+        waypoints.append(wp)
+    return jsonable({
+        "windpath_version": _version(),
+        "mission": str(getattr(mission, "path", "")),
+        "mission_name": getattr(mission, "name", None),
+        "reached": plan.reached,
+        "objective": plan.objective,
+        "path_time_s": plan.path_time_s,
+        "grid_path_time_s": plan.grid_path_timing.time_s,
+        "smoothed": plan.smoothed,
+        "straight_line_time_s": plan.straight_line_time_s,
+        "efficiency_pct": plan.efficiency_pct,
+        "energy_wh": plan.energy_wh,
+        "battery_wh": battery,
+        "within_battery": bool(plan.energy_wh <= battery),
+        "path_feasible": plan.path_timing.feasible,
+        "straight_line_feasible": plan.straight_line_timing.feasible,
+        "straight_line_crosses_blocked": _crosses_blocked(plan.straight_line_timing, getattr(mission, "blocked", None)),
+        "path_distance_m": plan.path_timing.distance_m,
+        "straight_line_distance_m": plan.straight_line_timing.distance_m,
+        "build_s": plan.build_s,
+        "solve_s": plan.solve_s,
+        "solver": {
+            "method": plan.solution.method,
+            "iterations": plan.solution.iterations,
+            "converged": plan.solution.converged,
+            "residual": plan.solution.residual,
+            "tolerance": plan.solution.tolerance,
+        },
+        "start_cell": list(plan.path.cells[0]),
+        "goal_cell": list(plan.path.cells[-1]),
+        "start_lonlat": getattr(mission, "start_lonlat", None),
+        "goal_lonlat": getattr(mission, "goal_lonlat", None),
+        "altitude_above_home_m": plan.altitude_m,
+        "cruise_speed_mps": mission.vehicle.airspeed_mps,
+        "waypoints": waypoints,
+        "cells": plan.path.cells,
+        "wind_time_used": getattr(mission, "wind_time_used", None),
+        "wind_source": getattr(mission, "wind_source", None),
+        "wind_source_text": _wind_source_text(getattr(mission, "wind_source", None)),
+        "planner": _planner_settings(mission),
+        "objective_settings": plan.objective_settings,
+        "vehicle": _vehicle_dict(mission.vehicle),
+        "lonlat_note": plan.lonlat_note or None,
+    })
+
+
+def _wind_source_text(source) -> str:
+    if source is None:
+        return "an unknown source"
+    return str(getattr(source, "file", source))
+
+
+def format_value(value, unit: str = "", digits: int = 1) -> str:
+    """``value`` with ``digits`` decimals and its unit; "n/a" for None, inf and NaN."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "n/a"
+    return f"{value:.{digits}f}{(' ' + unit) if unit else ''}"
+
+
+def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> str:
+    lines = [
+        f"# Mission plan: {report['mission_name'] or report['mission'] or 'mission'}",
+        "",
+        f"Objective **{report['objective']}**; wind from {report['wind_source_text']}"
+        f" at {report['wind_time_used'] or 'an unknown time'}.",
+        "",
+        "| quantity | value |",
+        "| --- | --- |",
+        f"| reached the goal | {'yes' if report['reached'] else 'no'} |",
+        f"| flight time along the route{' (smoothed)' if report['smoothed'] else ''} | {format_value(report['path_time_s'], 's')} |",
+        *([f"| flight time along the grid path | {format_value(report['grid_path_time_s'], 's')} |"] if report["smoothed"] else []),
+        f"| flight time along the straight line | {format_value(report['straight_line_time_s'], 's')} |",
+        f"| efficiency vs straight line (Eq. 17) | {format_value(report['efficiency_pct'], '%', 2)} |",
+        f"| battery energy | {format_value(report['energy_wh'], 'Wh')}"
+        f" ({'battery not limiting' if report['battery_wh'] is None else 'of ' + format_value(report['battery_wh'], 'Wh')}) |",
+        f"| path length | {format_value(report['path_distance_m'] / 1000 if report['path_distance_m'] is not None else None, 'km', 2)} |",
+        f"| altitude above home | {format_value(report['altitude_above_home_m'], 'm', 0)} |",
+        f"| cruise airspeed | {format_value(report['cruise_speed_mps'], 'm/s')} |",
+        f"| solver | {report['solver']['method']}, {report['solver']['iterations']} sweeps, "
+        f"{'converged' if report['solver']['converged'] else 'NOT converged'}, {format_value(report['solve_s'], 's', 3)} |",
+        "",
+    ]
+    if not report["within_battery"]:
+        lines += ["**Warning:** the flight needs more energy than the battery holds.", ""]
+    if report["straight_line_feasible"] is False:
+        lines += ["The straight line cannot be flown in this wind, so the efficiency is not defined.", ""]
+    if report["straight_line_crosses_blocked"]:
+        lines += [
+            "The straight line crosses obstacle or no-fly cells: it is not a legal route, and the "
+            "efficiency compares the plan with a baseline that may not be flown.",
+            "",
+        ]
+    lines += ["## Waypoints", ""]
+    geo = "lat" in report["waypoints"][0]
+    lines += ["| # | latitude | longitude | x (m) | y (m) | airspeed to next (m/s) |" if geo
+              else "| # | x (m) | y (m) | airspeed to next (m/s) |"]
+    lines += ["| --- | --- | --- | --- | --- | --- |" if geo else "| --- | --- | --- | --- |"]
+    for k, wp in enumerate(report["waypoints"]):
+        speed = format_value(wp.get("airspeed_to_next_mps"))
+        if geo:
+            lines.append(f"| {k} | {wp['lat']:.6f} | {wp['lon']:.6f} | {wp['x_m']:.0f} | {wp['y_m']:.0f} | {speed} |")
+        else:
+            lines.append(f"| {k} | {wp['x_m']:.0f} | {wp['y_m']:.0f} | {speed} |")
+    lines += ["", "## Files", ""] + [f"- `{name}`" for name in files]
+    if skipped:
+        lines += ["", "Not written:"] + [f"- `{name}`: {why}" for name, why in skipped.items()]
+    lines += ["", "Planner settings: `" + json.dumps(report["planner"], sort_keys=True) + "`", ""]
+    return "\n".join(lines)
