@@ -20,6 +20,7 @@ COMMANDS: list[tuple[str, str]] = [
     ("export", "export_mdp"),
     ("validate", "validate"),
     ("wind_info", "wind"),
+    ("plan", "plan"),
 ]
 
 

@@ -1,0 +1,156 @@
+"""A route ready for export: waypoints in WGS 84 latitude / longitude, altitude and speed.
+
+Every mission writer in :mod:`windpath.outputs` takes a :class:`Route`; none of them knows about
+grids, MDPs or projections.  Altitudes are metres above the home position (the start waypoint),
+the frame ground stations call "relative altitude".
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..errors import InvalidParameterError
+
+__all__ = ["Route", "project_to_lonlat"]
+
+
+def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
+    value = float(value)
+    ok = math.isfinite(value) and (value >= 0 if allow_zero else value > 0)
+    if not ok:
+        kind = "a non-negative" if allow_zero else "a positive"
+        raise InvalidParameterError(f"{name} must be {kind} number, got {value}")
+    return value
+
+
+def project_to_lonlat(grid, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
+    """(lon, lat) degrees of metric points through ``grid.to_lonlat`` (vectorised or not).
+
+    ``grid`` is the mission's projection object; a projection that takes scalars only is called
+    point by point.
+    """
+    x = np.asarray(x_m, dtype=np.float64)
+    y = np.asarray(y_m, dtype=np.float64)
+    lon, lat = grid.to_lonlat(x, y)
+    lon, lat = np.asarray(lon, dtype=np.float64), np.asarray(lat, dtype=np.float64)
+    if lon.shape != x.shape or lat.shape != y.shape:
+        pairs = [grid.to_lonlat(float(a), float(b)) for a, b in zip(x.ravel(), y.ravel())]
+        lon = np.array([p[0] for p in pairs], dtype=np.float64).reshape(x.shape)
+        lat = np.array([p[1] for p in pairs], dtype=np.float64).reshape(y.shape)
+    return lon, lat
+
+
+@dataclass(frozen=True)
+class Route:
+    """Waypoints of one flight, start first and goal last.
+
+    Attributes:
+        lat_deg, lon_deg: (n,) WGS 84 latitude and longitude of each waypoint, degrees, n ≥ 2.
+        altitude_m: flight altitude above the home position (the first waypoint), metres.
+        cruise_speed_mps: commanded airspeed, m/s.
+        acceptance_radius_m: distance at which a waypoint counts as reached, metres
+            (0 = the autopilot's own default).
+        leg_airspeeds_mps: (n − 1,) airspeed of each leg, m/s, or None to fly every leg at
+            ``cruise_speed_mps``; the mission formats command a change of speed where it changes.
+        name: a label for the mission files.
+        no_fly: shapely (Multi)Polygons in lon / lat that the route avoids (written as exclusion
+            geofences where the format has them).
+        properties: JSON-serialisable facts about the route (times, energy, settings) that the
+            formats with free-form properties carry along.
+    """
+
+    lat_deg: np.ndarray
+    lon_deg: np.ndarray
+    altitude_m: float
+    cruise_speed_mps: float
+    acceptance_radius_m: float = 0.0
+    leg_airspeeds_mps: np.ndarray | None = None
+    name: str = "windpath route"
+    no_fly: tuple = ()
+    properties: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        lat = np.asarray(self.lat_deg, dtype=np.float64).reshape(-1)
+        lon = np.asarray(self.lon_deg, dtype=np.float64).reshape(-1)
+        if lat.shape != lon.shape:
+            raise InvalidParameterError(f"lat_deg has {lat.size} values but lon_deg has {lon.size}")
+        if lat.size < 2:
+            raise InvalidParameterError(
+                f"a route needs at least 2 waypoints (start and goal), got {lat.size}; "
+                "are the start and the goal the same cell?"
+            )
+        if not (np.all(np.isfinite(lat)) and np.all(np.isfinite(lon))):
+            raise InvalidParameterError("waypoint latitudes and longitudes must be finite")
+        if np.any(np.abs(lat) > 90) or np.any(np.abs(lon) > 180):
+            raise InvalidParameterError(
+                "waypoints must have latitude in [-90, 90] and longitude in [-180, 180] degrees "
+                "(are latitude and longitude swapped?)"
+            )
+        for arr in (lat, lon):
+            arr.flags.writeable = False
+        object.__setattr__(self, "lat_deg", lat)
+        object.__setattr__(self, "lon_deg", lon)
+        object.__setattr__(self, "altitude_m", _positive("altitude_m", self.altitude_m))
+        object.__setattr__(self, "cruise_speed_mps", _positive("cruise_speed_mps", self.cruise_speed_mps))
+        object.__setattr__(
+            self, "acceptance_radius_m", _positive("acceptance_radius_m", self.acceptance_radius_m, allow_zero=True)
+        )
+        if self.leg_airspeeds_mps is not None:
+            legs = np.asarray(self.leg_airspeeds_mps, dtype=np.float64).reshape(-1)
+            if legs.size != lat.size - 1:
+                raise InvalidParameterError(
+                    f"leg_airspeeds_mps needs one value per leg ({lat.size - 1}), got {legs.size}"
+                )
+            if not np.all(np.isfinite(legs) & (legs > 0)):
+                raise InvalidParameterError("leg_airspeeds_mps must be positive numbers")
+            legs.flags.writeable = False
+            object.__setattr__(self, "leg_airspeeds_mps", legs)
+        object.__setattr__(self, "no_fly", tuple(self.no_fly))
+        object.__setattr__(self, "properties", dict(self.properties))
+
+    @classmethod
+    def from_lonlat(cls, lonlat_deg, **kwargs) -> "Route":
+        """A route from an (n, 2) array of (lon, lat) degrees — GeoJSON's order."""
+        arr = np.asarray(lonlat_deg, dtype=np.float64)
+        if arr.ndim != 2 or arr.shape[1] != 2:
+            raise InvalidParameterError(f"lonlat_deg must have shape (n, 2), got {arr.shape}")
+        return cls(lat_deg=arr[:, 1], lon_deg=arr[:, 0], **kwargs)
+
+    def __len__(self) -> int:
+        return int(self.lat_deg.size)
+
+    @property
+    def lonlat_deg(self) -> np.ndarray:
+        """(n, 2) (lon, lat) of the waypoints, degrees."""
+        return np.stack([self.lon_deg, self.lat_deg], axis=1)
+
+    def leg_speeds_mps(self) -> np.ndarray:
+        """(n − 1,) airspeed of each leg, m/s."""
+        if self.leg_airspeeds_mps is None:
+            return np.full(len(self) - 1, self.cruise_speed_mps)
+        return self.leg_airspeeds_mps
+
+    def speed_changes(self) -> dict[int, float]:
+        """{waypoint index k: new airspeed} where the leg leaving waypoint k changes the speed.
+
+        The first leg always has one: an autopilot flies its own cruise-speed parameter unless
+        told otherwise, and the planned times hold only at the planned airspeed.
+        """
+        changes, current = {}, None
+        for k, speed in enumerate(self.leg_speeds_mps()):
+            if speed != current:
+                changes[k] = float(speed)
+                current = speed
+        return changes
+
+    def no_fly_polygons(self) -> list:
+        """The no-fly zones as a flat list of shapely Polygons (MultiPolygons split)."""
+        polygons = []
+        for geom in self.no_fly:
+            parts = getattr(geom, "geoms", None)
+            polygons.extend(parts if parts is not None else [geom])
+        return [p for p in polygons if not p.is_empty]

@@ -1,0 +1,115 @@
+"""``windpath plan`` in-process, with the mission loader replaced by the stand-in mission."""
+
+import importlib
+import importlib.util
+import io
+import json
+import sys
+import types
+
+import pytest
+
+from mission_standin import standin_mission
+from windpath.errors import DataError
+
+
+def _fake_load_mission(path):
+    """Reads only what these tests vary; the wind and the rest come from the stand-in mission."""
+    text = open(path, encoding="utf-8").read()
+    if "broken" in text:
+        raise DataError(f"{path}: [wind] needs a 'file'")
+    objective = text.split("objective", 1)[1].split('"')[1] if "objective" in text else "paper"
+    return standin_mission(objective=objective)
+
+
+@pytest.fixture
+def cli_main(monkeypatch):
+    """``windpath.cli.main.main`` with the mission loader replaced by the stand-in."""
+    if importlib.util.find_spec("windpath.mission") is None:
+        loader = types.ModuleType("windpath.mission")
+        loader.load_mission = _fake_load_mission
+        monkeypatch.setitem(sys.modules, "windpath.mission", loader)
+    else:
+        monkeypatch.setattr(importlib.import_module("windpath.mission"), "load_mission", _fake_load_mission)
+    return importlib.import_module("windpath.cli.main").main
+
+
+@pytest.fixture
+def mission_file(tmp_path):
+    path = tmp_path / "mission.toml"
+    path.write_text('[planner]\nobjective = "paper"\n')
+    return path
+
+
+def test_plan_writes_all_files_and_one_summary_line(cli_main, mission_file, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert cli_main(["plan", str(mission_file), "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == ""  # stderr is not a terminal here: no progress bars
+    assert captured.out.count("\n") == 1 and "paper" in captured.out and "wrote 9 files" in captured.out
+    report = json.loads((out / "report.json").read_text())
+    assert report["reached"] is True
+    assert (out / "mission.plan").exists() and (out / "map.html").exists()
+
+
+def test_quiet_prints_nothing(cli_main, mission_file, tmp_path, capsys):
+    assert cli_main(["plan", str(mission_file), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err == ""
+
+
+def test_unwritable_output_folder_exits_2_with_one_line(cli_main, mission_file, tmp_path, capsys):
+    taken = tmp_path / "taken"
+    taken.write_text("a file")
+    assert cli_main(["plan", str(mission_file), "--out", str(taken / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("windpath: error:") and "output folder" in err
+
+
+def test_missing_mission_file_exits_2(cli_main, tmp_path, capsys):
+    assert cli_main(["plan", str(tmp_path / "nope.toml"), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "nope.toml" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_loader_error_exits_2(cli_main, tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("broken = true\n")
+    assert cli_main(["plan", str(bad), "--out", str(tmp_path / "out")]) == 2
+    assert "windpath: error:" in capsys.readouterr().err
+
+
+def test_unknown_objective_exits_2(cli_main, tmp_path, capsys):
+    path = tmp_path / "m.toml"
+    path.write_text('[planner]\nobjective = "warp_drive"\n')
+    assert cli_main(["plan", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "warp_drive" in err and "paper" in err and err.count("\n") == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_progress_bars_appear_on_a_terminal():
+    from windpath.progress import NullProgress, RichProgress, progress_for
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    stream = Tty()
+    progress = progress_for(stream=stream)
+    assert isinstance(progress, RichProgress)
+    with progress:
+        with progress.stage("Solving", total=2) as bar:
+            bar.advance()
+            bar.advance()
+    assert "Solving" in stream.getvalue() and "2/2" in stream.getvalue()
+    assert isinstance(progress_for(stream=Tty(), quiet=True), NullProgress)
+    assert isinstance(progress_for(stream=io.StringIO()), NullProgress)
+
+
+def test_smooth_flag_reaches_the_report(cli_main, mission_file, tmp_path):
+    out = tmp_path / "out"
+    assert cli_main(["plan", str(mission_file), "--out", str(out), "--smooth", "--quiet"]) == 0
+    report = json.loads((out / "report.json").read_text())
+    assert report["smoothed"] is True and report["path_time_s"] <= report["grid_path_time_s"]

@@ -1,0 +1,277 @@
+import json
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from mission_standin import PlannerStandin, standin_mission
+from windpath.errors import DataError, InvalidParameterError, UnreachableGoalError
+from windpath.evaluation import time_along_polyline
+from windpath.objectives.paper import PaperObjective, build_paper_mdp
+from windpath.paths import most_likely_path, path_is_connected
+from windpath.planning import OUTPUT_FILES, objective_builder, plan_mission, write_plan_outputs
+from windpath.solvers import value_iteration
+from windpath.wind import WindField
+
+
+@pytest.fixture(scope="module")
+def mission():
+    return standin_mission()
+
+
+@pytest.fixture(scope="module")
+def plan(mission):
+    return plan_mission(mission)
+
+
+def test_plan_matches_solving_the_paper_mdp_by_hand(mission, plan):
+    objective = PaperObjective(discount=0.95, goal_reward=1000.0, sigma_omega_deg=20.0)
+    mdp = build_paper_mdp(mission.wind, mission.vehicle, mission.goal_cell, objective, mission.blocked)
+    path = most_likely_path(mdp, value_iteration(mdp), mission.start_cell)
+    assert plan.objective == "paper" and plan.objective_settings == objective
+    assert np.array_equal(plan.path.cells, path.cells)
+    assert plan.reached and path_is_connected(plan.path.cells)
+
+
+def test_plan_avoids_the_no_fly_cells(mission, plan):
+    assert not mission.blocked[plan.path.cells[:, 0], plan.path.cells[:, 1]].any()
+
+
+def test_waypoints_fly_the_same_time_as_the_path(mission, plan):
+    assert len(plan.waypoints_m) < len(plan.path_m)
+    t = time_along_polyline(mission.wind, mission.vehicle, plan.waypoints_m).time_s
+    assert t == pytest.approx(plan.path_time_s, rel=1e-12)
+    assert plan.efficiency_pct == pytest.approx(
+        100 * (plan.straight_line_time_s - plan.path_time_s) / plan.straight_line_time_s
+    )
+    assert plan.energy_wh == pytest.approx(mission.vehicle.cruise_power_w * plan.path_time_s / 3600)
+
+
+def test_waypoints_convert_through_the_mission_grid(mission, plan):
+    lon, lat = mission.grid.to_lonlat(plan.waypoints_m[:, 0], plan.waypoints_m[:, 1])
+    assert np.array_equal(plan.waypoints_lonlat, np.stack([lon, lat], axis=1))
+    assert plan.waypoints_lonlat[0].tolist() == pytest.approx(list(mission.start_lonlat))
+    assert plan.waypoints_lonlat[-1].tolist() == pytest.approx(list(mission.goal_lonlat))
+
+
+def test_written_outputs_agree_with_each_other(mission, plan, tmp_path):
+    written = write_plan_outputs(plan, mission, tmp_path / "out")
+    assert sorted(p.name for p in written) == sorted(OUTPUT_FILES)
+    assert sorted(os.listdir(tmp_path / "out")) == sorted(OUTPUT_FILES)  # no temp folder left
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    for key in ("reached", "path_time_s", "straight_line_time_s", "efficiency_pct", "energy_wh", "solve_s"):
+        assert key in report
+    assert report["reached"] is True and report["path_time_s"] == pytest.approx(plan.path_time_s)
+    assert report["wind_time_used"] == mission.wind_time_used
+    assert report["planner"]["objective"] == "paper" and report["objective_settings"]["discount"] == 0.95
+    geo = json.loads((tmp_path / "out" / "path.geojson").read_text())
+    line = [c[:2] for c in geo["features"][0]["geometry"]["coordinates"]]
+    assert line == [[wp["lon"], wp["lat"]] for wp in report["waypoints"]]
+    plan_doc = json.loads((tmp_path / "out" / "mission.plan").read_text())
+    items = [it for it in plan_doc["mission"]["items"] if it["command"] == 16]
+    assert [it["params"][4:6] for it in items] == [[wp["lat"], wp["lon"]] for wp in report["waypoints"]]
+    assert len(plan_doc["geoFence"]["polygons"]) == 1
+    gpx = ET.parse(tmp_path / "out" / "path.gpx").getroot()
+    assert len(gpx.findall("{http://www.topografix.com/GPX/1/1}rte/{http://www.topografix.com/GPX/1/1}rtept")) == len(
+        report["waypoints"]
+    )
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert "paper" in md and f"{plan.path_time_s:.1f} s" in md
+
+
+def test_existing_output_folder_keeps_other_files(mission, plan, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    write_plan_outputs(plan, mission, out)
+    assert (out / "notes.txt").read_text() == "mine" and (out / "mission.plan").exists()
+
+
+def test_failed_write_leaves_nothing(mission, plan, tmp_path, monkeypatch):
+    import windpath.plots.maps as maps
+
+    def broken(layers):
+        raise RuntimeError("rendering failed")
+
+    monkeypatch.setattr(maps, "map_html", broken)
+    with pytest.raises(RuntimeError):
+        write_plan_outputs(plan, mission, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+def test_output_folder_that_is_a_file_is_a_data_error(mission, plan, tmp_path):
+    blocker = tmp_path / "taken"
+    blocker.write_text("a file, not a folder")
+    with pytest.raises(DataError, match="output folder"):
+        write_plan_outputs(plan, mission, blocker)
+    with pytest.raises(DataError):
+        write_plan_outputs(plan, mission, blocker / "sub")
+    assert blocker.read_text() == "a file, not a folder"
+
+
+def test_projected_mission_writes_metres_and_says_what_it_skipped(tmp_path):
+    mission = standin_mission(geographic=False)
+    plan = plan_mission(mission)
+    assert plan.waypoints_lonlat is None and "longitude" in plan.lonlat_note
+    written = {p.name for p in write_plan_outputs(plan, mission, tmp_path / "out")}
+    assert written == {"report.json", "report.md", "map.png"}
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert set(report["waypoints"][0]) == {"x_m", "y_m", "airspeed_to_next_mps"}
+    assert set(report["waypoints"][-1]) == {"x_m", "y_m"}
+    assert set(report["skipped"]) == {"map.html", "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx"}
+    assert "Not written" in (tmp_path / "out" / "report.md").read_text()
+
+
+def test_unreachable_goal_is_reported_not_returned():
+    # a wall of obstacles across the whole grid between start and goal
+    mission = standin_mission(no_fly_zone=False)
+    blocked = np.zeros(mission.wind.shape, bool)
+    blocked[6, :] = True
+    with pytest.raises(UnreachableGoalError, match="does not reach the goal"):
+        plan_mission(replace(mission, blocked=blocked))
+
+
+def test_headwind_too_strong_to_beat_is_unreachable():
+    mission = standin_mission(no_fly_zone=False)
+    # 30 m/s toward the south-west against a 20 m/s aircraft heading north-east
+    wind = WindField.uniform(mission.wind.shape, 30.0, 225.0, 1.0, 5.0)
+    with pytest.raises(UnreachableGoalError):
+        plan_mission(replace(mission, wind=wind))
+
+
+def test_unknown_objective_is_a_clear_error():
+    mission = standin_mission(objective="no_such_objective")
+    with pytest.raises(InvalidParameterError, match="not available.*paper"):
+        plan_mission(mission)
+    with pytest.raises(InvalidParameterError):
+        objective_builder("../paper")
+
+
+def test_bad_planner_setting_raises_our_error():
+    mission = replace(standin_mission(), planner=PlannerStandin(gamma=1.5))
+    with pytest.raises(InvalidParameterError, match="gamma"):
+        plan_mission(mission)
+
+
+def test_start_in_an_obstacle_raises():
+    mission = standin_mission()
+    blocked = mission.blocked.copy()
+    blocked[mission.start_cell] = True
+    with pytest.raises(InvalidParameterError, match="start"):
+        plan_mission(replace(mission, blocked=blocked))
+
+
+def test_progress_stages_are_reported(mission):
+    seen = []
+
+    class Recorder:
+        def stage(self, description, total=None):
+            import contextlib
+
+            seen.append(description)
+            return contextlib.nullcontext(type("H", (), {"advance": lambda self, n=1: None})())
+
+    plan_mission(mission, progress=Recorder())
+    assert any("Solving" in s for s in seen) and any("MDP" in s for s in seen)
+
+
+@pytest.mark.parametrize("objective", ["time", "energy"])
+def test_cost_objectives_plan_through_the_same_pipeline(objective, tmp_path):
+    mission = standin_mission(objective=objective)
+    plan = plan_mission(mission)
+    assert plan.objective == objective and plan.reached
+    assert plan.objective_settings.discount == 1.0  # the objective's own default: gamma not set
+    assert not mission.blocked[plan.path.cells[:, 0], plan.path.cells[:, 1]].any()
+    written = {p.name for p in write_plan_outputs(plan, mission, tmp_path / objective)}
+    assert written == set(OUTPUT_FILES)
+
+
+def test_time_objective_is_no_slower_than_the_paper_objective():
+    # the time objective minimises expected time; its most-likely path should not lose to Eq. 13's
+    paper = plan_mission(standin_mission(no_fly_zone=False))
+    timed = plan_mission(standin_mission(no_fly_zone=False, objective="time"))
+    assert timed.path_time_s <= paper.path_time_s * 1.02
+
+
+def test_energy_objective_may_choose_airspeeds_and_the_files_command_them(tmp_path):
+    from windpath.presets import get_preset
+
+    mission = replace(standin_mission(objective="energy"), vehicle=get_preset("skywalker-x8"))
+    plan = plan_mission(mission)
+    speeds = plan.leg_airspeeds_mps
+    assert len(speeds) == len(plan.waypoints_m) - 1
+    assert np.all((speeds >= 13.0) & (speeds <= 28.0))
+    # energy summed leg by leg at each leg's own airspeed
+    vehicle = mission.vehicle
+    legs = [
+        time_along_polyline(mission.wind, replace(vehicle, airspeed_mps=s), plan.waypoints_m[k : k + 2])
+        for k, s in enumerate(speeds)
+    ]
+    assert plan.path_time_s == pytest.approx(sum(t.time_s for t in legs), rel=1e-9)
+    assert plan.energy_wh == pytest.approx(sum(vehicle.energy_wh(t.time_s, s) for t, s in zip(legs, speeds)), rel=1e-9)
+    write_plan_outputs(plan, mission, tmp_path / "out")
+    doc = json.loads((tmp_path / "out" / "mission.plan").read_text())
+    commanded = [it["params"][1] for it in doc["mission"]["items"] if it["command"] == 178]
+    assert commanded[0] == speeds[0] and set(commanded) == set(speeds.tolist())
+
+
+def test_paper_action_model_name_maps_to_heading_for_cost_objectives():
+    from windpath.planning import _objective_settings
+    from windpath.objectives.time import TimeObjective
+
+    planner = type("P", (), {"action_model": "paper", "discount": 1.0, "sigma_omega_deg": 20.0})()
+    assert _objective_settings(TimeObjective, planner).action_model == "heading"
+
+
+def test_report_says_when_the_straight_line_crosses_a_no_fly_zone(tmp_path):
+    # a wall across the middle with a gap at the west edge: the straight line must cross it
+    mission = standin_mission(no_fly_zone=False, objective="time")
+    blocked = np.zeros(mission.wind.shape, bool)
+    blocked[6, 1:] = True
+    plan = plan_mission(replace(mission, blocked=blocked))
+    write_plan_outputs(plan, mission, tmp_path / "a")
+    assert json.loads((tmp_path / "a" / "report.json").read_text())["straight_line_crosses_blocked"] is False
+    write_plan_outputs(plan, replace(mission, blocked=blocked), tmp_path / "b")
+    report = json.loads((tmp_path / "b" / "report.json").read_text())
+    assert report["straight_line_crosses_blocked"] is True
+    assert "not a legal route" in (tmp_path / "b" / "report.md").read_text()
+    assert not blocked[plan.path.cells[:, 0], plan.path.cells[:, 1]].any()
+
+
+def test_start_and_goal_in_one_cell_is_a_clear_error():
+    mission = standin_mission()
+    with pytest.raises(InvalidParameterError, match="same cell"):
+        plan_mission(replace(mission, goal_cell=mission.start_cell))
+
+
+def test_projected_mission_map_draws_zones_given_in_metres():
+    from windpath.outputs.plan_files import no_fly_in_metres
+    from windpath.plots.maps import MapLayers, map_figure
+
+    mission = standin_mission(geographic=False)
+    plan = plan_mission(mission)
+    zones = no_fly_in_metres(mission)
+    assert zones and zones[0].bounds == pytest.approx((4500.0, 4500.0, 7500.0, 7500.0), abs=1e-6)
+    layers = MapLayers(mission.wind, plan.path_m, plan.waypoints_m, mission.blocked, no_fly_m=zones)
+    labels = {t.get_text() for t in map_figure(layers).legends[0].get_texts()}
+    assert "no-fly zone" in labels
+
+
+@pytest.mark.parametrize("objective", ["paper", "time"])
+def test_smoothed_route_is_never_slower_and_clears_the_no_fly_cells(objective, tmp_path):
+    mission = standin_mission(objective=objective)
+    grid = plan_mission(mission)
+    smooth = plan_mission(mission, smooth=True)
+    assert smooth.smoothed and np.array_equal(smooth.path.cells, grid.path.cells)
+    assert len(smooth.waypoints_m) <= len(grid.waypoints_m)
+    assert smooth.path_time_s <= grid.path_time_s * (1 + 1e-12)
+    assert smooth.grid_path_timing.time_s == pytest.approx(grid.path_time_s)
+    flown = time_along_polyline(mission.wind, mission.vehicle, smooth.waypoints_m)
+    assert flown.time_s == pytest.approx(smooth.path_time_s, rel=1e-12)
+    assert not mission.blocked[flown.cells[:, 0], flown.cells[:, 1]].any()
+    assert np.array_equal(smooth.waypoints_m[[0, -1]], grid.waypoints_m[[0, -1]])
+    write_plan_outputs(smooth, mission, tmp_path / "out")
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["smoothed"] is True and report["grid_path_time_s"] == pytest.approx(grid.path_time_s)
