@@ -66,7 +66,7 @@ class PlannerStandin:
     sigma_omega_deg: float = 20.0
     tolerance: float = 1e-6
     max_iter: int = 10_000
-    action_model: str = "paper"
+    action_model: str | None = None
 
     @property
     def discount(self) -> float:

@@ -113,3 +113,24 @@ def test_smooth_flag_reaches_the_report(cli_main, mission_file, tmp_path):
     assert cli_main(["plan", str(mission_file), "--out", str(out), "--smooth", "--quiet"]) == 0
     report = json.loads((out / "report.json").read_text())
     assert report["smoothed"] is True and report["path_time_s"] <= report["grid_path_time_s"]
+
+
+def test_a_battery_too_small_for_any_route_is_refused_with_nothing_written(tmp_path, capsys):
+    import shutil
+    from pathlib import Path
+
+    from windpath.cli.main import main as cli_main
+
+    examples = Path(__file__).resolve().parent.parent / "examples"
+    data = tmp_path / "data"
+    shutil.copytree(examples / "data", data) if (examples / "data").exists() else None
+    if not data.exists():
+        pytest.skip("example data not generated")
+    text = (examples / "moreton_auv.toml").read_text().replace('preset = "small-auv"', 'preset = "small-auv"\nbattery_wh = 100.0')
+    mission = tmp_path / "auv.toml"
+    mission.write_text(text)
+    out = tmp_path / "out"
+    assert cli_main(["plan", str(mission), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "battery of 100 Wh is too small" in err[0]
+    assert not out.exists()

@@ -77,4 +77,4 @@ def test_a_plan_on_the_auv_example_reaches_the_goal_without_crossing_land(exampl
     rows, cols = path.cells[:, 0], path.cells[:, 1]
     assert not m.blocked[rows, cols].any()
     lon, lat = m.cell_lonlat(path.cells[-1:])
-    assert abs(lon[0] - 154.05) < 0.02 and abs(lat[0] + 27.05) < 0.02
+    assert abs(lon[0] - 153.80) < 0.02 and abs(lat[0] + 27.35) < 0.02

@@ -217,12 +217,14 @@ def test_energy_objective_may_choose_airspeeds_and_the_files_command_them(tmp_pa
     assert commanded[0] == speeds[0] and set(commanded) == set(speeds.tolist())
 
 
-def test_paper_action_model_name_maps_to_heading_for_cost_objectives():
-    from windpath.planning import _objective_settings
+def test_action_model_reaches_the_cost_objective_and_defaults_to_its_own():
     from windpath.objectives.time import TimeObjective
+    from windpath.planning import _objective_settings
 
-    planner = type("P", (), {"action_model": "paper", "discount": 1.0, "sigma_omega_deg": 20.0})()
+    planner = type("P", (), {"action_model": "heading", "discount": 1.0, "sigma_omega_deg": 20.0})()
     assert _objective_settings(TimeObjective, planner).action_model == "heading"
+    planner.action_model = None
+    assert _objective_settings(TimeObjective, planner).action_model == "track"
 
 
 def test_report_says_when_the_straight_line_crosses_a_no_fly_zone(tmp_path):

@@ -74,7 +74,9 @@ class PlannerSettings:
         goal_reward, sigma_omega_deg, reward_weight, max_wind_mps: the paper objective's goal
             reward, σ_ω (degrees), C and W_max (m/s).
         tolerance, max_iter: value-iteration stopping rule.
-        action_model: how actions map to transitions, passed to the planner ("paper" unless set).
+        action_model: "track" (the autopilot holds the leg to the next cell) or "heading" (hold a
+            heading and drift, the paper's model) for the time and energy objectives; None: the
+            objective's default ("track").  The paper objective always uses "heading".
     """
 
     objective: str = "paper"
@@ -87,7 +89,7 @@ class PlannerSettings:
     max_wind_mps: float = 15.0
     tolerance: float = 1e-6
     max_iter: int = 10_000
-    action_model: str = "paper"
+    action_model: str | None = None
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -111,8 +113,10 @@ class PlannerSettings:
             object.__setattr__(self, "gamma", gamma)
         if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) or self.max_iter < 1:
             raise InvalidParameterError(f"max_iter must be a positive integer, got {self.max_iter!r}")
-        if not isinstance(self.action_model, str) or not self.action_model.strip():
-            raise InvalidParameterError(f"action_model must be a non-empty string, got {self.action_model!r}")
+        if self.action_model is not None and self.action_model not in ("track", "heading"):
+            raise InvalidParameterError(f"action_model must be \"track\" or \"heading\", got {self.action_model!r}")
+        if self.action_model == "track" and self.objective == "paper":
+            raise InvalidParameterError('the paper objective flies the "heading" model only: drop action_model or use time/energy')
 
     @property
     def discount(self) -> float:

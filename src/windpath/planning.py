@@ -16,8 +16,7 @@ The objective ``NAME`` is found at run time: module ``windpath.objectives.NAME``
 ``build_NAME_mdp(wind, vehicle, goal, objective, blocked)`` function and, when present, a settings
 dataclass ``NAMEObjective`` (``PaperObjective``, ``TimeObjective``, ...) filled field by field
 from the planner settings of the same names; its ``discount`` comes from the planner's
-``discount`` (else ``gamma``), and an ``action_model`` of "paper" is the cost objectives'
-"heading" model (hold the heading and drift, as in the paper).
+``discount`` (else ``gamma``).
 """
 
 from __future__ import annotations
@@ -36,6 +35,7 @@ from .errors import InvalidParameterError, UnreachableGoalError, WindpathError
 from .evaluation import PathTiming, efficiency_pct, straight_line, time_along_polyline
 from .mdp import GridMDP
 from .outputs.plan_files import OUTPUT_FILES, write_plan_outputs  # the second step, with the formats
+from .objectives.energy import require_battery
 from .paths import GridPath, most_likely_path
 from .progress import NullProgress
 from .solvers import Solution, value_iteration
@@ -169,9 +169,6 @@ def _objective_settings(settings_cls, planner):
     for f in dataclasses.fields(settings_cls):
         source = "gamma" if f.name == "discount" and not hasattr(planner, "discount") else f.name
         value = getattr(planner, source, None)
-        if f.name == "action_model" and value == "paper":
-            # the cost objectives call the paper's action model (hold the heading, drift) "heading"
-            value = "heading"
         if value is not None:
             kwargs[f.name] = value
     return settings_cls(**kwargs)
@@ -287,7 +284,7 @@ def _altitude(mission) -> float:
     return altitude
 
 
-def plan_mission(mission, *, smooth: bool = False, progress=None) -> MissionPlan:
+def plan_mission(mission, *, smooth: bool = True, progress=None) -> MissionPlan:
     """Plan ``mission``: the optimal policy of its objective, its most-likely path, and timings.
 
     With ``smooth``, runs of grid legs are replaced by straight legs wherever that crosses no
@@ -297,7 +294,9 @@ def plan_mission(mission, *, smooth: bool = False, progress=None) -> MissionPlan
     Raises:
         InvalidParameterError: bad settings, an unknown objective, a start in an obstacle, a
             start and goal in one cell.
-        UnreachableGoalError: the most-likely path of the optimal policy does not reach the goal.
+        UnreachableGoalError: the most-likely path of the optimal policy does not reach the goal,
+            or the battery cannot hold the energy the route needs (a mission that cannot be flown
+            is never written).
     """
     progress = progress or NullProgress()
     planner = _planner(mission)
@@ -338,6 +337,13 @@ def plan_mission(mission, *, smooth: bool = False, progress=None) -> MissionPlan
         waypoints_m, waypoint_speeds = _waypoints(path_m, leg_speeds, _shortcut(mission, path, mdp) if smooth else None)
         path_timing = _timing_at_airspeeds(wind, vehicle, waypoints_m, waypoint_speeds) if smooth else grid_timing
         lonlat, note = _lonlat_of(mission, waypoints_m)
+    if mdp.objective == "energy":
+        require_battery(mdp, solution, start, mission.vehicle)  # no route at all fits the battery
+    if path_timing.energy_wh > mission.vehicle.battery_wh:
+        raise UnreachableGoalError(
+            f"the {name} route needs {path_timing.energy_wh:.4g} Wh but the battery holds "
+            f"{mission.vehicle.battery_wh:.4g} Wh; plan with objective = \"energy\", a larger battery_wh or a nearer goal"
+        )
     return MissionPlan(
         objective=name,
         objective_settings=settings,

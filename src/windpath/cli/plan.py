@@ -14,7 +14,7 @@ import click
     help="Folder for report.json, report.md, mission.plan, mission.waypoints, path.geojson/.kml/.gpx, map.png/.html.",
 )
 @click.option(
-    "--smooth", is_flag=True,
+    "--smooth/--no-smooth", default=True, show_default=True,
     help="Shortcut the grid path where a straight leg crosses no obstacle and is no slower (fewer waypoints).",
 )
 @click.option("--quiet", is_flag=True, help="No progress bars and no summary line.")
