@@ -264,7 +264,7 @@ def test_projected_mission_map_draws_zones_given_in_metres():
 @pytest.mark.parametrize("objective", ["paper", "time"])
 def test_smoothed_route_is_never_slower_and_clears_the_no_fly_cells(objective, tmp_path):
     mission = standin_mission(objective=objective)
-    grid = plan_mission(mission)
+    grid = plan_mission(mission, smooth=False)
     smooth = plan_mission(mission, smooth=True)
     assert smooth.smoothed and np.array_equal(smooth.path.cells, grid.path.cells)
     assert len(smooth.waypoints_m) <= len(grid.waypoints_m)
