@@ -134,3 +134,28 @@ def test_a_battery_too_small_for_any_route_is_refused_with_nothing_written(tmp_p
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "battery of 100 Wh is too small" in err[0]
     assert not out.exists()
+
+
+def test_export_mdp_takes_a_mission_file(tmp_path, capsys):
+    from pathlib import Path
+
+    import numpy as np
+
+    from windpath.cli.main import main as cli_main
+    from windpath.export import read_mdp_npz
+    from windpath.mission import load_mission
+
+    mission_file = Path(__file__).resolve().parent.parent / "examples" / "seq_aircraft.toml"
+    out = tmp_path / "seq.npz"
+    assert cli_main(["export-mdp", str(mission_file), str(out)]) == 0
+    matrix, arrays = read_mdp_npz(out)
+    mission = load_mission(mission_file)
+    rows, cols = mission.shape
+    assert list(arrays["shape"]) == [rows, cols] and str(arrays["objective"]) == mission.planner.objective
+    assert list(arrays["start"]) == list(mission.start_cell) and list(arrays["goal"]) == list(mission.goal_cell)
+    assert matrix.shape == (arrays["rewards"].shape[0] * rows * cols, rows * cols)
+    np.testing.assert_array_equal(arrays["blocked"], mission.blocked.ravel())
+    capsys.readouterr()
+    assert cli_main(["export-mdp", str(mission_file), str(tmp_path / "x.npz"), "--gamma", "0.9"]) == 2
+    assert "set them in the mission file" in capsys.readouterr().err
+    assert not (tmp_path / "x.npz").exists()

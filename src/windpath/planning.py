@@ -284,6 +284,29 @@ def _altitude(mission) -> float:
     return altitude
 
 
+def _build_and_solve(mission, planner, progress):
+    with progress.stage("Building the MDP"):
+        t0 = time.perf_counter()
+        mdp, name, settings = _build_mdp(mission, planner)
+        build_s = time.perf_counter() - t0
+    mdp.check_cell("start", mission.start_cell)
+    tolerance = getattr(planner, "tolerance", None)
+    max_iter = getattr(planner, "max_iter", None)
+    with progress.stage(f"Solving ({name} objective, {mdp.shape[0]} x {mdp.shape[1]} cells)"):
+        solution = value_iteration(
+            mdp,
+            tolerance=1e-6 if tolerance is None else tolerance,
+            max_iter=10_000 if max_iter is None else max_iter,
+        )
+    return mdp, name, settings, solution, build_s
+
+
+def solve_mission_mdp(mission, *, progress=None) -> tuple[GridMDP, Solution]:
+    """The MDP of ``mission``'s objective on its grid, and its solution (for export to other toolkits)."""
+    mdp, _, _, solution, _ = _build_and_solve(mission, _planner(mission), progress or NullProgress())
+    return mdp, solution
+
+
 def plan_mission(mission, *, smooth: bool = True, progress=None) -> MissionPlan:
     """Plan ``mission``: the optimal policy of its objective, its most-likely path, and timings.
 
@@ -306,19 +329,8 @@ def plan_mission(mission, *, smooth: bool = True, progress=None) -> MissionPlan:
             f"the start and the goal fall in the same cell {list(mission.start_cell)}; "
             "move them apart or use a smaller cell_size_m"
         )
-    with progress.stage("Building the MDP"):
-        t0 = time.perf_counter()
-        mdp, name, settings = _build_mdp(mission, planner)
-        build_s = time.perf_counter() - t0
+    mdp, name, settings, solution, build_s = _build_and_solve(mission, planner, progress)
     start = mdp.check_cell("start", mission.start_cell)
-    tolerance = getattr(planner, "tolerance", None)
-    max_iter = getattr(planner, "max_iter", None)
-    with progress.stage(f"Solving ({name} objective, {mdp.shape[0]} x {mdp.shape[1]} cells)"):
-        solution = value_iteration(
-            mdp,
-            tolerance=1e-6 if tolerance is None else tolerance,
-            max_iter=10_000 if max_iter is None else max_iter,
-        )
     path = most_likely_path(mdp, solution, start)
     if not path.reached:
         last = path.cells[-1].tolist()

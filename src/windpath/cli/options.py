@@ -40,8 +40,14 @@ class GridType(click.ParamType):
         return rows, cols
 
 
-def scenario_options(func):
-    """Add the options a researcher varies; the command receives one ``case`` argument instead."""
+def scenario_options(func=None, *, resolve=None):
+    """Add the options a researcher varies; the command receives one ``case`` argument instead.
+
+    ``resolve(scenario, **options)`` turns the arguments into that case (default: a scenario name
+    through :func:`windpath.experiments.configure`).
+    """
+    if func is None:
+        return functools.partial(scenario_options, resolve=resolve)
     options = [
         click.option("--start", type=CellType(), help="Start cell (default: the scenario's)."),
         click.option("--goal", type=CellType(), help="Goal cell (default: the scenario's)."),
@@ -56,8 +62,8 @@ def scenario_options(func):
 
     @functools.wraps(func)
     def wrapper(scenario, start, goal, grid, gamma, sigma_omega_deg, goal_reward, reward_weight, max_wind_mps, airspeed_mps, **kwargs):
-        case = configure(
-            get_scenario(scenario),
+        case = (resolve or _configure_scenario)(
+            scenario,
             start=start,
             goal=goal,
             grid=grid,
@@ -73,3 +79,7 @@ def scenario_options(func):
     for option in reversed(options):
         wrapper = option(wrapper)
     return click.argument("scenario")(wrapper)
+
+
+def _configure_scenario(scenario: str, **options):
+    return configure(get_scenario(scenario), **options)

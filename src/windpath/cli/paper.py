@@ -9,6 +9,7 @@ import numpy as np
 
 from ..experiments import run_case, sensitivity
 from ..outdir import staged_output_dir
+from ..progress import progress_for
 from ..report import case_to_dict, paper_markdown, write_case_figures, write_json
 from ..scenarios import get_scenario
 
@@ -21,16 +22,18 @@ CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-ca
 @click.option("--flights", type=click.IntRange(min=0), default=500, show_default=True,
               help="Monte-Carlo flights per planner and case (0: no planner comparison).")
 @click.option("--seed", type=int, default=2012, show_default=True, help="Seed of the simulated wind gusts.")
-@click.option("--quiet", is_flag=True, help="Print nothing on success.")
+@click.option("--quiet", is_flag=True, help="No progress bars; print nothing on success.")
 def paper(out: Path, flights: int, seed: int, quiet: bool) -> None:
     """Run Cases 1-3 of the paper and write DIR/report.json, DIR/report.md and figures."""
     records, figures = {}, {}
-    with staged_output_dir(out) as stage:
+    with progress_for(quiet=quiet) as progress, staged_output_dir(out) as stage:
         for key, name in CASES:
-            result = run_case(get_scenario(name), n_flights=flights, rng=np.random.default_rng(seed))
-            records[key] = case_to_dict(result)
-            figures[key] = write_case_figures(result, stage, key)
-        rows = sensitivity(get_scenario("paper-case2"))
+            with progress.stage(f"{name}: plan, evaluate, fly {flights} flights per planner"):
+                result = run_case(get_scenario(name), n_flights=flights, rng=np.random.default_rng(seed))
+                records[key] = case_to_dict(result)
+                figures[key] = write_case_figures(result, stage, key)
+        with progress.stage("Case 2 sensitivity to goal reward, γ and σ_ω"):
+            rows = sensitivity(get_scenario("paper-case2"))
         write_json({"cases": records, "sensitivity_case2": rows}, stage / "report.json")
         (stage / "report.md").write_text(paper_markdown(records, figures, rows), encoding="utf-8")
     if not quiet:
