@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from shapely.geometry import MultiPolygon, Polygon
 
-from windpath.errors import DataError, InvalidParameterError
+from windpath.errors import InvalidParameterError, OutputError
+from windpath.outdir import staged_output_dir
 from windpath.outputs import (
     Route,
-    staged_folder,
     write_geojson,
     write_gpx,
     write_kml,
@@ -152,26 +152,32 @@ def test_writer_replaces_an_existing_file_whole(route, tmp_path):
     assert os.listdir(tmp_path) == ["mission.plan"]  # no temporary file left over
 
 
-def test_writing_into_a_missing_folder_is_a_data_error(route, tmp_path):
-    with pytest.raises(DataError, match="cannot write"):
-        write_gpx(route, tmp_path / "no such folder" / "path.gpx")
+def test_writing_below_a_file_is_an_output_error(route, tmp_path):
+    (tmp_path / "a file").write_text("x")
+    with pytest.raises(OutputError, match="is not a folder"):
+        write_gpx(route, tmp_path / "a file" / "path.gpx")
 
 
-def test_staged_folder_leaves_nothing_on_failure(tmp_path):
+def test_writing_into_a_missing_folder_creates_it(route, tmp_path):
+    write_gpx(route, tmp_path / "no such folder" / "path.gpx")
+    assert (tmp_path / "no such folder" / "path.gpx").exists()
+
+
+def test_staged_output_dir_leaves_nothing_on_failure(tmp_path):
     out = tmp_path / "out"
     with pytest.raises(RuntimeError):
-        with staged_folder(out) as stage:
+        with staged_output_dir(out) as stage:
             (stage / "a.txt").write_text("a")
             raise RuntimeError("a writer failed")
     assert not out.exists()
     out.mkdir()
     (out / "keep.txt").write_text("keep")
     with pytest.raises(RuntimeError):
-        with staged_folder(out) as stage:
+        with staged_output_dir(out) as stage:
             (stage / "a.txt").write_text("a")
             raise RuntimeError("a writer failed")
     assert os.listdir(out) == ["keep.txt"]
-    with staged_folder(out) as stage:
+    with staged_output_dir(out) as stage:
         (stage / "a.txt").write_text("a")
     assert sorted(os.listdir(out)) == ["a.txt", "keep.txt"]
 

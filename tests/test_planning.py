@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from mission_standin import PlannerStandin, standin_mission
-from windpath.errors import DataError, InvalidParameterError, UnreachableGoalError
+from windpath.errors import InvalidParameterError, OutputError, UnreachableGoalError
 from windpath.evaluation import time_along_polyline
 from windpath.objectives.paper import PaperObjective, build_paper_mdp
 from windpath.paths import most_likely_path, path_is_connected
@@ -101,12 +101,12 @@ def test_failed_write_leaves_nothing(mission, plan, tmp_path, monkeypatch):
     assert not (tmp_path / "out").exists()
 
 
-def test_output_folder_that_is_a_file_is_a_data_error(mission, plan, tmp_path):
+def test_output_folder_that_is_a_file_is_an_output_error(mission, plan, tmp_path):
     blocker = tmp_path / "taken"
     blocker.write_text("a file, not a folder")
-    with pytest.raises(DataError, match="output folder"):
+    with pytest.raises(OutputError, match="output folder"):
         write_plan_outputs(plan, mission, blocker)
-    with pytest.raises(DataError):
+    with pytest.raises(OutputError):
         write_plan_outputs(plan, mission, blocker / "sub")
     assert blocker.read_text() == "a file, not a folder"
 

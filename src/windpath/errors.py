@@ -6,7 +6,7 @@ on stderr and exit status 2.  Anything else escaping the library is a bug.
 
 from __future__ import annotations
 
-__all__ = ["WindpathError", "InvalidParameterError", "UnreachableGoalError", "DataError"]
+__all__ = ["WindpathError", "InvalidParameterError", "UnreachableGoalError", "DataError", "OutputError"]
 
 
 class WindpathError(Exception):
@@ -23,3 +23,7 @@ class UnreachableGoalError(WindpathError):
 
 class DataError(WindpathError):
     """An input file is missing, unreadable, or does not hold what windpath needs."""
+
+
+class OutputError(WindpathError):
+    """An output file or folder cannot be written where the user asked."""

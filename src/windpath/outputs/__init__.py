@@ -1,11 +1,10 @@
 """Writers for mission and map formats, each from a :class:`Route` in latitude / longitude.
 
 Every writer writes through a temporary file and :func:`os.replace`, so a target file is either
-the old one or the complete new one.  :func:`~windpath.outputs.atomic.staged_folder` does the
+the old one or the complete new one.  :func:`windpath.outdir.staged_output_dir` does the
 same for a whole set of files.
 """
 
-from .atomic import staged_folder, write_bytes_atomic, write_text_atomic
 from .geojson import geojson_document, write_geojson
 from .gpx import gpx_tree, write_gpx
 from .kml import kml_tree, write_kml
@@ -20,13 +19,10 @@ __all__ = [
     "kml_tree",
     "plan_document",
     "project_to_lonlat",
-    "staged_folder",
     "wpl_text",
-    "write_bytes_atomic",
     "write_geojson",
     "write_gpx",
     "write_kml",
     "write_qgc_plan",
     "write_qgc_wpl",
-    "write_text_atomic",
 ]

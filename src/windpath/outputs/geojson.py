@@ -12,7 +12,7 @@ import json
 from shapely.geometry import mapping
 from shapely.geometry.polygon import orient
 
-from .atomic import write_text_atomic
+from ..outdir import write_text_atomic
 from .route import Route
 
 __all__ = ["geojson_document", "write_geojson"]

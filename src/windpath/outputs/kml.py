@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
-from .atomic import write_bytes_atomic
+from ..outdir import write_bytes_atomic
 from .route import Route
 
 __all__ = ["KML_NAMESPACE", "kml_tree", "write_kml"]

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..progress import NullProgress
-from .atomic import staged_folder, write_bytes_atomic, write_text_atomic
+from ..outdir import staged_output_dir, write_bytes_atomic, write_text_atomic
 from .geojson import write_geojson
 from .gpx import write_gpx
 from .kml import write_kml
@@ -108,7 +108,7 @@ def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
             "path.gpx": lambda p: write_gpx(route, p),
         })
     with progress.stage(f"Writing {len(files)} files", total=len(files)) as bar:
-        with staged_folder(out_dir) as stage:
+        with staged_output_dir(out_dir) as stage:
             for name in files:
                 writers[name](stage / name)
                 bar.advance()

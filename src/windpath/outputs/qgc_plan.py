@@ -17,7 +17,7 @@ import json
 
 from shapely.geometry.polygon import orient
 
-from .atomic import write_text_atomic
+from ..outdir import write_text_atomic
 from .route import Route
 
 __all__ = [

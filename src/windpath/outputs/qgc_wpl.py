@@ -9,7 +9,7 @@ first waypoint and wherever the airspeed changes — the same items as the ``.pl
 
 from __future__ import annotations
 
-from .atomic import write_text_atomic
+from ..outdir import write_text_atomic
 from .qgc_plan import MAV_CMD_NAV_WAYPOINT, mission_items
 from .route import Route
 
