@@ -6,7 +6,9 @@ on stderr and exit status 2.  Anything else escaping the library is a bug.
 
 from __future__ import annotations
 
-__all__ = ["WindpathError", "InvalidParameterError", "UnreachableGoalError", "DataError", "OutputError"]
+import math
+
+__all__ = ["WindpathError", "InvalidParameterError", "UnreachableGoalError", "DataError", "OutputError", "require_positive"]
 
 
 class WindpathError(Exception):
@@ -27,3 +29,14 @@ class DataError(WindpathError):
 
 class OutputError(WindpathError):
     """An output file or folder cannot be written where the user asked."""
+
+
+def require_positive(name: str, value) -> float:
+    """``value`` as a float, or an :class:`InvalidParameterError` naming ``name`` unless finite and > 0."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(f"{name} must be a positive number, got {value!r}") from None
+    if not (math.isfinite(number) and number > 0):
+        raise InvalidParameterError(f"{name} must be a positive number, got {number}")
+    return number

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InvalidParameterError
+from .errors import InvalidParameterError, require_positive
 
 __all__ = ["FixedWingPowerModel", "isa_density_kgpm3", "STANDARD_GRAVITY_MPS2"]
 
@@ -43,13 +43,6 @@ def isa_density_kgpm3(altitude_m: float) -> float:
     exponent = STANDARD_GRAVITY_MPS2 / (_GAS_CONSTANT_JPKGK * _LAPSE_RATE_KPM)
     pressure = _SEA_LEVEL_PRESSURE_PA * (temperature / _SEA_LEVEL_TEMPERATURE_K) ** exponent
     return pressure / (_GAS_CONSTANT_JPKGK * temperature)
-
-
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0):
-        raise InvalidParameterError(f"{name} must be a positive number, got {value}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -78,7 +71,7 @@ class FixedWingPowerModel:
 
     def __post_init__(self) -> None:
         for name in ("mass_kg", "wing_area_m2", "wing_span_m", "cd0", "oswald_efficiency", "propulsive_efficiency"):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
+            object.__setattr__(self, name, require_positive(name, getattr(self, name)))
         for name in ("oswald_efficiency", "propulsive_efficiency"):
             if getattr(self, name) > 1.0:
                 raise InvalidParameterError(f"{name} must lie in (0, 1], got {getattr(self, name)}")

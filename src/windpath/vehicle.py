@@ -18,19 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InvalidParameterError
-from .power import FixedWingPowerModel
+from .errors import InvalidParameterError, require_positive
+from .power import STANDARD_GRAVITY_MPS2, FixedWingPowerModel
 
 __all__ = ["Vehicle", "PAPER_VEHICLE"]
 
-STANDARD_GRAVITY_MPS2 = 9.80665
-
-
-def _check_positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0):
-        raise InvalidParameterError(f"{name} must be a positive number, got {value}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -58,9 +50,9 @@ class Vehicle:
     max_airspeed_mps: float | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "airspeed_mps", _check_positive("airspeed_mps", self.airspeed_mps))
-        object.__setattr__(self, "min_turn_radius_m", _check_positive("min_turn_radius_m", self.min_turn_radius_m))
-        object.__setattr__(self, "cruise_power_w", _check_positive("cruise_power_w", self.cruise_power_w))
+        object.__setattr__(self, "airspeed_mps", require_positive("airspeed_mps", self.airspeed_mps))
+        object.__setattr__(self, "min_turn_radius_m", require_positive("min_turn_radius_m", self.min_turn_radius_m))
+        object.__setattr__(self, "cruise_power_w", require_positive("cruise_power_w", self.cruise_power_w))
         battery = float(self.battery_wh)
         if math.isnan(battery) or battery <= 0:
             raise InvalidParameterError(f"battery_wh must be a positive number, got {self.battery_wh}")
@@ -72,8 +64,8 @@ class Vehicle:
         if (self.min_airspeed_mps is None) != (self.max_airspeed_mps is None):
             raise InvalidParameterError("give both min_airspeed_mps and max_airspeed_mps, or neither")
         if self.min_airspeed_mps is not None:
-            low = _check_positive("min_airspeed_mps", self.min_airspeed_mps)
-            high = _check_positive("max_airspeed_mps", self.max_airspeed_mps)
+            low = require_positive("min_airspeed_mps", self.min_airspeed_mps)
+            high = require_positive("max_airspeed_mps", self.max_airspeed_mps)
             if not (low <= self.airspeed_mps <= high):
                 raise InvalidParameterError(
                     f"need min_airspeed_mps <= airspeed_mps <= max_airspeed_mps, got {low} <= {self.airspeed_mps} <= {high}"

@@ -54,6 +54,17 @@ def _endpoints(ax, wind: WindField, start, goal) -> None:
     ax.plot(*g, marker="o", ms=12, color="tab:red", mec="k", ls="none", label="target", zorder=5)
 
 
+def _finish(fig, ax, wind: WindField, start, goal, title: str, out_png: Path) -> Path:
+    """Start and target markers, axes, legend; write the PNG and close the figure."""
+    _endpoints(ax, wind, start, goal)
+    _frame(ax, wind, title)
+    ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=120)
+    plt.close(fig)
+    return out_png
+
+
 def plot_wind_and_path(
     wind: WindField,
     start,
@@ -70,13 +81,7 @@ def plot_wind_and_path(
     for (label, cells), (colour, ls) in zip((paths or {}).items(), styles):
         pts = wind.cell_centre_m(np.asarray(cells)) * _KM
         ax.plot(pts[:, 0], pts[:, 1], color=colour, ls=ls, lw=2.5, marker=".", label=label, zorder=4)
-    _endpoints(ax, wind, start, goal)
-    _frame(ax, wind, title)
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=120)
-    plt.close(fig)
-    return out_png
+    return _finish(fig, ax, wind, start, goal, title, out_png)
 
 
 def plot_visit_counts(
@@ -95,13 +100,7 @@ def plot_visit_counts(
     fig.colorbar(im, ax=ax, shrink=0.8, label="plans visiting the cell")
     pts = wind.cell_centre_m(np.asarray(robust_cells)) * _KM
     ax.plot(pts[:, 0], pts[:, 1], color="red", lw=2.5, marker=".", label="robust path (most visited cells)", zorder=4)
-    _endpoints(ax, wind, start, goal)
-    _frame(ax, wind, title)
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=120)
-    plt.close(fig)
-    return out_png
+    return _finish(fig, ax, wind, start, goal, title, out_png)
 
 
 def plot_displacement(timings: dict[str, PathTiming], out_png: Path, *, title: str = "") -> Path:
