@@ -19,6 +19,8 @@ COMMANDS: list[tuple[str, str]] = [
     ("run", "run"),
     ("export", "export_mdp"),
     ("validate", "validate"),
+    ("wind_info", "wind"),
+    ("plan", "plan"),
 ]
 
 
