@@ -2,25 +2,13 @@
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 
 from ..mdp import GridMDP
-from ..solvers.kernels import _bellman_sweep_parallel, _bellman_sweep_serial, bellman_sweep
+from ..solvers.kernels import bellman_sweep, load_kernels
 from ..solvers.start import padded_values
 
 __all__ = ["load_kernels", "value_iteration_loop"]
-
-
-@functools.cache
-def load_kernels() -> None:
-    """Compile the sweep (or load it from numba's cache) once per process, outside any timing."""
-    t = np.zeros((1, 1, 8, 1), np.float32)
-    v = np.zeros((3, 3))
-    args = (t, np.zeros((1, 1, 1)), v, 0.5, np.zeros((1, 1), bool), 0.0, v.copy(), np.zeros((1, 1), np.int64))
-    _bellman_sweep_parallel(*args)
-    _bellman_sweep_serial(*args)
 
 
 def value_iteration_loop(

@@ -16,7 +16,8 @@ import time
 import numpy as np
 
 from ..mdp import GridMDP
-from .kernels import bellman_sweep, gauss_seidel_sweep
+from .kernels import bellman_sweep, gauss_seidel_sweep, load_kernels
+from . import shortest_path
 from .result import Solution
 from .start import padded_values, start_values
 from .value_iteration import check_stopping
@@ -42,6 +43,8 @@ def gauss_seidel(
     when ``initial`` is not given.  The policy is greedy with respect to the values returned.
     """
     check_stopping(tolerance, max_iter)
+    load_kernels()  # compile (or load from the cache) outside the solver's timing
+    shortest_path.load_kernels()
     started = time.perf_counter()
     vpad = padded_values(mdp, start_values(mdp, initial, start))
     fixed = mdp.terminal_mask()

@@ -16,6 +16,8 @@ not available) must keep their meaning, so "no infinities / no NaNs" is not assu
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numba import njit, prange
 
@@ -276,3 +278,18 @@ def stream_sum(x):
             acc += x[j]
         partial[i] = acc
     return partial.sum()
+
+
+@functools.cache
+def load_kernels() -> None:
+    """Compile every kernel (or load it from numba's cache) once per process, outside any timing."""
+    t = np.zeros((1, 1, 8, 1), np.float32)
+    r = np.zeros((1, 1, 1))
+    v = np.zeros((3, 3))
+    fixed = np.zeros((1, 1), np.bool_)
+    policy = np.zeros((1, 1), np.int64)
+    _bellman_sweep_parallel(t, r, v, 0.5, fixed, 0.0, v.copy(), policy)
+    _bellman_sweep_serial(t, r, v, 0.5, fixed, 0.0, v.copy(), policy)
+    gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy)
+    gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy, t.copy(), r.copy())
+    policy_stencil(t, r, policy, t.copy(), r.copy())

@@ -1,10 +1,10 @@
 """Modified policy iteration: greedy improvement, then cheap evaluation sweeps of that policy.
 
 A full Bellman sweep reads every action's masses (A · 8 per cell).  Once the greedy policy is
-known, evaluating it needs one action's masses per cell: the policy's stencil is gathered into a
-(rows, 1, 8, cols) array (during the in-place improvement sweep itself) and swept
-``evaluation_sweeps`` times in place, in the four alternating
-orders of :mod:`~windpath.solvers.gauss_seidel` — each such sweep reads 1/A of the data.  The loop
+known, evaluating it needs one action's masses per cell: the in-place improvement sweep copies
+the policy's stencil into a (rows, 1, 8, cols) array on the way, which is then swept up to
+``evaluation_sweeps`` times in place, in the four alternating orders of
+:mod:`~windpath.solvers.gauss_seidel` — each such sweep reads 1/A of the data.  The loop
 stops when a full (improvement) sweep changes no value by more than the tolerance, so the
 answer satisfies the same stopping rule as value iteration.
 """
@@ -18,7 +18,8 @@ import numpy as np
 from ..errors import InvalidParameterError
 from ..mdp import GridMDP
 from .gauss_seidel import SWEEP_ORDERS
-from .kernels import bellman_sweep, gauss_seidel_sweep, policy_stencil
+from .kernels import bellman_sweep, gauss_seidel_sweep, load_kernels, policy_stencil
+from . import shortest_path
 from .result import Solution
 from .start import padded_values, start_values
 from .value_iteration import check_stopping
@@ -51,6 +52,8 @@ def policy_iteration(
         raise InvalidParameterError(f"evaluation_sweeps must be a non-negative integer, got {evaluation_sweeps}")
     if improvement not in ("gauss_seidel", "jacobi"):
         raise InvalidParameterError(f"improvement must be 'gauss_seidel' or 'jacobi', got {improvement!r}")
+    load_kernels()  # compile (or load from the cache) outside the solver's timing
+    shortest_path.load_kernels()
     started = time.perf_counter()
     vpad = padded_values(mdp, start_values(mdp, initial, start))
     vpad_next = vpad.copy()

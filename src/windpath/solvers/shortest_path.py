@@ -10,6 +10,8 @@ deterministic shortest-path baseline that reports compare against.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numba import njit, prange
 
@@ -17,7 +19,7 @@ from ..angles import NEIGHBOUR_OFFSETS
 from ..errors import InvalidParameterError
 from ..mdp import GridMDP
 
-__all__ = ["neighbour_costs", "shortest_path_costs", "shortest_path_values", "supports_shortest_path"]
+__all__ = ["load_kernels", "neighbour_costs", "shortest_path_costs", "shortest_path_values", "supports_shortest_path"]
 
 _D_ROW = NEIGHBOUR_OFFSETS[:, 0].copy()
 _D_COL = NEIGHBOUR_OFFSETS[:, 1].copy()
@@ -150,3 +152,10 @@ def shortest_path_values(mdp: GridMDP) -> np.ndarray:
     values[mdp.blocked] = mdp.fail_value
     values[mdp.goal] = mdp.goal_value
     return values
+
+
+@functools.cache
+def load_kernels() -> None:
+    """Compile the Dijkstra kernels (or load them from numba's cache) once per process."""
+    costs = _neighbour_costs(np.zeros((1, 1, 8, 1), np.float32), np.zeros((1, 1, 1)))
+    _dijkstra_to_goal(costs, np.zeros((1, 1), np.bool_), 0, 0)
