@@ -252,3 +252,14 @@ def test_jax_backend_gives_the_numba_answer():
 def test_stream_sum_reads_the_whole_array(rng):
     x = rng.random(100_003).astype(np.float32)
     assert stream_sum(x) == pytest.approx(float(x.astype(np.float64).sum()), rel=1e-5)
+
+
+@pytest.mark.parametrize("method", ["gauss_seidel", "policy_iteration"])
+def test_fast_methods_reach_value_iterations_answer_on_the_time_objective(method):
+    from windpath.objectives.time import build_time_mdp
+
+    mdp = build_time_mdp(paper_case2_wind((20, 26)), Vehicle(), (16, 21))
+    ref = value_iteration(mdp, tolerance=1e-9, max_iter=100_000)
+    sol = solve(mdp, method, tolerance=1e-9)
+    assert ref.converged and sol.converged and sol.iterations < ref.iterations
+    np.testing.assert_allclose(sol.values, ref.values, atol=1e-5)
