@@ -148,3 +148,14 @@ def test_output_path_that_is_a_file_is_a_user_error(run_cli, tmp_path):
     code, _, err = run_cli("run", "paper-case1", "--out", target)
     assert code == 2 and "is not a folder" in err
     assert target.read_text() == "not a folder"
+
+
+def test_paper_on_a_local_dask_cluster_gives_the_same_robust_path(run_cli, tmp_path):
+    pytest.importorskip("distributed")
+    reports = {}
+    for name, extra in (("serial", []), ("dask", ["--scheduler", "local"])):
+        code, _, err = run_cli("paper", "--out", tmp_path / name, "--flights", "0", "--quiet", *extra)
+        assert code == 0, err
+        reports[name] = json.loads((tmp_path / name / "report.json").read_text())["cases"]["case3"]
+    for key in ("robust_path", "visit_counts", "perturbed_paths"):
+        assert reports["dask"][key] == reports["serial"][key]

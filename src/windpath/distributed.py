@@ -29,6 +29,7 @@ from .objectives.energy import EnergyObjective, build_energy_mdp
 from .objectives.paper import PaperObjective, build_paper_mdp
 from .objectives.time import TimeObjective, build_time_mdp
 from .paths import GridPath, most_likely_path
+from .robust import visit_counts
 from .scenarios import CASE3_ZETAS
 from .solvers import solve
 from .vehicle import Vehicle
@@ -183,8 +184,9 @@ def ensemble_visit_counts(
     """Plan in every member of an ensemble; count how many members' paths visit each cell.
 
     Returns:
-        (visit_counts (rows, cols) int64 — the number of members whose most-likely path passes
-        through the cell, each path counted once per cell — and the paths in member order).
+        (visit_counts (rows, cols) int64 — the number of members whose most-likely path reaches
+        the goal and passes through the cell, each path counted once per cell, as in
+        :func:`windpath.robust.visit_counts` — and the paths in member order).
     """
     winds = list(winds)
     if not winds:
@@ -197,12 +199,8 @@ def ensemble_visit_counts(
         for w in winds
     ]
     results = plan_many(problems, scheduler=scheduler, n_workers=n_workers)
-    counts = np.zeros(shape, dtype=np.int64)
     paths = [r.path for r in results]
-    for path in paths:
-        cells = np.unique(path.cells, axis=0)
-        counts[cells[:, 0], cells[:, 1]] += 1
-    return counts, paths
+    return visit_counts(shape, paths), paths
 
 
 def monte_carlo(

@@ -22,14 +22,26 @@ CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-ca
 @click.option("--flights", type=click.IntRange(min=0), default=500, show_default=True,
               help="Monte-Carlo flights per planner and case (0: no planner comparison).")
 @click.option("--seed", type=int, default=2012, show_default=True, help="Seed of the simulated wind gusts.")
+@click.option("--scheduler", default=None, metavar="ADDRESS|local",
+              help="Plan Case 3's 21 perturbed fields as Dask tasks: 'local' starts a LocalCluster, "
+                   "an address uses a running scheduler. [default: in this process]")
 @click.option("--quiet", is_flag=True, help="No progress bars; print nothing on success.")
-def paper(out: Path, flights: int, seed: int, quiet: bool) -> None:
+def paper(out: Path, flights: int, seed: int, scheduler: str | None, quiet: bool) -> None:
     """Run Cases 1-3 of the paper and write DIR/report.json, DIR/report.md and figures."""
+    map_fn = map
+    if scheduler is not None:
+        from ..distributed import map_tasks
+
+        def map_fn(fn, items):
+            return map_tasks(fn, items, scheduler=None if scheduler == "local" else scheduler)
+
     records, figures = {}, {}
     with progress_for(quiet=quiet) as progress, staged_output_dir(out) as stage:
         for key, name in CASES:
             with progress.stage(f"{name}: plan, evaluate, fly {flights} flights per planner"):
-                result = run_case(get_scenario(name), n_flights=flights, rng=np.random.default_rng(seed))
+                result = run_case(
+                    get_scenario(name), n_flights=flights, rng=np.random.default_rng(seed), map_fn=map_fn
+                )
                 records[key] = case_to_dict(result)
                 figures[key] = write_case_figures(result, stage, key)
         with progress.stage("Case 2 sensitivity to goal reward, γ and σ_ω"):
