@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 
@@ -15,6 +16,7 @@ from .evaluation import PathTiming, efficiency_pct, straight_line, time_along_ce
 from .mdp import GridMDP
 from .objectives.paper import PaperObjective, build_paper_mdp
 from .paths import GridPath, most_likely_path
+from .planners import compare_planners
 from .robust import RobustResult, plan_robust
 from .scenarios import CASE3_ZETAS, Scenario
 from .solvers import Solution, value_iteration
@@ -131,15 +133,11 @@ def run_case(
     eff = efficiency_pct(straight.time_s, timing.time_s) if timing is not None else float("nan")
     robust = robust_timing = None
     if scenario.robust:
-        from functools import partial
-
         plan_one = partial(_path_of, vehicle=vehicle, start=scenario.start, goal=scenario.goal, objective=objective)
         robust = plan_robust(wind, zetas, plan_one, scenario.start, scenario.goal, map_fn=map_fn)
         robust_timing = time_along_cells(wind, vehicle, robust.robust.cells)
     planners = None
     if n_flights > 0:
-        from .planners import compare_planners
-
         if rng is None:
             raise InvalidParameterError("simulated flights need a random generator: pass rng")
         planners = compare_planners(
