@@ -15,7 +15,8 @@ The cost of entering neighbour k is the cost of the leg toward k at V (half of i
 :func:`windpath.costs.neighbour_leg_times`).  **Mass that the spread puts on a neighbour whose leg
 cannot be flown is dropped and the rest renormalised**: the spread is a small-noise model around
 a flyable leg, and a leg the mean wind forbids has no finite cost to charge.  An action left
-without any flyable mass is not offered.  Mass toward a neighbour off the grid or in an obstacle
+without flyable mass (less than ``MIN_FLYABLE_MASS`` = 1e-12, far out in the spread's tail)
+is not offered.  Mass toward a neighbour off the grid or in an obstacle
 is kept and ends the flight at the fail value (:mod:`windpath.mdp`).
 
 Cells from which no sequence of offered actions can reach the goal get no action at all, so their
@@ -32,22 +33,30 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order
 
 from ..angles import DIRECTION_BEARINGS_RAD, N_DIRECTIONS, NEIGHBOUR_OFFSETS
-from ..costs import neighbour_leg_times
+from ..costs import leg_lengths_m, neighbour_leg_times
 from ..errors import InvalidParameterError, UnreachableGoalError
 from ..mdp import GridMDP
 from ..transitions import heading_transitions, sector_masses
 from ..vehicle import Vehicle
 from ..wind import WindField
-from .uncertainty import SIGMA_FLOOR_RAD, derived_heading_transitions, track_sigma_omega
+from .uncertainty import (
+    QUADRATURE_NODES,
+    QUADRATURE_WEIGHTS,
+    SIGMA_FLOOR_RAD,
+    derived_heading_transitions,
+    track_sigma_omega,
+)
 
 __all__ = [
     "ACTION_MODELS",
     "SIGMA_SOURCES",
     "FAIL_COST_FACTOR",
+    "MIN_FLYABLE_MASS",
     "action_masses",
     "expected_leg_cost",
     "goal_reachable",
     "build_cost_mdp",
+    "build_cost_mdp_reference",
     "check_action_model",
     "check_airspeeds",
     "too_strong_wind_cells",
@@ -55,6 +64,9 @@ __all__ = [
 
 ACTION_MODELS = ("track", "heading")
 SIGMA_SOURCES = ("wind", "fixed")
+#: an action whose flyable mass is below this is not offered: mass that far out in the spread's
+#: tail (≳ 7σ) is rounding noise, and renormalising it to 1 would send the aircraft where it cannot go
+MIN_FLYABLE_MASS = 1e-12
 #: default fail cost = FAIL_COST_FACTOR × (number of cells) × (dearest single leg): more than any
 #: route that visits every cell once at the worst leg, so reaching the goal by any route beats failing
 FAIL_COST_FACTOR = 2.0
@@ -133,7 +145,7 @@ def expected_leg_cost(masses: np.ndarray, offered: np.ndarray, leg_cost: np.ndar
     flyable = np.isfinite(leg_cost)[:, None, :, :]  # (rows, 1, k, cols)
     kept = np.where(flyable, masses, 0.0)
     total = kept.sum(axis=2)  # (rows, A, cols)
-    available = offered & (total > 0)
+    available = offered & (total > MIN_FLYABLE_MASS)
     with np.errstate(invalid="ignore", divide="ignore"):
         kept = kept / np.where(available, total, 1.0)[:, :, None, :]
         cost = np.sum(kept * np.where(flyable, leg_cost[:, None, :, :], 0.0), axis=2)
@@ -177,6 +189,55 @@ def too_strong_wind_cells(wind: WindField, airspeed_mps: float, limit: int = 5) 
     return idx[order][:limit].tolist()
 
 
+def _check_goal_blocked(wind: WindField, goal, blocked) -> tuple[tuple[int, int], np.ndarray]:
+    rows, cols = wind.shape
+    if not (0 <= int(goal[0]) < rows and 0 <= int(goal[1]) < cols):
+        raise InvalidParameterError(f"goal [row, col] = {list(goal)} is outside the {rows} x {cols} grid")
+    goal = (int(goal[0]), int(goal[1]))
+    blocked_arr = np.zeros((rows, cols), bool) if blocked is None else np.asarray(blocked, bool)
+    if blocked_arr.shape != (rows, cols):
+        raise InvalidParameterError(f"blocked must have shape {(rows, cols)}, got {blocked_arr.shape}")
+    return goal, blocked_arr
+
+
+def _require_reach(reach: np.ndarray, goal, wind: WindField, airspeeds_mps: np.ndarray) -> None:
+    others = reach.copy()
+    others[goal] = False
+    if not others.any():
+        strong = too_strong_wind_cells(wind, float(np.max(airspeeds_mps)))
+        hint = f"; the wind is not below the airspeed in cells {strong}" if strong else ""
+        raise UnreachableGoalError(
+            f"no cell can reach the goal {list(goal)} at airspeed(s) {np.round(airspeeds_mps, 2).tolist()} m/s"
+            f"{hint}: fly faster, move the goal, or use a weaker wind"
+        )
+
+
+def _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, worst_leg, fail_cost, discount,
+            objective) -> GridMDP:
+    _require_reach(reach, goal, wind, airspeeds_mps)
+    reach[goal] = True
+    for a in range(rewards.shape[1]):  # one action at a time: no full-size mask
+        rewards[:, a, :][~reach] = -np.inf
+    if fail_cost is None:
+        rows, cols = wind.shape
+        fail_cost = FAIL_COST_FACTOR * rows * cols * max(worst_leg, 1e-9)
+    return GridMDP(
+        transitions=transitions,
+        rewards=rewards,
+        discount=discount,
+        goal=goal,
+        goal_value=0.0,
+        fail_value=-float(fail_cost),
+        blocked=blocked_arr,
+        objective=objective,
+        action_speeds_mps=np.repeat(np.asarray(airspeeds_mps, float), N_DIRECTIONS),
+    )
+
+
+#: cells per row block of the compiled builder (its leg-time temporaries are 2 × 64 B per cell)
+BLOCK_CELLS = 1 << 16
+
+
 def build_cost_mdp(
     wind: WindField,
     vehicle: Vehicle,
@@ -191,19 +252,85 @@ def build_cost_mdp(
     discount: float,
     blocked: np.ndarray | None,
     objective: str,
+    block_cells: int = BLOCK_CELLS,
 ) -> GridMDP:
     """A :class:`GridMDP` with A = 8·len(airspeeds) actions whose rewards are −expected leg cost.
 
-    ``leg_cost(V, leg_times_s)`` turns the (rows, 8, cols) leg times at airspeed V into leg costs.
+    ``leg_cost(V, leg_times_s)`` turns the (rows', 8, cols) leg times at airspeed V of a block of
+    rows into leg costs.  Built a block of about ``block_cells`` cells at a time by the compiled
+    kernels of :mod:`windpath.objectives.kernels`, straight into the final float32 transitions and
+    float64 rewards; the same model as :func:`build_cost_mdp_reference` (to float32 rounding).
     Raises :class:`UnreachableGoalError` when no cell can reach the goal.
     """
+    from . import kernels
+
     rows, cols = wind.shape
-    if not (0 <= int(goal[0]) < rows and 0 <= int(goal[1]) < cols):
-        raise InvalidParameterError(f"goal [row, col] = {list(goal)} is outside the {rows} x {cols} grid")
-    goal = (int(goal[0]), int(goal[1]))
-    blocked_arr = np.zeros((rows, cols), bool) if blocked is None else np.asarray(blocked, bool)
-    if blocked_arr.shape != (rows, cols):
-        raise InvalidParameterError(f"blocked must have shape {(rows, cols)}, got {blocked_arr.shape}")
+    goal, blocked_arr = _check_goal_blocked(wind, goal, blocked)
+    if int(block_cells) != block_cells or block_cells < 1:
+        raise InvalidParameterError(f"block_cells must be a positive integer, got {block_cells}")
+    block_rows = max(1, int(block_cells) // cols)
+    n_speeds = len(airspeeds_mps)
+    transitions = np.empty((rows, N_DIRECTIONS * n_speeds, N_DIRECTIONS, cols), np.float32)
+    rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols))
+    u = np.ascontiguousarray(wind.u_mps, dtype=np.float64)
+    v = np.ascontiguousarray(wind.v_mps, dtype=np.float64)
+    speed = np.ascontiguousarray(wind.speed_mps)
+    direction = np.ascontiguousarray(np.radians(wind.direction_deg))
+    sigma_speed = np.ascontiguousarray(wind.sigma_speed_mps, dtype=np.float64)
+    sigma_direction = np.ascontiguousarray(np.radians(wind.sigma_direction_deg))
+    te, tn = np.sin(DIRECTION_BEARINGS_RAD), np.cos(DIRECTION_BEARINGS_RAD)
+    d_row = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0])
+    d_col = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1])
+    lengths = leg_lengths_m(wind.cell_size_m)
+    times = np.empty((block_rows, N_DIRECTIONS, cols))
+    worst_leg = 0.0
+    for r0 in range(0, rows, block_rows):
+        r1 = min(rows, r0 + block_rows)
+        block_times = times[: r1 - r0]
+        for i, speed_i in enumerate(airspeeds_mps):
+            kernels.leg_times_rows(u, v, r0, r1, float(speed_i), te, tn, d_row, d_col, lengths, block_times)
+            cost = np.asarray(leg_cost(float(speed_i), block_times), dtype=np.float64)
+            finite = cost[np.isfinite(cost)]
+            if finite.size:
+                worst_leg = max(worst_leg, float(finite.max()))
+            actions = slice(i * N_DIRECTIONS, (i + 1) * N_DIRECTIONS)
+            kernels.fill_cost_rows(
+                action_model == "heading",
+                sigma_source == "wind",
+                math.radians(sigma_omega_deg),
+                float(SIGMA_FLOOR_RAD),
+                u, v, speed, direction, sigma_speed, sigma_direction,
+                r0, float(speed_i), te, tn, DIRECTION_BEARINGS_RAD, QUADRATURE_NODES,
+                np.outer(QUADRATURE_WEIGHTS, QUADRATURE_WEIGHTS).ravel(),
+                MIN_FLYABLE_MASS, block_times, np.ascontiguousarray(cost),
+                transitions[r0:r1, actions], rewards[r0:r1, actions],
+            )
+    reach = kernels.reachable_from_goal(transitions, rewards, goal[0], goal[1], blocked_arr, d_row, d_col)
+    return _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, worst_leg, fail_cost,
+                   discount, objective)
+
+
+def build_cost_mdp_reference(
+    wind: WindField,
+    vehicle: Vehicle,
+    goal,
+    *,
+    airspeeds_mps: np.ndarray,
+    action_model: str,
+    sigma_source: str,
+    sigma_omega_deg: float,
+    leg_cost: Callable[[float, np.ndarray], np.ndarray],
+    fail_cost: float | None,
+    discount: float,
+    blocked: np.ndarray | None,
+    objective: str,
+) -> GridMDP:
+    """:func:`build_cost_mdp` in whole-grid numpy (float64 temporaries of the full stencil's size).
+
+    The reference the compiled builder is tested against; ``leg_cost`` gets the whole grid's leg times.
+    """
+    rows, cols = wind.shape
+    goal, blocked_arr = _check_goal_blocked(wind, goal, blocked)
     n_speeds = len(airspeeds_mps)
     transitions = np.empty((rows, N_DIRECTIONS * n_speeds, N_DIRECTIONS, cols), np.float32)
     rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols))
@@ -216,27 +343,5 @@ def build_cost_mdp(
         block = slice(i * N_DIRECTIONS, (i + 1) * N_DIRECTIONS)
         transitions[:, block], rewards[:, block] = expected_leg_cost(masses, offered, cost)
     reach = goal_reachable(transitions, rewards, goal, blocked_arr)
-    others = reach.copy()
-    others[goal] = False
-    if not others.any():
-        strong = too_strong_wind_cells(wind, float(np.max(airspeeds_mps)))
-        hint = f"; the wind is not below the airspeed in cells {strong}" if strong else ""
-        raise UnreachableGoalError(
-            f"no cell can reach the goal {list(goal)} at airspeed(s) {np.round(airspeeds_mps, 2).tolist()} m/s"
-            f"{hint}: fly faster, move the goal, or use a weaker wind"
-        )
-    reach[goal] = True
-    rewards[~np.broadcast_to(reach[:, None, :], rewards.shape)] = -np.inf
-    if fail_cost is None:
-        fail_cost = FAIL_COST_FACTOR * rows * cols * max(worst_leg, 1e-9)
-    return GridMDP(
-        transitions=transitions,
-        rewards=rewards,
-        discount=discount,
-        goal=goal,
-        goal_value=0.0,
-        fail_value=-float(fail_cost),
-        blocked=blocked_arr,
-        objective=objective,
-        action_speeds_mps=np.repeat(np.asarray(airspeeds_mps, float), N_DIRECTIONS),
-    )
+    return _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, worst_leg, fail_cost,
+                   discount, objective)

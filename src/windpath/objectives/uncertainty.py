@@ -28,6 +28,8 @@ from ..wind_triangle import heading_for_track
 
 __all__ = [
     "QUADRATURE_POINTS",
+    "QUADRATURE_NODES",
+    "QUADRATURE_WEIGHTS",
     "SIGMA_FLOOR_RAD",
     "ground_bearing_spread",
     "derived_sigma_omega",
@@ -43,6 +45,8 @@ SIGMA_FLOOR_RAD = np.radians(0.01)
 
 _NODES, _WEIGHTS = hermegauss(QUADRATURE_POINTS)
 _WEIGHTS = _WEIGHTS / _WEIGHTS.sum()  # probabilists' Hermite weights normalised to a N(0, 1) expectation
+#: (QUADRATURE_POINTS,) the quadrature's nodes (in σ) and weights (summing to 1), for the compiled builder
+QUADRATURE_NODES, QUADRATURE_WEIGHTS = _NODES, _WEIGHTS
 
 
 def ground_bearing_spread(
