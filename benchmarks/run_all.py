@@ -89,22 +89,19 @@ def main(argv=None) -> str:
         [[f"{r['n']}²", r["algorithm"], r["full_sweeps"], r["evaluation_sweeps"], r["solve_s"], r["converged"],
           r["max_abs_diff_vs_first_s"]] for r in rows],
     ))
-    parts += ["", "## End-to-end time-objective plan (wind, build, solve, path) and peak memory", ""]
-    # the time objective's builder holds ~3.4 GB of temporaries at 1024² (~55 GB at 4096²), so the
-    # 4096² plan runs with the row-blocked track-model builder only
-    time_sizes = [n for n in e2e_sizes if n <= 2048]
-    rows = end_to_end.main(["--sizes", *map(str, time_sizes), "--builder", "time"]) if time_sizes else []
-    rows += end_to_end.main(["--sizes", *map(str, e2e_sizes), "--builder", "track"])
+    parts += ["", "## End-to-end time-objective plan (build, solve, path) and peak memory", ""]
+    rows = end_to_end.main(["--sizes", *map(str, e2e_sizes)])
     parts.append(_table(
-        ["grid", "MDP builder", "method", "wind s", "build s", "solve s", "path s", "total s", "sweeps (full + eval)",
-         "reached", "peak RSS MB"],
-        [[f"{r['n']}²", r.get("objective"), r.get("method"), r.get("wind_s", "-"), r.get("build_s", "-"),
-          r.get("solve_s", "-"), r.get("path_s", "-"), r.get("total_s", r.get("error", "-")),
-          f"{r.get('full_sweeps', '-')} + {r.get('evaluation_sweeps', '-')}", r.get("reached", "-"),
-          r.get("peak_rss_mb", "-")] for r in rows],
+        ["grid", "method", "build s", "solve s", "path s", "total s", "sweeps (full + eval)",
+         "reached", "MDP MB", "peak RSS after build MB", "peak RSS MB"],
+        [[f"{r['n']}²", r.get("method"), r.get("build_s", "-"), r.get("solve_s", "-"), r.get("path_s", "-"),
+          r.get("total_s", r.get("error", "-")), f"{r.get('full_sweeps', '-')} + {r.get('evaluation_sweeps', '-')}",
+          r.get("reached", "-"), r.get("mdp_mb", "-"), r.get("peak_after_build_mb", "-"), r.get("peak_rss_mb", "-")]
+         for r in rows],
     ))
-    parts += ["", "Total = wind + build + solve + path (Python start-up and imports excluded; the solve includes",
-              "loading the compiled kernels from numba's cache in the fresh process)."]
+    parts += ["", "MDP: `build_time_mdp` (defaults); solve: policy iteration; path: `most_likely_path`.",
+              "Total = build + solve + path (Python start-up, imports and the wind field excluded; build and",
+              "solve include loading their compiled kernels from numba's cache in the fresh process)."]
     parts += ["", "## windpath against pymdptoolbox (same MDP via `to_sparse`, same number of sweeps)", "",
               "Paper objective, γ = 0.95, 100 Jacobi sweeps from zero each.", ""]
     rows = vs_pymdptoolbox.main(["--sizes", *map(str, pmt_sizes)])
