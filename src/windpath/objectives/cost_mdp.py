@@ -268,7 +268,7 @@ def build_cost_mdp(
     goal, blocked_arr = _check_goal_blocked(wind, goal, blocked)
     if int(block_cells) != block_cells or block_cells < 1:
         raise InvalidParameterError(f"block_cells must be a positive integer, got {block_cells}")
-    block_rows = max(1, int(block_cells) // cols)
+    block_rows = min(rows, max(1, int(block_cells) // cols))
     n_speeds = len(airspeeds_mps)
     transitions = np.empty((rows, N_DIRECTIONS * n_speeds, N_DIRECTIONS, cols), np.float32)
     rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols))
