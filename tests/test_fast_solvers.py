@@ -31,14 +31,14 @@ from windpath.solvers.kernels import (
 )
 from windpath.solvers.start import initial_values, padded_values
 from windpath.backends.numpy_backend import q_values as numpy_q_values
-from windpath.timevarying import track_time_mdp
+from windpath.timevarying import slice_mdp, track_slice
 from windpath.vehicle import Vehicle
 
 
 def _time_mdp(shape=(24, 30), spread=0.1, goal=(18, 25), case=2):
     """A γ = 1 expected-time MDP (values = −seconds) on the Case-1/2 field, track model with spread."""
     wind = (paper_case2_wind if case == 2 else paper_case1_wind)(shape)
-    return track_time_mdp(wind, 20.0, goal, spread=spread, fail_cost_s=1e5)
+    return slice_mdp(*track_slice(wind, 20.0, spread), goal, fail_value=-1e5)
 
 
 def _random_mdp(rng, rows=7, cols=9, n_actions=5):

@@ -7,12 +7,13 @@ from windpath.costs import neighbour_leg_times
 from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.solvers import gauss_seidel
 from windpath.timevarying import (
+    slice_mdp,
+    track_slice,
     WAIT_ACTION,
     WindForecast,
     min_leg_time_s,
     plan_time_varying,
     solve_time_expanded,
-    track_time_mdp,
 )
 from windpath.vehicle import Vehicle
 from windpath.wind import WindField
@@ -48,7 +49,7 @@ def test_steady_forecast_gives_the_steady_mdp_values():
     wind = WindField.uniform((6, 7), 8.0, 45.0)
     fc = WindForecast((wind, wind), [0.0, 3000.0])
     sol = solve_time_expanded(fc, VEHICLE, (4, 5), fail_cost_s=1e5)
-    steady = gauss_seidel(track_time_mdp(wind, 20.0, (4, 5), fail_cost_s=1e5), tolerance=1e-9).values
+    steady = gauss_seidel(slice_mdp(*track_slice(wind, 20.0), (4, 5), fail_value=-1e5), tolerance=1e-9).values
     # the wind never changes, so at every level the time to go equals the steady one
     np.testing.assert_allclose(sol.values[0], steady, atol=1e-6)
     np.testing.assert_allclose(sol.values[len(sol.values) // 2], steady, atol=1e-6)
@@ -106,17 +107,16 @@ def test_a_goal_no_wind_lets_anyone_reach_is_reported():
         plan_time_varying(fc, VEHICLE, START, GOAL, allow_wait=False)
 
 
-def test_the_time_mdp_built_in_row_blocks_equals_the_one_built_at_once():
+def test_slice_leg_times_are_the_costs_module_leg_times():
     from windpath.scenarios import paper_case2_wind
-    from windpath.timevarying import slice_mdp, track_slice
 
     wind = paper_case2_wind((23, 17))
-    whole_p, whole_tau = track_slice(wind, 20.0, 0.1)
-    whole = slice_mdp(whole_p, whole_tau, (20, 14), -1e5)
-    blocks = track_time_mdp(wind, 20.0, (20, 14), spread=0.1, fail_cost_s=1e5, block_rows=5)
-    np.testing.assert_array_equal(blocks.transitions, whole.transitions)
-    np.testing.assert_array_equal(blocks.rewards, whole.rewards)
-    np.testing.assert_allclose(whole.transitions.sum(axis=2)[np.isfinite(whole.rewards)], 1.0, rtol=1e-6)
+    p, tau = track_slice(wind, 20.0, 0.1)
+    ref = neighbour_leg_times(wind, 20.0)
+    np.testing.assert_array_equal(np.isinf(tau), np.isinf(ref))
+    np.testing.assert_allclose(tau[np.isfinite(ref)], ref[np.isfinite(ref)], rtol=1e-12)
+    rewards = slice_mdp(p, tau, (20, 14), -1e5).rewards
+    np.testing.assert_allclose(p.sum(axis=2)[np.isfinite(rewards)], 1.0, rtol=1e-6)
 
 
 def test_every_leg_of_a_timed_path_takes_its_time_in_the_wind_of_its_moment():

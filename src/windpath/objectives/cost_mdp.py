@@ -33,7 +33,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order
 
 from ..angles import DIRECTION_BEARINGS_RAD, N_DIRECTIONS, NEIGHBOUR_OFFSETS
-from ..costs import leg_lengths_m, neighbour_leg_times
+from ..costs import neighbour_leg_times
 from ..errors import InvalidParameterError, UnreachableGoalError
 from ..mdp import GridMDP
 from ..transitions import heading_transitions, sector_masses
@@ -281,14 +281,13 @@ def build_cost_mdp(
     te, tn = np.sin(DIRECTION_BEARINGS_RAD), np.cos(DIRECTION_BEARINGS_RAD)
     d_row = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0])
     d_col = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1])
-    lengths = leg_lengths_m(wind.cell_size_m)
     times = np.empty((block_rows, N_DIRECTIONS, cols))
     worst_leg = 0.0
     for r0 in range(0, rows, block_rows):
         r1 = min(rows, r0 + block_rows)
         block_times = times[: r1 - r0]
         for i, speed_i in enumerate(airspeeds_mps):
-            kernels.leg_times_rows(u, v, r0, r1, float(speed_i), te, tn, d_row, d_col, lengths, block_times)
+            kernels.leg_times(wind, float(speed_i), r0, r1, block_times)
             cost = np.asarray(leg_cost(float(speed_i), block_times), dtype=np.float64)
             finite = cost[np.isfinite(cost)]
             if finite.size:

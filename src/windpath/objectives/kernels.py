@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["TAIL_Z", "atan2_poly", "sector_masses_one", "leg_times_rows", "fill_cost_rows", "reachable_from_goal"]
+__all__ = ["TAIL_Z", "atan2_poly", "sector_masses_one", "leg_times", "leg_times_rows", "fill_cost_rows", "reachable_from_goal"]
 
 #: beyond this many σ a normal tail holds < 1e-23: such sector edges are not evaluated
 TAIL_Z = 10.0
@@ -61,6 +61,28 @@ def leg_times_rows(u, v, r0, r1, airspeed, te, tn, d_row, d_col, lengths, out):
                 g_there = _ground_speed(un, vn, te[k], tn[k], airspeed)
                 t = 0.5 * lengths[k] / g_here + 0.5 * lengths[k] / g_there
                 out[i, k, c] = t if math.isfinite(t) else math.inf
+
+
+def leg_times(wind, airspeed_mps: float, r0: int = 0, r1: int | None = None, out: np.ndarray | None = None) -> np.ndarray:
+    """(r1 − r0, 8, cols) leg times (s) of rows r0..r1, inf where unflyable: :func:`windpath.costs.neighbour_leg_times` compiled.
+
+    Legs of the block's edge rows read their neighbours' wind from the whole field, so blocks fit
+    together exactly.  ``out``, when given, receives the result.
+    """
+    from ..angles import DIRECTION_BEARINGS_RAD, NEIGHBOUR_OFFSETS
+    from ..costs import leg_lengths_m
+
+    rows, cols = wind.shape
+    r1 = rows if r1 is None else r1
+    if out is None:
+        out = np.empty((r1 - r0, 8, cols))
+    leg_times_rows(
+        np.ascontiguousarray(wind.u_mps, dtype=np.float64), np.ascontiguousarray(wind.v_mps, dtype=np.float64),
+        r0, r1, float(airspeed_mps), np.sin(DIRECTION_BEARINGS_RAD), np.cos(DIRECTION_BEARINGS_RAD),
+        np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0]), np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1]),
+        leg_lengths_m(wind.cell_size_m), out,
+    )
+    return out
 
 
 @njit(cache=True, inline="always")

@@ -3,7 +3,7 @@
 from .expanded import WAIT_ACTION, TimeExpandedSolution, min_leg_time_s, solve_time_expanded
 from .forecast import WindForecast
 from .plan import TimedPath, best_departure, plan_time_varying, timed_path
-from .slices import slice_mdp, track_slice, track_time_mdp
+from .slices import slice_mdp, track_slice
 
 __all__ = [
     "TimeExpandedSolution",
@@ -17,5 +17,4 @@ __all__ = [
     "timed_path",
     "slice_mdp",
     "track_slice",
-    "track_time_mdp",
 ]

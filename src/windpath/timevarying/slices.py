@@ -13,12 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..angles import N_DIRECTIONS
-from ..costs import neighbour_leg_times
 from ..errors import InvalidParameterError
 from ..mdp import GridMDP
+from ..objectives.kernels import leg_times
 from ..wind import WindField
 
-__all__ = ["track_slice", "check_spread", "expected_leg_rewards", "slice_mdp", "track_time_mdp"]
+__all__ = ["track_slice", "check_spread", "expected_leg_rewards", "slice_mdp"]
 
 
 def check_spread(spread: float) -> float:
@@ -42,7 +42,7 @@ def track_slice(wind: WindField, airspeed_mps: float, spread: float = 0.0) -> tu
     Built action by action straight into the solver's layout (no float64 copy of the masses).
     """
     spread = check_spread(spread)
-    times = neighbour_leg_times(wind, airspeed_mps)  # (rows, 8, cols)
+    times = leg_times(wind, airspeed_mps)  # (rows, 8, cols), as costs.neighbour_leg_times
     flyable = np.isfinite(times)
     rows, _, cols = times.shape
     out = np.zeros((rows, N_DIRECTIONS, N_DIRECTIONS, cols), dtype=np.float32)
@@ -84,47 +84,6 @@ def slice_mdp(transitions: np.ndarray, leg_times_s: np.ndarray, goal, fail_value
         goal=tuple(goal),
         goal_value=0.0,
         fail_value=float(fail_value),
-        blocked=blocked,
-        objective="time",
-    )
-
-
-def track_time_mdp(
-    wind: WindField,
-    airspeed_mps: float,
-    goal,
-    *,
-    spread: float = 0.0,
-    fail_cost_s: float = 1e6,
-    blocked=None,
-    block_rows: int = 256,
-) -> GridMDP:
-    """Expected flight time in a steady wind with the track model above (γ = 1, values = −seconds).
-
-    Built ``block_rows`` rows at a time (each block with one halo row on either side, so every
-    leg's second half sees its neighbour's wind), straight into the final arrays: the temporaries
-    never exceed one block.
-    """
-    if int(block_rows) != block_rows or block_rows < 1:
-        raise InvalidParameterError(f"block_rows must be a positive integer, got {block_rows}")
-    rows, cols = wind.shape
-    transitions = np.empty((rows, N_DIRECTIONS, N_DIRECTIONS, cols), dtype=np.float32)
-    rewards = np.empty((rows, N_DIRECTIONS, cols))
-    for r0 in range(0, rows, int(block_rows)):
-        r1 = min(rows, r0 + int(block_rows))
-        h0, h1 = max(r0 - 1, 0), min(r1 + 1, rows)
-        block = WindField(wind.u_mps[h0:h1], wind.v_mps[h0:h1], cell_size_m=wind.cell_size_m)
-        p, tau = track_slice(block, airspeed_mps, spread)
-        inner = slice(r0 - h0, r0 - h0 + (r1 - r0))
-        transitions[r0:r1] = p[inner]
-        rewards[r0:r1] = expected_leg_rewards(p[inner], tau[inner])
-    return GridMDP(
-        transitions=transitions,
-        rewards=rewards,
-        discount=1.0,
-        goal=tuple(goal),
-        goal_value=0.0,
-        fail_value=-float(fail_cost_s),
         blocked=blocked,
         objective="time",
     )
