@@ -185,3 +185,16 @@ def test_compiled_reachability_matches_graph_search():
     )
     np.testing.assert_array_equal(got, ref)
     assert 1 < got.sum() < got.size  # some cells reach the goal, some do not
+
+
+@pytest.mark.parametrize("sigma_deg", [0.5, 20.0, 90.0])
+def test_compiled_heading_transitions_match_numpy_reference(sigma_deg):
+    from windpath.transitions import heading_transitions, heading_transitions_reference
+
+    wind = _random_wind(9, strength_mps=15.0)  # some cells stronger than the 12 m/s aircraft
+    fast = heading_transitions(wind.u_mps, wind.v_mps, 12.0, math.radians(sigma_deg))
+    ref = heading_transitions_reference(wind.u_mps, wind.v_mps, 12.0, math.radians(sigma_deg))
+    assert fast.dtype == np.float32 and fast.shape == ref.shape
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-6)
+    with pytest.raises(InvalidParameterError, match="sigma_omega"):
+        heading_transitions(wind.u_mps, wind.v_mps, 12.0, 0.0)

@@ -19,7 +19,7 @@ from scipy.special import ndtr
 from .angles import DIRECTION_BEARINGS_RAD, N_DIRECTIONS, bearing_rad, wrap_pi
 from .errors import InvalidParameterError
 
-__all__ = ["sector_masses", "heading_ground_bearings", "heading_transitions"]
+__all__ = ["sector_masses", "heading_ground_bearings", "heading_transitions", "heading_transitions_reference"]
 
 HALF_SECTOR_RAD = np.pi / N_DIRECTIONS
 
@@ -70,9 +70,27 @@ def heading_ground_bearings(u_mps, v_mps, airspeed_mps: float) -> tuple[np.ndarr
 def heading_transitions(u_mps: np.ndarray, v_mps: np.ndarray, airspeed_mps: float, sigma_omega_rad: float) -> np.ndarray:
     """Stencil of the paper's transitions, P[row, action, neighbour, col] (float32).
 
-    Built one row at a time directly in the solver's layout, so the temporary float64 arrays
-    never exceed one grid row.
+    Computed cell by cell by a compiled kernel straight into the solver's layout (no temporaries);
+    :func:`heading_transitions_reference` is the same in numpy.
     """
+    from .objectives.kernels import heading_rows  # lazy: the objectives package imports this module
+
+    sigma = float(sigma_omega_rad)
+    if not (np.isfinite(sigma) and sigma > 0):
+        raise InvalidParameterError("sigma_omega must be a positive, finite angle")
+    u = np.ascontiguousarray(u_mps, dtype=np.float64)
+    v = np.ascontiguousarray(v_mps, dtype=np.float64)
+    rows, cols = u.shape
+    out = np.empty((rows, N_DIRECTIONS, N_DIRECTIONS, cols), dtype=np.float32)
+    heading_rows(u, v, float(airspeed_mps), sigma, np.sin(DIRECTION_BEARINGS_RAD), np.cos(DIRECTION_BEARINGS_RAD),
+                 DIRECTION_BEARINGS_RAD, out)
+    return out
+
+
+def heading_transitions_reference(
+    u_mps: np.ndarray, v_mps: np.ndarray, airspeed_mps: float, sigma_omega_rad: float
+) -> np.ndarray:
+    """:func:`heading_transitions` in numpy, one grid row at a time (the reference it is tested against)."""
     rows, cols = np.shape(u_mps)
     out = np.empty((rows, N_DIRECTIONS, N_DIRECTIONS, cols), dtype=np.float32)
     for r in range(rows):

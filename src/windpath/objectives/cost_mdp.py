@@ -36,7 +36,7 @@ from ..angles import DIRECTION_BEARINGS_RAD, N_DIRECTIONS, NEIGHBOUR_OFFSETS
 from ..costs import neighbour_leg_times
 from ..errors import InvalidParameterError, UnreachableGoalError
 from ..mdp import GridMDP
-from ..transitions import heading_transitions, sector_masses
+from ..transitions import heading_transitions_reference, sector_masses
 from ..vehicle import Vehicle
 from ..wind import WindField
 from .uncertainty import (
@@ -116,7 +116,7 @@ def action_masses(
         if sigma_source == "wind":
             masses = derived_heading_transitions(wind, vehicle, airspeed_mps=airspeed_mps)
         else:
-            masses = heading_transitions(wind.u_mps, wind.v_mps, airspeed_mps, math.radians(sigma_omega_deg))
+            masses = heading_transitions_reference(wind.u_mps, wind.v_mps, airspeed_mps, math.radians(sigma_omega_deg))
         return masses.astype(np.float64), np.ones((rows, N_DIRECTIONS, cols), bool)
     legs = neighbour_leg_times(wind, airspeed_mps)
     offered = np.isfinite(legs)

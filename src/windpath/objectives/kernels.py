@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["TAIL_Z", "atan2_poly", "sector_masses_one", "leg_times", "leg_times_rows", "fill_cost_rows", "reachable_from_goal"]
+__all__ = ["TAIL_Z", "atan2_poly", "sector_masses_one", "heading_rows", "leg_times", "leg_times_rows", "fill_cost_rows", "reachable_from_goal"]
 
 #: beyond this many σ a normal tail holds < 1e-23: such sector edges are not evaluated
 TAIL_Z = 10.0
@@ -212,6 +212,20 @@ def sector_masses_one(mean, sigma, bearings, out):
         total += out[k]
     for k in range(8):
         out[k] /= total
+
+
+@njit(parallel=True, cache=True)
+def heading_rows(u, v, airspeed, sigma, te, tn, bearings, out):
+    """The paper's heading transitions (Eq. 9–12) into ``out`` (rows, 8, 8, cols) float32, as transitions.heading_transitions_reference."""
+    rows, cols = u.shape
+    for r in prange(rows):
+        mass = np.empty(8)
+        for c in range(cols):
+            for a in range(8):
+                mean = _bearing(airspeed * te[a] + u[r, c], airspeed * tn[a] + v[r, c])
+                sector_masses_one(mean, sigma, bearings, mass)
+                for k in range(8):
+                    out[r, a, k, c] = mass[k]
 
 
 @njit(parallel=True, cache=True)
