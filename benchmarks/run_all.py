@@ -20,6 +20,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
+import bench_build  # noqa: E402
 import end_to_end  # noqa: E402
 import gpu_sweep  # noqa: E402
 import sweep_bandwidth  # noqa: E402
@@ -88,6 +89,14 @@ def main(argv=None) -> str:
         ["grid", "algorithm", "full sweeps", "evaluation sweeps", "solve s", "converged", "max |ΔV| vs first (s)"],
         [[f"{r['n']}²", r["algorithm"], r["full_sweeps"], r["evaluation_sweeps"], r["solve_s"], r["converged"],
           r["max_abs_diff_vs_first_s"]] for r in rows],
+    ))
+    parts += ["", "## Building the time-objective MDP: compiled kernels against the numpy reference", "",
+              "Each in a fresh process; cold = first build (loads the kernels from numba's cache), warm = a second one.", ""]
+    rows = bench_build.main(["--sizes", *map(str, e2e_sizes), "--reference-sizes", str(min(e2e_sizes))])
+    parts.append(_table(
+        ["grid", "builder", "cold s", "warm s", "MDP MB", "peak RSS MB", "peak above start MB"],
+        [[f"{r['n']}²", r["builder"], r.get("cold_s", r.get("error", "-")), r.get("warm_s") or "-", r.get("mdp_mb", "-"),
+          r.get("peak_rss_mb", "-"), r.get("peak_extra_mb", "-")] for r in rows],
     ))
     parts += ["", "## End-to-end time-objective plan (build, solve, path) and peak memory", ""]
     rows = end_to_end.main(["--sizes", *map(str, e2e_sizes)])
