@@ -274,10 +274,8 @@ def build_cost_mdp(
     rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols))
     u = np.ascontiguousarray(wind.u_mps, dtype=np.float64)
     v = np.ascontiguousarray(wind.v_mps, dtype=np.float64)
-    speed = np.ascontiguousarray(wind.speed_mps)
-    direction = np.ascontiguousarray(np.radians(wind.direction_deg))
     sigma_speed = np.ascontiguousarray(wind.sigma_speed_mps, dtype=np.float64)
-    sigma_direction = np.ascontiguousarray(np.radians(wind.sigma_direction_deg))
+    sigma_direction_deg = np.ascontiguousarray(wind.sigma_direction_deg, dtype=np.float64)
     te, tn = np.sin(DIRECTION_BEARINGS_RAD), np.cos(DIRECTION_BEARINGS_RAD)
     d_row = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0])
     d_col = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1])
@@ -298,7 +296,7 @@ def build_cost_mdp(
                 sigma_source == "wind",
                 math.radians(sigma_omega_deg),
                 float(SIGMA_FLOOR_RAD),
-                u, v, speed, direction, sigma_speed, sigma_direction,
+                u, v, sigma_speed, sigma_direction_deg,
                 r0, float(speed_i), te, tn, DIRECTION_BEARINGS_RAD, QUADRATURE_NODES,
                 np.outer(QUADRATURE_WEIGHTS, QUADRATURE_WEIGHTS).ravel(),
                 MIN_FLYABLE_MASS, block_times, np.ascontiguousarray(cost),

@@ -27,6 +27,8 @@ TAIL_Z = 10.0
 _TWO_PI = 2.0 * math.pi
 _HALF_SECTOR = math.pi / 8.0
 _SQRT_HALF = math.sqrt(0.5)
+_DEG_PER_RAD = 180.0 / math.pi  # numpy's degrees() and radians() factors
+_RAD_PER_DEG = math.pi / 180.0
 
 
 @njit(cache=True, inline="always")
@@ -236,10 +238,8 @@ def fill_cost_rows(
     floor,
     u,
     v,
-    speed,
-    direction,
     sigma_speed,
-    sigma_direction,
+    sigma_direction_deg,
     r0,
     airspeed,
     te,
@@ -255,8 +255,8 @@ def fill_cost_rows(
 ):
     """Transitions (nb, 8, 8, cols) float32 and rewards (nb, 8, cols) of rows r0..r0+nb at one airspeed.
 
-    ``u, v, speed, direction, sigma_speed, sigma_direction``: whole-grid (rows, cols) float64
-    (direction and σ_direction in radians); ``times``/``cost``: (nb, 8, cols) leg times and leg
+    ``u, v, sigma_speed, sigma_direction_deg``: the whole grid's (rows, cols) wind, as in
+    :class:`~windpath.wind.WindField`; ``times``/``cost``: (nb, 8, cols) leg times and leg
     costs of the block (inf where unflyable).  ``heading_model``: the paper's model (hold heading
     a and drift) instead of the track model; ``sigma_from_wind``: σ_ω from the wind's σ by the
     quadrature (with ``floor``; ``weights2`` the (n²,) product weights), else ``sigma_fixed``.  An action with flyable mass not above
@@ -272,17 +272,21 @@ def fill_cost_rows(
         py = np.empty(n * n)
         mass = np.empty(8)
         for c in range(cols):
+            # the wind's speed and direction exactly as WindField.speed_mps / radians(direction_deg)
+            speed = math.hypot(u[r, c], v[r, c])
+            direction = (_bearing(u[r, c], v[r, c]) * _DEG_PER_RAD) * _RAD_PER_DEG
             if sigma_from_wind:
+                s_dir = sigma_direction_deg[r, c] * _RAD_PER_DEG
                 for j in range(n):
-                    d = direction[r, c] + sigma_direction[r, c] * nodes[j]
+                    d = direction + s_dir * nodes[j]
                     sin_dir[j] = math.sin(d)
                     cos_dir[j] = math.cos(d)
                 for q in range(n * n):  # point q = (speed node q // n, direction node q % n)
-                    s = speed[r, c] + sigma_speed[r, c] * nodes[q // n]
+                    s = speed + sigma_speed[r, c] * nodes[q // n]
                     px[q] = s * sin_dir[q % n]
                     py[q] = s * cos_dir[q % n]
-            wx = speed[r, c] * math.sin(direction[r, c])
-            wy = speed[r, c] * math.cos(direction[r, c])
+            wx = speed * math.sin(direction)
+            wy = speed * math.cos(direction)
             for a in range(8):
                 offered = True
                 holdable = True
