@@ -21,6 +21,11 @@ is kept and ends the flight at the fail value (:mod:`windpath.mdp`).
 
 Cells from which no sequence of offered actions can reach the goal get no action at all, so their
 value is the fail value and value iteration with γ = 1 cannot run away on them.
+
+:func:`build_cost_mdp` computes all this a block of rows at a time with the compiled kernels of
+:mod:`windpath.objectives.kernels`, straight into the final arrays; :func:`build_cost_mdp_reference`
+and the numpy functions it calls are the same model over the whole grid at once, kept as the
+reference the compiled builder is tested against.
 """
 
 from __future__ import annotations

@@ -20,6 +20,9 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..angles import DIRECTION_BEARINGS_RAD, NEIGHBOUR_OFFSETS
+from ..costs import leg_lengths_m
+
 __all__ = ["TAIL_Z", "atan2_poly", "sector_masses_one", "heading_rows", "leg_times", "leg_times_rows", "fill_cost_rows", "reachable_from_goal"]
 
 #: beyond this many σ a normal tail holds < 1e-23: such sector edges are not evaluated
@@ -71,9 +74,6 @@ def leg_times(wind, airspeed_mps: float, r0: int = 0, r1: int | None = None, out
     Legs of the block's edge rows read their neighbours' wind from the whole field, so blocks fit
     together exactly.  ``out``, when given, receives the result.
     """
-    from ..angles import DIRECTION_BEARINGS_RAD, NEIGHBOUR_OFFSETS
-    from ..costs import leg_lengths_m
-
     rows, cols = wind.shape
     r1 = rows if r1 is None else r1
     if out is None:
