@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import time
@@ -56,7 +55,9 @@ def run_one(n: int, builder: str) -> dict:
         start = time.perf_counter()
         mdp = build()
         warm_s = time.perf_counter() - start
-    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    from problems import peak_rss_mb
+
+    peak_mb = peak_rss_mb()
     return {
         "n": n,
         "builder": builder,

@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import time
@@ -26,7 +25,9 @@ LARGE_SIZE = 4096
 
 
 def _peak_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # Linux reports KiB
+    from problems import peak_rss_mb
+
+    return peak_rss_mb()
 
 
 def run_one(n: int, method: str) -> dict:

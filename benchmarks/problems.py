@@ -51,3 +51,21 @@ def best_of(fn, repeats: int, *args) -> float:
         fn(*args)
         best = min(best, time.perf_counter() - start)
     return best
+
+
+def peak_rss_mb() -> float:
+    """This process's peak resident memory, MB.
+
+    Linux's ``ru_maxrss`` survives ``fork`` + ``exec``, so a child started by a large parent reports
+    at least the parent's peak; ``VmHWM`` in /proc belongs to the process's own address space.
+    """
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024  # kB
+    except OSError:
+        pass
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024

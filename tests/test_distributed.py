@@ -96,5 +96,7 @@ def test_bad_batches_are_reported():
     with pytest.raises(InvalidParameterError, match="scheduler must be"):
         plan_many([], scheduler=3.5)
     scenario = get_scenario("paper-case1")
+    with pytest.raises(InvalidParameterError, match="unknown objective 'warp'"):
+        plan_problem(PlanningProblem(scenario.wind, Vehicle(), scenario.start, scenario.goal, objective="warp"))
     with pytest.raises(InvalidParameterError, match="no MDP builder"):
-        plan_problem(PlanningProblem(scenario.wind, Vehicle(), scenario.start, scenario.goal, objective="time"))
+        plan_problem(PlanningProblem(scenario.wind, Vehicle(), scenario.start, scenario.goal, objective=3.5))

@@ -1,49 +1,19 @@
 """Comparing planners on one problem, and the overlay figure."""
 
 import math
-import sys
-import types
 
 import numpy as np
 import pytest
 
-from windpath.angles import N_DIRECTIONS
 from windpath.baselines import shortest_path
-from windpath.costs import neighbour_leg_times
 from windpath.errors import InvalidParameterError
-from windpath.mdp import GridMDP
-from windpath.planners import PLANNERS, compare_planners
+from windpath.planners import compare_planners
 from windpath.plots.planners import save_planners_figure
 from windpath.simulation import SimulationSettings
 from windpath.vehicle import Vehicle
 from windpath.wind import WindField
 
 FAST = SimulationSettings(dt_s=1.0, keep_trajectories=1)
-
-
-def _deterministic_time_mdp(wind, vehicle, goal, objective=None, blocked=None):
-    """A stand-in time objective: action k enters neighbour k surely, at the cost of the leg time."""
-    rows, cols = wind.shape
-    t = neighbour_leg_times(wind, vehicle.airspeed_mps)
-    transitions = np.zeros((rows, N_DIRECTIONS, N_DIRECTIONS, cols), np.float32)
-    for k in range(N_DIRECTIONS):
-        transitions[:, k, k, :] = 1.0
-    return GridMDP(
-        transitions, -t, 1.0, tuple(goal), 0.0, -1e6, blocked, "time", np.full(N_DIRECTIONS, vehicle.airspeed_mps)
-    )
-
-
-@pytest.fixture
-def time_objective_installed(monkeypatch):
-    module = types.ModuleType("windpath.objectives.time")
-    module.build_time_mdp = _deterministic_time_mdp
-    monkeypatch.setitem(sys.modules, "windpath.objectives.time", module)
-
-
-@pytest.fixture
-def objectives_missing(monkeypatch):
-    for name in ("windpath.objectives.time", "windpath.objectives.energy"):
-        monkeypatch.setitem(sys.modules, name, None)  # importing it raises ImportError
 
 
 def _problem():
@@ -53,20 +23,9 @@ def _problem():
     return WindField.from_speed_direction(speed, direction, 0.5, 5.0), Vehicle(), (1, 1), (6, 6)
 
 
-def test_missing_objectives_are_skipped_with_a_note(objectives_missing):
+def test_time_mdp_in_a_wind_without_spread_finds_the_shortest_path_cost():
     wind, vehicle, start, goal = _problem()
-    results = compare_planners(wind, vehicle, start, goal, n_flights=5, rng=np.random.default_rng(0), settings=FAST)
-    assert list(results) == list(PLANNERS)
-    for name in ("time_mdp", "energy_mdp"):
-        assert results[name].skipped and "not available" in results[name].note and results[name].mc is None
-    for name in ("straight_line", "paper_mdp", "shortest_path"):
-        r = results[name]
-        assert not r.skipped and r.mc is not None and r.mc.n_flights == 5
-        assert 0.0 <= r.mc_arrival_probability <= 1.0
-
-
-def test_deterministic_time_mdp_finds_the_shortest_path_cost(time_objective_installed):
-    wind, vehicle, start, goal = _problem()
+    wind = wind.with_sigma(0.0, 0.0)  # the track model is then deterministic
     results = compare_planners(
         wind,
         vehicle,
@@ -89,7 +48,7 @@ def test_deterministic_time_mdp_finds_the_shortest_path_cost(time_objective_inst
         assert r.mc_mean_energy_wh == pytest.approx(vehicle.energy_wh(r.mc_mean_time_s), rel=1e-9)
 
 
-def test_in_still_air_every_path_is_at_least_the_straight_line(objectives_missing):
+def test_in_still_air_every_path_is_at_least_the_straight_line():
     wind = WindField.uniform((6, 9), 0.0, 0.0)
     results = compare_planners(
         wind,
@@ -114,7 +73,7 @@ def test_unknown_planner_is_refused():
         compare_planners(wind, vehicle, start, goal, planners=("a_star",), n_flights=1, rng=np.random.default_rng(0))
 
 
-def test_figure_is_written_as_a_non_empty_png(tmp_path, objectives_missing):
+def test_figure_is_written_as_a_non_empty_png(tmp_path):
     wind, vehicle, start, goal = _problem()
     blocked = np.zeros(wind.shape, bool)
     blocked[3, 3] = True

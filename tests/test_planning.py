@@ -11,7 +11,7 @@ from windpath.errors import InvalidParameterError, OutputError, UnreachableGoalE
 from windpath.evaluation import time_along_polyline
 from windpath.objectives.paper import PaperObjective, build_paper_mdp
 from windpath.paths import most_likely_path, path_is_connected
-from windpath.planning import OUTPUT_FILES, objective_builder, plan_mission, write_plan_outputs
+from windpath.planning import OUTPUT_FILES, plan_mission, write_plan_outputs
 from windpath.solvers import value_iteration
 from windpath.wind import WindField
 
@@ -143,10 +143,8 @@ def test_headwind_too_strong_to_beat_is_unreachable():
 
 def test_unknown_objective_is_a_clear_error():
     mission = standin_mission(objective="no_such_objective")
-    with pytest.raises(InvalidParameterError, match="not available.*paper"):
+    with pytest.raises(InvalidParameterError, match="unknown objective 'no_such_objective'.*paper"):
         plan_mission(mission)
-    with pytest.raises(InvalidParameterError):
-        objective_builder("../paper")
 
 
 def test_bad_planner_setting_raises_our_error():

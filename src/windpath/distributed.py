@@ -24,10 +24,7 @@ from typing import Any, Callable, Iterator, Sequence
 import numpy as np
 
 from .errors import InvalidParameterError
-from .mdp import GridMDP
-from .objectives.energy import EnergyObjective, build_energy_mdp
-from .objectives.paper import PaperObjective, build_paper_mdp
-from .objectives.time import TimeObjective, build_time_mdp
+from .objectives import build_mdp
 from .paths import GridPath, most_likely_path
 from .robust import visit_counts
 from .scenarios import CASE3_ZETAS
@@ -46,22 +43,6 @@ __all__ = [
     "map_tasks",
     "monte_carlo",
 ]
-
-
-def build_mdp(wind: WindField, vehicle: Vehicle, goal, objective: Any = None, blocked=None) -> GridMDP:
-    """The MDP of ``objective`` (PaperObjective — the default —, TimeObjective or EnergyObjective)."""
-    objective = PaperObjective() if objective is None else objective
-    for settings, builder in (
-        (PaperObjective, build_paper_mdp),
-        (TimeObjective, build_time_mdp),
-        (EnergyObjective, build_energy_mdp),
-    ):
-        if isinstance(objective, settings):
-            return builder(wind, vehicle, tuple(goal), objective, blocked)
-    raise InvalidParameterError(
-        f"no MDP builder for objective settings of type {type(objective).__name__}; "
-        "use PaperObjective, TimeObjective or EnergyObjective"
-    )
 
 
 @dataclass(frozen=True)

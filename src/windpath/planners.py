@@ -17,14 +17,13 @@ evaluation (:mod:`windpath.evaluation`) along the grid path, ``smoothed_time_s``
 one.  The Monte-Carlo flights fly what the planner really hands the aircraft: the policy for an MDP
 (re-decided in every cell), the smoothed polyline for a path planner.
 
-An objective whose module is not installed is skipped with a note (the result has
+A planner that cannot run (no route for the shortest path) is skipped with a note (the result has
 ``skipped=True``), so a comparison runs with whatever planners exist.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import importlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +31,7 @@ import numpy as np
 from .baselines import shortest_path
 from .errors import InvalidParameterError, UnreachableGoalError
 from .evaluation import time_along_cells, time_along_polyline
-from .objectives.paper import PaperObjective
+from .objectives import build_mdp
 from .paths import most_likely_path
 from .simulation import FlightResults, PathPilot, PolicyPilot, SimulationSettings, simulate_flights
 from .simulation import rehearsed_aim_pilot
@@ -46,11 +45,8 @@ __all__ = ["PLANNERS", "PlannerResult", "compare_planners"]
 PLANNERS = ("straight_line", "paper_mdp", "time_mdp", "energy_mdp", "shortest_path")
 
 # planner name -> (module, builder) of its MDP
-_MDP_BUILDERS = {
-    "paper_mdp": ("windpath.objectives.paper", "build_paper_mdp"),
-    "time_mdp": ("windpath.objectives.time", "build_time_mdp"),
-    "energy_mdp": ("windpath.objectives.energy", "build_energy_mdp"),
-}
+#: the MDP planners and their objectives (in windpath.objectives.OBJECTIVES)
+_MDP_OBJECTIVES = {"paper_mdp": "paper", "time_mdp": "time", "energy_mdp": "energy"}
 
 
 @dataclass(frozen=True)
@@ -228,18 +224,7 @@ def compare_planners(
             base = _result(name, wind, vehicle, best.cells, True, best.leg_airspeeds_mps, blocked, None)
             results[name] = dataclasses.replace(base, mc=fly(PathPilot(base.points_m), child))
         else:
-            module_name, builder_name = _MDP_BUILDERS[name]
-            try:
-                builder = getattr(importlib.import_module(module_name), builder_name)
-            except ImportError as error:
-                results[name] = _skipped(name, start, f"{module_name} is not available ({error}); planner skipped")
-                continue
-            kwargs = {"blocked": blocked}
-            if name in objectives:
-                kwargs["objective"] = objectives[name]
-            elif name == "paper_mdp":
-                kwargs["objective"] = PaperObjective()
-            mdp = builder(wind, vehicle, goal, **kwargs)
+            mdp = build_mdp(wind, vehicle, goal, objectives.get(name, _MDP_OBJECTIVES[name]), blocked)
             solution = value_iteration(mdp, tolerance=solver_tolerance)
             path = most_likely_path(mdp, solution, start)
             speeds = mdp.action_speeds_mps[path.actions] if len(path.actions) else None

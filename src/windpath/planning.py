@@ -12,19 +12,16 @@ What the pipeline reads from the mission:
     (and any other field of the objective's settings class, under the same name).  An optional
     ``altitude_m`` (above home) sets the flight altitude, default :data:`DEFAULT_ALTITUDE_M`.
 
-The objective ``NAME`` is found at run time: module ``windpath.objectives.NAME`` with a
-``build_NAME_mdp(wind, vehicle, goal, objective, blocked)`` function and, when present, a settings
-dataclass ``NAMEObjective`` (``PaperObjective``, ``TimeObjective``, ...) filled field by field
-from the planner settings of the same names; its ``discount`` comes from the planner's
-``discount`` (else ``gamma``).
+The objective is looked up by name in :data:`windpath.objectives.OBJECTIVES`; its settings class
+(``PaperObjective``, ``TimeObjective``, ``EnergyObjective``) is filled field by field from the
+planner settings of the same names; its ``discount`` comes from the planner's ``discount`` (else
+``gamma``).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import math
-import pkgutil
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -35,6 +32,7 @@ from .errors import InvalidParameterError, UnreachableGoalError, WindpathError
 from .evaluation import PathTiming, efficiency_pct, straight_line, time_along_polyline
 from .mdp import GridMDP
 from .outputs.plan_files import OUTPUT_FILES, write_plan_outputs  # the second step, with the formats
+from .objectives import build_mdp, objective_settings_class
 from .objectives.energy import require_battery
 from .paths import GridPath, most_likely_path
 from .progress import NullProgress
@@ -45,8 +43,6 @@ __all__ = [
     "MissionPlan",
     "plan_mission",
     "write_plan_outputs",
-    "objective_builder",
-    "available_objectives",
     "DEFAULT_ALTITUDE_M",
     "OUTPUT_FILES",
 ]
@@ -125,45 +121,14 @@ class MissionPlan:
 
 
 # ---- objectives ------------------------------------------------------------------------------
-def available_objectives() -> list[str]:
-    """Names of the objective modules installed under ``windpath.objectives``."""
-    import windpath.objectives as pkg
-
-    names = []
-    for info in pkgutil.iter_modules(pkg.__path__):
-        module = importlib.import_module(f"windpath.objectives.{info.name}")
-        if callable(getattr(module, f"build_{info.name}_mdp", None)):
-            names.append(info.name)
-    return sorted(names)
-
-
-def objective_builder(name: str):
-    """(build_NAME_mdp, NAMEObjective or None) of the objective called ``name``."""
-    if not isinstance(name, str) or not name.isidentifier() or name.startswith("_"):
-        raise InvalidParameterError(f"objective must be a name such as 'paper', got {name!r}")
-    module_name = f"windpath.objectives.{name}"
-    try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as err:
-        if err.name != module_name:
-            raise
-        raise InvalidParameterError(
-            f"objective {name!r} is not available in this windpath; choose one of: {', '.join(available_objectives())}"
-        ) from None
-    build = getattr(module, f"build_{name}_mdp", None)
-    if not callable(build):
-        raise InvalidParameterError(f"objective {name!r} has no build_{name}_mdp function; it cannot be planned for")
-    settings_cls = getattr(module, f"{name.capitalize()}Objective", None)
-    return build, settings_cls if dataclasses.is_dataclass(settings_cls) else None
-
-
 def _planner(mission):
     return getattr(mission, "planner", None) or mission
 
 
 def _objective_settings(settings_cls, planner):
+    """The objective's settings, filled field by field from the planner settings of the same names."""
     given = getattr(planner, "objective_settings", None)
-    if given is not None or settings_cls is None:
+    if given is not None:
         return given
     kwargs = {}
     for f in dataclasses.fields(settings_cls):
@@ -177,14 +142,9 @@ def _objective_settings(settings_cls, planner):
 
 def _build_mdp(mission, planner) -> tuple[GridMDP, str, Any]:
     name = getattr(planner, "objective", None) or "paper"
-    build, settings_cls = objective_builder(name)
-    settings = _objective_settings(settings_cls, planner)
+    settings = _objective_settings(objective_settings_class(name), planner)
     goal = tuple(int(v) for v in mission.goal_cell)
-    if settings is None:
-        mdp = build(mission.wind, mission.vehicle, goal, blocked=mission.blocked)
-    else:
-        mdp = build(mission.wind, mission.vehicle, goal, settings, mission.blocked)
-    return mdp, name, settings
+    return build_mdp(mission.wind, mission.vehicle, goal, settings, mission.blocked), name, settings
 
 
 # ---- the pipeline ----------------------------------------------------------------------------
