@@ -16,9 +16,9 @@ import time
 import numpy as np
 
 from ..mdp import GridMDP
-from .kernels import bellman_sweep, gauss_seidel_sweep, load_kernels
+from .kernels import gauss_seidel_sweep, load_kernels
 from . import shortest_path
-from .result import Solution
+from .result import Solution, greedy_solution
 from .start import padded_values, start_values
 from .value_iteration import check_stopping
 
@@ -60,14 +60,7 @@ def gauss_seidel(
         iterations += 1
         if residual <= tolerance:
             break
-    bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad.copy(), policy)
-    return Solution(
-        values=vpad[1:-1, 1:-1].copy(),
-        policy=policy,
-        iterations=iterations,
-        residual=float(residual),
-        converged=bool(residual <= tolerance),
-        tolerance=float(tolerance),
-        solve_s=time.perf_counter() - started,
-        method="gauss_seidel",
+    return greedy_solution(
+        mdp, rewards, vpad, policy, iterations=iterations, residual=residual, tolerance=tolerance,
+        started=started, method="gauss_seidel",
     )

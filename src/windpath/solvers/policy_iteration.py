@@ -20,7 +20,7 @@ from ..mdp import GridMDP
 from .gauss_seidel import SWEEP_ORDERS
 from .kernels import bellman_sweep, gauss_seidel_sweep, load_kernels, policy_stencil
 from . import shortest_path
-from .result import Solution
+from .result import Solution, greedy_solution
 from .start import padded_values, start_values
 from .value_iteration import check_stopping
 
@@ -93,16 +93,7 @@ def policy_iteration(
             )
             if change <= tolerance:
                 break
-    # make the policy greedy with respect to the values returned
-    bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad.copy(), policy)
-    return Solution(
-        values=vpad[1:-1, 1:-1].copy(),
-        policy=policy,
-        iterations=iterations,
-        residual=float(residual),
-        converged=bool(residual <= tolerance),
-        tolerance=float(tolerance),
-        solve_s=time.perf_counter() - started,
-        method="policy_iteration",
-        evaluation_sweeps=n_eval,
+    return greedy_solution(
+        mdp, rewards, vpad, policy, iterations=iterations, residual=residual, tolerance=tolerance,
+        started=started, method="policy_iteration", evaluation_sweeps=n_eval,
     )

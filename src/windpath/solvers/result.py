@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Solution"]
+__all__ = ["Solution", "greedy_solution"]
 
 
 @dataclass(frozen=True)
@@ -38,3 +39,29 @@ class Solution:
     method: str = "value_iteration"
     evaluation_sweeps: int = 0
     backend: str = "numba"
+
+
+def greedy_solution(
+    mdp, rewards: np.ndarray, vpad: np.ndarray, policy: np.ndarray, *, iterations: int, residual: float,
+    tolerance: float, started: float, method: str, evaluation_sweeps: int = 0,
+) -> Solution:
+    """The :class:`Solution` of padded values ``vpad``, its ``policy`` made greedy for them (Eq. 16).
+
+    ``started`` is the ``time.perf_counter()`` reading when the solve began.
+    """
+    from .kernels import bellman_sweep
+
+    bellman_sweep(
+        mdp.transitions, rewards, vpad, mdp.discount, mdp.terminal_mask(), mdp.fail_value, vpad.copy(), policy
+    )
+    return Solution(
+        values=vpad[1:-1, 1:-1].copy(),
+        policy=policy,
+        iterations=iterations,
+        residual=float(residual),
+        converged=bool(residual <= tolerance),
+        tolerance=float(tolerance),
+        solve_s=time.perf_counter() - started,
+        method=method,
+        evaluation_sweeps=evaluation_sweeps,
+    )
