@@ -81,6 +81,8 @@ def case_to_dict(result: CaseResult) -> dict:
                 "visit_counts": rb.visit_counts.tolist(),
                 "robust_path": rb.robust.as_list(),
                 "robust_path_time_s": _num(result.robust_timing.time_s) if result.robust_timing else None,
+                "robust_path_distance_m": _num(result.robust_timing.distance_m) if result.robust_timing else None,
+                "robust_path_energy_wh": _num(result.robust_timing.energy_wh) if result.robust_timing else None,
                 "robust_path_efficiency_pct": _num(
                     (straight.time_s - result.robust_timing.time_s) / straight.time_s * 100
                 )
@@ -180,7 +182,11 @@ def case_markdown(record: dict, figures: dict[str, str]) -> str:
         f"| straight line | {_fmt(record['straight_line_time_s'])} | {_fmt(record['straight_line_distance_m'] / 1000, digits=2)} | {_fmt(record['straight_line_energy_wh'], digits=2)} |",
     ]
     if "robust_path" in record:
-        lines.append(f"| robust path | {_fmt(record['robust_path_time_s'])} | | |")
+        distance = record["robust_path_distance_m"]
+        lines.append(
+            f"| robust path | {_fmt(record['robust_path_time_s'])} | {_fmt(distance and distance / 1000, digits=2)} "
+            f"| {_fmt(record['robust_path_energy_wh'], digits=2)} |"
+        )
     lines += [
         "",
         f"Efficiency (Eq. 17): **{_fmt(record['efficiency_pct'], ' %', 2)}**. "
