@@ -18,8 +18,8 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from windpath.io import load_wind
-from windpath.mission import load_mission
+from windpath.inputs.mission import load_mission
+from windpath.inputs.windfile import load_wind
 
 
 def write_global(path: Path, members: int, steps: int, seed: int = 0) -> None:

@@ -8,11 +8,16 @@ from __future__ import annotations
 import sys
 import time
 
-from windpath.heading_mdp import build_heading_mdp, heading_value_iteration
-from windpath.objectives import EnergyObjective, TimeObjective, build_energy_mdp, build_time_mdp
-from windpath.presets import get_preset
-from windpath.scenarios import paper_case2_wind
+from windpath.objectives import (
+    EnergyObjective,
+    TimeObjective,
+    build_energy_mdp,
+    build_time_mdp,
+)
+from windpath.objectives.heading import build_heading_mdp, heading_value_iteration
 from windpath.solvers import value_iteration
+from windpath.vehicle.presets import get_preset
+from windpath.wind.scenarios import paper_case2_wind
 
 
 def _timed(label, fn):

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from windpath.evaluation import straight_line
+from windpath.evaluation.timing import straight_line
 from windpath.objectives import (
     EnergyObjective,
     TimeObjective,
@@ -24,9 +24,9 @@ from windpath.objectives import (
     build_time_mdp,
     evaluate_policy,
 )
-from windpath.presets import get_preset
-from windpath.scenarios import get_scenario
 from windpath.solvers import value_iteration
+from windpath.vehicle.presets import get_preset
+from windpath.wind.scenarios import get_scenario
 
 SPEEDS = (13.0, 15.5, 18.0, 20.5, 23.0, 25.5, 28.0)
 CRUISE_INDEX = SPEEDS.index(18.0)

@@ -1,7 +1,7 @@
 """A time-objective plan end to end — wind, MDP build, solve, path — with its peak memory.
 
 The MDP is :func:`windpath.objectives.time.build_time_mdp` (defaults), solved by policy iteration,
-and the path is :func:`windpath.paths.most_likely_path`.  Each size runs in a fresh process so
+and the path is :func:`windpath.paths.walk.most_likely_path`.  Each size runs in a fresh process so
 that its peak resident memory (``ru_maxrss``) is its own; the peak is read after the build and
 at the end.
 
@@ -32,10 +32,10 @@ def _peak_mb() -> float:
 
 def run_one(n: int, method: str) -> dict:
     started = time.perf_counter()
-    from windpath.paths import most_likely_path
-    from windpath.solvers import solve
-
     from problems import TIME_OBJECTIVE_NAME, scenario, time_mdp, timed
+
+    from windpath.paths.walk import most_likely_path
+    from windpath.solvers import solve
 
     import_s = time.perf_counter() - started
     sc, wind_s = timed(scenario, n)

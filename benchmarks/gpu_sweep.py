@@ -12,15 +12,14 @@ import argparse
 import json
 
 import numpy as np
-
-from windpath.backends import jax_available
-from windpath.solvers import value_iteration
-
 from problems import paper_mdp, scenario
+
+from windpath.solvers import value_iteration
+from windpath.solvers.backends import jax_available
 
 
 def measure(n: int, sweeps: int = 50) -> dict:
-    from windpath.backends.jax_backend import device_name
+    from windpath.solvers.backends.jax_backend import device_name
 
     sc = scenario(n)
     mdp = paper_mdp(sc.wind, sc.goal)

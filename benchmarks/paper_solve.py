@@ -13,10 +13,10 @@ import os
 import time
 
 from windpath.objectives import PaperObjective, build_paper_mdp
-from windpath.paths import most_likely_path
-from windpath.scenarios import get_scenario
+from windpath.paths.walk import most_likely_path
 from windpath.solvers import value_iteration
-from windpath.vehicle import PAPER_VEHICLE
+from windpath.vehicle.model import PAPER_VEHICLE
+from windpath.wind.scenarios import get_scenario
 
 
 def plan(size: int) -> dict:

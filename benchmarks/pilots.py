@@ -13,15 +13,19 @@ import argparse
 
 import numpy as np
 
-from windpath.baselines import shortest_path
+from windpath.evaluation.simulation import (
+    PathPilot,
+    PolicyPilot,
+    rehearsed_aim_pilot,
+    simulate_flights,
+)
 from windpath.objectives import PaperObjective, build_paper_mdp
 from windpath.objectives.time import build_time_mdp
-from windpath.scenarios import get_scenario
-from windpath.simulation import PathPilot, PolicyPilot, simulate_flights
-from windpath.simulation import rehearsed_aim_pilot
-from windpath.smoothing import smooth_path
+from windpath.paths.baselines import shortest_path
+from windpath.paths.smoothing import smooth_path
 from windpath.solvers import value_iteration
-from windpath.vehicle import PAPER_VEHICLE
+from windpath.vehicle.model import PAPER_VEHICLE
+from windpath.wind.scenarios import get_scenario
 
 
 def pilots(sc):

@@ -11,8 +11,8 @@ import time
 
 from windpath.objectives import PaperObjective, build_paper_mdp
 from windpath.objectives.time import build_time_mdp
-from windpath.scenarios import get_scenario
-from windpath.vehicle import Vehicle
+from windpath.vehicle.model import Vehicle
+from windpath.wind.scenarios import get_scenario
 
 VEHICLE = Vehicle()
 

@@ -12,13 +12,18 @@ import time
 
 import numpy as np
 
-from windpath.baselines import shortest_path
+from windpath.evaluation.simulation import (
+    PathPilot,
+    PolicyPilot,
+    SimulationSettings,
+    simulate_flights,
+)
 from windpath.objectives.paper import build_paper_mdp
-from windpath.scenarios import get_scenario
-from windpath.simulation import PathPilot, PolicyPilot, SimulationSettings, simulate_flights
-from windpath.smoothing import smooth_path
+from windpath.paths.baselines import shortest_path
+from windpath.paths.smoothing import smooth_path
 from windpath.solvers import value_iteration
-from windpath.vehicle import Vehicle
+from windpath.vehicle.model import Vehicle
+from windpath.wind.scenarios import get_scenario
 
 SIZES = (100, 1000, 10000)
 

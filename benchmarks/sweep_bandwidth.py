@@ -14,11 +14,10 @@ import argparse
 import json
 
 import numpy as np
+from problems import best_of, paper_mdp, scenario
 
 from windpath.solvers.kernels import bellman_sweep, stream_sum
 from windpath.solvers.start import initial_values, padded_values
-
-from problems import best_of, paper_mdp, scenario
 
 
 def measure(n: int, repeats: int = 20) -> dict:

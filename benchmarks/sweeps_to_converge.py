@@ -9,10 +9,9 @@ import argparse
 import json
 
 import numpy as np
+from problems import scenario, time_mdp
 
 from windpath.solvers import solve
-
-from problems import scenario, time_mdp
 
 #: (label, method, keywords); value iteration from zero is the reference
 ALGORITHMS = [

@@ -15,11 +15,10 @@ import time
 import warnings
 
 import numpy as np
-
-from windpath.mdp import to_sparse
-from windpath.solvers import value_iteration
-
 from problems import paper_mdp, scenario
+
+from windpath.mdp.grid import to_sparse
+from windpath.solvers import value_iteration
 
 
 def measure(n: int, sweeps: int = 100, repeats: int = 3) -> dict:

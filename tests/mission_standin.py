@@ -1,4 +1,4 @@
-"""A stand-in for ``windpath.mission.Mission`` (the loader is built separately): the same
+"""A stand-in for ``windpath.inputs.mission.Mission`` (the loader is built separately): the same
 attribute names, on the paper's Case 1 field placed near Brisbane by a local tangent-plane grid."""
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from shapely.geometry import Polygon
 
-from windpath.scenarios import get_scenario
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.wind.scenarios import get_scenario
 
 EARTH_RADIUS_M = 6_371_008.8
 

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from windpath.angles import NEIGHBOUR_OFFSETS
-from windpath.baselines import shortest_path, straight_line
 from windpath.errors import InvalidParameterError, UnreachableGoalError
-from windpath.evaluation import time_along_cells
-from windpath.paths import path_is_connected
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.evaluation.timing import time_along_cells
+from windpath.paths.baselines import shortest_path, straight_line
+from windpath.paths.walk import path_is_connected
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
 
 
 def _bellman_ford(wind, vehicle, start, goal, blocked, edge_cost):

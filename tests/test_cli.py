@@ -5,7 +5,7 @@ import warnings
 import numpy as np
 import pytest
 
-from windpath.export import read_mdp_npz
+from windpath.outputs.mdp_export import read_mdp_npz
 
 
 def test_paper_writes_report_and_figures_for_all_three_cases(run_cli, tmp_path):
@@ -35,7 +35,7 @@ def test_paper_writes_report_and_figures_for_all_three_cases(run_cli, tmp_path):
 
 
 def test_case2_goes_around_the_reversed_wind(run_cli, tmp_path):
-    from windpath.scenarios import REVERSED_RADIUS_CELLS
+    from windpath.wind.scenarios import REVERSED_RADIUS_CELLS
 
     code, _, err = run_cli("run", "paper-case2", "--out", tmp_path)
     assert code == 0, err

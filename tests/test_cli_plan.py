@@ -8,8 +8,8 @@ import sys
 import types
 
 import pytest
-
 from mission_standin import standin_mission
+
 from windpath.errors import DataError
 
 
@@ -25,12 +25,12 @@ def _fake_load_mission(path):
 @pytest.fixture
 def cli_main(monkeypatch):
     """``windpath.cli.main.main`` with the mission loader replaced by the stand-in."""
-    if importlib.util.find_spec("windpath.mission") is None:
-        loader = types.ModuleType("windpath.mission")
+    if importlib.util.find_spec("windpath.inputs.mission") is None:
+        loader = types.ModuleType("windpath.inputs.mission")
         loader.load_mission = _fake_load_mission
-        monkeypatch.setitem(sys.modules, "windpath.mission", loader)
+        monkeypatch.setitem(sys.modules, "windpath.inputs.mission", loader)
     else:
-        monkeypatch.setattr(importlib.import_module("windpath.mission"), "load_mission", _fake_load_mission)
+        monkeypatch.setattr(importlib.import_module("windpath.inputs.mission"), "load_mission", _fake_load_mission)
     return importlib.import_module("windpath.cli.main").main
 
 
@@ -142,8 +142,8 @@ def test_export_mdp_takes_a_mission_file(tmp_path, capsys):
     import numpy as np
 
     from windpath.cli.main import main as cli_main
-    from windpath.export import read_mdp_npz
-    from windpath.mission import load_mission
+    from windpath.inputs.mission import load_mission
+    from windpath.outputs.mdp_export import read_mdp_npz
 
     mission_file = Path(__file__).resolve().parent.parent / "examples" / "seq_aircraft.toml"
     out = tmp_path / "seq.npz"

@@ -6,9 +6,9 @@ import importlib.util
 
 import numpy as np
 import pytest
+from cf_files import geographic, times, write
 from click.testing import CliRunner
 
-from cf_files import geographic, times, write
 from windpath.cli.wind_info import wind
 
 
@@ -65,7 +65,7 @@ def test_wind_info_through_the_main_entry_point(tmp_path, capsys):
 def test_info_as_json_matches_the_loader(tmp_path):
     import json
 
-    from windpath.io import load_wind
+    from windpath.inputs.windfile import load_wind
 
     ds = geographic(extra_dims=[("time", times(2), {}), ("member", np.arange(3), {})])
     path = write(ds, tmp_path / "w.nc")

@@ -5,7 +5,12 @@ import pytest
 
 distributed = pytest.importorskip("distributed")
 
-from windpath.distributed import (  # noqa: E402
+from windpath.errors import InvalidParameterError  # noqa: E402
+from windpath.objectives.time import TimeObjective  # noqa: E402
+from windpath.paths.walk import path_is_connected  # noqa: E402
+from windpath.vehicle.model import Vehicle  # noqa: E402
+from windpath.wind.scenarios import CASE3_ZETAS, get_scenario  # noqa: E402
+from windpath.workflows.distributed import (  # noqa: E402
     PlanningProblem,
     ensemble_visit_counts,
     monte_carlo,
@@ -13,11 +18,6 @@ from windpath.distributed import (  # noqa: E402
     plan_many,
     plan_problem,
 )
-from windpath.errors import InvalidParameterError  # noqa: E402
-from windpath.objectives.time import TimeObjective  # noqa: E402
-from windpath.paths import path_is_connected  # noqa: E402
-from windpath.scenarios import CASE3_ZETAS, get_scenario  # noqa: E402
-from windpath.vehicle import Vehicle  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -2,10 +2,15 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from windpath.evaluation import efficiency_pct, straight_line, time_along_cells, time_along_polyline
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
-from windpath.wind_triangle import heading_for_track, track_ground_speed
+from windpath.evaluation.timing import (
+    efficiency_pct,
+    straight_line,
+    time_along_cells,
+    time_along_polyline,
+)
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.wind.triangle import heading_for_track, track_ground_speed
 
 
 def test_still_air_time_is_distance_over_airspeed():

@@ -10,7 +10,7 @@ import netCDF4
 import numpy as np
 import pytest
 
-from windpath.mission import load_mission
+from windpath.inputs.mission import load_mission
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -67,7 +67,7 @@ def test_auv_example_blocks_land(example_dir):
 
 def test_a_plan_on_the_auv_example_reaches_the_goal_without_crossing_land(example_dir):
     from windpath.objectives.paper import build_paper_mdp
-    from windpath.paths import most_likely_path
+    from windpath.paths.walk import most_likely_path
     from windpath.solvers import value_iteration
 
     m = load_mission(example_dir / "moreton_auv.toml")

@@ -6,15 +6,19 @@ import numpy as np
 import pytest
 
 from windpath.angles import DIRECTION_BEARINGS_RAD, NEIGHBOUR_OFFSETS
-from windpath.costs import leg_lengths_m, neighbour_leg_times
 from windpath.errors import InvalidParameterError, UnreachableGoalError
-from windpath.objectives import kernels
-from windpath.objectives.cost_mdp import build_cost_mdp, build_cost_mdp_reference, goal_reachable
+from windpath.mdp import kernels
+from windpath.mdp.legs import leg_lengths_m, neighbour_leg_times
+from windpath.mdp.transitions import sector_masses
+from windpath.objectives.cost_mdp import (
+    build_cost_mdp,
+    build_cost_mdp_reference,
+    goal_reachable,
+)
 from windpath.objectives.energy import EnergyObjective, build_energy_mdp
 from windpath.objectives.time import TimeObjective, build_time_mdp
-from windpath.transitions import sector_masses
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
 
 VEHICLE = Vehicle()
 GOAL = (6, 7)
@@ -189,7 +193,10 @@ def test_compiled_reachability_matches_graph_search():
 
 @pytest.mark.parametrize("sigma_deg", [0.5, 20.0, 90.0])
 def test_compiled_heading_transitions_match_numpy_reference(sigma_deg):
-    from windpath.transitions import heading_transitions, heading_transitions_reference
+    from windpath.mdp.transitions import (
+        heading_transitions,
+        heading_transitions_reference,
+    )
 
     wind = _random_wind(9, strength_mps=15.0)  # some cells stronger than the 12 m/s aircraft
     fast = heading_transitions(wind.u_mps, wind.v_mps, 12.0, math.radians(sigma_deg))

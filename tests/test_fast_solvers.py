@@ -6,11 +6,10 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
 from windpath.angles import NEIGHBOUR_OFFSETS
-from windpath.backends import jax_available
 from windpath.errors import InvalidParameterError
-from windpath.mdp import to_sparse
+from windpath.mdp.grid import to_sparse
+from windpath.mdp.time_slices import slice_mdp, track_slice
 from windpath.objectives import PaperObjective, build_paper_mdp
-from windpath.scenarios import paper_case1_wind, paper_case2_wind
 from windpath.solvers import (
     METHODS,
     gauss_seidel,
@@ -20,6 +19,8 @@ from windpath.solvers import (
     solve,
     value_iteration,
 )
+from windpath.solvers.backends import jax_available
+from windpath.solvers.backends.numpy_backend import q_values as numpy_q_values
 from windpath.solvers.kernels import (
     PARALLEL_MIN_CELLS,
     _bellman_sweep_parallel,
@@ -30,9 +31,8 @@ from windpath.solvers.kernels import (
     stream_sum,
 )
 from windpath.solvers.start import initial_values, padded_values
-from windpath.backends.numpy_backend import q_values as numpy_q_values
-from windpath.timevarying import slice_mdp, track_slice
-from windpath.vehicle import Vehicle
+from windpath.vehicle.model import Vehicle
+from windpath.wind.scenarios import paper_case1_wind, paper_case2_wind
 
 
 def _time_mdp(shape=(24, 30), spread=0.1, goal=(18, 25), case=2):
@@ -42,7 +42,7 @@ def _time_mdp(shape=(24, 30), spread=0.1, goal=(18, 25), case=2):
 
 
 def _random_mdp(rng, rows=7, cols=9, n_actions=5):
-    from windpath.mdp import GridMDP
+    from windpath.mdp.grid import GridMDP
 
     t = rng.random((rows, n_actions, 8, cols)).astype(np.float32)
     t /= t.sum(axis=2, keepdims=True)
@@ -71,7 +71,7 @@ def test_fused_sweep_matches_the_numpy_q_array_reference(rng, shape):
 
 def _corridor(cols=12):
     """Two rows; every cell moves east deterministically at cost 1; the goal at the east end of row 0."""
-    from windpath.mdp import GridMDP
+    from windpath.mdp.grid import GridMDP
 
     t = np.zeros((2, 1, 8, cols), np.float32)
     t[:, 0, 2, :] = 1.0

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pyproj
 import pytest
-
 from cf_files import geographic, linear_u, linear_v, write
+
 from windpath.errors import DataError, InvalidParameterError
-from windpath.geo import LocalGrid, mission_grid, resample_wind
-from windpath.io import WindData, load_wind
+from windpath.inputs.geo import LocalGrid, mission_grid, resample_wind
+from windpath.inputs.windfile import WindData, load_wind
 
 GEOD = pyproj.Geod(ellps="WGS84")
 

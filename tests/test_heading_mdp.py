@@ -10,19 +10,24 @@ from scipy.sparse.csgraph import dijkstra
 
 from windpath.angles import N_DIRECTIONS, NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError
-from windpath.heading_mdp import (
+from windpath.objectives import (
+    EnergyObjective,
+    TimeObjective,
+    build_energy_mdp,
+    build_time_mdp,
+)
+from windpath.objectives.heading import (
     build_heading_mdp,
     heading_most_likely_path,
     heading_value_iteration,
     max_turn_steps,
     turn_energy_wh,
 )
-from windpath.objectives import EnergyObjective, TimeObjective, build_energy_mdp, build_time_mdp
-from windpath.presets import get_preset
-from windpath.scenarios import paper_case1_wind
 from windpath.solvers import value_iteration
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.vehicle.model import Vehicle
+from windpath.vehicle.presets import get_preset
+from windpath.wind.field import WindField
+from windpath.wind.scenarios import paper_case1_wind
 
 
 def test_turn_limit_follows_the_turn_radius_and_cell_size():

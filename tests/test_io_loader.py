@@ -9,10 +9,10 @@ import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
-
 from cf_files import geographic, linear_u, linear_v, times, write, write_grib
+
 from windpath.errors import DataError
-from windpath.io import load_wind
+from windpath.inputs.windfile import load_wind
 
 
 def _assert_linear(data, atol=1e-9):
@@ -411,7 +411,7 @@ def test_implausible_speeds_point_at_fill_values_or_units(tmp_path):
 
 
 def test_a_dataset_in_memory_reads_like_the_file(tmp_path):
-    from windpath.io import wind_from_dataset
+    from windpath.inputs.windfile import wind_from_dataset
 
     ds = geographic(lat=np.arange(-26.0, -29.01, -0.5))
     a = wind_from_dataset(ds, source="memory")

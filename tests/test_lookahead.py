@@ -1,12 +1,12 @@
 import numpy as np
 import pytest
 
+from windpath.evaluation.simulation import PolicyPilot, simulate_flights
+from windpath.evaluation.simulation.lookahead import value_aim_points, walk_aim_points
 from windpath.objectives.time import TimeObjective, build_time_mdp
-from windpath.simulation import PolicyPilot, simulate_flights
-from windpath.simulation.lookahead import value_aim_points, walk_aim_points
 from windpath.solvers import value_iteration
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
 
 STILL = WindField.uniform((12, 12), 0.0, 0.0)
 VEHICLE = Vehicle(airspeed_mps=20.0)

@@ -5,11 +5,18 @@ import subprocess
 import numpy as np
 import pytest
 from matplotlib.image import imread
-
 from mission_standin import TangentPlaneGrid, standin_mission
+
 from windpath.errors import DataError
-from windpath.waypoints import simplify_path
-from windpath.plots.maps import OFFLINE_NOTE, ROUTE_CLASS, MapLayers, map_figure, map_html, map_png_bytes
+from windpath.outputs.figures.maps import (
+    OFFLINE_NOTE,
+    ROUTE_CLASS,
+    MapLayers,
+    map_figure,
+    map_html,
+    map_png_bytes,
+)
+from windpath.paths.waypoints import simplify_path
 
 
 def _layers(geographic=True):

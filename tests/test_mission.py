@@ -8,11 +8,11 @@ import textwrap
 import numpy as np
 import pytest
 import xarray as xr
-
 from cf_files import geographic, times, write
+
 from windpath.errors import DataError
-from windpath.mission import ALLOWED_KEYS, Mission, PlannerSettings, load_mission
-from windpath.presets import SMALL_AUV
+from windpath.inputs.mission import ALLOWED_KEYS, Mission, PlannerSettings, load_mission
+from windpath.vehicle.presets import SMALL_AUV
 
 
 def _wind(tmp_path, **kw):

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from windpath.errors import DataError
-from windpath.geo import LocalGrid
-from windpath.nofly import load_no_fly, no_fly_mask, zone_containing
+from windpath.inputs.geo import LocalGrid
+from windpath.inputs.nofly import load_no_fly, no_fly_mask, zone_containing
 
 
 def _write(tmp_path, obj, name="zones.geojson"):

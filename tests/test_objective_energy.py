@@ -11,10 +11,10 @@ from windpath.objectives import (
     build_time_mdp,
     require_battery,
 )
-from windpath.presets import get_preset
 from windpath.solvers import value_iteration
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.vehicle.model import Vehicle
+from windpath.vehicle.presets import get_preset
+from windpath.wind.field import WindField
 
 X8 = get_preset("skywalker-x8")
 START, GOAL = (1, 2), (8, 2)

@@ -8,15 +8,15 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
 from windpath.angles import N_DIRECTIONS, NEIGHBOUR_OFFSETS
-from windpath.costs import neighbour_leg_times
 from windpath.errors import InvalidParameterError, UnreachableGoalError
+from windpath.mdp.legs import neighbour_leg_times
+from windpath.mdp.transitions import heading_transitions
 from windpath.objectives import TimeObjective, build_time_mdp, require_reachable
-from windpath.paths import most_likely_path
-from windpath.scenarios import paper_case1_wind
+from windpath.paths.walk import most_likely_path
 from windpath.solvers import value_iteration
-from windpath.transitions import heading_transitions
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.wind.scenarios import paper_case1_wind
 
 H = 1000.0
 V = 20.0

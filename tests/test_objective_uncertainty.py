@@ -4,11 +4,15 @@ import numpy as np
 import pytest
 
 from windpath.angles import bearing_rad, wrap_pi
-from windpath.objectives import derived_heading_transitions, derived_sigma_omega, ground_bearing_spread
-from windpath.objectives.uncertainty import track_sigma_omega
-from windpath.scenarios import paper_case1_wind
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.mdp.uncertainty import track_sigma_omega
+from windpath.objectives import (
+    derived_heading_transitions,
+    derived_sigma_omega,
+    ground_bearing_spread,
+)
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.wind.scenarios import paper_case1_wind
 
 
 def test_derived_sigma_is_reproducible():

@@ -2,9 +2,15 @@ import numpy as np
 import pytest
 
 from windpath.errors import InvalidParameterError
-from windpath.objectives import OBJECTIVES, EnergyObjective, TimeObjective, build_mdp, objective_settings_class
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.objectives import (
+    OBJECTIVES,
+    EnergyObjective,
+    TimeObjective,
+    build_mdp,
+    objective_settings_class,
+)
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
 
 WIND = WindField.uniform((6, 7), 8.0, 60.0, sigma_speed_mps=1.0, sigma_direction_deg=8.0)
 

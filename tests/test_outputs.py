@@ -10,7 +10,6 @@ import pytest
 from shapely.geometry import MultiPolygon, Polygon
 
 from windpath.errors import InvalidParameterError, OutputError
-from windpath.outdir import staged_output_dir
 from windpath.outputs import (
     Route,
     write_geojson,
@@ -19,6 +18,7 @@ from windpath.outputs import (
     write_qgc_plan,
     write_qgc_wpl,
 )
+from windpath.outputs.outdir import staged_output_dir
 
 KML = "{http://www.opengis.net/kml/2.2}"
 GPX = "{http://www.topografix.com/GPX/1/1}"

@@ -1,12 +1,12 @@
 import numpy as np
 import pytest
 
-from windpath.experiments import plan_paper
 from windpath.objectives import PaperObjective, build_paper_mdp, paper_rewards
-from windpath.paths import most_likely_path, path_is_connected
+from windpath.paths.walk import most_likely_path, path_is_connected
 from windpath.solvers import value_iteration
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.workflows.paper import plan_paper
 
 
 @pytest.mark.parametrize(
@@ -41,7 +41,7 @@ def test_reward_is_the_wind_component_toward_the_target_scaled_by_c_over_wmax():
 
 def test_a_policy_that_circles_is_reported_not_returned_as_a_path():
     # a tiny goal reward makes circling in the tailwind worth more than arriving (PAPER.md)
-    from windpath.scenarios import get_scenario
+    from windpath.wind.scenarios import get_scenario
 
     sc = get_scenario("paper-case1")
     plan = plan_paper(sc.wind, Vehicle(), sc.start, sc.goal, PaperObjective(goal_reward=50.0, discount=0.98))
@@ -50,7 +50,7 @@ def test_a_policy_that_circles_is_reported_not_returned_as_a_path():
 
 
 def test_most_likely_path_is_connected_and_ends_at_the_goal():
-    from windpath.scenarios import get_scenario
+    from windpath.wind.scenarios import get_scenario
 
     sc = get_scenario("paper-case2")
     plan = plan_paper(sc.wind, Vehicle(), sc.start, sc.goal)

@@ -5,13 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from windpath.baselines import shortest_path
 from windpath.errors import InvalidParameterError
-from windpath.planners import compare_planners
-from windpath.plots.planners import save_planners_figure
-from windpath.simulation import SimulationSettings
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.evaluation.simulation import SimulationSettings
+from windpath.outputs.figures.planners import save_planners_figure
+from windpath.paths.baselines import shortest_path
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.workflows.compare import compare_planners
 
 FAST = SimulationSettings(dt_s=1.0, keep_trajectories=1)
 
@@ -89,8 +89,8 @@ def test_figure_is_written_as_a_non_empty_png(tmp_path):
 
 @pytest.mark.parametrize("scenario", ["paper-case1", "paper-case2"])
 def test_time_and_energy_planners_fly_no_worse_than_straight_line_and_paper(scenario):
-    from windpath.scenarios import get_scenario
-    from windpath.vehicle import PAPER_VEHICLE
+    from windpath.vehicle.model import PAPER_VEHICLE
+    from windpath.wind.scenarios import get_scenario
 
     sc = get_scenario(scenario)
     results = compare_planners(sc.wind, PAPER_VEHICLE, sc.start, sc.goal, n_flights=200, rng=np.random.default_rng(7))

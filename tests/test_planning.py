@@ -5,15 +5,20 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
 from mission_standin import PlannerStandin, standin_mission
+
 from windpath.errors import InvalidParameterError, OutputError, UnreachableGoalError
-from windpath.evaluation import time_along_polyline
+from windpath.evaluation.timing import time_along_polyline
 from windpath.objectives.paper import PaperObjective, build_paper_mdp
-from windpath.paths import most_likely_path, path_is_connected
-from windpath.planning import OUTPUT_FILES, plan_mission, write_plan_outputs
+from windpath.outputs import plan_files
+from windpath.paths.walk import most_likely_path, path_is_connected
 from windpath.solvers import value_iteration
-from windpath.wind import WindField
+from windpath.wind.field import WindField
+from windpath.workflows.mission_plan import (
+    OUTPUT_FILES,
+    plan_mission,
+    write_plan_outputs,
+)
 
 
 @pytest.fixture(scope="module")
@@ -90,12 +95,10 @@ def test_existing_output_folder_keeps_other_files(mission, plan, tmp_path):
 
 
 def test_failed_write_leaves_nothing(mission, plan, tmp_path, monkeypatch):
-    import windpath.plots.maps as maps
-
     def broken(layers):
         raise RuntimeError("rendering failed")
 
-    monkeypatch.setattr(maps, "map_html", broken)
+    monkeypatch.setattr(plan_files, "map_html", broken)
     with pytest.raises(RuntimeError):
         write_plan_outputs(plan, mission, tmp_path / "out")
     assert not (tmp_path / "out").exists()
@@ -194,7 +197,7 @@ def test_time_objective_is_no_slower_than_the_paper_objective():
 
 
 def test_energy_objective_may_choose_airspeeds_and_the_files_command_them(tmp_path):
-    from windpath.presets import get_preset
+    from windpath.vehicle.presets import get_preset
 
     mission = replace(standin_mission(objective="energy"), vehicle=get_preset("skywalker-x8"))
     plan = plan_mission(mission)
@@ -217,7 +220,7 @@ def test_energy_objective_may_choose_airspeeds_and_the_files_command_them(tmp_pa
 
 def test_action_model_reaches_the_cost_objective_and_defaults_to_its_own():
     from windpath.objectives.time import TimeObjective
-    from windpath.planning import _objective_settings
+    from windpath.workflows.mission_plan import _objective_settings
 
     planner = type("P", (), {"action_model": "heading", "discount": 1.0, "sigma_omega_deg": 20.0})()
     assert _objective_settings(TimeObjective, planner).action_model == "heading"
@@ -247,8 +250,8 @@ def test_start_and_goal_in_one_cell_is_a_clear_error():
 
 
 def test_projected_mission_map_draws_zones_given_in_metres():
+    from windpath.outputs.figures.maps import MapLayers, map_figure
     from windpath.outputs.plan_files import no_fly_in_metres
-    from windpath.plots.maps import MapLayers, map_figure
 
     mission = standin_mission(geographic=False)
     plan = plan_mission(mission)

@@ -7,8 +7,8 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from windpath.errors import InvalidParameterError
-from windpath.power import FixedWingPowerModel, isa_density_kgpm3
-from windpath.vehicle import Vehicle
+from windpath.vehicle.model import Vehicle
+from windpath.vehicle.power import FixedWingPowerModel, isa_density_kgpm3
 
 MODEL = FixedWingPowerModel(
     mass_kg=2.0, wing_area_m2=0.5, wing_span_m=2.0, cd0=0.02, oswald_efficiency=0.8, propulsive_efficiency=0.5

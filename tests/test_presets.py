@@ -3,7 +3,7 @@
 import pytest
 
 from windpath.errors import InvalidParameterError
-from windpath.presets import PRESETS, get_preset, preset_names
+from windpath.vehicle.presets import PRESETS, get_preset, preset_names
 
 
 def test_paper_preset_is_the_default_constant_throttle_vehicle():

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from windpath.errors import InvalidParameterError
-from windpath.presets import SLOCUM_GLIDER, SMALL_AUV, get_preset, preset_names
-from windpath.vehicle import PAPER_VEHICLE
+from windpath.vehicle.model import PAPER_VEHICLE
+from windpath.vehicle.presets import SLOCUM_GLIDER, SMALL_AUV, get_preset, preset_names
 
 
 def test_presets_resolve_by_name_and_alias():

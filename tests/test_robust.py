@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 
 from windpath.errors import UnreachableGoalError
-from windpath.experiments import run_case
-from windpath.paths import GridPath, path_is_connected
-from windpath.robust import robust_path, visit_counts
-from windpath.scenarios import CASE3_ZETAS, get_scenario
+from windpath.paths.robust import robust_path, visit_counts
+from windpath.paths.walk import GridPath, path_is_connected
+from windpath.wind.scenarios import CASE3_ZETAS, get_scenario
+from windpath.workflows.paper import run_case
 
 
 def _path(cells):

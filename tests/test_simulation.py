@@ -6,13 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from windpath.baselines import shortest_path
 from windpath.errors import InvalidParameterError
-from windpath.evaluation import time_along_polyline
-from windpath.mdp import GridMDP
-from windpath.objectives.paper import build_paper_mdp
-from windpath.scenarios import get_scenario
-from windpath.simulation import (
+from windpath.evaluation.simulation import (
     OUTCOMES,
     PathPilot,
     PolicyPilot,
@@ -22,11 +17,16 @@ from windpath.simulation import (
     simulate_flights,
     step_kinematics,
 )
-from windpath.simulation.gusts import CellGusts
-from windpath.smoothing import smooth_path
+from windpath.evaluation.simulation.gusts import CellGusts
+from windpath.evaluation.timing import time_along_polyline
+from windpath.mdp.grid import GridMDP
+from windpath.objectives.paper import build_paper_mdp
+from windpath.paths.baselines import shortest_path
+from windpath.paths.smoothing import smooth_path
 from windpath.solvers import value_iteration
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.wind.scenarios import get_scenario
 
 
 def _eq1_3(U, V, R, wx, wy):

@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from windpath.baselines import shortest_path
-from windpath.evaluation import time_along_cells, time_along_polyline
-from windpath.scenarios import get_scenario
-from windpath.smoothing import smooth_path
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.evaluation.timing import time_along_cells, time_along_polyline
+from windpath.paths.baselines import shortest_path
+from windpath.paths.smoothing import smooth_path
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.wind.scenarios import get_scenario
 
 
 def _staircase(n_up, n_right):

@@ -3,20 +3,19 @@
 import numpy as np
 import pytest
 
-from windpath.costs import neighbour_leg_times
 from windpath.errors import InvalidParameterError, UnreachableGoalError
+from windpath.mdp.legs import neighbour_leg_times
+from windpath.mdp.time_slices import slice_mdp, track_slice
 from windpath.solvers import gauss_seidel
-from windpath.timevarying import (
-    slice_mdp,
-    track_slice,
+from windpath.solvers.time_expanded import (
     WAIT_ACTION,
-    WindForecast,
     min_leg_time_s,
-    plan_time_varying,
     solve_time_expanded,
 )
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.wind.forecast import WindForecast
+from windpath.workflows.time_varying import plan_time_varying
 
 SHAPE = (3, 10)
 START, GOAL = (1, 0), (1, 9)
@@ -108,7 +107,7 @@ def test_a_goal_no_wind_lets_anyone_reach_is_reported():
 
 
 def test_slice_leg_times_are_the_costs_module_leg_times():
-    from windpath.scenarios import paper_case2_wind
+    from windpath.wind.scenarios import paper_case2_wind
 
     wind = paper_case2_wind((23, 17))
     p, tau = track_slice(wind, 20.0, 0.1)

@@ -5,7 +5,11 @@ from scipy.stats import norm
 
 from windpath.angles import DIRECTION_BEARINGS_RAD
 from windpath.errors import InvalidParameterError
-from windpath.transitions import heading_ground_bearings, heading_transitions, sector_masses
+from windpath.mdp.transitions import (
+    heading_ground_bearings,
+    heading_transitions,
+    sector_masses,
+)
 
 
 def _wrapped_normal_sector_mass(mean, sigma, centre):

@@ -5,11 +5,11 @@ import pytest
 
 from windpath.angles import NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError
-from windpath.mdp import to_sparse
+from windpath.mdp.grid import to_sparse
 from windpath.objectives import PaperObjective, build_paper_mdp
 from windpath.solvers import value_iteration
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
 
 
 def _small_mdp(goal_reward=200.0, gamma=0.9):

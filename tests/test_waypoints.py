@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 
 from windpath.errors import InvalidParameterError
-from windpath.evaluation import time_along_cells, time_along_polyline
-from windpath.scenarios import get_scenario
-from windpath.vehicle import Vehicle
-from windpath.waypoints import simplify_path, turning_point_indices
+from windpath.evaluation.timing import time_along_cells, time_along_polyline
+from windpath.paths.waypoints import simplify_path, turning_point_indices
+from windpath.vehicle.model import Vehicle
+from windpath.wind.scenarios import get_scenario
 
 
 def test_straight_diagonal_then_east_keeps_only_the_corner():

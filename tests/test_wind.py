@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from windpath.errors import InvalidParameterError
-from windpath.wind import WindField
+from windpath.wind.field import WindField
 
 
 def test_speed_and_direction_round_trip():

@@ -7,9 +7,15 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from windpath.errors import UnreachableGoalError
-from windpath.validation import validation_table, zermelo_shear, zermelo_uniform_time_s
-from windpath.validation.zermelo import SHEAR_CASES, UNIFORM_CASES, shear_polyline_time_s
-from windpath.wind_triangle import track_ground_speed
+from windpath.evaluation.zermelo import (
+    SHEAR_CASES,
+    UNIFORM_CASES,
+    shear_polyline_time_s,
+    validation_table,
+    zermelo_shear,
+    zermelo_uniform_time_s,
+)
+from windpath.wind.triangle import track_ground_speed
 
 
 @pytest.mark.parametrize("wind", [(0.0, 0.0), (-4.0, 7.0), (3.0, -6.0), (12.0, 12.0)])

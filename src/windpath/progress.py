@@ -66,7 +66,14 @@ class RichProgress:
 
     def __init__(self, stream: TextIO | None = None, *, force_terminal: bool | None = None) -> None:
         from rich.console import Console
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            SpinnerColumn,
+            TextColumn,
+            TimeElapsedColumn,
+        )
 
         console = Console(file=stream if stream is not None else sys.stderr, force_terminal=force_terminal)
         self._bar = Progress(

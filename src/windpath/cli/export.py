@@ -6,11 +6,11 @@ from pathlib import Path
 
 import click
 
-from ..errors import InvalidParameterError
-from ..experiments import configure, plan_paper
-from ..export import write_mdp_npz
-from ..scenarios import get_scenario
-from .options import scenario_options
+from windpath.cli.options import scenario_options
+from windpath.errors import InvalidParameterError
+from windpath.outputs.mdp_export import write_mdp_npz
+from windpath.wind.scenarios import get_scenario
+from windpath.workflows.paper import configure, plan_paper
 
 
 def _scenario_export(case):
@@ -27,8 +27,8 @@ def _scenario_export(case):
 
 
 def _mission_export(mission_file: Path):
-    from ..mission import load_mission
-    from ..planning import solve_mission_mdp
+    from windpath.inputs.mission import load_mission
+    from windpath.workflows.mission_plan import solve_mission_mdp
 
     mission = load_mission(mission_file)
     mdp, solution = solve_mission_mdp(mission)

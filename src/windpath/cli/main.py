@@ -11,7 +11,7 @@ import sys
 
 import click
 
-from ..errors import WindpathError
+from windpath.errors import WindpathError
 
 COMMANDS: list[tuple[str, str]] = [
     # (module under windpath.cli, attribute)

@@ -6,8 +6,8 @@ import functools
 
 import click
 
-from ..experiments import configure
-from ..scenarios import get_scenario
+from windpath.wind.scenarios import get_scenario
+from windpath.workflows.paper import configure
 
 
 class CellType(click.ParamType):
@@ -44,7 +44,7 @@ def scenario_options(func=None, *, resolve=None):
     """Add the options a researcher varies; the command receives one ``case`` argument instead.
 
     ``resolve(scenario, **options)`` turns the arguments into that case (default: a scenario name
-    through :func:`windpath.experiments.configure`).
+    through :func:`windpath.workflows.paper.configure`).
     """
     if func is None:
         return functools.partial(scenario_options, resolve=resolve)

@@ -7,11 +7,16 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ..experiments import run_case, sensitivity
-from ..outdir import staged_output_dir
-from ..progress import progress_for
-from ..report import case_to_dict, paper_markdown, write_case_figures, write_json
-from ..scenarios import get_scenario
+from windpath.outputs.outdir import staged_output_dir
+from windpath.outputs.paper_report import (
+    case_to_dict,
+    paper_markdown,
+    write_case_figures,
+    write_json,
+)
+from windpath.progress import progress_for
+from windpath.wind.scenarios import get_scenario
+from windpath.workflows.paper import run_case, sensitivity
 
 CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-case3"))
 
@@ -30,7 +35,7 @@ def paper(out: Path, flights: int, seed: int, scheduler: str | None, quiet: bool
     """Run Cases 1-3 of the paper and write DIR/report.json, DIR/report.md and figures."""
     map_fn = map
     if scheduler is not None:
-        from ..distributed import map_tasks
+        from windpath.workflows.distributed import map_tasks
 
         def map_fn(fn, items):
             return map_tasks(fn, items, scheduler=None if scheduler == "local" else scheduler)

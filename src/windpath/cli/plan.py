@@ -23,9 +23,9 @@ def plan(mission_file: Path, out_dir: Path, smooth: bool, quiet: bool) -> None:
 
     All files are written, or none: a failure leaves the output folder as it was.
     """
-    from ..mission import load_mission
-    from ..planning import plan_mission, write_plan_outputs
-    from ..progress import progress_for
+    from windpath.inputs.mission import load_mission
+    from windpath.progress import progress_for
+    from windpath.workflows.mission_plan import plan_mission, write_plan_outputs
 
     with progress_for(quiet=quiet) as progress:
         with progress.stage(f"Loading {mission_file.name}"):

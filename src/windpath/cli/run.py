@@ -6,10 +6,15 @@ from pathlib import Path
 
 import click
 
-from ..experiments import run_case
-from ..outdir import staged_output_dir
-from ..report import case_markdown, case_to_dict, write_case_figures, write_json
-from .options import scenario_options
+from windpath.cli.options import scenario_options
+from windpath.outputs.outdir import staged_output_dir
+from windpath.outputs.paper_report import (
+    case_markdown,
+    case_to_dict,
+    write_case_figures,
+    write_json,
+)
+from windpath.workflows.paper import run_case
 
 
 @click.command("run")

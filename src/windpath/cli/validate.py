@@ -4,8 +4,13 @@ from __future__ import annotations
 
 import click
 
-from ..errors import InvalidParameterError
-from ..validation.zermelo import SHEAR_CASES, UNIFORM_CASES, ConvergenceRow, validation_table
+from windpath.errors import InvalidParameterError
+from windpath.evaluation.zermelo import (
+    SHEAR_CASES,
+    UNIFORM_CASES,
+    ConvergenceRow,
+    validation_table,
+)
 
 #: the planner must come within this of the analytic optimum at the finest resolution
 TOLERANCE_PCT = 1.0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from ..errors import WindpathError
+from windpath.errors import WindpathError
 
 __all__ = ["wind", "describe_wind", "wind_summary"]
 
@@ -36,7 +36,7 @@ def _stats(values) -> dict | None:
 
 
 def wind_summary(data) -> dict:
-    """A JSON-ready summary of a :class:`windpath.io.WindData`."""
+    """A JSON-ready summary of a :class:`windpath.inputs.windfile.WindData`."""
     x0, x1, y0, y1 = data.extent
     return {
         "file": data.path,
@@ -66,7 +66,7 @@ def wind_summary(data) -> dict:
 
 
 def describe_wind(data) -> list[str]:
-    """Lines describing a :class:`windpath.io.WindData` for people."""
+    """Lines describing a :class:`windpath.inputs.windfile.WindData` for people."""
     lines = [f"file: {data.path}"]
     lines.append(f"variables: u = {data.u_name}, v = {data.v_name} (units {data.units!r}, converted to m/s)")
     if data.alternatives:
@@ -129,7 +129,7 @@ def wind() -> None:
 @click.option("--json", "as_json", is_flag=True, help="print a JSON object instead of text")
 def info(file, u_name, v_name, level, departure, member, units, as_json) -> None:
     """Print the variables, grid, extent, times, ensemble, speed range and NaN share of FILE."""
-    from ..io import load_wind
+    from windpath.inputs.windfile import load_wind
 
     try:
         data = load_wind(

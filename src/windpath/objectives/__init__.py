@@ -1,4 +1,4 @@
-"""Objectives: each turns (wind, vehicle, goal, settings) into a :class:`~windpath.mdp.GridMDP`.
+"""Objectives: each turns (wind, vehicle, goal, settings) into a :class:`~windpath.mdp.grid.GridMDP`.
 
 :data:`OBJECTIVES` maps each objective's name to its settings class and builder; :func:`build_mdp`
 builds the MDP of a settings object (or of a name, with default settings).
@@ -6,19 +6,27 @@ builds the MDP of a settings object (or of a name, with default settings).
 
 from typing import Callable
 
-from .energy import EnergyObjective, build_energy_mdp, energy_airspeeds_mps, require_battery
-from .paper import PaperObjective, build_paper_mdp, paper_rewards
-from .policy_evaluation import evaluate_policy
-from .reachability import reachable_mask, require_reachable
-from .time import TimeObjective, build_time_mdp
-from .uncertainty import (
+from windpath.errors import InvalidParameterError
+from windpath.mdp.reachability import reachable_mask, require_reachable
+from windpath.mdp.uncertainty import (
     derived_heading_transitions,
     derived_sigma_omega,
     ground_bearing_spread,
-    paper_mdp_with_wind_sigma,
 )
-
-from ..errors import InvalidParameterError
+from windpath.objectives.energy import (
+    EnergyObjective,
+    build_energy_mdp,
+    energy_airspeeds_mps,
+    require_battery,
+)
+from windpath.objectives.paper import (
+    PaperObjective,
+    build_paper_mdp,
+    paper_mdp_with_wind_sigma,
+    paper_rewards,
+)
+from windpath.objectives.policy_evaluation import evaluate_policy
+from windpath.objectives.time import TimeObjective, build_time_mdp
 
 #: name → (settings class, builder(wind, vehicle, goal, settings, blocked) -> GridMDP)
 OBJECTIVES: dict[str, tuple[type, Callable]] = {

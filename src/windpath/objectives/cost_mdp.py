@@ -5,25 +5,25 @@ compass direction, an *action model* gives the probability of entering each of t
 
 * ``"track"`` — the autopilot crabs to hold the track toward neighbour a (as it flies legs between
   waypoints).  In the mean wind it enters neighbour a; the wind's own σ spreads the arrival cell
-  through the ground-track bearing (:func:`~windpath.objectives.uncertainty.track_sigma_omega`,
+  through the ground-track bearing (:func:`~windpath.mdp.uncertainty.track_sigma_omega`,
   or a fixed σ_ω).  An action whose intended leg cannot be flown in the mean wind (cross-wind or
   headwind too strong for V) is not offered (reward −inf).
 * ``"heading"`` — the paper's model: the aircraft holds heading a and drifts (Eq. 9–12), with σ_ω
   fixed (the paper) or derived from the wind's σ.
 
 The cost of entering neighbour k is the cost of the leg toward k at V (half of it in each cell, as
-:func:`windpath.costs.neighbour_leg_times`).  **Mass that the spread puts on a neighbour whose leg
+:func:`windpath.mdp.legs.neighbour_leg_times`).  **Mass that the spread puts on a neighbour whose leg
 cannot be flown is dropped and the rest renormalised**: the spread is a small-noise model around
 a flyable leg, and a leg the mean wind forbids has no finite cost to charge.  An action left
 without flyable mass (less than ``MIN_FLYABLE_MASS`` = 1e-12, far out in the spread's tail)
 is not offered.  Mass toward a neighbour off the grid or in an obstacle
-is kept and ends the flight at the fail value (:mod:`windpath.mdp`).
+is kept and ends the flight at the fail value (:mod:`windpath.mdp.grid`).
 
 Cells from which no sequence of offered actions can reach the goal get no action at all, so their
 value is the fail value and value iteration with γ = 1 cannot run away on them.
 
 :func:`build_cost_mdp` computes all this a block of rows at a time with the compiled kernels of
-:mod:`windpath.objectives.kernels`, straight into the final arrays; :func:`build_cost_mdp_reference`
+:mod:`windpath.mdp.kernels`, straight into the final arrays; :func:`build_cost_mdp_reference`
 and the numpy functions it calls are the same model over the whole grid at once, kept as the
 reference the compiled builder is tested against.
 """
@@ -34,23 +34,23 @@ import math
 from typing import Callable
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import breadth_first_order
 
-from ..angles import DIRECTION_BEARINGS_RAD, N_DIRECTIONS, NEIGHBOUR_OFFSETS
-from ..costs import neighbour_leg_times
-from ..errors import InvalidParameterError, UnreachableGoalError
-from ..mdp import GridMDP
-from ..transitions import heading_transitions_reference, sector_masses
-from ..vehicle import Vehicle
-from ..wind import WindField
-from .uncertainty import (
+from windpath.angles import DIRECTION_BEARINGS_RAD, N_DIRECTIONS, NEIGHBOUR_OFFSETS
+from windpath.errors import InvalidParameterError, UnreachableGoalError
+from windpath.mdp import kernels
+from windpath.mdp.grid import GridMDP
+from windpath.mdp.legs import neighbour_leg_times
+from windpath.mdp.reachability import goal_reachable
+from windpath.mdp.transitions import heading_transitions_reference, sector_masses
+from windpath.mdp.uncertainty import (
     QUADRATURE_NODES,
     QUADRATURE_WEIGHTS,
     SIGMA_FLOOR_RAD,
     derived_heading_transitions,
     track_sigma_omega,
 )
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
 
 __all__ = [
     "ACTION_MODELS",
@@ -59,7 +59,6 @@ __all__ = [
     "MIN_FLYABLE_MASS",
     "action_masses",
     "expected_leg_cost",
-    "goal_reachable",
     "build_cost_mdp",
     "build_cost_mdp_reference",
     "check_action_model",
@@ -163,29 +162,6 @@ def expected_leg_cost(masses: np.ndarray, offered: np.ndarray, leg_cost: np.ndar
     return transitions.astype(np.float32), rewards
 
 
-def goal_reachable(transitions: np.ndarray, rewards: np.ndarray, goal, blocked: np.ndarray) -> np.ndarray:
-    """(rows, cols) bool: cells from which some sequence of available actions can reach the goal."""
-    rows, n_actions, _, cols = transitions.shape
-    can_enter = np.any((transitions > 0) & np.isfinite(rewards)[:, :, None, :], axis=1)  # (rows, k, cols)
-    r_idx, c_idx = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
-    src, dst = [], []
-    for k in range(N_DIRECTIONS):
-        nr, nc = r_idx + NEIGHBOUR_OFFSETS[k, 0], c_idx + NEIGHBOUR_OFFSETS[k, 1]
-        inside = (nr >= 0) & (nr < rows) & (nc >= 0) & (nc < cols)
-        ok = can_enter[:, k, :] & inside & ~blocked
-        ok[inside] &= ~blocked[nr[inside], nc[inside]]
-        # reversed edge: neighbour -> cell, so a search from the goal finds cells that reach it
-        src.append((nr * cols + nc)[ok])
-        dst.append((r_idx * cols + c_idx)[ok])
-    n = rows * cols
-    src_all, dst_all = np.concatenate(src), np.concatenate(dst)
-    graph = sp.csr_matrix((np.ones(src_all.size), (src_all, dst_all)), shape=(n, n))
-    order = breadth_first_order(graph, goal[0] * cols + goal[1], directed=True, return_predecessors=False)
-    mask = np.zeros(n, bool)
-    mask[order] = True
-    return mask.reshape(rows, cols)
-
-
 def too_strong_wind_cells(wind: WindField, airspeed_mps: float, limit: int = 5) -> list[list[int]]:
     """Up to ``limit`` cells where the wind speed is not below ``airspeed_mps`` (strongest first)."""
     speed = wind.speed_mps
@@ -263,11 +239,10 @@ def build_cost_mdp(
 
     ``leg_cost(V, leg_times_s)`` turns the (rows', 8, cols) leg times at airspeed V of a block of
     rows into leg costs.  Built a block of about ``block_cells`` cells at a time by the compiled
-    kernels of :mod:`windpath.objectives.kernels`, straight into the final float32 transitions and
+    kernels of :mod:`windpath.mdp.kernels`, straight into the final float32 transitions and
     float64 rewards; the same model as :func:`build_cost_mdp_reference` (to float32 rounding).
     Raises :class:`UnreachableGoalError` when no cell can reach the goal.
     """
-    from . import kernels
 
     rows, cols = wind.shape
     goal, blocked_arr = _check_goal_blocked(wind, goal, blocked)

@@ -1,8 +1,8 @@
 """The energy objective: expected battery energy to the goal, with the airspeed as a decision.
 
 Each transition costs P(V)·t / 3600 Wh: the vehicle's electrical power at the flown airspeed V
-(:meth:`windpath.vehicle.Vehicle.power_w`) times the leg time at V in the wind (half of the leg in
-each cell, :func:`windpath.costs.neighbour_leg_times`).  With a set of n airspeeds the MDP has
+(:meth:`windpath.vehicle.model.Vehicle.power_w`) times the leg time at V in the wind (half of the leg in
+each cell, :func:`windpath.mdp.legs.neighbour_leg_times`).  With a set of n airspeeds the MDP has
 A = 8·n actions (action a = compass direction a % 8 at speed index a // 8), so the planner can fly
 faster into a headwind and slower with a tailwind (speed to fly): per metre of ground the energy
 is P(V) / g(V), which a headwind pushes toward higher V.
@@ -11,7 +11,7 @@ For the paper's constant-throttle vehicle P does not depend on V and the energy 
 time objective scaled by P / 3600.  The action models, the rule for unflyable legs and the default
 fail cost (``FAIL_COST_FACTOR × rows × cols × the dearest leg``, here in Wh) are those of
 :mod:`windpath.objectives.cost_mdp`.  Turning costs need the heading in the state
-(:mod:`windpath.heading_mdp`).
+(:mod:`windpath.objectives.heading`).
 """
 
 from __future__ import annotations
@@ -21,12 +21,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InvalidParameterError, UnreachableGoalError
-from ..mdp import GridMDP
-from ..solvers.result import Solution
-from ..vehicle import Vehicle
-from ..wind import WindField
-from .cost_mdp import build_cost_mdp, check_action_model, check_airspeeds
+from windpath.errors import InvalidParameterError, UnreachableGoalError
+from windpath.mdp.grid import GridMDP
+from windpath.mdp.reachability import require_reachable
+from windpath.objectives.cost_mdp import (
+    build_cost_mdp,
+    check_action_model,
+    check_airspeeds,
+)
+from windpath.solvers.result import Solution
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
 
 __all__ = ["EnergyObjective", "build_energy_mdp", "energy_airspeeds_mps", "require_battery"]
 
@@ -117,7 +122,6 @@ def require_battery(mdp: GridMDP, solution: Solution, start, vehicle: Vehicle) -
         UnreachableGoalError: the start cannot reach the goal, or the battery is smaller than the
             least expected energy of any plan (no route fits the battery).
     """
-    from .reachability import require_reachable
 
     if mdp.objective != "energy":
         raise InvalidParameterError(f"require_battery needs an energy MDP, got objective {mdp.objective!r}")

@@ -5,24 +5,26 @@ from the cell to the target, scaled by C.  (The paper prints cos(θ + θ_T); its
 component facing the target" — fixes the sign.)  R depends on the state only, so every action of a
 cell has the same reward.  The paper gives no terminal reward; without one the optimal policy may
 circle in a strong tailwind forever, so the goal is absorbing with a value ``goal_reward`` and
-leaving the grid is worth ``-goal_reward`` (see :mod:`windpath.mdp`).
+leaving the grid is worth ``-goal_reward`` (see :mod:`windpath.mdp.grid`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..angles import N_DIRECTIONS
-from ..errors import InvalidParameterError
-from ..mdp import GridMDP
-from ..transitions import heading_transitions
-from ..vehicle import Vehicle
-from ..wind import WindField
+from windpath.angles import N_DIRECTIONS
+from windpath.errors import InvalidParameterError
+from windpath.mdp.grid import GridMDP
+from windpath.mdp.transitions import heading_transitions
+from windpath.mdp.uncertainty import derived_heading_transitions
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
 
-__all__ = ["PaperObjective", "build_paper_mdp", "paper_rewards"]
+__all__ = ["PaperObjective", "build_paper_mdp", "paper_mdp_with_wind_sigma", "paper_rewards"]
 
 
 @dataclass(frozen=True)
@@ -95,3 +97,13 @@ def build_paper_mdp(
         objective="paper",
         action_speeds_mps=np.full(N_DIRECTIONS, vehicle.airspeed_mps),
     )
+
+
+def paper_mdp_with_wind_sigma(wind: WindField, vehicle: Vehicle, goal, objective=None, blocked=None):
+    """The paper's MDP (Eq. 13 reward, γ, goal reward) with σ_ω from the wind's σ instead of a constant.
+
+    Everything but the transitions is :func:`~windpath.objectives.paper.build_paper_mdp`'s; the
+    objective's ``sigma_omega_deg`` is not used.
+    """
+    mdp = build_paper_mdp(wind, vehicle, goal, PaperObjective() if objective is None else objective, blocked)
+    return dataclasses.replace(mdp, transitions=derived_heading_transitions(wind, vehicle))

@@ -13,9 +13,9 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import MatrixRankWarning, spsolve
 
-from ..angles import N_DIRECTIONS, NEIGHBOUR_OFFSETS
-from ..errors import InvalidParameterError
-from ..mdp import GridMDP
+from windpath.angles import N_DIRECTIONS, NEIGHBOUR_OFFSETS
+from windpath.errors import InvalidParameterError
+from windpath.mdp.grid import GridMDP
 
 __all__ = ["evaluate_policy"]
 

@@ -2,7 +2,7 @@
 
 Rewards are −(expected seconds of each transition): the time to cross into the neighbour entered,
 at the ground speed the wind triangle gives, half the leg in each cell
-(:func:`windpath.costs.neighbour_leg_times`).  Reaching the goal is worth 0; leaving the grid or
+(:func:`windpath.mdp.legs.neighbour_leg_times`).  Reaching the goal is worth 0; leaving the grid or
 entering an obstacle is worth ``−fail_cost_s``.  With the default γ = 1 the value of a cell is
 minus the expected time to the goal.  The action models and the rule for unflyable legs are
 described in :mod:`windpath.objectives.cost_mdp`.
@@ -20,11 +20,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InvalidParameterError
-from ..mdp import GridMDP
-from ..vehicle import Vehicle
-from ..wind import WindField
-from .cost_mdp import build_cost_mdp, check_action_model, check_airspeeds
+from windpath.errors import InvalidParameterError
+from windpath.mdp.grid import GridMDP
+from windpath.objectives.cost_mdp import (
+    build_cost_mdp,
+    check_action_model,
+    check_airspeeds,
+)
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
 
 __all__ = ["TimeObjective", "build_time_mdp"]
 

@@ -12,8 +12,8 @@ import json
 from shapely.geometry import mapping
 from shapely.geometry.polygon import orient
 
-from ..outdir import write_text_atomic
-from .route import Route
+from windpath.outputs.outdir import write_text_atomic
+from windpath.outputs.route import Route
 
 __all__ = ["geojson_document", "write_geojson"]
 

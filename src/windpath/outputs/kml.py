@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
-from ..outdir import write_bytes_atomic
-from .route import Route
+from windpath.outputs.outdir import write_bytes_atomic
+from windpath.outputs.route import Route
 
 __all__ = ["KML_NAMESPACE", "kml_tree", "write_kml"]
 

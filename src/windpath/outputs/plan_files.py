@@ -7,15 +7,20 @@ from pathlib import Path
 
 import numpy as np
 
-from ..progress import NullProgress
-from ..outdir import staged_output_dir, write_bytes_atomic, write_text_atomic
-from .geojson import write_geojson
-from .gpx import write_gpx
-from .kml import write_kml
-from .qgc_plan import write_qgc_plan
-from .qgc_wpl import write_qgc_wpl
-from .report import format_value, plan_report, report_markdown
-from .route import Route
+from windpath.outputs.figures.maps import MapLayers, map_html, map_png_bytes
+from windpath.outputs.geojson import write_geojson
+from windpath.outputs.gpx import write_gpx
+from windpath.outputs.kml import write_kml
+from windpath.outputs.outdir import (
+    staged_output_dir,
+    write_bytes_atomic,
+    write_text_atomic,
+)
+from windpath.outputs.qgc_plan import write_qgc_plan
+from windpath.outputs.qgc_wpl import write_qgc_wpl
+from windpath.outputs.report import format_value, plan_report, report_markdown
+from windpath.outputs.route import Route
+from windpath.progress import NullProgress
 
 __all__ = ["write_plan_outputs", "no_fly_in_metres", "OUTPUT_FILES"]
 
@@ -54,7 +59,6 @@ def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
     Raises:
         DataError: the output folder cannot be created or written.
     """
-    from ..plots.maps import MapLayers, map_html, map_png_bytes
 
     progress = progress or NullProgress()
     out_dir = Path(out_dir)

@@ -17,8 +17,8 @@ import json
 
 from shapely.geometry.polygon import orient
 
-from ..outdir import write_text_atomic
-from .route import Route
+from windpath.outputs.outdir import write_text_atomic
+from windpath.outputs.route import Route
 
 __all__ = [
     "plan_document",

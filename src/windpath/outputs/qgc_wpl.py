@@ -9,9 +9,9 @@ first waypoint and wherever the airspeed changes — the same items as the ``.pl
 
 from __future__ import annotations
 
-from ..outdir import write_text_atomic
-from .qgc_plan import MAV_CMD_NAV_WAYPOINT, mission_items
-from .route import Route
+from windpath.outputs.outdir import write_text_atomic
+from windpath.outputs.qgc_plan import MAV_CMD_NAV_WAYPOINT, mission_items
+from windpath.outputs.route import Route
 
 __all__ = ["wpl_text", "write_qgc_wpl"]
 

@@ -1,6 +1,6 @@
 """report.json and report.md of a planned mission.
 
-:func:`plan_report` gathers every number of a :class:`~windpath.planning.MissionPlan` and the
+:func:`plan_report` gathers every number of a :class:`~windpath.workflows.mission_plan.MissionPlan` and the
 mission's settings into plain JSON values (inf and NaN become null); :func:`report_markdown`
 renders the same for people.
 """

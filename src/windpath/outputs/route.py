@@ -13,7 +13,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..errors import InvalidParameterError
+from windpath.errors import InvalidParameterError
 
 __all__ = ["Route", "project_to_lonlat"]
 

@@ -1,4 +1,4 @@
-"""Solvers for :class:`~windpath.mdp.GridMDP`: plain functions returning a :class:`Solution`.
+"""Solvers for :class:`~windpath.mdp.grid.GridMDP`: plain functions returning a :class:`Solution`.
 
 :func:`solve` picks one by name; every method reaches the same fixed point to the tolerance.
 
@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import inspect
 
-from ..errors import InvalidParameterError
-from ..mdp import GridMDP
-from .gauss_seidel import gauss_seidel
-from .policy_iteration import policy_iteration
-from .result import Solution
-from .shortest_path import shortest_path_costs, shortest_path_values
-from .value_iteration import value_iteration
+from windpath.errors import InvalidParameterError
+from windpath.mdp.grid import GridMDP
+from windpath.solvers.gauss_seidel import gauss_seidel
+from windpath.solvers.policy_iteration import policy_iteration
+from windpath.solvers.result import Solution
+from windpath.solvers.shortest_path import shortest_path_costs, shortest_path_values
+from windpath.solvers.value_iteration import value_iteration
 
 __all__ = [
     "METHODS",

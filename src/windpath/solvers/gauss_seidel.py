@@ -15,12 +15,12 @@ import time
 
 import numpy as np
 
-from ..mdp import GridMDP
-from .kernels import gauss_seidel_sweep, load_kernels
-from . import shortest_path
-from .result import Solution, greedy_solution
-from .start import padded_values, start_values
-from .value_iteration import check_stopping
+from windpath.mdp.grid import GridMDP
+from windpath.solvers import shortest_path
+from windpath.solvers.kernels import gauss_seidel_sweep, load_kernels
+from windpath.solvers.result import Solution, greedy_solution
+from windpath.solvers.start import padded_values, start_values
+from windpath.solvers.value_iteration import check_stopping
 
 __all__ = ["gauss_seidel", "SWEEP_ORDERS"]
 

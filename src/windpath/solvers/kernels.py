@@ -21,7 +21,7 @@ import functools
 import numpy as np
 from numba import njit, prange
 
-from ..angles import NEIGHBOUR_OFFSETS
+from windpath.angles import NEIGHBOUR_OFFSETS
 
 _D_ROW = NEIGHBOUR_OFFSETS[:, 0].copy()
 _D_COL = NEIGHBOUR_OFFSETS[:, 1].copy()

@@ -15,14 +15,19 @@ import time
 
 import numpy as np
 
-from ..errors import InvalidParameterError
-from ..mdp import GridMDP
-from .gauss_seidel import SWEEP_ORDERS
-from .kernels import bellman_sweep, gauss_seidel_sweep, load_kernels, policy_stencil
-from . import shortest_path
-from .result import Solution, greedy_solution
-from .start import padded_values, start_values
-from .value_iteration import check_stopping
+from windpath.errors import InvalidParameterError
+from windpath.mdp.grid import GridMDP
+from windpath.solvers import shortest_path
+from windpath.solvers.gauss_seidel import SWEEP_ORDERS
+from windpath.solvers.kernels import (
+    bellman_sweep,
+    gauss_seidel_sweep,
+    load_kernels,
+    policy_stencil,
+)
+from windpath.solvers.result import Solution, greedy_solution
+from windpath.solvers.start import padded_values, start_values
+from windpath.solvers.value_iteration import check_stopping
 
 __all__ = ["policy_iteration"]
 

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from windpath.solvers.kernels import bellman_sweep
+
 __all__ = ["Solution", "greedy_solution"]
 
 
@@ -49,7 +51,6 @@ def greedy_solution(
 
     ``started`` is the ``time.perf_counter()`` reading when the solve began.
     """
-    from .kernels import bellman_sweep
 
     bellman_sweep(
         mdp.transitions, rewards, vpad, mdp.discount, mdp.terminal_mask(), mdp.fail_value, vpad.copy(), policy

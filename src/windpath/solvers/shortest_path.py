@@ -15,9 +15,9 @@ import functools
 import numpy as np
 from numba import njit, prange
 
-from ..angles import NEIGHBOUR_OFFSETS
-from ..errors import InvalidParameterError
-from ..mdp import GridMDP
+from windpath.angles import NEIGHBOUR_OFFSETS
+from windpath.errors import InvalidParameterError
+from windpath.mdp.grid import GridMDP
 
 __all__ = ["load_kernels", "neighbour_costs", "shortest_path_costs", "shortest_path_values", "supports_shortest_path"]
 

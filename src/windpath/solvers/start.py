@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InvalidParameterError
-from ..mdp import GridMDP
-from .shortest_path import shortest_path_values, supports_shortest_path
+from windpath.errors import InvalidParameterError
+from windpath.mdp.grid import GridMDP
+from windpath.solvers.shortest_path import shortest_path_values, supports_shortest_path
 
 __all__ = ["START_CHOICES", "initial_values", "padded_values", "start_values"]
 

@@ -6,11 +6,11 @@ import time
 
 import numpy as np
 
-from ..backends import get_backend
-from ..errors import InvalidParameterError
-from ..mdp import GridMDP
-from .result import Solution
-from .start import initial_values, padded_values
+from windpath.errors import InvalidParameterError
+from windpath.mdp.grid import GridMDP
+from windpath.solvers.backends import get_backend
+from windpath.solvers.result import Solution
+from windpath.solvers.start import initial_values, padded_values
 
 __all__ = ["value_iteration", "padded_values", "initial_values", "check_stopping"]
 
@@ -36,7 +36,7 @@ def value_iteration(
     Stops after the first sweep whose largest value change is ≤ ``tolerance``, or after exactly
     ``max_iter`` sweeps (then ``converged`` is False).  The returned policy is greedy with respect
     to the returned values.  ``backend`` chooses the array library that runs the sweeps
-    ("numba", "numpy" or "jax", see :mod:`windpath.backends`); all give the same answer.
+    ("numba", "numpy" or "jax", see :mod:`windpath.solvers.backends`); all give the same answer.
     """
     check_stopping(tolerance, max_iter)
     module = get_backend(backend)

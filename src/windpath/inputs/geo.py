@@ -1,0 +1,297 @@
+"""From a file's grid to the planner's local metric grid, and back.
+
+A mission on a latitude/longitude grid is planned in an azimuthal equidistant projection
+centred on the geodesic midpoint of start and goal.  It is chosen over UTM because it has no
+zone edges (south-east Queensland sits on the UTM 55/56 boundary), works across the
+antimeridian and near the poles, and keeps distances from the centre exact: within 300 km of
+the centre the scale error across is below 0.06 %, well under a planning cell.  A mission on a
+projected file grid (x/y in metres) is planned in the file's own coordinates.
+
+Wind is resampled bilinearly to the planning cells (u, v and the σ of speed and direction),
+then each vector is turned from true east/north into the local x/y (the meridian convergence,
+a degree or two at a few hundred kilometres), keeping its speed.  A cell that touches a missing
+value (land in a current file) becomes an obstacle, and so does one outside the data.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from windpath.errors import DataError, InvalidParameterError
+from windpath.inputs.windfile.winddata import WindData
+from windpath.wind.field import WindField
+
+__all__ = ["LocalGrid", "LocalWind", "mission_grid", "resample_wind", "MAX_CELLS"]
+
+#: Largest planning grid built from a file; beyond it ask for a larger cell.
+MAX_CELLS = 4_000_000
+
+
+@dataclass(frozen=True)
+class LocalGrid:
+    """The local metric frame (x east, y north, metres) a mission is planned in.
+
+    Attributes:
+        is_geographic: True when the source grid is latitude/longitude and the local frame is an
+            azimuthal equidistant projection centred on (lon0_deg, lat0_deg).
+        lon0_deg, lat0_deg: the projection centre (None on a projected grid).
+        source_crs_wkt: the file's coordinate reference system on a projected grid, when named.
+    """
+
+    is_geographic: bool
+    lon0_deg: float | None = None
+    lat0_deg: float | None = None
+    source_crs_wkt: str | None = None
+    _to_local: object = field(default=None, repr=False, compare=False)
+    _from_local: object = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        import pyproj
+
+        if self.is_geographic:
+            if self.lon0_deg is None or self.lat0_deg is None:
+                raise InvalidParameterError("a geographic LocalGrid needs lon0_deg and lat0_deg")
+            if not (-90.0 <= self.lat0_deg <= 90.0 and np.isfinite(self.lon0_deg)):
+                raise InvalidParameterError(f"invalid projection centre ({self.lon0_deg}, {self.lat0_deg})")
+            lon0 = float((self.lon0_deg + 180.0) % 360.0 - 180.0)
+            object.__setattr__(self, "lon0_deg", lon0)
+            object.__setattr__(self, "lat0_deg", float(self.lat0_deg))
+            source = pyproj.CRS.from_epsg(4326)
+        elif self.source_crs_wkt is not None:
+            source = pyproj.CRS.from_user_input(self.source_crs_wkt)
+        else:
+            return
+        local = self.crs if self.is_geographic else source
+        lonlat = pyproj.CRS.from_epsg(4326)
+        object.__setattr__(self, "_to_local", pyproj.Transformer.from_crs(lonlat, local, always_xy=True))
+        object.__setattr__(self, "_from_local", pyproj.Transformer.from_crs(local, lonlat, always_xy=True))
+
+    # ---- named constructors -------------------------------------------------------------
+    @classmethod
+    def centred_between(cls, start_lonlat, goal_lonlat) -> "LocalGrid":
+        """Azimuthal equidistant frame centred on the geodesic midpoint of two (lon, lat) points."""
+        import pyproj
+
+        geod = pyproj.Geod(ellps="WGS84")
+        (lon1, lat1), (lon2, lat2) = start_lonlat, goal_lonlat
+        azimuth, _, distance = geod.inv(lon1, lat1, lon2, lat2)
+        lon0, lat0, _ = geod.fwd(lon1, lat1, azimuth, distance / 2.0)
+        return cls(is_geographic=True, lon0_deg=lon0, lat0_deg=lat0)
+
+    @classmethod
+    def projected(cls, source_crs_wkt: str | None = None) -> "LocalGrid":
+        """The file's own x/y metres as the local frame (identity), with its CRS if known."""
+        return cls(is_geographic=False, source_crs_wkt=source_crs_wkt)
+
+    # ---- conversions --------------------------------------------------------------------
+    @property
+    def crs(self):
+        """The pyproj CRS of the local frame (None on a projected grid without a named CRS)."""
+        import pyproj
+
+        if self.is_geographic:
+            return pyproj.CRS.from_proj4(
+                f"+proj=aeqd +lat_0={self.lat0_deg} +lon_0={self.lon0_deg} +x_0=0 +y_0=0 +datum=WGS84 +units=m"
+            )
+        return None if self.source_crs_wkt is None else pyproj.CRS.from_user_input(self.source_crs_wkt)
+
+    @property
+    def has_lonlat(self) -> bool:
+        """True when local metres can be turned into longitude/latitude."""
+        return self._from_local is not None
+
+    @property
+    def description(self) -> str:
+        if self.is_geographic:
+            return f"azimuthal equidistant centred on lon {self.lon0_deg:.5f}, lat {self.lat0_deg:.5f} (WGS84)"
+        if self.source_crs_wkt is not None:
+            return f"the file's projected x/y metres ({self.crs.name})"
+        return "the file's projected x/y metres (no CRS named: positions stay in x_m/y_m)"
+
+    def from_lonlat(self, lon_deg, lat_deg):
+        """(x_m, y_m) in the local frame of points given in degrees."""
+        if self._to_local is None:
+            raise DataError("this projected grid names no coordinate reference system; give positions as x_m/y_m")
+        x, y = self._to_local.transform(np.asarray(lon_deg, dtype=np.float64), np.asarray(lat_deg, dtype=np.float64))
+        return np.asarray(x), np.asarray(y)
+
+    def to_lonlat(self, x_m, y_m):
+        """(lon_deg, lat_deg) of points given in local metres; lon in [-180, 180)."""
+        if self._from_local is None:
+            raise DataError("this projected grid names no coordinate reference system; positions stay in x_m/y_m")
+        lon, lat = self._from_local.transform(np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64))
+        return (np.asarray(lon) + 180.0) % 360.0 - 180.0, np.asarray(lat)
+
+    def from_source(self, x, y):
+        """Local metres of points in the file's coordinates (lon/lat, or projected x/y)."""
+        if self.is_geographic:
+            return self.from_lonlat(x, y)
+        return np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+
+    def to_source(self, x_m, y_m):
+        """The file's coordinates (lon/lat, or projected x/y) of points in local metres."""
+        if self.is_geographic:
+            return self.to_lonlat(x_m, y_m)
+        return np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
+
+    def east_north_axes(self, x_m, y_m):
+        """Unit vectors of true east and true north in the local frame at local points.
+
+        Returns (east_x, east_y, north_x, north_y), each shaped like the points: the directions
+        of short steps due east and due north, projected.  The projection is not conformal, so
+        the two are not exactly perpendicular away from the centre (by about 0.01° at 150 km).
+        """
+        x_m, y_m = np.broadcast_arrays(np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64))
+        if not self.is_geographic:
+            one, zero = np.ones(x_m.shape), np.zeros(x_m.shape)
+            return one, zero, zero.copy(), one.copy()
+        lon, lat = self.to_lonlat(x_m, y_m)
+        step = 1e-4  # degrees of arc, about 11 m: a local tangent
+        sign = np.where(lat + step <= 90.0, 1.0, -1.0)
+        xn, yn = self.from_lonlat(lon, lat + sign * step)
+        xe, ye = self.from_lonlat(lon + step / np.maximum(np.cos(np.radians(lat)), 1e-9), lat)
+        nx, ny = sign * (xn - x_m), sign * (yn - y_m)
+        ex, ey = xe - x_m, ye - y_m
+        n_len, e_len = np.hypot(nx, ny), np.hypot(ex, ey)
+        return ex / e_len, ey / e_len, nx / n_len, ny / n_len
+
+    def north_bearing_rad(self, x_m, y_m):
+        """Bearing of true north in the local frame, radians, at local points (0 on a projected grid)."""
+        if not self.is_geographic:
+            return np.zeros(np.broadcast(np.asarray(x_m), np.asarray(y_m)).shape)
+        lon, lat = self.to_lonlat(x_m, y_m)
+        step = 1e-4  # degrees of latitude, about 11 m: a local tangent, far from the poles' singularity
+        sign = np.where(lat + step <= 90.0, 1.0, -1.0)
+        x2, y2 = self.from_lonlat(lon, lat + sign * step)
+        return np.arctan2(sign * (x2 - np.asarray(x_m)), sign * (y2 - np.asarray(y_m)))
+
+
+@dataclass(frozen=True)
+class LocalWind:
+    """A wind field resampled onto the planning grid.
+
+    Attributes:
+        wind: the WindField (rows, cols); cells with no data hold zero wind and zero σ.
+        no_data: (rows, cols) True where a cell touches a missing value in the file (land).
+        outside: (rows, cols) True where a cell centre lies outside the file's extent.
+    """
+
+    wind: WindField
+    no_data: np.ndarray
+    outside: np.ndarray
+
+    @property
+    def blocked(self) -> np.ndarray:
+        """(rows, cols) cells the planner must treat as obstacles."""
+        return self.no_data | self.outside
+
+
+def _source_points(data: WindData, grid: LocalGrid, x_m, y_m):
+    sx, sy = grid.to_source(x_m, y_m)
+    if data.is_geographic:
+        sx = data.wrap_lon(sx)
+    return sx, sy
+
+
+def mission_grid(
+    data: WindData,
+    grid: LocalGrid,
+    points_m,
+    cell_size_m: float,
+    margin_m: float,
+) -> tuple[float, float, tuple[int, int]]:
+    """Origin (x, y of cell [0, 0]'s centre) and shape of a planning grid covering ``points_m``.
+
+    The grid covers the (n, 2) local points with ``margin_m`` on each side, puts the first
+    point (the start) exactly on a cell centre, and is trimmed of whole border rows and columns
+    that lie outside the data.  Raises InvalidParameterError when it would exceed MAX_CELLS.
+    """
+    if not (np.isfinite(cell_size_m) and cell_size_m > 0):
+        raise InvalidParameterError(f"cell_size_m must be a positive number, got {cell_size_m}")
+    if not (np.isfinite(margin_m) and margin_m >= 0):
+        raise InvalidParameterError(f"margin_m must be a non-negative number, got {margin_m}")
+    pts = np.asarray(points_m, dtype=np.float64).reshape(-1, 2)
+    anchor = pts[0]
+    lo = pts.min(axis=0) - margin_m
+    hi = pts.max(axis=0) + margin_m
+    n_lo = np.ceil((anchor - lo) / cell_size_m)
+    n_hi = np.ceil((hi - anchor) / cell_size_m)
+    origin = anchor - n_lo * cell_size_m
+    cols, rows = (n_lo + n_hi + 1).astype(int)
+    rows, cols = max(rows, 2), max(cols, 2)
+    if rows * cols > MAX_CELLS:
+        raise InvalidParameterError(
+            f"the planning grid would be {rows} x {cols} cells (over {MAX_CELLS}); use a larger cell_size_m or margin_m"
+        )
+    x = origin[0] + np.arange(cols) * cell_size_m
+    y = origin[1] + np.arange(rows) * cell_size_m
+    xx, yy = np.meshgrid(x, y)
+    inside = data.contains(*_source_points(data, grid, xx, yy))
+    keep_rows = np.flatnonzero(inside.any(axis=1))
+    keep_cols = np.flatnonzero(inside.any(axis=0))
+    if keep_rows.size < 2 or keep_cols.size < 2:
+        raise DataError("the mission area does not overlap the wind data: check the positions and the file")
+    r0, r1 = keep_rows[0], keep_rows[-1]
+    c0, c1 = keep_cols[0], keep_cols[-1]
+    return float(x[c0]), float(y[r0]), (int(r1 - r0 + 1), int(c1 - c0 + 1))
+
+
+def resample_wind(
+    data: WindData,
+    grid: LocalGrid,
+    *,
+    origin_x_m: float,
+    origin_y_m: float,
+    shape: tuple[int, int],
+    cell_size_m: float,
+) -> LocalWind:
+    """Bilinear resampling of the file's u, v and σ onto the planning cells' centres.
+
+    Components are interpolated (not speed and direction), so a mean through a turning wind
+    is the vector mean.  Interpolation runs in the file's own coordinates (degrees on a
+    geographic grid); vectors are then rotated into the local frame.
+    """
+    from scipy.interpolate import RegularGridInterpolator
+
+    rows, cols = shape
+    x = origin_x_m + np.arange(cols) * cell_size_m
+    y = origin_y_m + np.arange(rows) * cell_size_m
+    xx, yy = np.meshgrid(x, y)
+    sx, sy = _source_points(data, grid, xx, yy)
+    outside = ~data.contains(sx, sy)
+    points = np.stack([sy.ravel(), sx.ravel()], axis=-1)
+
+    def interp(values):
+        f = RegularGridInterpolator((data.y, data.x), values, method="linear", bounds_error=False, fill_value=np.nan)
+        return f(points).reshape(shape)
+
+    u = interp(data.u_mps)
+    v = interp(data.v_mps)
+    sigma_speed = np.zeros(shape) if data.sigma_speed_mps is None else interp(data.sigma_speed_mps)
+    sigma_dir = np.zeros(shape) if data.sigma_direction_deg is None else interp(data.sigma_direction_deg)
+    no_data = ~(np.isfinite(u) & np.isfinite(v) & np.isfinite(sigma_speed) & np.isfinite(sigma_dir)) & ~outside
+    bad = no_data | outside
+    # Carry the vector on the local images of true east and north, keeping its speed.
+    ex, ey, nx, ny = grid.east_north_axes(xx, yy)
+    u_local = u * ex + v * nx
+    v_local = u * ey + v * ny
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(np.hypot(u_local, v_local) > 0, np.hypot(u, v) / np.hypot(u_local, v_local), 1.0)
+    u_local *= scale
+    v_local *= scale
+    for arr in (u_local, v_local, sigma_speed, sigma_dir):
+        arr[bad] = 0.0
+    wind = WindField(
+        u_local,
+        v_local,
+        sigma_speed,
+        sigma_dir,
+        cell_size_m=cell_size_m,
+        origin_x_m=origin_x_m,
+        origin_y_m=origin_y_m,
+    )
+    for arr in (no_data, outside):
+        arr.flags.writeable = False
+    return LocalWind(wind=wind, no_data=no_data, outside=outside)

@@ -1,0 +1,369 @@
+"""A mission file (TOML): which wind, which vehicle, from where to where, and how to plan.
+
+Example::
+
+    [wind]
+    file = "wind.nc"            # relative to this file
+    u = "u10"                   # optional: found by standard_name or common names
+    sigma_speed_mps = 1.5       # optional: σ instead of (or where there is no) ensemble spread
+
+    [vehicle]
+    preset = "paper"            # or airspeed_mps = 20.0, cruise_power_w = ..., ...
+
+    [mission]
+    start = { lat = -27.47, lon = 153.02 }
+    goal = { lat = -27.90, lon = 153.40 }
+    no_fly = "zones.geojson"
+    departure = 2026-12-14T06:00:00Z
+
+    [planner]
+    objective = "time"
+    cell_size_m = 1000.0
+
+:func:`load_mission` reads the file, loads and resamples the wind onto a local metric grid
+(see :mod:`windpath.inputs.geo`) and returns a :class:`Mission` ready to plan.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from windpath.errors import DataError, InvalidParameterError
+from windpath.inputs.geo import LocalGrid, mission_grid, resample_wind
+from windpath.inputs.nofly import load_no_fly, no_fly_mask, zone_containing
+from windpath.inputs.schema import (
+    ALLOWED_KEYS,
+    OBJECTIVES,
+    PlannerSettings,
+    planner_settings,
+    point_setting,
+    read_mission_toml,
+    resolve_path,
+    vehicle_settings,
+    wind_options,
+)
+from windpath.inputs.windfile.loader import load_wind, parse_time
+from windpath.inputs.windfile.winddata import WindData
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+
+__all__ = ["ALLOWED_KEYS", "OBJECTIVES", "Mission", "PlannerSettings", "WindSource", "load_mission"]
+
+
+@dataclass(frozen=True)
+class WindSource:
+    """Where a mission's wind came from (for reports).
+
+    Attributes:
+        file: the wind file's path; u_name, v_name: the variables used; units: u's units.
+        members: ensemble members reduced (1 without ensemble); member_used: the one picked, or None.
+        level, level_name: the vertical level used, or None.
+        time_used: ISO UTC time of the step used, or None; n_times: steps in the file.
+        sigma_speed, sigma_direction: where σ came from: "ensemble", a variable name,
+            "mission" (a value in the mission file) or "none".
+        projection: a description of the local frame.
+    """
+
+    file: str
+    u_name: str
+    v_name: str
+    units: str
+    members: int
+    member_used: int | None
+    level: float | None
+    level_name: str | None
+    time_used: str | None
+    n_times: int
+    sigma_speed: str
+    sigma_direction: str
+    projection: str
+
+
+@dataclass(frozen=True)
+class Mission:
+    """A mission ready to plan, on a local metric grid.
+
+    Attributes:
+        path: the mission file; name: its label (the file's stem unless [mission] name is set).
+        wind: WindField (rows, cols) on the local grid; cells with no data hold zero wind.
+        blocked: (rows, cols) obstacle cells = blocked_no_data | blocked_outside | blocked_no_fly.
+        blocked_no_data: cells touching missing values in the file (land in a current file).
+        blocked_outside: cells whose centre lies outside the file's extent.
+        blocked_no_fly: cells whose square intersects a no-fly zone.
+        start_cell, goal_cell: (row, col).
+        start_xy_m, goal_xy_m: exact local positions, metres (the start is a cell centre).
+        start_lonlat, goal_lonlat: (lon, lat) degrees, or None on a projected grid without CRS.
+        grid: the LocalGrid (to_lonlat / from_lonlat / to_source / from_source).
+        is_geographic: True when the wind file is a latitude/longitude grid.
+        vehicle: the Vehicle; planner: the PlannerSettings.
+        no_fly: no-fly zones as shapely geometries in lon/lat (file x/y on a projected grid
+            without CRS), for drawing; no_fly_files: their files.
+        departure: ISO UTC departure time, or None.
+        wind_time_used: ISO UTC time of the wind step used, or None.
+        wind_source: a WindSource.
+        wind_data: the field as read, on the file's own grid (for maps).
+    """
+
+    path: str
+    name: str
+    wind: WindField
+    blocked: np.ndarray
+    blocked_no_data: np.ndarray
+    blocked_outside: np.ndarray
+    blocked_no_fly: np.ndarray
+    start_cell: tuple[int, int]
+    goal_cell: tuple[int, int]
+    start_xy_m: tuple[float, float]
+    goal_xy_m: tuple[float, float]
+    start_lonlat: tuple[float, float] | None
+    goal_lonlat: tuple[float, float] | None
+    grid: LocalGrid
+    is_geographic: bool
+    vehicle: Vehicle
+    planner: PlannerSettings
+    no_fly: tuple = field(default=())
+    no_fly_files: tuple[str, ...] = field(default=())
+    departure: str | None = None
+    wind_time_used: str | None = None
+    wind_source: WindSource | None = None
+    wind_data: WindData | None = field(default=None, repr=False)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.wind.shape
+
+    def cell_lonlat(self, cells):
+        """(lon, lat) degrees of cell centres given as (n, 2) (row, col) (geographic or CRS grids)."""
+        xy = self.wind.cell_centre_m(np.asarray(cells))
+        return self.grid.to_lonlat(xy[..., 0], xy[..., 1])
+
+
+def _default_margin(cell_size_m: float, start_m, goal_m) -> float:
+    distance = float(np.hypot(*(np.asarray(goal_m) - np.asarray(start_m))))
+    return max(10.0 * cell_size_m, 0.25 * distance)
+
+
+def _lonlat_box(grid: LocalGrid, box_m, lon_ref: float):
+    """(lon_min, lon_max, lat_min, lat_max) covering a local rectangle, longitudes kept
+    continuous near ``lon_ref`` (so a box across the antimeridian is not the whole world)."""
+    x0, x1, y0, y1 = box_m
+    t = np.linspace(0.0, 1.0, 33)
+    xs = np.concatenate([x0 + (x1 - x0) * t, np.full(t.size, x1), x1 - (x1 - x0) * t, np.full(t.size, x0)])
+    ys = np.concatenate([np.full(t.size, y0), y0 + (y1 - y0) * t, np.full(t.size, y1), y1 - (y1 - y0) * t])
+    lon, lat = grid.to_lonlat(xs, ys)
+    lon = lon_ref + (np.mod(lon - lon_ref + 180.0, 360.0) - 180.0)
+    lat_min, lat_max = float(lat.min()), float(lat.max())
+    # A box around a pole holds every longitude.
+    x_origin, y_origin = grid.from_lonlat(0.0, 90.0 if lat_max > 0 else -90.0)
+    if x0 <= float(x_origin) <= x1 and y0 <= float(y_origin) <= y1:
+        return (-180.0, 540.0, lat_min if lat_max > 0 else -90.0, 90.0 if lat_max > 0 else lat_max)
+    return (float(lon.min()), float(lon.max()), lat_min, lat_max)
+
+
+def _no_fly_zones(mission_t: dict, base: Path):
+    """(zones, the file of each zone) from [mission] no_fly."""
+    raw = mission_t.get("no_fly", [])
+    paths = [raw] if isinstance(raw, str) else raw
+    if not isinstance(paths, list):
+        raise DataError("[mission] no_fly must be a file name or a list of file names")
+    zones: list = []
+    files: list[str] = []
+    for item in paths:
+        zone_path = resolve_path(base, item, "[mission] no_fly")
+        loaded = load_no_fly(zone_path)
+        zones.extend(loaded)
+        files.extend([str(zone_path)] * len(loaded))
+    return zones, files
+
+
+def _endpoint_cell(name, xy, wind, local, no_fly, zones, zone_files, grid) -> tuple[int, int]:
+    """The (row, col) of the start or goal; DataError when it cannot be planned from or to."""
+    x, y = xy
+    row, col = (int(a) for a in wind.cell_of(x, y))
+    if not wind.contains((row, col)) or local.outside[row, col]:
+        raise DataError(f"{name} falls outside the planning grid's data; move it inside the wind file's extent")
+    hit = zone_containing(zones, grid, x, y)
+    if hit is not None:
+        raise DataError(f"{name} is inside no-fly zone {hit} of {zone_files[hit]}")
+    if no_fly[row, col]:
+        raise DataError(
+            f"{name} cell {(row, col)} touches a no-fly zone: move the {name} away from it or use a smaller cell_size_m"
+        )
+    if local.no_data[row, col]:
+        raise DataError(
+            f"{name} lies on cell {(row, col)} with no wind/current data in the file (land or missing values, or within one data spacing of them)"
+        )
+    return row, col
+
+
+# ---- the loader ----------------------------------------------------------------------------------
+def load_mission(path) -> Mission:
+    """Read a mission TOML file and build its planning grid.
+
+    Raises DataError for a missing or malformed file, an unknown key, a wind file windpath
+    cannot use, and a start or goal that is outside the data, on a cell without data (land), in
+    a no-fly zone or on a cell a no-fly zone touches.
+    """
+    path = Path(path)
+    tables = read_mission_toml(path)
+    wind_t, vehicle_t, mission_t, planner_t = (tables[k] for k in ("wind", "vehicle", "mission", "planner"))
+    base = path.parent
+
+    wind_file, load_options, sigma_values = wind_options(wind_t, base)
+    vehicle = vehicle_settings(vehicle_t)
+    planner = planner_settings(planner_t)
+    if "name" in mission_t and not isinstance(mission_t["name"], str):
+        raise DataError("[mission] name must be a string")
+    start_kind, start_raw = point_setting(mission_t, "start")
+    goal_kind, goal_raw = point_setting(mission_t, "goal")
+    if start_kind != goal_kind:
+        raise DataError("[mission] start and goal must both use lat/lon or both x_m/y_m")
+    departure = mission_t.get("departure")
+    if departure is not None and not isinstance(departure, (str, _dt.datetime, _dt.date)):
+        raise DataError(f"[mission] departure must be a date-time such as 2026-12-14T06:00:00Z, got {departure!r}")
+    departure_iso = None
+    if departure is not None:
+        departure_iso = str(np.datetime_as_string(parse_time(departure), unit="s")) + "Z"
+
+    # The local frame and the grid's reach are known before the file is read, so only the
+    # region the mission needs is read (a global forecast is hundreds of megabytes).
+    cell = planner.cell_size_m
+    if start_kind == "lonlat":
+        grid = LocalGrid.centred_between(start_raw, goal_raw)
+        start_m = tuple(float(c) for c in grid.from_lonlat(*start_raw))
+        goal_m = tuple(float(c) for c in grid.from_lonlat(*goal_raw))
+    else:
+        start_m, goal_m = tuple(start_raw), tuple(goal_raw)
+    margin = planner.margin_m if planner.margin_m is not None else _default_margin(cell, start_m, goal_m)
+    reach = margin + 2.0 * cell
+    xy = np.array([start_m, goal_m])
+    region_xy = (xy[:, 0].min() - reach, xy[:, 0].max() + reach, xy[:, 1].min() - reach, xy[:, 1].max() + reach)
+    region_lonlat = _lonlat_box(grid, region_xy, start_raw[0]) if start_kind == "lonlat" else None
+
+    data = load_wind(
+        wind_file,
+        **load_options,
+        departure=departure,
+        centre_lon=start_raw[0] if start_kind == "lonlat" else None,
+        region_lonlat=region_lonlat,
+        region_xy=region_xy if start_kind == "xy" else None,
+    )
+
+    # ---- frame and positions
+    x0, x1, y0, y1 = data.file_extent
+    if data.is_geographic:
+        if start_kind != "lonlat":
+            raise DataError(
+                "the wind file is a latitude/longitude grid: give start and goal as { lat = ..., lon = ... }"
+            )
+        for name, (lon, lat) in (("start", start_raw), ("goal", goal_raw)):
+            if not data.contains(lon, lat):
+                raise DataError(
+                    f"{name} (lat {lat}, lon {lon}) is outside the wind data "
+                    f"(lat {y0:g} .. {y1:g}, lon {x0:g} .. {x1:g})"
+                )
+    else:
+        grid = LocalGrid.projected(data.crs_wkt)
+        if start_kind == "lonlat":
+            if not grid.has_lonlat:
+                raise DataError(
+                    "the wind file is a projected grid with no named CRS: "
+                    "give start and goal as { x_m = ..., y_m = ... }"
+                )
+            start_m = tuple(float(c) for c in grid.from_lonlat(*start_raw))
+            goal_m = tuple(float(c) for c in grid.from_lonlat(*goal_raw))
+            margin = planner.margin_m if planner.margin_m is not None else _default_margin(cell, start_m, goal_m)
+        for name, (x, y) in (("start", start_m), ("goal", goal_m)):
+            if not data.contains(x, y):
+                raise DataError(
+                    f"{name} (x {x:g} m, y {y:g} m) is outside the wind data (x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g})"
+                )
+
+    try:
+        origin_x, origin_y, shape = mission_grid(data, grid, [start_m, goal_m], cell, margin)
+    except InvalidParameterError as exc:
+        raise DataError(f"[planner]: {exc}") from exc
+    local = resample_wind(data, grid, origin_x_m=origin_x, origin_y_m=origin_y, shape=shape, cell_size_m=cell)
+    wind = local.wind
+    sources = {
+        "speed": data.sigma_speed_source or "none",
+        "direction": data.sigma_direction_source or "none",
+    }
+    if sigma_values:
+        wind = wind.with_sigma(
+            sigma_values.get("sigma_speed_mps", wind.sigma_speed_mps),
+            sigma_values.get("sigma_direction_deg", wind.sigma_direction_deg),
+        )
+        if "sigma_speed_mps" in sigma_values:
+            sources["speed"] = "mission"
+        if "sigma_direction_deg" in sigma_values:
+            sources["direction"] = "mission"
+
+    # ---- no-fly zones
+    zones, zone_files = _no_fly_zones(mission_t, base)
+    no_fly = no_fly_mask(zones, grid, shape=shape, cell_size_m=cell, origin_x_m=origin_x, origin_y_m=origin_y)
+
+    # ---- start and goal cells
+    cells = {
+        name: _endpoint_cell(name, xy, wind, local, no_fly, zones, zone_files, grid)
+        for name, xy in (("start", start_m), ("goal", goal_m))
+    }
+    if cells["start"] == cells["goal"]:
+        raise DataError(f"start and goal fall in the same cell {cells['start']}; use a smaller cell_size_m")
+
+    blocked = local.no_data | local.outside | no_fly
+    for arr in (blocked, no_fly):
+        arr.flags.writeable = False
+    lonlat = {}
+    for name, xy, raw in (("start", start_m, start_raw), ("goal", goal_m, goal_raw)):
+        if start_kind == "lonlat":
+            lonlat[name] = (float((raw[0] + 180.0) % 360.0 - 180.0), float(raw[1]))
+        elif grid.has_lonlat:
+            lon, lat = grid.to_lonlat(*xy)
+            lonlat[name] = (float(lon), float(lat))
+        else:
+            lonlat[name] = None
+    source = WindSource(
+        file=str(wind_file),
+        u_name=data.u_name,
+        v_name=data.v_name,
+        units=data.units,
+        members=data.members,
+        member_used=data.member_used,
+        level=data.level,
+        level_name=data.level_name,
+        time_used=data.time_used,
+        n_times=data.n_times,
+        sigma_speed=sources["speed"],
+        sigma_direction=sources["direction"],
+        projection=grid.description,
+    )
+    return Mission(
+        path=str(path),
+        name=mission_t.get("name", path.stem),
+        wind=wind,
+        blocked=blocked,
+        blocked_no_data=local.no_data,
+        blocked_outside=local.outside,
+        blocked_no_fly=no_fly,
+        start_cell=cells["start"],
+        goal_cell=cells["goal"],
+        start_xy_m=start_m,
+        goal_xy_m=goal_m,
+        start_lonlat=lonlat["start"],
+        goal_lonlat=lonlat["goal"],
+        grid=grid,
+        is_geographic=data.is_geographic,
+        vehicle=vehicle,
+        planner=planner,
+        no_fly=tuple(zones),
+        no_fly_files=tuple(zone_files),
+        departure=departure_iso,
+        wind_time_used=data.time_used,
+        wind_source=source,
+        wind_data=data,
+    )

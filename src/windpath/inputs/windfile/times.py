@@ -1,0 +1,82 @@
+"""Times: parsing a departure, reading a file's time axis, picking the nearest step."""
+
+from __future__ import annotations
+
+import datetime as _dt
+
+import numpy as np
+
+from windpath.errors import DataError
+from windpath.inputs.windfile.axes import coord_of
+
+__all__ = ["iso", "parse_time", "select_time", "times_along"]
+
+
+def parse_time(value) -> np.datetime64:
+    """A departure time (datetime, date or ISO 8601 string; naive means UTC) as datetime64[s] UTC."""
+    if isinstance(value, np.datetime64):
+        return value.astype("datetime64[s]")
+    if isinstance(value, str):
+        text = value.strip()
+        if text.endswith(("Z", "z")):
+            text = text[:-1] + "+00:00"
+        try:
+            value = _dt.datetime.fromisoformat(text)
+        except ValueError as exc:
+            raise DataError(f"departure time {value!r} is not an ISO 8601 time such as 2026-12-14T06:00:00Z") from exc
+    if isinstance(value, _dt.datetime):
+        if value.tzinfo is not None:
+            value = value.astimezone(_dt.timezone.utc).replace(tzinfo=None)
+        return np.datetime64(value.replace(microsecond=0), "s")
+    if isinstance(value, _dt.date):
+        return np.datetime64(value, "s")
+    raise DataError(f"departure time {value!r} is not a date and time")
+
+
+def iso(t: np.datetime64) -> str:
+    return str(np.datetime_as_string(t.astype("datetime64[s]"), unit="s")) + "Z"
+
+
+def times_along(ds, var, dim) -> np.ndarray:
+    coord = coord_of(ds, var, dim)
+    candidates = []
+    if "valid_time" in var.coords and var.coords["valid_time"].dims == (dim,):
+        candidates.append(var.coords["valid_time"].values)
+    if coord is not None:
+        candidates.append(coord.values)
+    for values in candidates:
+        values = np.asarray(values)
+        if np.issubdtype(values.dtype, np.datetime64):
+            return values.astype("datetime64[s]")
+        if np.issubdtype(values.dtype, np.timedelta64) and "time" in ds.coords and ds["time"].ndim == 0:
+            return (np.asarray(ds["time"].values).astype("datetime64[s]") + values).astype("datetime64[s]")
+    raise DataError(
+        f"the time axis {dim!r} does not hold dates (check its units attribute, e.g. 'hours since 1970-01-01')"
+    )
+
+
+def select_time(ds, var, dim, departure):
+    """(index or None, time used as datetime64 or None, every time step as datetime64)."""
+    if dim is None:
+        for name in ("valid_time", "time"):
+            if name in var.coords and var.coords[name].ndim == 0:
+                value = np.asarray(var.coords[name].values)
+                if np.issubdtype(value.dtype, np.datetime64):
+                    t = value.astype("datetime64[s]")
+                    if departure is not None and parse_time(departure) != t:
+                        raise DataError(
+                            f"departure {iso(parse_time(departure))} is not covered: the file holds one time, {iso(t)}"
+                        )
+                    return None, t, np.array([t])
+        return None, None, np.array([], dtype="datetime64[s]")
+    times = times_along(ds, var, dim)
+    if departure is None:
+        return 0, times[0], times
+    t = parse_time(departure)
+    first, last = times.min(), times.max()
+    if t < first or t > last:
+        raise DataError(
+            f"departure {iso(t)} is outside the file's times {iso(first)} .. {iso(last)} ({times.size} steps)"
+        )
+    index = int(np.argmin(np.abs((times - t).astype(np.int64))))
+    return index, times[index], times

@@ -1,0 +1,1 @@
+"""The grid MDP as a stencil: transition masses, leg lengths and times, uncertainty models, reachability."""

@@ -1,0 +1,366 @@
+"""Compiled kernels that build a cost MDP's stencil a block of rows at a time.
+
+They compute, cell by cell and with no array temporaries, exactly what the numpy reference
+functions of :mod:`windpath.mdp.legs`, :mod:`windpath.mdp.transitions`,
+:mod:`windpath.mdp.uncertainty` and :mod:`windpath.objectives.cost_mdp` compute over the
+whole grid at once: leg times along the 8 tracks, σ_ω of the ground-track bearing by the same
+Gauss–Hermite quadrature, the wrapped-normal sector masses, the dropping of mass on unflyable legs
+and the expected leg cost.  They write float32 transitions and float64 rewards straight into
+(views of) the final arrays, so memory beyond the MDP itself stays at a block of leg times.
+
+The normal CDF is ``erfc`` (accurate in both tails); a sector whose two edges lie more than
+:data:`TAIL_Z` standard deviations on the same side of the mean gets mass 0 without evaluating
+it (the CDF there differs from 0 or 1 by less than 1e-23).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from windpath.angles import DIRECTION_BEARINGS_RAD, NEIGHBOUR_OFFSETS
+from windpath.mdp.legs import leg_lengths_m
+
+__all__ = ["TAIL_Z", "atan2_poly", "sector_masses_one", "heading_rows", "leg_times", "leg_times_rows", "fill_cost_rows", "reachable_from_goal"]
+
+#: beyond this many σ a normal tail holds < 1e-23: such sector edges are not evaluated
+TAIL_Z = 10.0
+_TWO_PI = 2.0 * math.pi
+_HALF_SECTOR = math.pi / 8.0
+_SQRT_HALF = math.sqrt(0.5)
+_DEG_PER_RAD = 180.0 / math.pi  # numpy's degrees() and radians() factors
+_RAD_PER_DEG = math.pi / 180.0
+
+
+@njit(cache=True, inline="always")
+def _ground_speed(u, v, te, tn, airspeed):
+    """Ground speed along track (te, tn); NaN where it cannot be held (as wind_triangle)."""
+    along = u * te + v * tn
+    cross = u * tn - v * te
+    d = airspeed * airspeed - cross * cross
+    if d < 0.0:
+        return math.nan
+    g = along + math.sqrt(d)
+    if not (g > 0.0) or not math.isfinite(g):
+        return math.nan
+    return g
+
+
+@njit(parallel=True, cache=True)
+def leg_times_rows(u, v, r0, r1, airspeed, te, tn, d_row, d_col, lengths, out):
+    """Leg times of rows r0..r1 into ``out`` (r1 − r0, 8, cols), as :func:`windpath.mdp.legs.neighbour_leg_times`."""
+    rows, cols = u.shape
+    for i in prange(r1 - r0):
+        r = r0 + i
+        for k in range(8):
+            nr = r + d_row[k]
+            for c in range(cols):
+                nc = c + d_col[k]
+                if nr < 0 or nr >= rows or nc < 0 or nc >= cols:
+                    un, vn = u[r, c], v[r, c]  # off the grid: the cell's own wind
+                else:
+                    un, vn = u[nr, nc], v[nr, nc]
+                g_here = _ground_speed(u[r, c], v[r, c], te[k], tn[k], airspeed)
+                g_there = _ground_speed(un, vn, te[k], tn[k], airspeed)
+                t = 0.5 * lengths[k] / g_here + 0.5 * lengths[k] / g_there
+                out[i, k, c] = t if math.isfinite(t) else math.inf
+
+
+def leg_times(wind, airspeed_mps: float, r0: int = 0, r1: int | None = None, out: np.ndarray | None = None) -> np.ndarray:
+    """(r1 − r0, 8, cols) leg times (s) of rows r0..r1, inf where unflyable: :func:`windpath.mdp.legs.neighbour_leg_times` compiled.
+
+    Legs of the block's edge rows read their neighbours' wind from the whole field, so blocks fit
+    together exactly.  ``out``, when given, receives the result.
+    """
+    rows, cols = wind.shape
+    r1 = rows if r1 is None else r1
+    if out is None:
+        out = np.empty((r1 - r0, 8, cols))
+    leg_times_rows(
+        np.ascontiguousarray(wind.u_mps, dtype=np.float64), np.ascontiguousarray(wind.v_mps, dtype=np.float64),
+        r0, r1, float(airspeed_mps), np.sin(DIRECTION_BEARINGS_RAD), np.cos(DIRECTION_BEARINGS_RAD),
+        np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0]), np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1]),
+        leg_lengths_m(wind.cell_size_m), out,
+    )
+    return out
+
+
+@njit(cache=True, inline="always")
+def _wrap_pi(x):
+    """x wrapped to [−π, π) for x in [−3π, 3π) (a difference of two bearings), without a modulo."""
+    x += math.pi
+    if x >= _TWO_PI:
+        x -= _TWO_PI
+    elif x < 0.0:
+        x += _TWO_PI
+    return x - math.pi
+
+
+@njit(cache=True, inline="always")
+def _bearing(x, y):
+    """Bearing in [0, 2π) of (x east, y north), as angles.bearing_rad."""
+    b = math.atan2(x, y)
+    return b + _TWO_PI if b < 0.0 else b
+
+
+@njit(cache=True, inline="always")
+def _ndtr(x):
+    return 0.5 * math.erfc(-x * _SQRT_HALF)
+
+
+#: atan(t) = t·Σ c_i t^(2i) on |t| ≤ tan(π/8): a Chebyshev fit, max error 6e-16 (tests check it)
+_ATAN_COEFFS = (
+    0.9999999999999993,
+    -0.3333333333322204,
+    0.19999999978483285,
+    -0.1428571266612118,
+    0.11111048943436252,
+    -0.0908953064377515,
+    0.07673533835796433,
+    -0.06505925564863319,
+    0.05024435818131727,
+    -0.025310367711995532,
+)
+_TAN_PI_8 = math.tan(math.pi / 8.0)
+
+
+@njit(cache=True, inline="always")
+def atan2_poly(y, x):
+    """atan2(y, x) in (−π, π] to ~1e-15 without a library call, so that loops of it vectorise.
+
+    The octant reduction and the polynomial are branch-free (selects); atan2(0, 0) = 0.
+    """
+    ay, ax = abs(y), abs(x)
+    swap = ay > ax
+    num = ax if swap else ay
+    den = ay if swap else ax
+    big = num > _TAN_PI_8 * den  # reduce t > tan(π/8) by atan t = π/4 + atan((t − 1)/(t + 1))
+    n2 = num - den if big else num
+    d2 = num + den if big else den
+    d2 = d2 if d2 > 0.0 else 1.0
+    t = n2 / d2
+    t2 = t * t
+    p = _ATAN_COEFFS[9]
+    p = p * t2 + _ATAN_COEFFS[8]
+    p = p * t2 + _ATAN_COEFFS[7]
+    p = p * t2 + _ATAN_COEFFS[6]
+    p = p * t2 + _ATAN_COEFFS[5]
+    p = p * t2 + _ATAN_COEFFS[4]
+    p = p * t2 + _ATAN_COEFFS[3]
+    p = p * t2 + _ATAN_COEFFS[2]
+    p = p * t2 + _ATAN_COEFFS[1]
+    p = p * t2 + _ATAN_COEFFS[0]
+    r = t * p + (0.25 * math.pi if big else 0.0)
+    r = 0.5 * math.pi - r if swap else r
+    r = math.pi - r if x < 0.0 else r
+    return -r if y < 0.0 else r
+
+
+@njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
+def _spread(ax, ay, mx, my, px, py, weights):
+    """RMS wrapped deviation of bearing(F) about bearing(M), as uncertainty.ground_bearing_spread.
+
+    F = (ax + px[q], ay + py[q]) over the quadrature points q; ``px``/``py`` hold the sampled wind
+    (shared by every heading and airspeed), ``weights`` the product weights.
+    """
+    if mx == 0.0 and my == 0.0:
+        my = 1.0  # bearing(0, 0) is 0 in the reference: measure deviations from north
+    total = 0.0
+    for q in range(px.shape[0]):
+        fx = ax + px[q]
+        fy = ay + py[q]
+        # the wrapped bearing difference bearing(F) − bearing(M), as one atan2 of (sin, cos)
+        dev = atan2_poly(fx * my - fy * mx, fx * mx + fy * my)
+        total += weights[q] * dev * dev
+    return math.sqrt(total)
+
+
+@njit(cache=True, inline="always")
+def _cdf(z):
+    """Standard normal CDF; exactly 0 or 1 beyond ±TAIL_Z, where erfc is not worth calling."""
+    if z < -TAIL_Z:
+        return 0.0
+    if z > TAIL_Z:
+        return 1.0
+    return 0.5 * math.erfc(-z * _SQRT_HALF)
+
+
+@njit(cache=True)
+def sector_masses_one(mean, sigma, bearings, out):
+    """Wrapped-normal masses of the 8 sectors into ``out`` (8,), as transitions.sector_masses.
+
+    The sectors' offsets from the mean, wrapped to [−π, π), are 8 consecutive steps of π/4, so
+    neighbouring sectors share an edge: 9 CDF values per image instead of 16.
+    """
+    first, lowest = 0, math.inf
+    for k in range(8):
+        offset = _wrap_pi(bearings[k] - mean)
+        if offset < lowest:
+            first, lowest = k, offset
+    edge0 = lowest - _HALF_SECTOR
+    n_images = int(math.floor((8.5 * sigma + math.pi + _HALF_SECTOR) / _TWO_PI))
+    for k in range(8):
+        out[k] = 0.0
+    for m in range(-n_images, n_images + 1):
+        below = _cdf((edge0 + _TWO_PI * m) / sigma)
+        for j in range(8):
+            above = _cdf((edge0 + (j + 1) * (2.0 * _HALF_SECTOR) + _TWO_PI * m) / sigma)
+            out[(first + j) % 8] += above - below
+            below = above
+    total = 0.0
+    for k in range(8):
+        total += out[k]
+    for k in range(8):
+        out[k] /= total
+
+
+@njit(parallel=True, cache=True)
+def heading_rows(u, v, airspeed, sigma, te, tn, bearings, out):
+    """The paper's heading transitions (Eq. 9–12) into ``out`` (rows, 8, 8, cols) float32, as transitions.heading_transitions_reference."""
+    rows, cols = u.shape
+    for r in prange(rows):
+        mass = np.empty(8)
+        for c in range(cols):
+            for a in range(8):
+                mean = _bearing(airspeed * te[a] + u[r, c], airspeed * tn[a] + v[r, c])
+                sector_masses_one(mean, sigma, bearings, mass)
+                for k in range(8):
+                    out[r, a, k, c] = mass[k]
+
+
+@njit(parallel=True, cache=True)
+def fill_cost_rows(
+    heading_model,
+    sigma_from_wind,
+    sigma_fixed,
+    floor,
+    u,
+    v,
+    sigma_speed,
+    sigma_direction_deg,
+    r0,
+    airspeed,
+    te,
+    tn,
+    bearings,
+    nodes,
+    weights2,
+    min_mass,
+    times,
+    cost,
+    transitions,
+    rewards,
+):
+    """Transitions (nb, 8, 8, cols) float32 and rewards (nb, 8, cols) of rows r0..r0+nb at one airspeed.
+
+    ``u, v, sigma_speed, sigma_direction_deg``: the whole grid's (rows, cols) wind, as in
+    :class:`~windpath.wind.field.WindField`; ``times``/``cost``: (nb, 8, cols) leg times and leg
+    costs of the block (inf where unflyable).  ``heading_model``: the paper's model (hold heading
+    a and drift) instead of the track model; ``sigma_from_wind``: σ_ω from the wind's σ by the
+    quadrature (with ``floor``; ``weights2`` the (n²,) product weights), else ``sigma_fixed``.  An action with flyable mass not above
+    ``min_mass`` is not offered.  Follows cost_mdp.expected_leg_cost.
+    """
+    nb, _, cols = times.shape
+    n = nodes.shape[0]
+    for i in prange(nb):
+        r = r0 + i
+        sin_dir = np.empty(n)
+        cos_dir = np.empty(n)
+        px = np.empty(n * n)
+        py = np.empty(n * n)
+        mass = np.empty(8)
+        for c in range(cols):
+            # the wind's speed and direction exactly as WindField.speed_mps / radians(direction_deg)
+            speed = math.hypot(u[r, c], v[r, c])
+            direction = (_bearing(u[r, c], v[r, c]) * _DEG_PER_RAD) * _RAD_PER_DEG
+            if sigma_from_wind:
+                s_dir = sigma_direction_deg[r, c] * _RAD_PER_DEG
+                for j in range(n):
+                    d = direction + s_dir * nodes[j]
+                    sin_dir[j] = math.sin(d)
+                    cos_dir[j] = math.cos(d)
+                for q in range(n * n):  # point q = (speed node q // n, direction node q % n)
+                    s = speed + sigma_speed[r, c] * nodes[q // n]
+                    px[q] = s * sin_dir[q % n]
+                    py[q] = s * cos_dir[q % n]
+            wx = speed * math.sin(direction)
+            wy = speed * math.cos(direction)
+            for a in range(8):
+                offered = True
+                holdable = True
+                if heading_model:
+                    ax, ay = airspeed * te[a], airspeed * tn[a]
+                    mean = _bearing(ax + u[r, c], ay + v[r, c])
+                else:
+                    offered = math.isfinite(times[i, a, c])
+                    mean = bearings[a]
+                    ax = ay = 0.0
+                    if sigma_from_wind:
+                        # the crab angle that holds track a in the mean wind (wind_triangle.heading_for_track)
+                        holdable = math.isfinite(_ground_speed(u[r, c], v[r, c], te[a], tn[a], airspeed))
+                        if holdable:
+                            cross = u[r, c] * tn[a] - v[r, c] * te[a]
+                            heading = bearings[a] - math.asin(cross / airspeed)  # sin/cos need no wrap
+                            ax, ay = airspeed * math.sin(heading), airspeed * math.cos(heading)
+                if not sigma_from_wind:
+                    sigma = sigma_fixed
+                elif holdable:
+                    sigma = _spread(ax, ay, ax + wx, ay + wy, px, py, weights2)
+                    if not (sigma >= floor):
+                        sigma = floor
+                else:
+                    sigma = floor  # the track cannot be held: σ is NaN in the reference, then floored
+                sector_masses_one(mean, sigma, bearings, mass)
+                total = 0.0
+                for k in range(8):
+                    if math.isfinite(cost[i, k, c]):
+                        total += mass[k]
+                    else:
+                        mass[k] = 0.0
+                if offered and total > min_mass:
+                    expected = 0.0
+                    for k in range(8):
+                        p = mass[k] / total
+                        transitions[i, a, k, c] = p
+                        if p != 0.0:
+                            expected += p * cost[i, k, c]
+                    rewards[i, a, c] = -expected
+                else:
+                    for k in range(8):
+                        transitions[i, a, k, c] = 1.0 if k == a else 0.0
+                    rewards[i, a, c] = -math.inf
+
+
+@njit(cache=True)
+def reachable_from_goal(transitions, rewards, goal_row, goal_col, blocked, d_row, d_col):
+    """(rows, cols) bool: cells from which available actions can reach the goal (as cost_mdp.goal_reachable).
+
+    A breadth-first search backwards from the goal over the stencil: cell s is a predecessor of
+    cell t = s + offset_k when some available action of s puts mass on neighbour k and neither
+    cell is blocked.
+    """
+    rows, n_actions, _, cols = transitions.shape
+    reach = np.zeros((rows, cols), np.bool_)
+    queue = np.empty(rows * cols, np.int64)
+    reach[goal_row, goal_col] = True
+    queue[0] = goal_row * cols + goal_col
+    head, tail = 0, 1
+    while head < tail:
+        t = queue[head]
+        head += 1
+        tr, tc = t // cols, t % cols
+        if blocked[tr, tc]:
+            continue
+        for k in range(8):
+            sr, sc = tr - d_row[k], tc - d_col[k]
+            if sr < 0 or sr >= rows or sc < 0 or sc >= cols or reach[sr, sc] or blocked[sr, sc]:
+                continue
+            for a in range(n_actions):
+                if transitions[sr, a, k, sc] > 0 and math.isfinite(rewards[sr, a, sc]):
+                    reach[sr, sc] = True
+                    queue[tail] = sr * cols + sc
+                    tail += 1
+                    break
+    return reach

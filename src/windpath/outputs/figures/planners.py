@@ -1,0 +1,102 @@
+"""Figure: the planners' paths and one simulated flight each, over the wind.
+
+Axes in kilometres (x east, y north).  Matplotlib is imported with the Agg backend, so the
+figure is drawn without a display.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from windpath.errors import InvalidParameterError  # noqa: E402
+from windpath.wind.field import WindField  # noqa: E402
+
+__all__ = ["planners_figure", "save_planners_figure"]
+
+_LABELS = {
+    "straight_line": "straight line",
+    "paper_mdp": "paper MDP",
+    "time_mdp": "time MDP",
+    "energy_mdp": "energy MDP",
+    "shortest_path": "shortest path (mean wind)",
+}
+
+
+def planners_figure(wind: WindField, results: dict, start, goal, *, blocked=None, title: str | None = None):
+    """Planned paths (solid) and the first simulated flight of each planner (dotted) on the wind arrows.
+
+    Args:
+        wind: the field whose mean arrows are drawn.
+        results: planner name → :class:`~windpath.workflows.compare.PlannerResult` (skipped ones are left out).
+        start, goal: (row, col) cells, drawn as a triangle and a circle.
+        blocked: (rows, cols) obstacle cells, shaded.
+        title: the figure's title.
+
+    Returns:
+        the matplotlib Figure.
+    """
+    km = 1e-3
+    x, y = wind.cell_centres_m()
+    fig, ax = plt.subplots(figsize=(8, 7.5), constrained_layout=True)
+    if blocked is not None and np.any(blocked):
+        h = wind.cell_size_m * km
+        ax.imshow(
+            np.where(np.asarray(blocked, bool), 1.0, np.nan),
+            origin="lower",
+            cmap="Greys",
+            vmin=0,
+            vmax=1.5,
+            extent=(x.min() * km - h / 2, x.max() * km + h / 2, y.min() * km - h / 2, y.max() * km + h / 2),
+        )
+    arrows = ax.quiver(
+        x * km, y * km, wind.u_mps, wind.v_mps, wind.speed_mps, cmap="Blues", alpha=0.7, angles="xy", pivot="middle"
+    )
+    fig.colorbar(arrows, ax=ax, label="mean wind speed (m/s)", shrink=0.8)
+    colours = plt.get_cmap("tab10")
+    shown = [(name, r) for name, r in results.items() if not r.skipped]
+    for i, (name, r) in enumerate(shown):
+        colour = colours(i % 10)
+        label = _LABELS.get(name, name)
+        extra = ""
+        if r.mc is not None:
+            extra = f" — MC arrival {r.mc_arrival_probability:.0%}"
+        planned = r.points_m if len(r.points_m) else wind.cell_centre_m(r.cells)
+        ax.plot(planned[:, 0] * km, planned[:, 1] * km, "-", color=colour, lw=2.2, label=f"{label}{extra}")
+        if r.mc is not None and r.mc.trajectories:
+            traj = r.mc.trajectories[0]
+            ax.plot(traj[:, 1] * km, traj[:, 2] * km, ":", color=colour, lw=1.4)
+    sx, sy = wind.cell_centre_m(start)
+    gx, gy = wind.cell_centre_m(goal)
+    ax.plot(sx * km, sy * km, "^", color="black", ms=12, label="start", zorder=5)
+    ax.plot(gx * km, gy * km, "o", color="black", mfc="gold", ms=12, label="goal", zorder=5)
+    ax.plot([], [], ":", color="grey", label="one simulated flight (dotted)")
+    h = wind.cell_size_m * km
+    ax.set_xlim(x.min() * km - h / 2, x.max() * km + h / 2)
+    ax.set_ylim(y.min() * km - h / 2, y.max() * km + h / 2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x east (km)")
+    ax.set_ylabel("y north (km)")
+    ax.set_title(title or "Planned paths (solid) and simulated flights (dotted)")
+    ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
+    return fig
+
+
+def save_planners_figure(path, wind: WindField, results: dict, start, goal, *, blocked=None, title=None) -> Path:
+    """Draw :func:`planners_figure` and write it as a PNG to ``path``; returns the path."""
+    path = Path(path)
+    if path.suffix.lower() != ".png":
+        raise InvalidParameterError(f"the planners figure is written as PNG; give a .png file name, got {path.name}")
+    if not path.parent.exists():
+        raise InvalidParameterError(f"the folder {path.parent} does not exist; create it first")
+    fig = planners_figure(wind, results, start, goal, blocked=blocked, title=title)
+    try:
+        fig.savefig(path, dpi=120)
+    finally:
+        plt.close(fig)
+    return path

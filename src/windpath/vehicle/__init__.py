@@ -1,0 +1,1 @@
+"""The vehicle: airspeed, battery, power models and named presets."""

@@ -1,0 +1,213 @@
+"""Many plans at once on Dask: ensemble members, Case-3 perturbations, missions, Monte-Carlo runs.
+
+Every task is independent (embarrassingly parallel), so each one is a Dask task that builds its own
+MDP on the worker from the (small) wind field and sends back only the path and a few numbers —
+never the transition arrays.  The solvers are deterministic, so the results are identical whatever
+runs them: the serial loop, a ``LocalCluster`` with any number of workers, or an existing cluster.
+
+Where the work runs (``scheduler``):
+    * ``None`` — a ``dask.distributed.LocalCluster`` started for the call (``n_workers`` processes,
+      one thread each) and closed afterwards;
+    * ``"serial"`` — a plain loop in this process (no Dask), the reference;
+    * an address such as ``"tcp://10.0.0.5:8786"`` — an existing cluster's scheduler;
+    * a ``distributed.Client`` — used as it is (not closed).
+Results always come back in the order of the inputs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterator, Sequence
+
+import numpy as np
+
+from windpath.errors import InvalidParameterError
+from windpath.objectives import build_mdp
+from windpath.paths.robust import visit_counts
+from windpath.paths.walk import GridPath, most_likely_path
+from windpath.solvers import solve
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.wind.scenarios import CASE3_ZETAS
+
+__all__ = [
+    "PlanningProblem",
+    "PlanResult",
+    "build_mdp",
+    "plan_problem",
+    "plan_many",
+    "ensemble_visit_counts",
+    "perturbed_winds",
+    "map_tasks",
+    "monte_carlo",
+]
+
+
+@dataclass(frozen=True)
+class PlanningProblem:
+    """One mission: plan from ``start`` to ``goal`` in ``wind``.
+
+    Attributes:
+        wind, vehicle, start, goal: as everywhere in windpath.
+        objective: objective settings (PaperObjective by default, TimeObjective, ...).
+        method: solver method name (see :func:`windpath.solvers.solve`).
+        solver_options: extra keywords for the solver (tolerance, ...).
+        blocked: optional (rows, cols) bool obstacles.
+    """
+
+    wind: WindField
+    vehicle: Vehicle
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    objective: Any = None
+    method: str = "value_iteration"
+    solver_options: dict = field(default_factory=dict)
+    blocked: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """What a task sends back: the most-likely path and the solve's summary.
+
+    Attributes:
+        path: the most-likely path from the start.
+        start_value: V*(start).
+        iterations, converged, residual: of the solve.
+    """
+
+    path: GridPath
+    start_value: float
+    iterations: int
+    converged: bool
+    residual: float
+
+
+def plan_problem(problem: PlanningProblem) -> PlanResult:
+    """Build, solve and walk one problem (what each Dask task runs)."""
+    mdp = build_mdp(problem.wind, problem.vehicle, problem.goal, problem.objective, problem.blocked)
+    solution = solve(mdp, problem.method, **problem.solver_options)
+    start = mdp.check_cell("start", problem.start)
+    return PlanResult(
+        path=most_likely_path(mdp, solution, start),
+        start_value=float(solution.values[start]),
+        iterations=solution.iterations,
+        converged=solution.converged,
+        residual=solution.residual,
+    )
+
+
+@contextlib.contextmanager
+def _client(scheduler, n_workers: int | None) -> Iterator[Any]:
+    """A distributed.Client for ``scheduler`` (see module docstring); None for "serial"."""
+    if isinstance(scheduler, str) and scheduler == "serial":
+        yield None
+        return
+    from distributed import Client, LocalCluster
+
+    if isinstance(scheduler, Client):
+        yield scheduler
+        return
+    if scheduler is None:
+        workers = n_workers if n_workers is not None else min(4, os.cpu_count() or 1)
+        if int(workers) != workers or workers < 1:
+            raise InvalidParameterError(f"n_workers must be a positive integer, got {n_workers}")
+        with LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
+                          dashboard_address=":0") as cluster, Client(cluster) as client:
+            yield client
+        return
+    if isinstance(scheduler, str):
+        with Client(scheduler) as client:
+            yield client
+        return
+    raise InvalidParameterError(
+        f"scheduler must be None, 'serial', a scheduler address or a distributed.Client; got {scheduler!r}"
+    )
+
+
+def map_tasks(fn: Callable, items: Sequence, *, scheduler=None, n_workers: int | None = None) -> list:
+    """[fn(item) for item in items], each call one Dask task; results in input order."""
+    items = list(items)
+    with _client(scheduler, n_workers) as client:
+        if client is None:
+            return [fn(item) for item in items]
+        futures = client.map(fn, items, pure=False)
+        return client.gather(futures)
+
+
+def plan_many(problems: Sequence[PlanningProblem], *, scheduler=None, n_workers: int | None = None) -> list[PlanResult]:
+    """Plan every problem as its own task; results in input order."""
+    problems = list(problems)
+    for i, p in enumerate(problems):
+        if not isinstance(p, PlanningProblem):
+            raise InvalidParameterError(f"problem {i} is a {type(p).__name__}, not a PlanningProblem")
+    return map_tasks(plan_problem, problems, scheduler=scheduler, n_workers=n_workers)
+
+
+def perturbed_winds(wind: WindField, zetas=CASE3_ZETAS) -> list[WindField]:
+    """The Case-3 family: ``wind.perturbed(ζ)`` for each ζ (default −1.0 … 1.0 in steps of 0.1)."""
+    return [wind.perturbed(float(z)) for z in np.asarray(zetas, dtype=np.float64).ravel()]
+
+
+def ensemble_visit_counts(
+    winds: Sequence[WindField],
+    vehicle: Vehicle,
+    start,
+    goal,
+    objective: Any = None,
+    *,
+    method: str = "value_iteration",
+    solver_options: dict | None = None,
+    scheduler=None,
+    n_workers: int | None = None,
+) -> tuple[np.ndarray, list[GridPath]]:
+    """Plan in every member of an ensemble; count how many members' paths visit each cell.
+
+    Returns:
+        (visit_counts (rows, cols) int64 — the number of members whose most-likely path reaches
+        the goal and passes through the cell, each path counted once per cell, as in
+        :func:`windpath.paths.robust.visit_counts` — and the paths in member order).
+    """
+    winds = list(winds)
+    if not winds:
+        raise InvalidParameterError("the ensemble is empty: give at least one wind field")
+    shape = winds[0].shape
+    if any(w.shape != shape for w in winds):
+        raise InvalidParameterError("all ensemble members must be on the same grid")
+    problems = [
+        PlanningProblem(w, vehicle, tuple(start), tuple(goal), objective, method, dict(solver_options or {}))
+        for w in winds
+    ]
+    results = plan_many(problems, scheduler=scheduler, n_workers=n_workers)
+    paths = [r.path for r in results]
+    return visit_counts(shape, paths), paths
+
+
+def monte_carlo(
+    fn: Callable[[np.random.Generator], Any],
+    n_runs: int,
+    *,
+    seed: int,
+    scheduler=None,
+    n_workers: int | None = None,
+) -> list:
+    """[fn(rng_i) for i in range(n_runs)], each run a task with its own independent generator.
+
+    The generators come from ``np.random.SeedSequence(seed).spawn(n_runs)``, so run i sees the
+    same random numbers however many workers there are.
+    """
+    if int(n_runs) != n_runs or n_runs < 0:
+        raise InvalidParameterError(f"n_runs must be a non-negative integer, got {n_runs}")
+    children = np.random.SeedSequence(seed).spawn(int(n_runs))
+    return map_tasks(_SeededRun(fn), children, scheduler=scheduler, n_workers=n_workers)
+
+
+@dataclass(frozen=True)
+class _SeededRun:
+    """fn applied to a generator built from a SeedSequence (picklable, unlike a closure)."""
+
+    fn: Callable[[np.random.Generator], Any]
+
+    def __call__(self, seed_sequence: np.random.SeedSequence) -> Any:
+        return self.fn(np.random.default_rng(seed_sequence))
