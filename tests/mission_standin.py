@@ -1,16 +1,18 @@
-"""A stand-in for ``windpath.inputs.mission.Mission`` (the loader is built separately): the same
-attribute names, on the paper's Case 1 field placed near Brisbane by a local tangent-plane grid."""
+"""Missions for tests without the file loader: a real ``Mission`` on the paper's Case 1 field near
+Brisbane, and a tangent-plane projection (an independent check of the local frame)."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import numpy as np
 from shapely.geometry import Polygon
 
+from windpath.inputs.geo import LocalGrid
+from windpath.inputs.mission import Mission, PlannerSettings
+from windpath.inputs.nofly import no_fly_mask
 from windpath.vehicle.model import Vehicle
-from windpath.wind.field import WindField
 from windpath.wind.scenarios import get_scenario
 
 EARTH_RADIUS_M = 6_371_008.8
@@ -36,99 +38,53 @@ class TangentPlaneGrid:
         return x, y
 
 
-@dataclass(frozen=True)
-class LocalGrid:
-    """A grid with no geographic reference (a projected mission without a CRS)."""
+def standin_mission(*, shape=(12, 12), no_fly_zone=True, objective="paper", geographic=True, **planner) -> Mission:
+    """A real :class:`Mission` on Case 1's field (a small grid) near Brisbane, without the file loader.
 
-    def to_lonlat(self, x_m, y_m):
-        from windpath.errors import DataError
-
-        raise DataError("this grid has no geographic reference")
-
-    def from_lonlat(self, lon, lat):
-        from windpath.errors import DataError
-
-        raise DataError("this grid has no geographic reference")
-
-    def from_source(self, x, y):
-        """The file's own x / y are the local metres."""
-        return np.asarray(x, float), np.asarray(y, float)
-
-
-@dataclass(frozen=True)
-class PlannerStandin:
-    """Like the loader's PlannerSettings: gamma None means the objective's own default."""
-
-    objective: str = "paper"
-    cell_size_m: float = 1000.0
-    gamma: float | None = None
-    goal_reward: float = 1000.0
-    sigma_omega_deg: float = 20.0
-    tolerance: float = 1e-6
-    max_iter: int = 10_000
-    action_model: str | None = None
-
-    @property
-    def discount(self) -> float:
-        if self.gamma is not None:
-            return self.gamma
-        return 0.95 if self.objective == "paper" else 1.0
-
-
-@dataclass(frozen=True)
-class MissionStandin:
-    path: str
-    wind: WindField
-    blocked: np.ndarray
-    start_cell: tuple[int, int]
-    goal_cell: tuple[int, int]
-    start_lonlat: tuple[float, float] | None
-    goal_lonlat: tuple[float, float] | None
-    grid: object
-    is_geographic: bool
-    vehicle: Vehicle
-    planner: PlannerStandin = field(default_factory=PlannerStandin)
-    no_fly: tuple = ()
-    wind_time_used: str = "2026-12-14T06:00:00Z"
-    wind_source: str = "scenario paper-case1 (test stand-in)"
-    altitude_m: float = 120.0
-
-
-def standin_mission(*, shape=(12, 12), no_fly_zone=True, objective="paper", geographic=True) -> MissionStandin:
-    """Case 1 on a small grid; optionally a no-fly square in the middle, blocked in the grid."""
+    Optionally a no-fly square in the middle, blocked in the grid.  ``planner`` keys go to
+    :class:`PlannerSettings`.  ``geographic=False`` gives a projected grid without a CRS, whose
+    no-fly zones are in the file's x / y metres.
+    """
     scenario = get_scenario("paper-case1").with_grid(*shape)
     wind = scenario.wind
-    grid = TangentPlaneGrid()
-    blocked = np.zeros(wind.shape, bool)
+    grid = LocalGrid(is_geographic=True, lon0_deg=153.0, lat0_deg=-27.5) if geographic else LocalGrid.projected()
     zones = ()
     if no_fly_zone:
         rows, cols = wind.shape
         r0, r1, c0, c1 = rows // 2 - 1, rows // 2 + 1, cols // 2 - 1, cols // 2 + 1
-        blocked[r0 : r1 + 1, c0 : c1 + 1] = True
         h = wind.cell_size_m
-        xs = (c0 - 0.5) * h, (c1 + 0.5) * h
-        ys = (r0 - 0.5) * h, (r1 + 0.5) * h
-        lon, lat = grid.to_lonlat([xs[0], xs[1], xs[1], xs[0]], [ys[0], ys[0], ys[1], ys[1]])
-        zones = (Polygon(zip(lon, lat)),)
-    start_ll = tuple(float(v) for v in grid.to_lonlat(*wind.cell_centre_m(scenario.start)))
-    goal_ll = tuple(float(v) for v in grid.to_lonlat(*wind.cell_centre_m(scenario.goal)))
-    mission = MissionStandin(
+        xs = [(c0 - 0.5) * h, (c1 + 0.5) * h, (c1 + 0.5) * h, (c0 - 0.5) * h]
+        ys = [(r0 - 0.5) * h, (r0 - 0.5) * h, (r1 + 0.5) * h, (r1 + 0.5) * h]
+        corners = zip(*grid.to_lonlat(xs, ys)) if geographic else zip(xs, ys)
+        zones = (Polygon(corners),)
+    # as the loader does: every cell whose square touches a zone is blocked
+    blocked = no_fly_mask(
+        zones, grid, shape=wind.shape, cell_size_m=wind.cell_size_m, origin_x_m=wind.origin_x_m, origin_y_m=wind.origin_y_m
+    )
+    start_m = tuple(float(v) for v in wind.cell_centre_m(scenario.start))
+    goal_m = tuple(float(v) for v in wind.cell_centre_m(scenario.goal))
+    lonlat = {}
+    for name, xy in (("start", start_m), ("goal", goal_m)):
+        lonlat[name] = tuple(float(v) for v in grid.to_lonlat(*xy)) if geographic else None
+    nothing = np.zeros(wind.shape, bool)
+    return Mission(
         path="mission.toml",
+        name="mission",
         wind=wind,
         blocked=blocked,
+        blocked_no_data=nothing,
+        blocked_outside=nothing,
+        blocked_no_fly=blocked,
         start_cell=scenario.start,
         goal_cell=scenario.goal,
-        start_lonlat=start_ll,
-        goal_lonlat=goal_ll,
+        start_xy_m=start_m,
+        goal_xy_m=goal_m,
+        start_lonlat=lonlat["start"],
+        goal_lonlat=lonlat["goal"],
         grid=grid,
-        is_geographic=True,
+        is_geographic=geographic,
         vehicle=Vehicle(),
-        planner=PlannerStandin(objective=objective),
+        planner=PlannerSettings(objective=objective, **planner),
         no_fly=zones,
+        wind_time_used="2026-12-14T06:00:00Z",
     )
-    if not geographic:
-        # on a grid without CRS the zones are given in the file's x / y metres
-        zones_m = tuple(Polygon(zip(*grid.from_lonlat(*np.asarray(z.exterior.coords).T))) for z in zones)
-        mission = replace(mission, grid=LocalGrid(), is_geographic=False, start_lonlat=None, goal_lonlat=None,
-                          no_fly=zones_m)
-    return mission

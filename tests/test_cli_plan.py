@@ -4,8 +4,6 @@ import importlib
 import importlib.util
 import io
 import json
-import sys
-import types
 
 import pytest
 from mission_standin import standin_mission
@@ -24,13 +22,9 @@ def _fake_load_mission(path):
 
 @pytest.fixture
 def cli_main(monkeypatch):
-    """``windpath.cli.main.main`` with the mission loader replaced by the stand-in."""
-    if importlib.util.find_spec("windpath.inputs.mission") is None:
-        loader = types.ModuleType("windpath.inputs.mission")
-        loader.load_mission = _fake_load_mission
-        monkeypatch.setitem(sys.modules, "windpath.inputs.mission", loader)
-    else:
-        monkeypatch.setattr(importlib.import_module("windpath.inputs.mission"), "load_mission", _fake_load_mission)
+    """``windpath.cli.main.main`` with the mission loader of the commands replaced by the stand-in."""
+    for command in ("windpath.cli.plan", "windpath.cli.export"):
+        monkeypatch.setattr(importlib.import_module(command), "load_mission", _fake_load_mission)
     return importlib.import_module("windpath.cli.main").main
 
 

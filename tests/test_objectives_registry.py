@@ -17,9 +17,10 @@ WIND = WindField.uniform((6, 7), 8.0, 60.0, sigma_speed_mps=1.0, sigma_direction
 
 @pytest.mark.parametrize("name", sorted(OBJECTIVES))
 def test_a_name_builds_the_objective_with_its_default_settings(name):
-    settings_cls, builder = OBJECTIVES[name]
+    settings_cls = OBJECTIVES[name]
     by_name = build_mdp(WIND, Vehicle(), (4, 5), name)
-    direct = builder(WIND, Vehicle(), (4, 5), settings_cls(), None)
+    direct = settings_cls().build(WIND, Vehicle(), (4, 5))
+    assert settings_cls.name == name
     assert by_name.objective == name
     np.testing.assert_array_equal(by_name.transitions, direct.transitions)
     np.testing.assert_array_equal(by_name.rewards, direct.rewards)
@@ -36,3 +37,8 @@ def test_unknown_objectives_are_refused_with_the_known_names():
         objective_settings_class("speed")
     with pytest.raises(InvalidParameterError, match="no MDP builder"):
         build_mdp(WIND, Vehicle(), (4, 5), object())
+
+
+def test_cost_objectives_say_so_and_the_paper_reward_does_not():
+    assert OBJECTIVES["time"].is_cost and OBJECTIVES["energy"].is_cost
+    assert not OBJECTIVES["paper"].is_cost

@@ -7,14 +7,8 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from windpath.errors import UnreachableGoalError
-from windpath.evaluation.zermelo import (
-    SHEAR_CASES,
-    UNIFORM_CASES,
-    shear_polyline_time_s,
-    validation_table,
-    zermelo_shear,
-    zermelo_uniform_time_s,
-)
+from windpath.evaluation.zermelo import shear_polyline_time_s, zermelo_shear, zermelo_uniform_time_s
+from windpath.workflows.validate import SHEAR_CASES
 from windpath.wind.triangle import track_ground_speed
 
 
@@ -49,7 +43,7 @@ def test_shear_extremal_reaches_the_goal_and_its_time_integrates_back():
     assert cos_angle == pytest.approx(1.0, abs=1e-5)
 
 
-@pytest.mark.parametrize("case", SHEAR_CASES, ids=["downwind", "upwind"])
+@pytest.mark.parametrize("case", SHEAR_CASES, ids=["downwind", "upwind", "across 60 km"])
 def test_shear_extremal_beats_the_straight_line_and_bent_paths(case):
     _, _, start, goal, shear = case
     sol = zermelo_shear(start, goal, shear, 20.0)
@@ -67,20 +61,3 @@ def test_shear_extremal_beats_the_straight_line_and_bent_paths(case):
 def test_small_shear_tends_to_still_air():
     t = zermelo_shear((1000.0, 1000.0), (9000.0, 4000.0), 1e-9, 20.0).time_s
     assert t == pytest.approx(math.hypot(8000.0, 3000.0) / 20.0, rel=1e-6)
-
-
-def test_time_planner_converges_to_zermelo_within_one_percent():
-    rows = validation_table(
-        (1000.0, 500.0), uniform_cases=UNIFORM_CASES[:1], shear_cases=SHEAR_CASES[1:], vertex_spacing_m=2000.0
-    )
-    by_case = {}
-    for row in rows:
-        by_case.setdefault(row.case, []).append(row)
-        assert row.planner_s <= row.shortcut_s + 1e-9 <= row.grid_path_s + 2e-9
-        assert row.true_wind_s >= row.analytic_s * (1 - 1e-9)  # nothing beats the optimum in the true wind
-    for case_rows in by_case.values():
-        coarse, fine = case_rows
-        assert abs(fine.error_pct) < 1.0
-        assert abs(fine.true_wind_s - fine.analytic_s) <= abs(coarse.true_wind_s - coarse.analytic_s) + 1e-9
-    uniform = by_case[UNIFORM_CASES[0][0]]
-    assert uniform[0].grid_path_s > 1.05 * uniform[0].analytic_s  # the 8-connected path alone is far off

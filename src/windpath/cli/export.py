@@ -8,9 +8,12 @@ import click
 
 from windpath.cli.options import scenario_options
 from windpath.errors import InvalidParameterError
+from windpath.inputs.mission import load_mission
 from windpath.outputs.mdp_export import write_mdp_npz
 from windpath.wind.scenarios import get_scenario
+from windpath.workflows.mission import mission_problem, mission_settings
 from windpath.workflows.paper import configure, plan_paper
+from windpath.workflows.plan import plan
 
 
 def _scenario_export(case):
@@ -27,11 +30,9 @@ def _scenario_export(case):
 
 
 def _mission_export(mission_file: Path):
-    from windpath.inputs.mission import load_mission
-    from windpath.workflows.mission_plan import solve_mission_mdp
-
     mission = load_mission(mission_file)
-    mdp, solution = solve_mission_mdp(mission)
+    result = plan(mission_problem(mission), mission_settings(mission, smooth=False, refine=False))
+    mdp, solution = result.mdp, result.solution
     p = mission.planner
     scalars = {
         "sigma_omega_deg": p.sigma_omega_deg,

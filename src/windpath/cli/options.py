@@ -6,6 +6,7 @@ import functools
 
 import click
 
+from windpath.solvers import SOLVER_BACKENDS, SOLVER_METHODS
 from windpath.wind.scenarios import get_scenario
 from windpath.workflows.paper import configure
 
@@ -83,3 +84,15 @@ def scenario_options(func=None, *, resolve=None):
 
 def _configure_scenario(scenario: str, **options):
     return configure(get_scenario(scenario), **options)
+
+
+def method_options(fn):
+    """--method and --backend: the solver the plan step runs (default: chosen by the MDP)."""
+    fn = click.option(
+        "--backend", type=click.Choice(SOLVER_BACKENDS), default=None,
+        help="Array backend of the solver (default: the mission's, else chosen by the MDP).",
+    )(fn)
+    return click.option(
+        "--method", type=click.Choice(SOLVER_METHODS), default=None,
+        help="Solver (default: the mission's [planner] method, else the fastest verified for the objective).",
+    )(fn)

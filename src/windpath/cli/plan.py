@@ -6,6 +6,12 @@ from pathlib import Path
 
 import click
 
+from windpath.cli.options import method_options
+from windpath.inputs.mission import load_mission
+from windpath.outputs.plan_files import write_plan_outputs
+from windpath.progress import progress_for
+from windpath.workflows.mission import mission_settings, plan_mission
+
 
 @click.command("plan")
 @click.argument("mission_file", metavar="MISSION.toml", type=click.Path(exists=True, dir_okay=False, path_type=Path))
@@ -17,25 +23,28 @@ import click
     "--smooth/--no-smooth", default=True, show_default=True,
     help="Shortcut the grid path where a straight leg crosses no obstacle and is no slower (fewer waypoints).",
 )
+@click.option(
+    "--refine/--no-refine", default=True, show_default=True,
+    help="Refine the route continuously in the wind (removes the grid's metric bias; never slower).",
+)
+@method_options
 @click.option("--quiet", is_flag=True, help="No progress bars and no summary line.")
-def plan(mission_file: Path, out_dir: Path, smooth: bool, quiet: bool) -> None:
+def plan(mission_file: Path, out_dir: Path, smooth: bool, refine: bool, method, backend, quiet: bool) -> None:
     """Plan MISSION.toml through its forecast wind and write mission files to --out.
 
     All files are written, or none: a failure leaves the output folder as it was.
     """
-    from windpath.inputs.mission import load_mission
-    from windpath.progress import progress_for
-    from windpath.workflows.mission_plan import plan_mission, write_plan_outputs
-
     with progress_for(quiet=quiet) as progress:
         with progress.stage(f"Loading {mission_file.name}"):
             mission = load_mission(mission_file)
-        result = plan_mission(mission, smooth=smooth, progress=progress)
+        settings = mission_settings(mission, smooth=smooth, refine=refine, method=method, backend=backend)
+        result = plan_mission(mission, settings, progress=progress)
         written = write_plan_outputs(result, mission, out_dir, progress=progress)
     if not quiet:
         eff = result.efficiency_pct
         eff_text = f"{eff:+.1f} % vs straight line" if eff == eff else "straight line not flyable"
         click.echo(
-            f"{result.objective}: {result.path_time_s:.0f} s ({eff_text}), {result.energy_wh:.1f} Wh, "
-            f"{len(result.waypoints_m)} waypoints; wrote {len(written)} files to {out_dir}"
+            f"{result.objective}: {result.time_s:.0f} s ({eff_text}), {result.energy_wh:.1f} Wh, "
+            f"{len(result.route_m)} waypoints ({result.route.stage} route, {result.solution.method}); "
+            f"wrote {len(written)} files to {out_dir}"
         )

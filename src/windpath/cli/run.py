@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from windpath.cli.options import scenario_options
+from windpath.cli.options import method_options, scenario_options
 from windpath.outputs.outdir import staged_output_dir
 from windpath.outputs.paper_report import (
     case_markdown,
@@ -20,14 +20,15 @@ from windpath.workflows.paper import run_case
 @click.command("run")
 @scenario_options
 @click.option("--out", type=click.Path(path_type=Path), required=True, help="Folder for the report and figures.")
+@method_options
 @click.option("--quiet", is_flag=True, help="Print nothing on success.")
-def run(case, out: Path, quiet: bool) -> None:
+def run(case, out: Path, method, backend, quiet: bool) -> None:
     """Run one SCENARIO (paper-case1, paper-case2, paper-case3) and write its report and figures.
 
     Exit status 1 (with the report written) when the policy does not reach the goal.
     """
     scenario, vehicle, objective = case
-    result = run_case(scenario, vehicle, objective)
+    result = run_case(scenario, vehicle, objective, method=method or "auto", backend=backend or "auto")
     record = case_to_dict(result)
     with staged_output_dir(out) as stage:
         figures = write_case_figures(result, stage, "case")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from windpath.errors import InvalidParameterError
-from windpath.evaluation.zermelo import (
+from windpath.workflows.validate import (
     SHEAR_CASES,
     UNIFORM_CASES,
     ConvergenceRow,
@@ -52,7 +52,7 @@ def format_table(rows: list[ConvergenceRow]) -> str:
 @click.option("--quick", is_flag=True, help="One uniform and one shear case at 1000 m and 500 m (a fast smoke check).")
 @click.pass_context
 def validate(ctx: click.Context, cell_sizes: str, airspeed_mps: float, quick: bool) -> None:
-    """Compare the time planner's smoothed path with Zermelo's least time (uniform wind, linear shear).
+    """Compare the route `windpath plan` flies with Zermelo's least time (uniform wind, linear shear).
 
     Exit status 0 when every case is within 1 % of the analytic optimum at the finest resolution,
     1 otherwise.
@@ -62,8 +62,7 @@ def validate(ctx: click.Context, cell_sizes: str, airspeed_mps: float, quick: bo
             (1000.0, 500.0),
             airspeed_mps,
             uniform_cases=UNIFORM_CASES[:1],
-            shear_cases=SHEAR_CASES[1:],
-            vertex_spacing_m=2000.0,
+            shear_cases=SHEAR_CASES[1:2],
         )
     else:
         rows = validation_table(_parse_sizes(cell_sizes), airspeed_mps)

@@ -1,11 +1,7 @@
 """Zermelo's navigation problem: the least time to fly from A to B through a known wind.
 
 Two cases have answers independent of any grid, and the ``time`` planner must converge to them as
-the grid is refined.  The planner's most-likely path is smoothed in two steps — an any-angle
-shortcut (:func:`windpath.paths.smoothing.smooth_path`), then a relaxation of its vertices
-(:func:`~.relax.relax_path`) — and timed by :func:`windpath.evaluation.timing.time_along_polyline`.
-Each row of the table keeps all three times: the 8-connected grid path, the shortcut, and the
-relaxed path (the "planner" column).
+the grid is refined (:mod:`windpath.workflows.validate` runs the comparison).
 
 (a) Uniform wind w.  The optimal path is the straight line: the aircraft holds one heading, and
 the ground velocity V·ĥ + w must equal d / T, with d the displacement from start to goal.  Then
@@ -45,30 +41,9 @@ from scipy.integrate import quad, solve_ivp
 from scipy.optimize import root
 
 from windpath.errors import InvalidParameterError, UnreachableGoalError
-from windpath.evaluation.timing import time_along_polyline
-from windpath.mdp.reachability import require_reachable
-from windpath.objectives.time import TimeObjective, build_time_mdp
-from windpath.paths.relax import relax_path
-from windpath.paths.smoothing import smooth_path
-from windpath.paths.walk import most_likely_path
-from windpath.solvers import value_iteration
-from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 
-__all__ = [
-    "zermelo_uniform_time_s",
-    "ShearSolution",
-    "zermelo_shear",
-    "shear_wind",
-    "ConvergenceRow",
-    "planner_paths",
-    "shear_polyline_time_s",
-    "uniform_convergence",
-    "shear_convergence",
-    "validation_table",
-    "UNIFORM_CASES",
-    "SHEAR_CASES",
-]
+__all__ = ["ShearSolution", "shear_polyline_time_s", "shear_wind", "zermelo_shear", "zermelo_uniform_time_s"]
 
 
 def zermelo_uniform_time_s(start_m, goal_m, wind_mps, airspeed_mps: float) -> float:
@@ -199,159 +174,3 @@ def shear_wind(shape: tuple[int, int], cell_size_m: float, shear_per_s: float) -
     y = np.arange(rows) * cell_size_m
     u = np.broadcast_to((shear_per_s * y)[:, None], shape)
     return WindField(u, np.zeros(shape), cell_size_m=cell_size_m)
-
-
-@dataclass(frozen=True)
-class ConvergenceRow:
-    """One line of the validation table.
-
-    Attributes:
-        case: a label of the problem.
-        cell_size_m: grid resolution.
-        analytic_s: Zermelo's least time.
-        planner_s: time of the planner's smoothed path (shortcut, then relaxed).
-        shortcut_s: time of the shortcut path alone.
-        grid_path_s: time of the planner's 8-connected grid path.
-        true_wind_s: the smoothed path flown in the exact (continuous) wind rather than the
-            grid's cell-by-cell sampling of it; never below the analytic optimum.
-        error_pct: (planner − analytic) / analytic × 100.
-    """
-
-    case: str
-    cell_size_m: float
-    analytic_s: float
-    planner_s: float
-    shortcut_s: float
-    grid_path_s: float
-    true_wind_s: float
-
-    @property
-    def error_pct(self) -> float:
-        return (self.planner_s - self.analytic_s) / self.analytic_s * 100.0
-
-
-def planner_paths(
-    wind: WindField, vehicle: Vehicle, start_cell, goal_cell, *, vertex_spacing_m: float = 1000.0
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(relaxed, shortcut, grid) paths, (n, 2) metres, of the deterministic ``time`` planner."""
-    mdp = build_time_mdp(wind, vehicle, goal_cell, TimeObjective(action_model="track", sigma_source="wind"))
-    require_reachable(mdp, start_cell)
-    solution = value_iteration(mdp, tolerance=1e-9)
-    path = most_likely_path(mdp, solution, start_cell)
-    if not path.reached:
-        raise UnreachableGoalError(f"the planner's path stopped: {path.reason}")
-    shortcut = smooth_path(wind, vehicle, path.cells)
-    relaxed = relax_path(wind, vehicle, shortcut, vertex_spacing_m=vertex_spacing_m)
-    return relaxed, shortcut, wind.cell_centre_m(path.cells)
-
-
-def _row(label, h, analytic, wind, vehicle, paths, true_time) -> ConvergenceRow:
-    relaxed, shortcut, grid = (time_along_polyline(wind, vehicle, p).time_s for p in paths)
-    return ConvergenceRow(label, float(h), analytic, relaxed, shortcut, grid, true_time(paths[0]))
-
-
-def _cell(point_m, cell_size_m: float) -> tuple[int, int]:
-    col, row = (float(v) / cell_size_m for v in point_m)
-    if abs(col - round(col)) > 1e-9 or abs(row - round(row)) > 1e-9:
-        raise InvalidParameterError(f"point {tuple(point_m)} is not a cell centre at {cell_size_m:g} m resolution")
-    return int(round(row)), int(round(col))
-
-
-#: finest resolution validate accepts (a 10 km domain is then 201 x 201 cells)
-MIN_CELL_SIZE_M = 50.0
-
-# (label, domain (x, y) metres, start, goal, wind (u, v)) — bearings chosen off the 8 grid directions
-UNIFORM_CASES = (
-    ("uniform, goal at 63 deg, crosswind", (10_000.0, 6_000.0), (1_000.0, 1_000.0), (9_000.0, 5_000.0), (-4.0, 7.0)),
-    (
-        "uniform, goal at 344 deg, quartering headwind",
-        (6_000.0, 10_000.0),
-        (4_000.0, 1_000.0),
-        (2_000.0, 8_000.0),
-        (3.0, -6.0),
-    ),
-)
-# (label, domain, start, goal, shear s)
-SHEAR_CASES = (
-    ("shear u = s*y, goal downwind", (10_000.0, 8_000.0), (1_000.0, 1_000.0), (9_000.0, 4_000.0), 1.5e-3),
-    ("shear u = s*y, goal upwind", (10_000.0, 8_000.0), (9_000.0, 2_000.0), (1_000.0, 5_000.0), 1.5e-3),
-)
-
-
-def uniform_convergence(
-    cell_sizes_m, airspeed_mps: float = 20.0, cases=UNIFORM_CASES, *, vertex_spacing_m: float = 1000.0
-) -> list[ConvergenceRow]:
-    """Planner against the straight-line optimum of (a) at each resolution."""
-    vehicle = Vehicle(airspeed_mps=airspeed_mps)
-    rows_out = []
-    for label, (width, height), start, goal, wind_uv in cases:
-        analytic = zermelo_uniform_time_s(start, goal, wind_uv, airspeed_mps)
-        for h in cell_sizes_m:
-            shape = (int(round(height / h)) + 1, int(round(width / h)) + 1)
-            wind = WindField(np.full(shape, wind_uv[0]), np.full(shape, wind_uv[1]), cell_size_m=h)
-            paths = planner_paths(wind, vehicle, _cell(start, h), _cell(goal, h), vertex_spacing_m=vertex_spacing_m)
-            # a uniform field is sampled exactly by the grid: the true-wind time is the grid time
-            rows_out.append(
-                _row(
-                    label,
-                    h,
-                    analytic,
-                    wind,
-                    vehicle,
-                    paths,
-                    lambda p, w=wind: time_along_polyline(w, vehicle, p).time_s,
-                )
-            )
-    return rows_out
-
-
-def shear_convergence(
-    cell_sizes_m, airspeed_mps: float = 20.0, cases=SHEAR_CASES, *, vertex_spacing_m: float = 1000.0
-) -> list[ConvergenceRow]:
-    """Planner against the Pontryagin extremal of (b) at each resolution."""
-    vehicle = Vehicle(airspeed_mps=airspeed_mps)
-    rows_out = []
-    for label, (width, height), start, goal, shear in cases:
-        analytic = zermelo_shear(start, goal, shear, airspeed_mps).time_s
-        for h in cell_sizes_m:
-            shape = (int(round(height / h)) + 1, int(round(width / h)) + 1)
-            wind = shear_wind(shape, h, shear)
-            paths = planner_paths(wind, vehicle, _cell(start, h), _cell(goal, h), vertex_spacing_m=vertex_spacing_m)
-            rows_out.append(
-                _row(
-                    label,
-                    h,
-                    analytic,
-                    wind,
-                    vehicle,
-                    paths,
-                    lambda p, s=shear: shear_polyline_time_s(p, s, airspeed_mps),
-                )
-            )
-    return rows_out
-
-
-def validation_table(
-    cell_sizes_m=(1000.0, 500.0, 250.0),
-    airspeed_mps: float = 20.0,
-    *,
-    uniform_cases=UNIFORM_CASES,
-    shear_cases=SHEAR_CASES,
-    vertex_spacing_m: float = 1000.0,
-) -> list[ConvergenceRow]:
-    """Both Zermelo problems at every resolution (coarsest first)."""
-    sizes = sorted((float(h) for h in cell_sizes_m), reverse=True)
-    for h in sizes:
-        if not (math.isfinite(h) and h > 0):
-            raise InvalidParameterError(f"cell sizes must be positive, got {h}")
-        if h < MIN_CELL_SIZE_M:
-            raise InvalidParameterError(
-                f"cell sizes below {MIN_CELL_SIZE_M:g} m make grids too large for a quick check, got {h:g}"
-            )
-        if abs(1000.0 / h - round(1000.0 / h)) > 1e-9:
-            raise InvalidParameterError(
-                f"cell sizes must divide 1000 m (start and goal lie on a 1 km lattice), got {h:g}"
-            )
-    return uniform_convergence(
-        sizes, airspeed_mps, uniform_cases, vertex_spacing_m=vertex_spacing_m
-    ) + shear_convergence(sizes, airspeed_mps, shear_cases, vertex_spacing_m=vertex_spacing_m)

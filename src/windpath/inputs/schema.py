@@ -13,6 +13,7 @@ from pathlib import Path
 
 from windpath.errors import DataError, InvalidParameterError
 from windpath.objectives.paper import PaperObjective
+from windpath.solvers import SOLVER_BACKENDS, SOLVER_METHODS
 from windpath.vehicle.model import Vehicle
 from windpath.vehicle.presets import get_preset
 
@@ -57,6 +58,8 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
         "tolerance",
         "max_iter",
         "action_model",
+        "method",
+        "backend",
     ),
 }
 _POINT_KEYS = (("lat", "lon"), ("x_m", "y_m"))
@@ -78,6 +81,8 @@ class PlannerSettings:
         action_model: "track" (the autopilot holds the leg to the next cell) or "heading" (hold a
             heading and drift, the paper's model) for the time and energy objectives; None: the
             objective's default ("track").  The paper objective always uses "heading".
+        method, backend: the solver and its array backend ("auto": chosen by the MDP; see
+            :func:`windpath.solvers.solve`).
     """
 
     objective: str = "paper"
@@ -91,6 +96,8 @@ class PlannerSettings:
     tolerance: float = 1e-6
     max_iter: int = 10_000
     action_model: str | None = None
+    method: str = "auto"
+    backend: str = "auto"
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -114,6 +121,9 @@ class PlannerSettings:
             object.__setattr__(self, "gamma", gamma)
         if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) or self.max_iter < 1:
             raise InvalidParameterError(f"max_iter must be a positive integer, got {self.max_iter!r}")
+        for name, choices in (("method", SOLVER_METHODS), ("backend", SOLVER_BACKENDS)):
+            if getattr(self, name) not in choices:
+                raise InvalidParameterError(f"{name} must be one of {', '.join(choices)}, got {getattr(self, name)!r}")
         if self.action_model is not None and self.action_model not in ("track", "heading"):
             raise InvalidParameterError(f"action_model must be \"track\" or \"heading\", got {self.action_model!r}")
         if self.action_model == "track" and self.objective == "paper":

@@ -4,9 +4,10 @@
 builds the MDP of a settings object (or of a name, with default settings).
 """
 
-from typing import Callable
+from typing import ClassVar, Protocol
 
 from windpath.errors import InvalidParameterError
+from windpath.mdp.grid import GridMDP
 from windpath.mdp.reachability import reachable_mask, require_reachable
 from windpath.mdp.uncertainty import (
     derived_heading_transitions,
@@ -28,40 +29,53 @@ from windpath.objectives.paper import (
 from windpath.objectives.policy_evaluation import evaluate_policy
 from windpath.objectives.time import TimeObjective, build_time_mdp
 
-#: name → (settings class, builder(wind, vehicle, goal, settings, blocked) -> GridMDP)
-OBJECTIVES: dict[str, tuple[type, Callable]] = {
-    "paper": (PaperObjective, build_paper_mdp),
-    "time": (TimeObjective, build_time_mdp),
-    "energy": (EnergyObjective, build_energy_mdp),
-}
+class Objective(Protocol):
+    """What every objective's settings offer (:class:`PaperObjective`, :class:`TimeObjective`,
+    :class:`EnergyObjective`): a name, whether it is a cost, and the MDP it builds."""
+
+    name: ClassVar[str]
+    is_cost: ClassVar[bool]
+    discount: float
+
+    def build(self, wind, vehicle, goal, blocked=None) -> GridMDP: ...
+
+
+#: name → settings class of every objective
+OBJECTIVES: dict[str, type] = {cls.name: cls for cls in (PaperObjective, TimeObjective, EnergyObjective)}
 
 
 def objective_settings_class(name: str) -> type:
     """The settings class of the objective called ``name``; a clear error listing the names otherwise."""
     try:
-        return OBJECTIVES[name][0]
+        return OBJECTIVES[name]
     except (KeyError, TypeError):
         raise InvalidParameterError(
             f"unknown objective {name!r}; choose one of: {', '.join(OBJECTIVES)}"
         ) from None
 
 
-def build_mdp(wind, vehicle, goal, objective=None, blocked=None):
-    """The MDP of ``objective``: a settings object (PaperObjective — the default —, TimeObjective or
-    EnergyObjective) or an objective's name (its default settings)."""
+def as_objective(objective=None) -> Objective:
+    """``objective`` as settings: a settings object as it is, a name as its default settings,
+    None as the paper's."""
     if objective is None or isinstance(objective, str):
-        objective = objective_settings_class(objective or "paper")()
-    for settings_cls, builder in OBJECTIVES.values():
-        if isinstance(objective, settings_cls):
-            return builder(wind, vehicle, tuple(goal), objective, blocked)
-    raise InvalidParameterError(
-        f"no MDP builder for objective settings of type {type(objective).__name__}; "
-        f"use one of {', '.join(cls.__name__ for cls, _ in OBJECTIVES.values())}"
-    )
+        return objective_settings_class(objective or "paper")()
+    if not isinstance(objective, tuple(OBJECTIVES.values())):
+        raise InvalidParameterError(
+            f"no MDP builder for objective settings of type {type(objective).__name__}; "
+            f"use one of {', '.join(cls.__name__ for cls in OBJECTIVES.values())}"
+        )
+    return objective
+
+
+def build_mdp(wind, vehicle, goal, objective=None, blocked=None) -> GridMDP:
+    """The MDP of ``objective`` (see :func:`as_objective`) on ``wind`` toward ``goal``."""
+    return as_objective(objective).build(wind, vehicle, tuple(goal), blocked)
 
 
 __all__ = [
     "OBJECTIVES",
+    "Objective",
+    "as_objective",
     "EnergyObjective",
     "PaperObjective",
     "TimeObjective",

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -48,6 +49,11 @@ class EnergyObjective:
         n_airspeeds: how many airspeeds when ``airspeeds_mps`` is None.
     """
 
+    #: the objective's name in reports and mission files
+    name: ClassVar[str] = "energy"
+    #: True for an expected cost to minimise (γ = 1 allowed), False for a discounted reward
+    is_cost: ClassVar[bool] = True
+
     action_model: str = "track"
     sigma_source: str = "wind"
     sigma_omega_deg: float = 20.0
@@ -55,6 +61,10 @@ class EnergyObjective:
     discount: float = 1.0
     airspeeds_mps: tuple[float, ...] | None = None
     n_airspeeds: int = 5
+
+    def build(self, wind: WindField, vehicle: Vehicle, goal, blocked=None) -> GridMDP:
+        """The MDP of these settings (:func:`build_energy_mdp`)."""
+        return build_energy_mdp(wind, vehicle, goal, self, blocked)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "sigma_omega_deg", float(self.sigma_omega_deg))

@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -39,11 +40,20 @@ class PaperObjective:
         sigma_omega_deg: σ_ω of Eq. 12, the spread of the ground-track bearing, degrees.
     """
 
+    #: the objective's name in reports and mission files
+    name: ClassVar[str] = "paper"
+    #: True for an expected cost to minimise (γ = 1 allowed), False for a discounted reward
+    is_cost: ClassVar[bool] = False
+
     reward_weight: float = 30.0
     max_wind_mps: float = 15.0
     discount: float = 0.95
     goal_reward: float = 1000.0
     sigma_omega_deg: float = 20.0
+
+    def build(self, wind: WindField, vehicle: Vehicle, goal, blocked=None) -> GridMDP:
+        """The MDP of these settings (:func:`build_paper_mdp`)."""
+        return build_paper_mdp(wind, vehicle, goal, self, blocked)
 
     def __post_init__(self) -> None:
         for name in ("reward_weight", "max_wind_mps", "goal_reward", "sigma_omega_deg"):

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -49,12 +50,21 @@ class TimeObjective:
         airspeeds_mps: the airspeeds offered as decisions (A = 8 × n); None → the vehicle's.
     """
 
+    #: the objective's name in reports and mission files
+    name: ClassVar[str] = "time"
+    #: True for an expected cost to minimise (γ = 1 allowed), False for a discounted reward
+    is_cost: ClassVar[bool] = True
+
     action_model: str = "track"
     sigma_source: str = "wind"
     sigma_omega_deg: float = 20.0
     fail_cost_s: float | None = None
     discount: float = 1.0
     airspeeds_mps: tuple[float, ...] | None = None
+
+    def build(self, wind: WindField, vehicle: Vehicle, goal, blocked=None) -> GridMDP:
+        """The MDP of these settings (:func:`build_time_mdp`)."""
+        return build_time_mdp(wind, vehicle, goal, self, blocked)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "sigma_omega_deg", float(self.sigma_omega_deg))

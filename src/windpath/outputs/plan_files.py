@@ -18,8 +18,13 @@ from windpath.outputs.outdir import (
 )
 from windpath.outputs.qgc_plan import write_qgc_plan
 from windpath.outputs.qgc_wpl import write_qgc_wpl
-from windpath.outputs.report import format_value, plan_report, report_markdown
-from windpath.outputs.route import Route
+from windpath.outputs.report import (
+    DEFAULT_ALTITUDE_M,
+    format_value,
+    plan_report,
+    report_markdown,
+)
+from windpath.outputs.route import Route, route_lonlat
 from windpath.progress import NullProgress
 
 __all__ = ["write_plan_outputs", "no_fly_in_metres", "OUTPUT_FILES"]
@@ -62,22 +67,23 @@ def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
 
     progress = progress or NullProgress()
     out_dir = Path(out_dir)
-    report = plan_report(plan, mission)
-    geo = plan.waypoints_lonlat is not None
-    skipped = {} if geo else {name: plan.lonlat_note for name in _LONLAT_FILES}
+    lonlat, lonlat_note = route_lonlat(mission.grid, plan.route_m)
+    report = plan_report(plan, mission, lonlat, lonlat_note, altitude_m=DEFAULT_ALTITUDE_M)
+    geo = lonlat is not None
+    skipped = {} if geo else {name: lonlat_note for name in _LONLAT_FILES}
     files = [name for name in OUTPUT_FILES if name not in skipped]
     report["files"] = files
     report["skipped"] = skipped
     title = (
-        f"{plan.objective} objective: {format_value(plan.path_time_s, 's', 0)} vs straight line "
-        f"{format_value(plan.straight_line_time_s, 's', 0)} ({format_value(plan.efficiency_pct, '%')})"
+        f"{plan.objective} objective: {format_value(plan.time_s, 's', 0)} vs straight line "
+        f"{format_value(plan.straight_line_timing.time_s, 's', 0)} ({format_value(plan.efficiency_pct, '%')})"
     )
     layers = MapLayers(
         wind=mission.wind,
         path_m=plan.path_m,
-        waypoints_m=plan.waypoints_m,
+        waypoints_m=plan.route_m,
         blocked=mission.blocked,
-        no_fly=tuple(getattr(mission, "no_fly", ()) or ()) if geo else (),
+        no_fly=tuple(mission.no_fly) if geo else (),
         no_fly_m=() if geo else no_fly_in_metres(mission),
         grid=mission.grid if geo else None,
         title=title,
@@ -89,13 +95,13 @@ def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
     }
     if geo:
         route = Route.from_lonlat(
-            plan.waypoints_lonlat,
-            altitude_m=plan.altitude_m,
+            lonlat,
+            altitude_m=DEFAULT_ALTITUDE_M,
             cruise_speed_mps=mission.vehicle.airspeed_mps,
             # a fixed wing cannot pass a corner tighter than its turn radius
-            acceptance_radius_m=round(float(getattr(mission.vehicle, "min_turn_radius_m", 0.0)), 1),
-            leg_airspeeds_mps=plan.leg_airspeeds_mps,
-            name=getattr(mission, "name", None) or Path(str(getattr(mission, "path", "") or "mission")).stem,
+            acceptance_radius_m=round(float(mission.vehicle.min_turn_radius_m), 1),
+            leg_airspeeds_mps=plan.route.leg_airspeeds_mps,
+            name=mission.name or Path(mission.path).stem,
             no_fly=layers.no_fly,
             properties={
                 k: report[k]

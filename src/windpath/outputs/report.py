@@ -15,9 +15,10 @@ from importlib import metadata
 
 import numpy as np
 
-__all__ = ["plan_report", "report_markdown", "jsonable", "format_value"]
+__all__ = ["DEFAULT_ALTITUDE_M", "plan_report", "report_markdown", "jsonable", "format_value"]
 
-_PLANNER_NAMES = ("objective", "cell_size_m", "gamma", "goal_reward", "sigma_omega_deg", "tolerance", "max_iter")
+#: flight altitude above home when the mission gives none, metres
+DEFAULT_ALTITUDE_M = 100.0
 
 
 def jsonable(value):
@@ -46,10 +47,8 @@ def jsonable(value):
 
 
 def _planner_settings(mission) -> dict:
-    planner = getattr(mission, "planner", None) or mission
-    if planner is not mission and dataclasses.is_dataclass(planner):
-        return {f.name: getattr(planner, f.name) for f in dataclasses.fields(planner)}
-    return {name: getattr(planner, name) for name in _PLANNER_NAMES if hasattr(planner, name)}
+    planner = mission.planner
+    return {f.name: getattr(planner, f.name) for f in dataclasses.fields(planner)}
 
 
 def _vehicle_dict(vehicle) -> dict:
@@ -75,60 +74,72 @@ def _crosses_blocked(timing, blocked) -> bool:
     return bool((~inside).any() or blocked[r[inside], c[inside]].any())
 
 
-def plan_report(plan, mission) -> dict:
-    """The content of report.json (without the list of files)."""
-    battery = float(getattr(mission.vehicle, "battery_wh", math.inf))
+def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: float = DEFAULT_ALTITUDE_M) -> dict:
+    """The content of report.json (without the list of files).
+
+    ``plan`` is the :class:`~windpath.workflows.plan.Plan`, ``mission`` its
+    :class:`~windpath.inputs.mission.Mission`; ``lonlat`` the (m, 2) route vertices in degrees
+    (None, with ``lonlat_note`` saying why, on a grid without lon / lat).
+    """
+    battery = float(mission.vehicle.battery_wh)
+    route, solution = plan.route, plan.solution
     waypoints = []
-    for k, (x, y) in enumerate(plan.waypoints_m):
+    for k, (x, y) in enumerate(route.points_m):
         wp = {"x_m": float(x), "y_m": float(y)}
-        if plan.waypoints_lonlat is not None:
-            wp = {"lat": float(plan.waypoints_lonlat[k, 1]), "lon": float(plan.waypoints_lonlat[k, 0]), **wp}
-        if k < len(plan.leg_airspeeds_mps):
-            wp["airspeed_to_next_mps"] = float(plan.leg_airspeeds_mps[k])
+        if lonlat is not None:
+            wp = {"lat": float(lonlat[k, 1]), "lon": float(lonlat[k, 0]), **wp}
+        if k < len(route.leg_airspeeds_mps):
+            wp["airspeed_to_next_mps"] = float(route.leg_airspeeds_mps[k])
         waypoints.append(wp)
     return jsonable({
         "windpath_version": _version(),
-        "mission": str(getattr(mission, "path", "")),
-        "mission_name": getattr(mission, "name", None),
+        "mission": mission.path,
+        "mission_name": mission.name,
         "reached": plan.reached,
         "objective": plan.objective,
-        "path_time_s": plan.path_time_s,
-        "grid_path_time_s": plan.grid_path_timing.time_s,
-        "smoothed": plan.smoothed,
-        "straight_line_time_s": plan.straight_line_time_s,
+        "path_time_s": plan.time_s,
+        "grid_path_time_s": plan.grid_timing.time_s,
+        "route_stage": route.stage,
+        "route_stage_times_s": route.stage_times_s,
+        "route_notes": list(route.notes),
+        "smoothed": route.stage != "grid",
+        "straight_line_time_s": plan.straight_line_timing.time_s,
         "efficiency_pct": plan.efficiency_pct,
         "energy_wh": plan.energy_wh,
         "battery_wh": battery,
-        "within_battery": bool(plan.energy_wh <= battery),
-        "path_feasible": plan.path_timing.feasible,
+        "within_battery": plan.within_battery,
+        "path_feasible": plan.route_timing.feasible,
         "straight_line_feasible": plan.straight_line_timing.feasible,
-        "straight_line_crosses_blocked": _crosses_blocked(plan.straight_line_timing, getattr(mission, "blocked", None)),
-        "path_distance_m": plan.path_timing.distance_m,
+        "straight_line_crosses_blocked": _crosses_blocked(plan.straight_line_timing, mission.blocked),
+        "path_distance_m": plan.route_timing.distance_m,
         "straight_line_distance_m": plan.straight_line_timing.distance_m,
-        "build_s": plan.build_s,
-        "solve_s": plan.solve_s,
+        "timings_s": plan.timings_s,
         "solver": {
-            "method": plan.solution.method,
-            "iterations": plan.solution.iterations,
-            "converged": plan.solution.converged,
-            "residual": plan.solution.residual,
-            "tolerance": plan.solution.tolerance,
+            "method": solution.method,
+            "backend": solution.backend,
+            "iterations": solution.iterations,
+            "evaluation_sweeps": solution.evaluation_sweeps,
+            "converged": solution.converged,
+            "residual": solution.residual,
+            "tolerance": solution.tolerance,
         },
         "start_cell": list(plan.path.cells[0]),
         "goal_cell": list(plan.path.cells[-1]),
-        "start_lonlat": getattr(mission, "start_lonlat", None),
-        "goal_lonlat": getattr(mission, "goal_lonlat", None),
-        "altitude_above_home_m": plan.altitude_m,
+        "start_xy_m": list(mission.start_xy_m),
+        "goal_xy_m": list(mission.goal_xy_m),
+        "start_lonlat": mission.start_lonlat,
+        "goal_lonlat": mission.goal_lonlat,
+        "altitude_above_home_m": altitude_m,
         "cruise_speed_mps": mission.vehicle.airspeed_mps,
         "waypoints": waypoints,
         "cells": plan.path.cells,
-        "wind_time_used": getattr(mission, "wind_time_used", None),
-        "wind_source": getattr(mission, "wind_source", None),
-        "wind_source_text": _wind_source_text(getattr(mission, "wind_source", None)),
+        "wind_time_used": mission.wind_time_used,
+        "wind_source": mission.wind_source,
+        "wind_source_text": _wind_source_text(mission.wind_source),
         "planner": _planner_settings(mission),
-        "objective_settings": plan.objective_settings,
+        "objective_settings": plan.settings.objective,
         "vehicle": _vehicle_dict(mission.vehicle),
-        "lonlat_note": plan.lonlat_note or None,
+        "lonlat_note": lonlat_note or None,
     })
 
 
@@ -145,6 +156,11 @@ def format_value(value, unit: str = "", digits: int = 1) -> str:
     return f"{value:.{digits}f}{(' ' + unit) if unit else ''}"
 
 
+def _evaluation_text(solver: dict) -> str:
+    n = solver.get("evaluation_sweeps") or 0
+    return f" + {n} policy-evaluation sweeps" if n else ""
+
+
 def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> str:
     lines = [
         f"# Mission plan: {report['mission_name'] or report['mission'] or 'mission'}",
@@ -155,7 +171,7 @@ def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> 
         "| quantity | value |",
         "| --- | --- |",
         f"| reached the goal | {'yes' if report['reached'] else 'no'} |",
-        f"| flight time along the route{' (smoothed)' if report['smoothed'] else ''} | {format_value(report['path_time_s'], 's')} |",
+        f"| flight time along the route ({report['route_stage']}) | {format_value(report['path_time_s'], 's')} |",
         *([f"| flight time along the grid path | {format_value(report['grid_path_time_s'], 's')} |"] if report["smoothed"] else []),
         f"| flight time along the straight line | {format_value(report['straight_line_time_s'], 's')} |",
         f"| efficiency vs straight line (Eq. 17) | {format_value(report['efficiency_pct'], '%', 2)} |",
@@ -164,10 +180,13 @@ def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> 
         f"| path length | {format_value(report['path_distance_m'] / 1000 if report['path_distance_m'] is not None else None, 'km', 2)} |",
         f"| altitude above home | {format_value(report['altitude_above_home_m'], 'm', 0)} |",
         f"| cruise airspeed | {format_value(report['cruise_speed_mps'], 'm/s')} |",
-        f"| solver | {report['solver']['method']}, {report['solver']['iterations']} sweeps, "
-        f"{'converged' if report['solver']['converged'] else 'NOT converged'}, {format_value(report['solve_s'], 's', 3)} |",
+        f"| solver | {report['solver']['method']} ({report['solver']['backend']}), {report['solver']['iterations']} sweeps"
+        f"{_evaluation_text(report['solver'])}, residual {report['solver']['residual']:.2g}, "
+        f"{'converged' if report['solver']['converged'] else 'NOT converged'} |",
         "",
     ]
+    for note in report.get("route_notes") or []:
+        lines += [f"Route: {note}.", ""]
     if not report["within_battery"]:
         lines += ["**Warning:** the flight needs more energy than the battery holds.", ""]
     if report["straight_line_feasible"] is False:

@@ -13,7 +13,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from windpath.errors import InvalidParameterError
+from windpath.errors import InvalidParameterError, WindpathError
 
 __all__ = ["Route", "project_to_lonlat"]
 
@@ -42,6 +42,19 @@ def project_to_lonlat(grid, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         lon = np.array([p[0] for p in pairs], dtype=np.float64).reshape(x.shape)
         lat = np.array([p[1] for p in pairs], dtype=np.float64).reshape(y.shape)
     return lon, lat
+
+
+def route_lonlat(grid, points_m: np.ndarray) -> tuple[np.ndarray | None, str]:
+    """((n, 2) (lon, lat) degrees of the metric ``points_m``, "") or (None, why there are none)."""
+    if grid is None or not grid.has_lonlat:
+        return None, "the mission's grid has no projection to longitude / latitude"
+    try:
+        lon, lat = project_to_lonlat(grid, points_m[:, 0], points_m[:, 1])
+    except (WindpathError, NotImplementedError) as err:
+        return None, f"the mission's grid gives no longitude / latitude ({err})"
+    if not (np.all(np.isfinite(lon)) and np.all(np.isfinite(lat))):
+        return None, "the mission's projection gave non-finite longitude / latitude for the waypoints"
+    return np.stack([lon, lat], axis=1), ""
 
 
 @dataclass(frozen=True)

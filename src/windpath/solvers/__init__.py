@@ -13,6 +13,7 @@ import inspect
 
 from windpath.errors import InvalidParameterError
 from windpath.mdp.grid import GridMDP
+from windpath.solvers.backends import BACKENDS
 from windpath.solvers.gauss_seidel import gauss_seidel
 from windpath.solvers.policy_iteration import policy_iteration
 from windpath.solvers.result import Solution
@@ -21,6 +22,8 @@ from windpath.solvers.value_iteration import value_iteration
 
 __all__ = [
     "METHODS",
+    "SOLVER_BACKENDS",
+    "SOLVER_METHODS",
     "Solution",
     "gauss_seidel",
     "policy_iteration",
@@ -37,12 +40,19 @@ METHODS = {
 }
 
 
+#: what ``method`` and ``backend`` accept ("auto": chosen by the MDP)
+SOLVER_METHODS = ("auto", *METHODS)
+SOLVER_BACKENDS = ("auto", *BACKENDS)
+
+
 def solve(mdp: GridMDP, method: str = "value_iteration", **kwargs) -> Solution:
     """Solve ``mdp`` with the algorithm called ``method``; ``kwargs`` go to that solver.
 
     Common keywords: ``tolerance``, ``max_iter``, ``initial``; ``backend`` (value iteration);
     ``start`` (gauss_seidel, policy_iteration); ``evaluation_sweeps`` (policy_iteration).
     """
+    if method == "auto":
+        method = "policy_iteration"
     try:
         solver = METHODS[method]
     except KeyError:

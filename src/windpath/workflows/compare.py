@@ -11,10 +11,12 @@ Planners:
       (:func:`windpath.paths.baselines.shortest_path`; time cost unless asked for energy), smoothed,
       flown as a path.
 
-For every planner the *path* is its grid path (the most-likely path of an MDP policy) and that
-path smoothed (:func:`windpath.paths.smoothing.smooth_path`); ``path_time_s`` and ``energy_wh`` are the
-evaluation (:mod:`windpath.evaluation.timing`) along the grid path, ``smoothed_time_s`` along the smoothed
-one.  The Monte-Carlo flights fly what the planner really hands the aircraft: the policy for an MDP
+Every MDP planner runs through the one plan step (:func:`windpath.workflows.plan.plan`): its
+*path* is the most-likely grid path of the policy and its route the plan step's flown route (exact
+ends, shortcut, refined); the baselines' routes are their grid paths shortcut
+(:func:`windpath.paths.smoothing.smooth_path`).  ``path_time_s`` and ``energy_wh`` are the
+evaluation (:mod:`windpath.evaluation.timing`) along the grid path, ``smoothed_time_s`` along the
+route.  The Monte-Carlo flights fly what the planner really hands the aircraft: the policy for an MDP
 (re-decided in every cell), the smoothed polyline for a path planner.
 
 A planner that cannot run (no route for the shortest path) is skipped with a note (the result has
@@ -38,13 +40,11 @@ from windpath.evaluation.simulation import (
     simulate_flights,
 )
 from windpath.evaluation.timing import time_along_cells, time_along_polyline
-from windpath.objectives import build_mdp
 from windpath.paths.baselines import shortest_path
 from windpath.paths.smoothing import smooth_path
-from windpath.paths.walk import most_likely_path
-from windpath.solvers import value_iteration
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
+from windpath.workflows.plan import PlanSettings, Problem, plan
 
 __all__ = ["PLANNERS", "PlannerResult", "compare_planners"]
 
@@ -133,10 +133,17 @@ def _grid_evaluation(wind, vehicle, cells, leg_speeds) -> tuple[float, float]:
     return total_t, total_e
 
 
-def _result(name, wind, vehicle, cells, reached, leg_speeds, blocked, mc, note="") -> PlannerResult:
+def _result(
+    name, wind, vehicle, cells, reached, leg_speeds, blocked, mc, note="", *, route=None, route_time_s=None
+) -> PlannerResult:
+    """The planner's result; ``route`` (and its time) when the plan step already flew it, else
+    the grid path shortcut here (the baselines)."""
     path_t, energy = _grid_evaluation(wind, vehicle, cells, leg_speeds) if reached else (float("inf"), float("inf"))
-    points = smooth_path(wind, vehicle, cells, blocked) if reached else wind.cell_centre_m(cells)
-    smoothed_t = time_along_polyline(wind, vehicle, points).time_s if reached else float("inf")
+    if route is not None:
+        points, smoothed_t = route, route_time_s
+    else:
+        points = smooth_path(wind, vehicle, cells, blocked) if reached else wind.cell_centre_m(cells)
+        smoothed_t = time_along_polyline(wind, vehicle, points).time_s if reached else float("inf")
     return PlannerResult(name, cells, points, bool(reached), path_t, energy, smoothed_t, mc, False, note)
 
 
@@ -155,6 +162,7 @@ def compare_planners(
     shortest_path_objective: str = "time",
     airspeeds_mps=None,
     solver_tolerance: float = 1e-6,
+    refine: bool = True,
 ) -> dict[str, PlannerResult]:
     """Plan with each of ``planners``, evaluate the paths, and fly ``n_flights`` Monte-Carlo flights each.
 
@@ -173,7 +181,9 @@ def compare_planners(
             PaperObjective(goal_reward=3000)}``, passed to its builder as ``objective``.
         shortest_path_objective: the baseline's leg cost, "time" or "energy".
         airspeeds_mps: airspeeds the baseline may choose per leg (default: the vehicle's).
-        solver_tolerance: value-iteration tolerance.
+        solver_tolerance: the solver's stopping tolerance.
+        refine: whether the MDP planners' routes are refined continuously (as ``windpath plan``
+            flies them) or only shortcut.
 
     Returns:
         planner name → :class:`PlannerResult`, in the order of ``planners``.
@@ -230,13 +240,19 @@ def compare_planners(
             base = _result(name, wind, vehicle, best.cells, True, best.leg_airspeeds_mps, blocked, None)
             results[name] = dataclasses.replace(base, mc=fly(PathPilot(base.points_m), child))
         else:
-            mdp = build_mdp(wind, vehicle, goal, objectives.get(name, _MDP_OBJECTIVES[name]), blocked)
-            solution = value_iteration(mdp, tolerance=solver_tolerance)
-            path = most_likely_path(mdp, solution, start)
+            plan_settings = PlanSettings(
+                objective=objectives.get(name, _MDP_OBJECTIVES[name]), tolerance=solver_tolerance, refine=refine
+            )
+            try:
+                result = plan(Problem.from_cells(wind, vehicle, start, goal, blocked), plan_settings)
+            except UnreachableGoalError as error:
+                results[name] = _skipped(name, start, str(error))
+                continue
+            mdp, solution, path = result.mdp, result.solution, result.path
             speeds = mdp.action_speeds_mps[path.actions] if len(path.actions) else None
             if speeds is not None and not np.all(np.isfinite(speeds)):
                 speeds = None
-            note = "" if solution.converged else f"value iteration did not converge (residual {solution.residual:.3g})"
+            note = "" if solution.converged else f"{solution.method} did not converge (residual {solution.residual:.3g})"
             if not path.reached:
                 note = f"most-likely path: {path.reason}" + (f"; {note}" if note else "")
             mc = None
@@ -251,5 +267,8 @@ def compare_planners(
                 mc = fly(pilot, child)
             else:
                 note = "the policy has no action at the start; no flights" + (f"; {note}" if note else "")
-            results[name] = _result(name, wind, vehicle, path.cells, path.reached, speeds, blocked, mc, note)
+            results[name] = _result(
+                name, wind, vehicle, path.cells, path.reached, speeds, blocked, mc, note,
+                route=result.route_m, route_time_s=result.time_s,
+            )
     return results

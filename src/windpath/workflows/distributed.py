@@ -24,18 +24,17 @@ from typing import Any, Callable, Iterator, Sequence
 import numpy as np
 
 from windpath.errors import InvalidParameterError
-from windpath.objectives import build_mdp
+from windpath.objectives import as_objective
 from windpath.paths.robust import visit_counts
-from windpath.paths.walk import GridPath, most_likely_path
-from windpath.solvers import solve
+from windpath.paths.walk import GridPath
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 from windpath.wind.scenarios import CASE3_ZETAS
+from windpath.workflows.plan import PlanSettings, Problem, plan
 
 __all__ = [
     "PlanningProblem",
     "PlanResult",
-    "build_mdp",
     "plan_problem",
     "plan_many",
     "ensemble_visit_counts",
@@ -62,7 +61,7 @@ class PlanningProblem:
     start: tuple[int, int]
     goal: tuple[int, int]
     objective: Any = None
-    method: str = "value_iteration"
+    method: str = "auto"
     solver_options: dict = field(default_factory=dict)
     blocked: np.ndarray | None = None
 
@@ -85,16 +84,21 @@ class PlanResult:
 
 
 def plan_problem(problem: PlanningProblem) -> PlanResult:
-    """Build, solve and walk one problem (what each Dask task runs)."""
-    mdp = build_mdp(problem.wind, problem.vehicle, problem.goal, problem.objective, problem.blocked)
-    solution = solve(mdp, problem.method, **problem.solver_options)
-    start = mdp.check_cell("start", problem.start)
+    """Plan one problem through the one plan step (what each Dask task runs): the grid path only."""
+    unknown = sorted(set(problem.solver_options) - {"tolerance", "max_iter"})
+    if unknown:
+        raise InvalidParameterError(f"solver_options may set tolerance and max_iter only, got {unknown}")
+    settings = PlanSettings(
+        objective=as_objective(problem.objective), method=problem.method, smooth=False, refine=False,
+        **problem.solver_options,
+    )
+    result = plan(Problem.from_cells(problem.wind, problem.vehicle, problem.start, problem.goal, problem.blocked), settings)
     return PlanResult(
-        path=most_likely_path(mdp, solution, start),
-        start_value=float(solution.values[start]),
-        iterations=solution.iterations,
-        converged=solution.converged,
-        residual=solution.residual,
+        path=result.path,
+        start_value=float(result.solution.values[result.path.cells[0][0], result.path.cells[0][1]]),
+        iterations=result.solution.iterations,
+        converged=result.solution.converged,
+        residual=result.solution.residual,
     )
 
 
@@ -157,7 +161,7 @@ def ensemble_visit_counts(
     goal,
     objective: Any = None,
     *,
-    method: str = "value_iteration",
+    method: str = "auto",
     solver_options: dict | None = None,
     scheduler=None,
     n_workers: int | None = None,

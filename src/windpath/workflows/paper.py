@@ -1,6 +1,9 @@
 """The paper's experiments: plan, extract the path, evaluate it against the straight line.
 
-Plain functions over immutable inputs; nothing here reads or writes files.
+Every solve goes through the one plan step (:func:`windpath.workflows.plan.plan`) with the
+paper's objective and the paper's route: the most-likely grid path itself, timed cell by cell
+(Eq. 17), neither shortcut nor refined.  Plain functions over immutable inputs; nothing here
+reads or writes files.
 """
 
 from __future__ import annotations
@@ -18,29 +21,19 @@ from windpath.evaluation.timing import (
     straight_line,
     time_along_cells,
 )
-from windpath.mdp.grid import GridMDP
-from windpath.objectives.paper import PaperObjective, build_paper_mdp
+from windpath.objectives.paper import PaperObjective
 from windpath.paths.robust import RobustResult, plan_robust
-from windpath.paths.walk import GridPath, most_likely_path
-from windpath.solvers import Solution, value_iteration
+from windpath.paths.walk import GridPath
 from windpath.vehicle.model import PAPER_VEHICLE, Vehicle
 from windpath.wind.field import WindField
 from windpath.wind.scenarios import CASE3_ZETAS, Scenario
 from windpath.workflows.compare import compare_planners
+from windpath.workflows.plan import Plan, PlanSettings, Problem, plan
 
-__all__ = ["PaperPlan", "CaseResult", "configure", "plan_paper", "run_case", "sensitivity"]
+__all__ = ["CaseResult", "configure", "plan_paper", "run_case", "sensitivity"]
 
 #: The paper's own Case 2 numbers (Section IV-D), shown beside ours, never used in computation.
 PAPER_CASE2 = {"straight_line_time_s": 592.75, "mdp_time_s": 418.18, "efficiency_pct": 29.45}
-
-
-@dataclass(frozen=True)
-class PaperPlan:
-    """One solve of the paper's MDP and the most-likely path from the start."""
-
-    mdp: GridMDP
-    solution: Solution
-    path: GridPath
 
 
 @dataclass(frozen=True)
@@ -49,7 +42,7 @@ class CaseResult:
 
     Attributes:
         scenario, vehicle, objective: the inputs.
-        plan: the MDP, its solution and the most-likely path on the scenario's (mean) field.
+        plan: the plan on the scenario's (mean) field: its MDP, solution and most-likely path.
         path_timing: flight along that path (None when the path does not reach the goal).
         straight: flight along the straight line from start to goal.
         efficiency_pct: Eq. 17 (NaN when the path does not reach the goal).
@@ -62,7 +55,7 @@ class CaseResult:
     scenario: Scenario
     vehicle: Vehicle
     objective: PaperObjective
-    plan: PaperPlan
+    plan: Plan
     path_timing: PathTiming | None
     straight: PathTiming
     efficiency_pct: float
@@ -103,13 +96,17 @@ def plan_paper(
     goal,
     objective: PaperObjective = PaperObjective(),
     *,
+    method: str = "auto",
+    backend: str = "auto",
     tolerance: float = 1e-6,
     max_iter: int = 10_000,
-) -> PaperPlan:
-    """Build the paper's MDP on ``wind``, solve it by value iteration, follow the policy from ``start``."""
-    mdp = build_paper_mdp(wind, vehicle, goal, objective)
-    solution = value_iteration(mdp, tolerance=tolerance, max_iter=max_iter)
-    return PaperPlan(mdp, solution, most_likely_path(mdp, solution, start))
+) -> Plan:
+    """The paper's plan on ``wind`` from the ``start`` cell to the ``goal`` cell (grid path only)."""
+    settings = PlanSettings(
+        objective=objective, method=method, backend=backend, tolerance=tolerance, max_iter=max_iter,
+        smooth=False, refine=False,
+    )
+    return plan(Problem.from_cells(wind, vehicle, start, goal), settings)
 
 
 def _path_of(wind: WindField, vehicle: Vehicle, start, goal, objective: PaperObjective) -> GridPath:
@@ -125,16 +122,19 @@ def run_case(
     map_fn=map,
     n_flights: int = 0,
     rng: np.random.Generator | None = None,
+    method: str = "auto",
+    backend: str = "auto",
 ) -> CaseResult:
     """Run one experiment: plan on the mean field; for a robust scenario also over the ζ fields.
 
     With ``n_flights`` > 0 every planner of :mod:`windpath.workflows.compare` is also run on the field and
-    flown ``n_flights`` times (randomness from ``rng``).
+    flown ``n_flights`` times (randomness from ``rng``).  ``method`` and ``backend`` choose the
+    solver of the plan on the mean field (default: chosen by the MDP).
     """
     wind = scenario.wind
-    plan = plan_paper(wind, vehicle, scenario.start, scenario.goal, objective)
-    timing = time_along_cells(wind, vehicle, plan.path.cells) if plan.path.reached else None
-    straight = straight_line(wind, vehicle, scenario.start, scenario.goal)
+    plan = plan_paper(wind, vehicle, scenario.start, scenario.goal, objective, method=method, backend=backend)
+    timing = plan.grid_timing
+    straight = plan.straight_line_timing
     eff = efficiency_pct(straight.time_s, timing.time_s) if timing is not None else float("nan")
     robust = robust_timing = None
     if scenario.robust:

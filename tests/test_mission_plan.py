@@ -5,20 +5,20 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from mission_standin import PlannerStandin, standin_mission
+import shapely
+from mission_standin import standin_mission
 
 from windpath.errors import InvalidParameterError, OutputError, UnreachableGoalError
 from windpath.evaluation.timing import time_along_polyline
+from windpath.inputs.mission import PlannerSettings
 from windpath.objectives.paper import PaperObjective, build_paper_mdp
 from windpath.outputs import plan_files
+from windpath.outputs.plan_files import OUTPUT_FILES, write_plan_outputs
+from windpath.outputs.route import route_lonlat
 from windpath.paths.walk import most_likely_path, path_is_connected
 from windpath.solvers import value_iteration
 from windpath.wind.field import WindField
-from windpath.workflows.mission_plan import (
-    OUTPUT_FILES,
-    plan_mission,
-    write_plan_outputs,
-)
+from windpath.workflows.mission import mission_settings, plan_mission
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +35,7 @@ def test_plan_matches_solving_the_paper_mdp_by_hand(mission, plan):
     objective = PaperObjective(discount=0.95, goal_reward=1000.0, sigma_omega_deg=20.0)
     mdp = build_paper_mdp(mission.wind, mission.vehicle, mission.goal_cell, objective, mission.blocked)
     path = most_likely_path(mdp, value_iteration(mdp), mission.start_cell)
-    assert plan.objective == "paper" and plan.objective_settings == objective
+    assert plan.objective == "paper" and plan.settings.objective == objective
     assert np.array_equal(plan.path.cells, path.cells)
     assert plan.reached and path_is_connected(plan.path.cells)
 
@@ -44,21 +44,23 @@ def test_plan_avoids_the_no_fly_cells(mission, plan):
     assert not mission.blocked[plan.path.cells[:, 0], plan.path.cells[:, 1]].any()
 
 
-def test_waypoints_fly_the_same_time_as_the_path(mission, plan):
-    assert len(plan.waypoints_m) < len(plan.path_m)
-    t = time_along_polyline(mission.wind, mission.vehicle, plan.waypoints_m).time_s
-    assert t == pytest.approx(plan.path_time_s, rel=1e-12)
-    assert plan.efficiency_pct == pytest.approx(
-        100 * (plan.straight_line_time_s - plan.path_time_s) / plan.straight_line_time_s
-    )
-    assert plan.energy_wh == pytest.approx(mission.vehicle.cruise_power_w * plan.path_time_s / 3600)
+def test_the_route_is_timed_as_flown_and_beats_the_grid_path(mission, plan):
+    t = time_along_polyline(mission.wind, mission.vehicle, plan.route_m).time_s
+    assert t == pytest.approx(plan.time_s, rel=1e-12)
+    assert plan.time_s < plan.grid_timing.time_s
+    straight = plan.straight_line_timing.time_s
+    assert plan.efficiency_pct == pytest.approx(100 * (straight - plan.time_s) / straight)
+    assert plan.energy_wh == pytest.approx(mission.vehicle.cruise_power_w * plan.time_s / 3600)
 
 
-def test_waypoints_convert_through_the_mission_grid(mission, plan):
-    lon, lat = mission.grid.to_lonlat(plan.waypoints_m[:, 0], plan.waypoints_m[:, 1])
-    assert np.array_equal(plan.waypoints_lonlat, np.stack([lon, lat], axis=1))
-    assert plan.waypoints_lonlat[0].tolist() == pytest.approx(list(mission.start_lonlat))
-    assert plan.waypoints_lonlat[-1].tolist() == pytest.approx(list(mission.goal_lonlat))
+def test_route_starts_and_ends_at_the_mission_points(mission, plan):
+    assert plan.route_m[0].tolist() == list(mission.start_xy_m)
+    assert plan.route_m[-1].tolist() == list(mission.goal_xy_m)
+    lonlat, note = route_lonlat(mission.grid, plan.route_m)
+    lon, lat = mission.grid.to_lonlat(plan.route_m[:, 0], plan.route_m[:, 1])
+    assert note == "" and np.array_equal(lonlat, np.stack([lon, lat], axis=1))
+    assert lonlat[0].tolist() == pytest.approx(list(mission.start_lonlat), abs=1e-9)
+    assert lonlat[-1].tolist() == pytest.approx(list(mission.goal_lonlat), abs=1e-9)
 
 
 def test_written_outputs_agree_with_each_other(mission, plan, tmp_path):
@@ -66,9 +68,10 @@ def test_written_outputs_agree_with_each_other(mission, plan, tmp_path):
     assert sorted(p.name for p in written) == sorted(OUTPUT_FILES)
     assert sorted(os.listdir(tmp_path / "out")) == sorted(OUTPUT_FILES)  # no temp folder left
     report = json.loads((tmp_path / "out" / "report.json").read_text())
-    for key in ("reached", "path_time_s", "straight_line_time_s", "efficiency_pct", "energy_wh", "solve_s"):
+    for key in ("reached", "path_time_s", "straight_line_time_s", "efficiency_pct", "energy_wh", "timings_s"):
         assert key in report
-    assert report["reached"] is True and report["path_time_s"] == pytest.approx(plan.path_time_s)
+    assert report["solver"]["method"] == plan.solution.method and report["route_stage"] == "refined"
+    assert report["reached"] is True and report["path_time_s"] == pytest.approx(plan.time_s)
     assert report["wind_time_used"] == mission.wind_time_used
     assert report["planner"]["objective"] == "paper" and report["objective_settings"]["discount"] == 0.95
     geo = json.loads((tmp_path / "out" / "path.geojson").read_text())
@@ -83,7 +86,7 @@ def test_written_outputs_agree_with_each_other(mission, plan, tmp_path):
         report["waypoints"]
     )
     md = (tmp_path / "out" / "report.md").read_text()
-    assert "paper" in md and f"{plan.path_time_s:.1f} s" in md
+    assert "paper" in md and f"{plan.time_s:.1f} s" in md
 
 
 def test_existing_output_folder_keeps_other_files(mission, plan, tmp_path):
@@ -117,7 +120,8 @@ def test_output_folder_that_is_a_file_is_an_output_error(mission, plan, tmp_path
 def test_projected_mission_writes_metres_and_says_what_it_skipped(tmp_path):
     mission = standin_mission(geographic=False)
     plan = plan_mission(mission)
-    assert plan.waypoints_lonlat is None and "longitude" in plan.lonlat_note
+    lonlat, note = route_lonlat(mission.grid, plan.route_m)
+    assert lonlat is None and "longitude" in note
     written = {p.name for p in write_plan_outputs(plan, mission, tmp_path / "out")}
     assert written == {"report.json", "report.md", "map.png"}
     report = json.loads((tmp_path / "out" / "report.json").read_text())
@@ -145,15 +149,15 @@ def test_headwind_too_strong_to_beat_is_unreachable():
 
 
 def test_unknown_objective_is_a_clear_error():
-    mission = standin_mission(objective="no_such_objective")
-    with pytest.raises(InvalidParameterError, match="unknown objective 'no_such_objective'.*paper"):
-        plan_mission(mission)
+    with pytest.raises(InvalidParameterError, match="objective must be one of paper, time, energy"):
+        PlannerSettings(objective="no_such_objective")
 
 
-def test_bad_planner_setting_raises_our_error():
-    mission = replace(standin_mission(), planner=PlannerStandin(gamma=1.5))
+def test_bad_planner_settings_raise_our_error():
     with pytest.raises(InvalidParameterError, match="gamma"):
-        plan_mission(mission)
+        PlannerSettings(gamma=1.5)
+    with pytest.raises(InvalidParameterError, match="method must be one of auto"):
+        PlannerSettings(method="simplex")
 
 
 def test_start_in_an_obstacle_raises():
@@ -183,7 +187,7 @@ def test_cost_objectives_plan_through_the_same_pipeline(objective, tmp_path):
     mission = standin_mission(objective=objective)
     plan = plan_mission(mission)
     assert plan.objective == objective and plan.reached
-    assert plan.objective_settings.discount == 1.0  # the objective's own default: gamma not set
+    assert plan.settings.objective.discount == 1.0  # the objective's own default: gamma not set
     assert not mission.blocked[plan.path.cells[:, 0], plan.path.cells[:, 1]].any()
     written = {p.name for p in write_plan_outputs(plan, mission, tmp_path / objective)}
     assert written == set(OUTPUT_FILES)
@@ -193,7 +197,7 @@ def test_time_objective_is_no_slower_than_the_paper_objective():
     # the time objective minimises expected time; its most-likely path should not lose to Eq. 13's
     paper = plan_mission(standin_mission(no_fly_zone=False))
     timed = plan_mission(standin_mission(no_fly_zone=False, objective="time"))
-    assert timed.path_time_s <= paper.path_time_s * 1.02
+    assert timed.time_s <= paper.time_s * 1.02
 
 
 def test_energy_objective_may_choose_airspeeds_and_the_files_command_them(tmp_path):
@@ -201,16 +205,16 @@ def test_energy_objective_may_choose_airspeeds_and_the_files_command_them(tmp_pa
 
     mission = replace(standin_mission(objective="energy"), vehicle=get_preset("skywalker-x8"))
     plan = plan_mission(mission)
-    speeds = plan.leg_airspeeds_mps
-    assert len(speeds) == len(plan.waypoints_m) - 1
+    speeds = plan.route.leg_airspeeds_mps
+    assert len(speeds) == len(plan.route_m) - 1
     assert np.all((speeds >= 13.0) & (speeds <= 28.0))
     # energy summed leg by leg at each leg's own airspeed
     vehicle = mission.vehicle
     legs = [
-        time_along_polyline(mission.wind, replace(vehicle, airspeed_mps=s), plan.waypoints_m[k : k + 2])
+        time_along_polyline(mission.wind, replace(vehicle, airspeed_mps=s), plan.route_m[k : k + 2])
         for k, s in enumerate(speeds)
     ]
-    assert plan.path_time_s == pytest.approx(sum(t.time_s for t in legs), rel=1e-9)
+    assert plan.time_s == pytest.approx(sum(t.time_s for t in legs), rel=1e-9)
     assert plan.energy_wh == pytest.approx(sum(vehicle.energy_wh(t.time_s, s) for t, s in zip(legs, speeds)), rel=1e-9)
     write_plan_outputs(plan, mission, tmp_path / "out")
     doc = json.loads((tmp_path / "out" / "mission.plan").read_text())
@@ -219,13 +223,17 @@ def test_energy_objective_may_choose_airspeeds_and_the_files_command_them(tmp_pa
 
 
 def test_action_model_reaches_the_cost_objective_and_defaults_to_its_own():
-    from windpath.objectives.time import TimeObjective
-    from windpath.workflows.mission_plan import _objective_settings
+    heading = mission_settings(standin_mission(objective="time", action_model="heading"))
+    assert heading.objective.action_model == "heading"
+    assert mission_settings(standin_mission(objective="time")).objective.action_model == "track"
 
-    planner = type("P", (), {"action_model": "heading", "discount": 1.0, "sigma_omega_deg": 20.0})()
-    assert _objective_settings(TimeObjective, planner).action_model == "heading"
-    planner.action_model = None
-    assert _objective_settings(TimeObjective, planner).action_model == "track"
+
+def test_command_line_overrides_win_over_the_mission_file():
+    mission = standin_mission(objective="time", method="value_iteration")
+    assert mission_settings(mission).method == "value_iteration"
+    settings = mission_settings(mission, method="gauss_seidel", refine=False, backend=None)
+    assert settings.method == "gauss_seidel" and settings.refine is False and settings.backend == "auto"
+    assert plan_mission(mission, settings).solution.method == "gauss_seidel"
 
 
 def test_report_says_when_the_straight_line_crosses_a_no_fly_zone(tmp_path):
@@ -246,7 +254,7 @@ def test_report_says_when_the_straight_line_crosses_a_no_fly_zone(tmp_path):
 def test_start_and_goal_in_one_cell_is_a_clear_error():
     mission = standin_mission()
     with pytest.raises(InvalidParameterError, match="same cell"):
-        plan_mission(replace(mission, goal_cell=mission.start_cell))
+        plan_mission(replace(mission, goal_xy_m=mission.start_xy_m))
 
 
 def test_projected_mission_map_draws_zones_given_in_metres():
@@ -257,24 +265,26 @@ def test_projected_mission_map_draws_zones_given_in_metres():
     plan = plan_mission(mission)
     zones = no_fly_in_metres(mission)
     assert zones and zones[0].bounds == pytest.approx((4500.0, 4500.0, 7500.0, 7500.0), abs=1e-6)
-    layers = MapLayers(mission.wind, plan.path_m, plan.waypoints_m, mission.blocked, no_fly_m=zones)
+    layers = MapLayers(mission.wind, plan.path_m, plan.route_m, mission.blocked, no_fly_m=zones)
     labels = {t.get_text() for t in map_figure(layers).legends[0].get_texts()}
     assert "no-fly zone" in labels
 
 
 @pytest.mark.parametrize("objective", ["paper", "time"])
-def test_smoothed_route_is_never_slower_and_clears_the_no_fly_cells(objective, tmp_path):
+def test_each_route_stage_is_never_slower_and_clears_the_no_fly_zone(objective):
     mission = standin_mission(objective=objective)
-    grid = plan_mission(mission, smooth=False)
-    smooth = plan_mission(mission, smooth=True)
-    assert smooth.smoothed and np.array_equal(smooth.path.cells, grid.path.cells)
-    assert len(smooth.waypoints_m) <= len(grid.waypoints_m)
-    assert smooth.path_time_s <= grid.path_time_s * (1 + 1e-12)
-    assert smooth.grid_path_timing.time_s == pytest.approx(grid.path_time_s)
-    flown = time_along_polyline(mission.wind, mission.vehicle, smooth.waypoints_m)
-    assert flown.time_s == pytest.approx(smooth.path_time_s, rel=1e-12)
-    assert not mission.blocked[flown.cells[:, 0], flown.cells[:, 1]].any()
-    assert np.array_equal(smooth.waypoints_m[[0, -1]], grid.waypoints_m[[0, -1]])
-    write_plan_outputs(smooth, mission, tmp_path / "out")
-    report = json.loads((tmp_path / "out" / "report.json").read_text())
-    assert report["smoothed"] is True and report["grid_path_time_s"] == pytest.approx(grid.path_time_s)
+    stages = {}
+    for name, smooth, refine in (("grid", False, False), ("shortcut", True, False), ("refined", True, True)):
+        stages[name] = plan_mission(mission, mission_settings(mission, smooth=smooth, refine=refine))
+    for name, plan in stages.items():
+        assert plan.route.stage == name
+        assert np.array_equal(plan.path.cells, stages["grid"].path.cells)
+        assert plan.route_m[0].tolist() == list(mission.start_xy_m) and plan.route_m[-1].tolist() == list(mission.goal_xy_m)
+        flown = time_along_polyline(mission.wind, mission.vehicle, plan.route_m)
+        assert flown.time_s == pytest.approx(plan.time_s, rel=1e-12)
+        assert not mission.blocked[flown.cells[:, 0], flown.cells[:, 1]].any()
+        lonlat, _ = route_lonlat(mission.grid, plan.route_m)
+        assert not shapely.LineString(lonlat).intersects(mission.no_fly[0])  # the exact polygon, not cells
+    assert stages["refined"].time_s <= stages["shortcut"].time_s * (1 + 1e-12)
+    assert stages["shortcut"].time_s <= stages["grid"].time_s * (1 + 1e-12)
+    assert len(stages["shortcut"].route_m) <= len(stages["grid"].route_m)

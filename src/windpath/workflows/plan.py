@@ -1,0 +1,299 @@
+"""The one plan step: build the objective's MDP, solve it, walk it, fly it, evaluate it.
+
+Every entry point — ``windpath plan``, ``run``, ``paper`` (its three cases and the planner
+comparison), ``validate``, ``export-mdp``, the Dask batches and the benchmarks — calls
+:func:`plan`, so what is measured is what users run:
+
+1. **build** the objective's :class:`~windpath.mdp.grid.GridMDP` (:meth:`Objective.build`);
+2. **solve** it with the method the MDP calls for (:func:`windpath.solvers.solve` with
+   ``method="auto"``: the fastest method the tests show equal to plain value iteration), unless
+   the settings name one;
+3. **walk** the most-likely path of the greedy policy from the start cell;
+4. **fly**: turn the grid path into the route that is flown — from the exact start to the exact
+   goal, shortcut, then refined continuously in the wind, never slower and never through an
+   obstacle (:func:`windpath.paths.route.flown_route`);
+5. **evaluate** the route, the grid path cell by cell (the paper's Eq. 17 reading) and the
+   straight line, time and energy, against the battery.
+
+A policy that does not reach the goal is a result, not an error (the paper's sensitivity study
+counts them); :meth:`Plan.require_reached` turns it into an error that says why, for the
+commands that must write a route.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from windpath.errors import InvalidParameterError, UnreachableGoalError
+from windpath.evaluation.timing import PathTiming, efficiency_pct, time_along_polyline
+from windpath.mdp.grid import GridMDP
+from windpath.mdp.reachability import require_reachable
+from windpath.objectives import Objective, TimeObjective, as_objective
+from windpath.objectives.energy import require_battery
+from windpath.paths.route import FlownRoute, flown_route, timing_at_airspeeds
+from windpath.paths.walk import GridPath, most_likely_path
+from windpath.progress import NullProgress
+from windpath.solvers import Solution, solve
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+
+__all__ = ["Problem", "PlanSettings", "Plan", "plan"]
+
+
+def _point(name: str, value) -> tuple[float, float]:
+    arr = np.asarray(value, dtype=np.float64).reshape(-1)
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise InvalidParameterError(f"{name} must be a finite (x, y) point in metres, got {value!r}")
+    return float(arr[0]), float(arr[1])
+
+
+@dataclass(frozen=True)
+class Problem:
+    """What to plan: a wind, a vehicle, the exact start and goal, and what may not be crossed.
+
+    Attributes:
+        wind: the (mean and σ) wind on the planning grid.
+        vehicle: the vehicle flown.
+        start_m, goal_m: exact (x, y) positions, metres, in the wind's frame; each must lie in a
+            free cell of the grid.
+        blocked: (rows, cols) bool obstacle cells (land, no data, no-fly zones), or None.
+        no_fly: a shapely geometry of no-fly polygons in the same metres (the exact shapes the
+            route must not touch, beyond their cells), or None.
+    """
+
+    wind: WindField
+    vehicle: Vehicle
+    start_m: tuple[float, float]
+    goal_m: tuple[float, float]
+    blocked: np.ndarray | None = None
+    no_fly: object = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start_m", _point("start", self.start_m))
+        object.__setattr__(self, "goal_m", _point("goal", self.goal_m))
+        if self.blocked is not None:
+            blocked = np.asarray(self.blocked, bool)
+            if blocked.shape != self.wind.shape:
+                raise InvalidParameterError(f"blocked must have the wind's shape {self.wind.shape}, got {blocked.shape}")
+            object.__setattr__(self, "blocked", blocked)
+        for name in ("start", "goal"):
+            row, col = self.cell(name)
+            rows, cols = self.wind.shape
+            if not (0 <= row < rows and 0 <= col < cols):
+                raise InvalidParameterError(
+                    f"the {name} {getattr(self, name + '_m')} m lies outside the {rows} x {cols} planning grid"
+                )
+        if self.start_cell == self.goal_cell:
+            raise InvalidParameterError(
+                f"the start and the goal fall in the same cell {list(self.start_cell)}; "
+                "move them apart or use a smaller cell size"
+            )
+
+    @classmethod
+    def from_cells(cls, wind: WindField, vehicle: Vehicle, start, goal, blocked=None) -> "Problem":
+        """A problem from the start to the goal cell's centre (the paper's experiments)."""
+        return cls(wind, vehicle, tuple(wind.cell_centre_m(start)), tuple(wind.cell_centre_m(goal)), blocked)
+
+    def cell(self, name: str) -> tuple[int, int]:
+        row, col = self.wind.cell_of(*getattr(self, f"{name}_m"))
+        return int(row), int(col)
+
+    @property
+    def start_cell(self) -> tuple[int, int]:
+        return self.cell("start")
+
+    @property
+    def goal_cell(self) -> tuple[int, int]:
+        return self.cell("goal")
+
+
+@dataclass(frozen=True)
+class PlanSettings:
+    """How to plan.
+
+    Attributes:
+        objective: the objective's settings (:class:`~windpath.objectives.PaperObjective`,
+            :class:`~windpath.objectives.TimeObjective`, :class:`~windpath.objectives.EnergyObjective`)
+            or its name (default settings).
+        method: solver method ("auto": chosen by the MDP; see :func:`windpath.solvers.solve`).
+        backend: array backend ("auto", "numba", "numpy", "jax").
+        tolerance: stop when a full Bellman sweep changes no value by more than this.
+        max_iter: most full sweeps.
+        smooth: shortcut the grid path (the "shortcut" stage of :mod:`windpath.paths.route`).
+        refine: refine the route continuously in the wind (the "refined" stage).
+    """
+
+    objective: Objective = field(default_factory=TimeObjective)
+    method: str = "auto"
+    backend: str = "auto"
+    tolerance: float = 1e-6
+    max_iter: int = 10_000
+    smooth: bool = True
+    refine: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "objective", as_objective(self.objective))
+        tolerance = float(self.tolerance)
+        if not (math.isfinite(tolerance) and tolerance > 0):
+            raise InvalidParameterError(f"tolerance must be a positive number, got {self.tolerance}")
+        object.__setattr__(self, "tolerance", tolerance)
+        if isinstance(self.max_iter, bool) or int(self.max_iter) != self.max_iter or self.max_iter < 1:
+            raise InvalidParameterError(f"max_iter must be a positive whole number of sweeps, got {self.max_iter}")
+        object.__setattr__(self, "max_iter", int(self.max_iter))
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The result of :func:`plan`: the one result type every report reads.
+
+    Attributes:
+        problem, settings: the inputs.
+        mdp: the objective's MDP; solution: its values, policy and what solved it.
+        path: the most-likely grid path from the start cell (``path.reached`` says whether it
+            reaches the goal, ``path.reason`` why not).
+        route: the route flown (None when the path does not reach the goal).
+        route_timing: the flight along the route, each leg at its airspeed (None likewise).
+        grid_timing: the flight along the grid path's cell centres, cell by cell (Eq. 17's
+            reading; None likewise).
+        straight_line_timing: the flight along the straight line from the exact start to the
+            exact goal at the vehicle's airspeed.
+        timings_s: wall-clock seconds of each step ("build", "solve", "walk", "route").
+    """
+
+    problem: Problem
+    settings: PlanSettings
+    mdp: GridMDP
+    solution: Solution
+    path: GridPath
+    route: FlownRoute | None
+    route_timing: PathTiming | None
+    grid_timing: PathTiming | None
+    straight_line_timing: PathTiming
+    timings_s: dict
+
+    @property
+    def objective(self) -> str:
+        return self.settings.objective.name
+
+    @property
+    def reached(self) -> bool:
+        return self.path.reached
+
+    @property
+    def route_m(self) -> np.ndarray | None:
+        return None if self.route is None else self.route.points_m
+
+    @property
+    def path_m(self) -> np.ndarray:
+        """(n, 2) the grid path's cell centres, metres."""
+        return self.problem.wind.cell_centre_m(self.path.cells)
+
+    @property
+    def time_s(self) -> float:
+        """Flight time along the route (inf when there is none)."""
+        return self.route_timing.time_s if self.route_timing is not None else math.inf
+
+    @property
+    def energy_wh(self) -> float:
+        return self.route_timing.energy_wh if self.route_timing is not None else math.inf
+
+    @property
+    def efficiency_pct(self) -> float:
+        """Eq. 17 of the route against the straight line; NaN when either cannot be flown."""
+        return efficiency_pct(self.straight_line_timing.time_s, self.time_s)
+
+    @property
+    def within_battery(self) -> bool:
+        return self.energy_wh <= self.problem.vehicle.battery_wh
+
+    def failure(self) -> str:
+        """Why the policy gives no route, in the objective's own terms ("" when it reaches)."""
+        if self.reached:
+            return ""
+        last = self.path.cells[-1].tolist()
+        text = (
+            f"the {self.objective} policy does not reach the goal {list(self.mdp.goal)} from the start "
+            f"{list(self.problem.start_cell)}: its most-likely path {self.path.reason} at cell {last} "
+            f"after {len(self.path)} cells"
+        )
+        if not self.solution.converged:
+            text += f" ({self.solution.method} stopped unconverged after {self.solution.iterations} sweeps)"
+        if self.settings.objective.is_cost:
+            return text + "; check the no-fly zones and the wind, or move the start or goal"
+        return text + "; try a larger goal_reward, another gamma, or the time objective"
+
+    def require_reached(self) -> "Plan":
+        """This plan, or :class:`UnreachableGoalError` saying why it has no route or battery."""
+        if not self.reached:
+            raise UnreachableGoalError(self.failure())
+        if not self.route_timing.feasible:
+            raise UnreachableGoalError(f"the {self.objective} route cannot be flown in the mean wind")
+        if not self.within_battery:
+            raise UnreachableGoalError(
+                f"the {self.objective} route needs {self.energy_wh:.4g} Wh but the battery holds "
+                f"{self.problem.vehicle.battery_wh:.4g} Wh; plan with objective = \"energy\", a larger "
+                "battery_wh or a nearer goal"
+            )
+        return self
+
+
+def _leg_airspeeds(mdp: GridMDP, path: GridPath, vehicle: Vehicle) -> np.ndarray:
+    """(n − 1,) airspeed the policy flies on each leg of the path (the vehicle's where unknown)."""
+    speeds = np.asarray(mdp.action_speeds_mps, dtype=np.float64)[path.actions]
+    return np.where(np.isfinite(speeds), speeds, vehicle.airspeed_mps)
+
+
+def _solve(mdp: GridMDP, settings: PlanSettings) -> Solution:
+    options = {"tolerance": settings.tolerance, "max_iter": settings.max_iter}
+    if settings.backend != "auto":
+        options["backend"] = settings.backend
+    return solve(mdp, settings.method, **options)
+
+
+def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=None) -> Plan:
+    """Plan ``problem`` with ``settings`` (module docstring).
+
+    Raises:
+        InvalidParameterError: bad settings, a start or goal in an obstacle.
+        UnreachableGoalError: for a cost objective, no sequence of flyable legs leads from the
+            start to the goal, or no route at all fits the battery (the energy objective).
+    """
+    progress = progress or NullProgress()
+    objective, wind, vehicle = settings.objective, problem.wind, problem.vehicle
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    with progress.stage(f"Building the {objective.name} MDP ({wind.shape[0]} x {wind.shape[1]} cells)"):
+        mdp = objective.build(wind, vehicle, problem.goal_cell, problem.blocked)
+    start = mdp.check_cell("start", problem.start_cell)
+    if objective.is_cost:
+        require_reachable(mdp, start)
+    timings["build"] = time.perf_counter() - t0
+    with progress.stage(f"Solving ({objective.name} objective, {mdp.shape[0]} x {mdp.shape[1]} cells)"):
+        solution = _solve(mdp, settings)
+    timings["solve"] = solution.solve_s
+    t0 = time.perf_counter()
+    if objective.name == "energy":
+        require_battery(mdp, solution, start, vehicle)  # no route at all fits the battery
+    path = most_likely_path(mdp, solution, start)
+    timings["walk"] = time.perf_counter() - t0
+    straight = time_along_polyline(wind, vehicle, np.array([problem.start_m, problem.goal_m]))
+    route = route_timing = grid_timing = None
+    if path.reached:
+        t0 = time.perf_counter()
+        with progress.stage("Refining the route" if settings.refine else "Evaluating the route"):
+            centres = wind.cell_centre_m(path.cells)
+            speeds = _leg_airspeeds(mdp, path, vehicle)
+            grid_timing = timing_at_airspeeds(wind, vehicle, centres, speeds)
+            route = flown_route(
+                wind, vehicle, centres, speeds, problem.start_m, problem.goal_m,
+                cells=path.cells, blocked=mdp.blocked, no_fly=problem.no_fly,
+                smooth=settings.smooth, refine=settings.refine,
+            )
+            route_timing = timing_at_airspeeds(wind, vehicle, route.points_m, route.leg_airspeeds_mps)
+        timings["route"] = time.perf_counter() - t0
+    return Plan(problem, settings, mdp, solution, path, route, route_timing, grid_timing, straight, timings)
+
