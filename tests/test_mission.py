@@ -181,7 +181,7 @@ def test_no_fly_zone_cells_are_blocked_and_kept_as_lonlat_polygons(tmp_path):
 def test_start_or_goal_inside_a_no_fly_zone_is_named(tmp_path, which):
     lon, lat = (152.5, -27.5) if which == "start" else (153.3, -27.9)
     _zones(tmp_path, lon - 0.05, lat - 0.05, lon + 0.05, lat + 0.05)
-    with pytest.raises(DataError, match=rf"{which} is inside no-fly zone 0"):
+    with pytest.raises(DataError, match=rf"{which} is inside no-fly zone feature 1 of .*zones.geojson"):
         load_mission(_base(tmp_path, mission='no_fly = "zones.geojson"'))
 
 

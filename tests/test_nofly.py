@@ -26,7 +26,7 @@ def test_cells_whose_square_overlaps_a_rectangle_are_blocked(tmp_path):
     # Projected grid without CRS: zone coordinates are the grid's metres.  Cell c spans
     # [c·100 - 50, c·100 + 50]; the zone x ∈ [120, 330] overlaps cells 1..3, y ∈ [0, 40] rows 0..0.
     path = _write(tmp_path, {"type": "Feature", "properties": {}, "geometry": _square(120, 0, 330, 40)})
-    zones = load_no_fly(path)
+    zones = load_no_fly(path, lonlat=False)
     mask = no_fly_mask(zones, LocalGrid.projected(), shape=(4, 6), cell_size_m=100.0, origin_x_m=0.0, origin_y_m=0.0)
     expected = np.zeros((4, 6), dtype=bool)
     expected[0, 1:4] = True
@@ -36,7 +36,7 @@ def test_cells_whose_square_overlaps_a_rectangle_are_blocked(tmp_path):
 def test_a_zone_touching_a_cell_edge_blocks_that_cell(tmp_path):
     path = _write(tmp_path, _square(150, 150, 160, 160))  # touches the edge x = 150 of cells 1 and 2
     mask = no_fly_mask(
-        load_no_fly(path), LocalGrid.projected(), shape=(4, 4), cell_size_m=100.0, origin_x_m=0.0, origin_y_m=0.0
+        load_no_fly(path, lonlat=False), LocalGrid.projected(), shape=(4, 4), cell_size_m=100.0, origin_x_m=0.0, origin_y_m=0.0
     )
     assert mask[1:3, 1:3].all() and mask.sum() == 4
 

@@ -19,14 +19,88 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .angles import N_DIRECTIONS
 from .errors import DataError, InvalidParameterError
+from .io.memory import MachineMemory, check_fits
 from .io.winddata import WindData
 from .wind import WindField
 
-__all__ = ["LocalGrid", "LocalWind", "mission_grid", "resample_wind", "MAX_CELLS"]
+__all__ = [
+    "LocalGrid",
+    "LocalWind",
+    "check_plan_size",
+    "lonlat_box",
+    "mission_grid",
+    "plan_memory_bytes",
+    "resample_wind",
+]
 
-#: Largest planning grid built from a file; beyond it ask for a larger cell.
-MAX_CELLS = 4_000_000
+#: Bytes per planning cell besides the stencil: the WindField's u, v and two σ (4 float64), the
+#: resampling's coordinates and interpolated fields (about 4 float64 more at their peak), the
+#: solver's values, padded values and next values (3 float64) and its policy (int64), and the
+#: mission's masks; measured peak resident memory of plans agrees to about 10 % (docs in
+#: :func:`plan_memory_bytes`).
+PLAN_BYTES_PER_CELL = 12 * 8
+#: Bytes per cell and action of the MDP: transitions float32 (rows, A, 8, cols) and rewards
+#: float64 (rows, A, cols) (see windpath.mdp.GridMDP and windpath.objectives.cost_mdp).
+STENCIL_BYTES_PER_ACTION = N_DIRECTIONS * 4 + 8
+#: Bytes per cell of mission_grid's own arrays on the untrimmed grid (coordinates and masks).
+GRID_BYTES_PER_CELL = 6 * 8
+#: No grid beyond this many cells is sized (its count alone would overflow an index).
+MAX_GRID_CELLS = 1e12
+
+
+def plan_memory_bytes(shape, n_actions: int = N_DIRECTIONS) -> int:
+    """Estimated peak memory (bytes) of building and solving the MDP of a (rows, cols) grid.
+
+    ``rows·cols·(A·(8·4 + 8) + 96)``: the float32 stencil (rows, A, 8, cols), the float64
+    rewards (rows, A, cols) and 12 float64 of wind, resampling and solver arrays per cell.  With
+    the 8 actions of the time and paper objectives that is 416 bytes a cell (7.0 GB for
+    4096 x 4096); the energy objective offers 8 actions per airspeed.
+    """
+    rows, cols = (float(n) for n in shape)
+    if int(n_actions) != n_actions or n_actions < 1:
+        raise InvalidParameterError(f"n_actions must be a positive integer, got {n_actions}")
+    cells = rows * cols
+    return int(min(cells, MAX_GRID_CELLS) * (int(n_actions) * STENCIL_BYTES_PER_ACTION + PLAN_BYTES_PER_CELL))
+
+
+def check_plan_size(
+    shape,
+    n_actions: int = N_DIRECTIONS,
+    *,
+    what: str = "use a larger cell_size_m",
+    memory: MachineMemory | None = None,
+) -> int:
+    """The plan's estimated bytes (:func:`plan_memory_bytes`); DataError when over the memory
+    available, naming the grid, the estimate, the machine's memory and ``what`` to change.
+
+    ``memory`` defaults to this machine's (:func:`windpath.io.memory.machine_memory`).
+    """
+    rows, cols = (int(n) for n in shape)
+    need = plan_memory_bytes((rows, cols), n_actions)
+    check_fits(need, f"a {rows} x {cols} plan ({int(n_actions)} actions)", what, memory)
+    return need
+
+
+def lonlat_box(grid, box_m, lon_ref: float, pad_deg: float = 0.0):
+    """(lon_min, lon_max, lat_min, lat_max) covering a local rectangle (x0, x1, y0, y1) metres.
+
+    Longitudes are kept continuous near ``lon_ref`` (so a box across the antimeridian is not the
+    whole world); a box around a pole holds every longitude.  ``pad_deg`` widens it on each side.
+    """
+    x0, x1, y0, y1 = box_m
+    t = np.linspace(0.0, 1.0, 33)
+    xs = np.concatenate([x0 + (x1 - x0) * t, np.full(t.size, x1), x1 - (x1 - x0) * t, np.full(t.size, x0)])
+    ys = np.concatenate([np.full(t.size, y0), y0 + (y1 - y0) * t, np.full(t.size, y1), y1 - (y1 - y0) * t])
+    lon, lat = grid.to_lonlat(xs, ys)
+    lon = lon_ref + (np.mod(lon - lon_ref + 180.0, 360.0) - 180.0)
+    lat_min, lat_max = float(lat.min()) - pad_deg, float(lat.max()) + pad_deg
+    for pole in (90.0, -90.0):
+        x_pole, y_pole = grid.from_lonlat(0.0, pole)
+        if np.isfinite(x_pole) and x0 <= float(x_pole) <= x1 and y0 <= float(y_pole) <= y1:
+            return (-180.0, 540.0, -90.0 if pole < 0 else lat_min, 90.0 if pole > 0 else lat_max)
+    return (float(lon.min()) - pad_deg, float(lon.max()) + pad_deg, max(lat_min, -90.0), min(lat_max, 90.0))
 
 
 @dataclass(frozen=True)
@@ -201,30 +275,46 @@ def mission_grid(
     points_m,
     cell_size_m: float,
     margin_m: float,
+    n_actions: int = N_DIRECTIONS,
+    memory: MachineMemory | None = None,
 ) -> tuple[float, float, tuple[int, int]]:
     """Origin (x, y of cell [0, 0]'s centre) and shape of a planning grid covering ``points_m``.
 
     The grid covers the (n, 2) local points with ``margin_m`` on each side, puts the first
     point (the start) exactly on a cell centre, and is trimmed of whole border rows and columns
-    that lie outside the data.  Raises InvalidParameterError when it would exceed MAX_CELLS.
+    that lie outside the data.  Raises DataError when the untrimmed grid's own arrays or the
+    trimmed grid's plan (:func:`check_plan_size` with ``n_actions``) would not fit in memory.
     """
     if not (np.isfinite(cell_size_m) and cell_size_m > 0):
         raise InvalidParameterError(f"cell_size_m must be a positive number, got {cell_size_m}")
     if not (np.isfinite(margin_m) and margin_m >= 0):
         raise InvalidParameterError(f"margin_m must be a non-negative number, got {margin_m}")
     pts = np.asarray(points_m, dtype=np.float64).reshape(-1, 2)
+    if not np.all(np.isfinite(pts)):
+        raise InvalidParameterError(f"the grid's points must be finite metres, got {pts.tolist()}")
     anchor = pts[0]
     lo = pts.min(axis=0) - margin_m
     hi = pts.max(axis=0) + margin_m
-    n_lo = np.ceil((anchor - lo) / cell_size_m)
-    n_hi = np.ceil((hi - anchor) / cell_size_m)
-    origin = anchor - n_lo * cell_size_m
-    cols, rows = (n_lo + n_hi + 1).astype(int)
-    rows, cols = max(rows, 2), max(cols, 2)
-    if rows * cols > MAX_CELLS:
-        raise InvalidParameterError(
-            f"the planning grid would be {rows} x {cols} cells (over {MAX_CELLS}); use a larger cell_size_m or margin_m"
+    # Counted in floats first: a tiny cell would overflow an integer before any check.
+    with np.errstate(over="ignore", invalid="ignore"):
+        n_lo = np.ceil((anchor - lo) / cell_size_m)
+        n_hi = np.ceil((hi - anchor) / cell_size_m)
+        counts = n_lo + n_hi + 1
+    cells = float(np.prod(np.maximum(counts, 2)))
+    if not (np.all(np.isfinite(counts)) and cells <= MAX_GRID_CELLS):
+        raise DataError(
+            f"a planning grid of {cell_size_m:g} m cells over {margin_m:g} m margins would have more than "
+            f"{MAX_GRID_CELLS:.0e} cells; use a larger cell_size_m or margin_m"
         )
+    check_fits(
+        cells * GRID_BYTES_PER_CELL,
+        f"laying out a planning grid of {int(counts[1])} x {int(counts[0])} cells",
+        "use a larger cell_size_m or a smaller margin_m",
+        memory,
+    )
+    origin = anchor - n_lo * cell_size_m
+    cols, rows = counts.astype(int)
+    rows, cols = max(rows, 2), max(cols, 2)
     x = origin[0] + np.arange(cols) * cell_size_m
     y = origin[1] + np.arange(rows) * cell_size_m
     xx, yy = np.meshgrid(x, y)
@@ -235,7 +325,9 @@ def mission_grid(
         raise DataError("the mission area does not overlap the wind data: check the positions and the file")
     r0, r1 = keep_rows[0], keep_rows[-1]
     c0, c1 = keep_cols[0], keep_cols[-1]
-    return float(x[c0]), float(y[r0]), (int(r1 - r0 + 1), int(c1 - c0 + 1))
+    shape = (int(r1 - r0 + 1), int(c1 - c0 + 1))
+    check_plan_size(shape, n_actions, what="use a larger cell_size_m or a smaller margin_m", memory=memory)
+    return float(x[c0]), float(y[r0]), shape
 
 
 def resample_wind(

@@ -33,7 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import DataError, InvalidParameterError
-from .geo import LocalGrid, mission_grid, resample_wind
+from .angles import N_DIRECTIONS
+from .geo import LocalGrid, lonlat_box, mission_grid, resample_wind
 from .io.loader import load_wind, parse_time
 from .io.winddata import WindData
 from .mission_toml import (
@@ -43,11 +44,13 @@ from .mission_toml import (
     planner_settings,
     point_setting,
     read_mission_toml,
+    mission_name,
     resolve_path,
     vehicle_settings,
     wind_options,
 )
-from .nofly import load_no_fly, no_fly_mask, zone_containing
+from .nofly import NoFlyZone, load_no_fly_zones, no_fly_mask, wrapped_to_180, zone_containing
+from .objectives.energy import EnergyObjective, energy_airspeeds_mps
 from .vehicle import Vehicle
 from .wind import WindField
 
@@ -100,8 +103,9 @@ class Mission:
         grid: the LocalGrid (to_lonlat / from_lonlat / to_source / from_source).
         is_geographic: True when the wind file is a latitude/longitude grid.
         vehicle: the Vehicle; planner: the PlannerSettings.
-        no_fly: no-fly zones as shapely geometries in lon/lat (file x/y on a projected grid
-            without CRS), for drawing; no_fly_files: their files.
+        no_fly: no-fly zones as 2-D shapely geometries in lon/lat, cut at ±180° into
+            -180 .. 180 (file x/y on a projected grid without CRS), for drawing; no_fly_files:
+            the file of each; no_fly_names: how messages name each (``"name"`` or ``feature 3``).
         departure: ISO UTC departure time, or None.
         wind_time_used: ISO UTC time of the wind step used, or None.
         wind_source: a WindSource.
@@ -127,6 +131,7 @@ class Mission:
     planner: PlannerSettings
     no_fly: tuple = field(default=())
     no_fly_files: tuple[str, ...] = field(default=())
+    no_fly_names: tuple[str, ...] = field(default=())
     departure: str | None = None
     wind_time_used: str | None = None
     wind_source: WindSource | None = None
@@ -147,40 +152,30 @@ def _default_margin(cell_size_m: float, start_m, goal_m) -> float:
     return max(10.0 * cell_size_m, 0.25 * distance)
 
 
-def _lonlat_box(grid: LocalGrid, box_m, lon_ref: float):
-    """(lon_min, lon_max, lat_min, lat_max) covering a local rectangle, longitudes kept
-    continuous near ``lon_ref`` (so a box across the antimeridian is not the whole world)."""
-    x0, x1, y0, y1 = box_m
-    t = np.linspace(0.0, 1.0, 33)
-    xs = np.concatenate([x0 + (x1 - x0) * t, np.full(t.size, x1), x1 - (x1 - x0) * t, np.full(t.size, x0)])
-    ys = np.concatenate([np.full(t.size, y0), y0 + (y1 - y0) * t, np.full(t.size, y1), y1 - (y1 - y0) * t])
-    lon, lat = grid.to_lonlat(xs, ys)
-    lon = lon_ref + (np.mod(lon - lon_ref + 180.0, 360.0) - 180.0)
-    lat_min, lat_max = float(lat.min()), float(lat.max())
-    # A box around a pole holds every longitude.
-    x_origin, y_origin = grid.from_lonlat(0.0, 90.0 if lat_max > 0 else -90.0)
-    if x0 <= float(x_origin) <= x1 and y0 <= float(y_origin) <= y1:
-        return (-180.0, 540.0, lat_min if lat_max > 0 else -90.0, 90.0 if lat_max > 0 else lat_max)
-    return (float(lon.min()), float(lon.max()), lat_min, lat_max)
-
-
-def _no_fly_zones(mission_t: dict, base: Path):
-    """(zones, the file of each zone) from [mission] no_fly."""
+def _no_fly_paths(mission_t: dict, base: Path) -> list[Path]:
+    """The files of [mission] no_fly, checked as names (read once the grid is known)."""
     raw = mission_t.get("no_fly", [])
     paths = [raw] if isinstance(raw, str) else raw
     if not isinstance(paths, list):
         raise DataError("[mission] no_fly must be a file name or a list of file names")
-    zones: list = []
-    files: list[str] = []
-    for item in paths:
-        zone_path = resolve_path(base, item, "[mission] no_fly")
-        loaded = load_no_fly(zone_path)
-        zones.extend(loaded)
-        files.extend([str(zone_path)] * len(loaded))
-    return zones, files
+    return [resolve_path(base, item, "[mission] no_fly") for item in paths]
 
 
-def _endpoint_cell(name, xy, wind, local, no_fly, zones, zone_files, grid) -> tuple[int, int]:
+def _no_fly_zones(paths, lonlat: bool) -> list[NoFlyZone]:
+    zones: list[NoFlyZone] = []
+    for zone_path in paths:
+        zones.extend(load_no_fly_zones(zone_path, lonlat=lonlat))
+    return zones
+
+
+def plan_actions(planner: PlannerSettings, vehicle: Vehicle) -> int:
+    """Actions per cell of the mission's MDP: 8 headings, times the airspeeds the energy objective offers."""
+    if planner.objective == "energy":
+        return N_DIRECTIONS * len(energy_airspeeds_mps(vehicle, EnergyObjective()))
+    return N_DIRECTIONS
+
+
+def _endpoint_cell(name, xy, wind, local, no_fly, zones, grid) -> tuple[int, int]:
     """The (row, col) of the start or goal; DataError when it cannot be planned from or to."""
     x, y = xy
     row, col = (int(a) for a in wind.cell_of(x, y))
@@ -188,7 +183,7 @@ def _endpoint_cell(name, xy, wind, local, no_fly, zones, zone_files, grid) -> tu
         raise DataError(f"{name} falls outside the planning grid's data; move it inside the wind file's extent")
     hit = zone_containing(zones, grid, x, y)
     if hit is not None:
-        raise DataError(f"{name} is inside no-fly zone {hit} of {zone_files[hit]}")
+        raise DataError(f"{name} is inside {zones[hit].description}: move the {name} out of the zone or edit the zone")
     if no_fly[row, col]:
         raise DataError(
             f"{name} cell {(row, col)} touches a no-fly zone: move the {name} away from it or use a smaller cell_size_m"
@@ -216,8 +211,8 @@ def load_mission(path) -> Mission:
     wind_file, load_options, sigma_values = wind_options(wind_t, base)
     vehicle = vehicle_settings(vehicle_t)
     planner = planner_settings(planner_t)
-    if "name" in mission_t and not isinstance(mission_t["name"], str):
-        raise DataError("[mission] name must be a string")
+    name = mission_name(mission_t, path.stem)
+    no_fly_paths = _no_fly_paths(mission_t, base)
     start_kind, start_raw = point_setting(mission_t, "start")
     goal_kind, goal_raw = point_setting(mission_t, "goal")
     if start_kind != goal_kind:
@@ -242,7 +237,7 @@ def load_mission(path) -> Mission:
     reach = margin + 2.0 * cell
     xy = np.array([start_m, goal_m])
     region_xy = (xy[:, 0].min() - reach, xy[:, 0].max() + reach, xy[:, 1].min() - reach, xy[:, 1].max() + reach)
-    region_lonlat = _lonlat_box(grid, region_xy, start_raw[0]) if start_kind == "lonlat" else None
+    region_lonlat = lonlat_box(grid, region_xy, start_raw[0]) if start_kind == "lonlat" else None
 
     data = load_wind(
         wind_file,
@@ -284,7 +279,9 @@ def load_mission(path) -> Mission:
                 )
 
     try:
-        origin_x, origin_y, shape = mission_grid(data, grid, [start_m, goal_m], cell, margin)
+        origin_x, origin_y, shape = mission_grid(
+            data, grid, [start_m, goal_m], cell, margin, n_actions=plan_actions(planner, vehicle)
+        )
     except InvalidParameterError as exc:
         raise DataError(f"[planner]: {exc}") from exc
     local = resample_wind(data, grid, origin_x_m=origin_x, origin_y_m=origin_y, shape=shape, cell_size_m=cell)
@@ -304,29 +301,30 @@ def load_mission(path) -> Mission:
             sources["direction"] = "mission"
 
     # ---- no-fly zones
-    zones, zone_files = _no_fly_zones(mission_t, base)
+    zones = _no_fly_zones(no_fly_paths, lonlat=grid.is_geographic or grid.has_lonlat)
     no_fly = no_fly_mask(zones, grid, shape=shape, cell_size_m=cell, origin_x_m=origin_x, origin_y_m=origin_y)
 
     # ---- start and goal cells
     cells = {
-        name: _endpoint_cell(name, xy, wind, local, no_fly, zones, zone_files, grid)
-        for name, xy in (("start", start_m), ("goal", goal_m))
+        which: _endpoint_cell(which, xy, wind, local, no_fly, zones, grid)
+        for which, xy in (("start", start_m), ("goal", goal_m))
     }
     if cells["start"] == cells["goal"]:
         raise DataError(f"start and goal fall in the same cell {cells['start']}; use a smaller cell_size_m")
 
+    lonlat_zones = grid.is_geographic or grid.has_lonlat
     blocked = local.no_data | local.outside | no_fly
     for arr in (blocked, no_fly):
         arr.flags.writeable = False
     lonlat = {}
-    for name, xy, raw in (("start", start_m, start_raw), ("goal", goal_m, goal_raw)):
+    for which, xy, raw in (("start", start_m, start_raw), ("goal", goal_m, goal_raw)):
         if start_kind == "lonlat":
-            lonlat[name] = (float((raw[0] + 180.0) % 360.0 - 180.0), float(raw[1]))
+            lonlat[which] = (float((raw[0] + 180.0) % 360.0 - 180.0), float(raw[1]))
         elif grid.has_lonlat:
             lon, lat = grid.to_lonlat(*xy)
-            lonlat[name] = (float(lon), float(lat))
+            lonlat[which] = (float(lon), float(lat))
         else:
-            lonlat[name] = None
+            lonlat[which] = None
     source = WindSource(
         file=str(wind_file),
         u_name=data.u_name,
@@ -344,7 +342,7 @@ def load_mission(path) -> Mission:
     )
     return Mission(
         path=str(path),
-        name=mission_t.get("name", path.stem),
+        name=name,
         wind=wind,
         blocked=blocked,
         blocked_no_data=local.no_data,
@@ -360,8 +358,9 @@ def load_mission(path) -> Mission:
         is_geographic=data.is_geographic,
         vehicle=vehicle,
         planner=planner,
-        no_fly=tuple(zones),
-        no_fly_files=tuple(zone_files),
+        no_fly=tuple(wrapped_to_180(z.geometry) if lonlat_zones else z.geometry for z in zones),
+        no_fly_files=tuple(z.file for z in zones),
+        no_fly_names=tuple(z.label for z in zones),
         departure=departure_iso,
         wind_time_used=data.time_used,
         wind_source=source,

@@ -7,6 +7,7 @@ shape (which tables, which keys, what each must be) and nothing of wind grids.
 from __future__ import annotations
 
 import math
+import os
 import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -18,7 +19,11 @@ from .vehicle import Vehicle
 __all__ = [
     "ALLOWED_KEYS",
     "OBJECTIVES",
+    "RANGES",
     "PlannerSettings",
+    "check_range",
+    "check_text",
+    "mission_name",
     "planner_settings",
     "point_setting",
     "read_mission_toml",
@@ -62,6 +67,98 @@ _POINT_KEYS = (("lat", "lon"), ("x_m", "y_m"))
 
 
 @dataclass(frozen=True)
+class Range:
+    """Allowed values of a number: low < value (or <=, ``low_closed``) and value <= high, in ``unit``."""
+
+    low: float
+    high: float
+    unit: str
+    low_closed: bool = False
+
+    def describe(self) -> str:
+        low = f"{self.low:g} <= value" if self.low_closed else f"{self.low:g} < value"
+        return f"{low} <= {self.high:g} ({self.unit})"
+
+    def holds(self, value: float) -> bool:
+        above = value >= self.low if self.low_closed else value > self.low
+        return above and value <= self.high
+
+
+#: The range of every number a mission file holds, checked before any arithmetic.  The bounds
+#: are physical (no wind or aircraft beyond 150 / 300 m/s, a σ of direction within a half turn)
+#: or far beyond any use, low enough that no later product of them overflows a float.
+RANGES: dict[str, Range] = {
+    "[wind] sigma_speed_mps": Range(0.0, 150.0, "m/s", low_closed=True),
+    "[wind] sigma_direction_deg": Range(0.0, 180.0, "degrees", low_closed=True),
+    "[wind] level": Range(-1e7, 1e7, "the file's level units", low_closed=True),
+    "[vehicle] airspeed_mps": Range(0.0, 300.0, "m/s"),
+    "[vehicle] min_turn_radius_m": Range(0.0, 1e6, "m"),
+    "[vehicle] cruise_power_w": Range(0.0, 1e8, "W"),
+    "[vehicle] battery_wh": Range(0.0, math.inf, "Wh; inf for no limit"),
+    "[planner] cell_size_m": Range(0.01, 1e6, "m", low_closed=True),
+    "[planner] margin_m": Range(0.0, 2e7, "m", low_closed=True),
+    "[planner] gamma": Range(0.0, 1.0, "a discount, no unit"),
+    "[planner] goal_reward": Range(0.0, 1e12, "reward units"),
+    "[planner] sigma_omega_deg": Range(0.0, 180.0, "degrees"),
+    "[planner] reward_weight": Range(0.0, 1e12, "reward units"),
+    "[planner] max_wind_mps": Range(0.0, 150.0, "m/s"),
+    "[planner] tolerance": Range(0.0, 1e12, "the objective's units"),
+    "[planner] max_iter": Range(1.0, 1e9, "sweeps", low_closed=True),
+    "lat": Range(-90.0, 90.0, "degrees north", low_closed=True),
+    "lon": Range(-540.0, 540.0, "degrees east", low_closed=True),
+    "x_m": Range(-1e9, 1e9, "m", low_closed=True),
+    "y_m": Range(-1e9, 1e9, "m", low_closed=True),
+}
+#: Longest text a mission gives (names, variable names), characters.
+MAX_TEXT_CHARS = 200
+#: Longest path component a file system allows (bytes; POSIX NAME_MAX on Linux and macOS).
+NAME_MAX_BYTES = 255
+
+
+def check_range(key: str, value, range_key: str | None = None, error=DataError) -> float:
+    """``value`` as a float; ``error`` naming the key, the value, the allowed range and the unit
+    unless it is a number within ``RANGES[range_key or key]``."""
+    allowed = RANGES[range_key or key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise error(f"{key} must be a number, {allowed.describe()}; got {_short(value)}")
+    number = float(value)
+    if math.isnan(number) or not allowed.holds(number):
+        raise error(f"{key} = {number:g} is out of range: allowed {allowed.describe()}")
+    return number
+
+
+def check_text(key: str, value) -> str:
+    """``value`` unless it is not a string, empty, longer than MAX_TEXT_CHARS or holds a
+    control character (a line break or tab would break a one-line message, a KML/GPX file or a
+    folder name; such names are refused, not rewritten, so what the user wrote is what appears)."""
+    if not isinstance(value, str):
+        raise DataError(f"{key} must be a string, got {_short(value)}")
+    if not value.strip():
+        raise DataError(f"{key} must not be empty")
+    if len(value) > MAX_TEXT_CHARS:
+        raise DataError(f"{key} is {len(value)} characters long; keep it to {MAX_TEXT_CHARS}")
+    for i, ch in enumerate(value):
+        if not ch.isprintable():
+            raise DataError(
+                f"{key} holds the control character U+{ord(ch):04X} at position {i + 1}; "
+                "use printable characters only (no line breaks or tabs)"
+            )
+    return value
+
+
+def mission_name(mission: dict, default: str) -> str:
+    """[mission] name (checked by :func:`check_text`), or ``default`` when not set."""
+    if "name" not in mission:
+        return default
+    return check_text("[mission] name", mission["name"])
+
+
+def _short(value, limit: int = 40) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+@dataclass(frozen=True)
 class PlannerSettings:
     """How to plan a mission.
 
@@ -93,28 +190,23 @@ class PlannerSettings:
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
-            raise InvalidParameterError(f"objective must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
+            raise InvalidParameterError(f"objective must be one of {', '.join(OBJECTIVES)}, got {_short(self.objective)}")
         for name in ("cell_size_m", "goal_reward", "sigma_omega_deg", "reward_weight", "max_wind_mps", "tolerance"):
-            value = _number(name, getattr(self, name))
-            if not value > 0:
-                raise InvalidParameterError(f"{name} must be positive, got {value}")
+            value = check_range(name, getattr(self, name), f"[planner] {name}", InvalidParameterError)
             object.__setattr__(self, name, value)
         if self.margin_m is not None:
-            margin = _number("margin_m", self.margin_m)
-            if margin < 0:
-                raise InvalidParameterError(f"margin_m must be non-negative, got {margin}")
+            margin = check_range("margin_m", self.margin_m, "[planner] margin_m", InvalidParameterError)
             object.__setattr__(self, "margin_m", margin)
         if self.gamma is not None:
-            gamma = _number("gamma", self.gamma)
-            if not 0.0 < gamma <= 1.0:
-                raise InvalidParameterError(f"gamma must lie in (0, 1], got {gamma}")
+            gamma = check_range("gamma", self.gamma, "[planner] gamma", InvalidParameterError)
             if self.objective == "paper" and gamma == 1.0:
                 raise InvalidParameterError("the paper objective needs gamma < 1")
             object.__setattr__(self, "gamma", gamma)
-        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) or self.max_iter < 1:
-            raise InvalidParameterError(f"max_iter must be a positive integer, got {self.max_iter!r}")
+        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int):
+            raise InvalidParameterError(f"max_iter must be a positive integer, got {_short(self.max_iter)}")
+        check_range("max_iter", self.max_iter, "[planner] max_iter", InvalidParameterError)
         if self.action_model is not None and self.action_model not in ("track", "heading"):
-            raise InvalidParameterError(f"action_model must be \"track\" or \"heading\", got {self.action_model!r}")
+            raise InvalidParameterError(f"action_model must be \"track\" or \"heading\", got {_short(self.action_model)}")
         if self.action_model == "track" and self.objective == "paper":
             raise InvalidParameterError('the paper objective flies the "heading" model only: drop action_model or use time/energy')
 
@@ -139,19 +231,10 @@ class PlannerSettings:
 
 
 # ---- parsing -----------------------------------------------------------------------------
-def _number(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InvalidParameterError(f"{name} must be a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise InvalidParameterError(f"{name} must be finite, got {value}")
-    return value
-
-
 def _check_keys(table: dict, allowed, where: str) -> None:
     for key in table:
         if key not in allowed:
-            raise DataError(f"unknown key {key!r} in {where}; allowed keys: {', '.join(allowed)}")
+            raise DataError(f"unknown key {_short(key)} in {where}; allowed keys: {', '.join(allowed)}")
 
 
 def _table(doc: dict, name: str, required: bool) -> dict:
@@ -176,35 +259,51 @@ def point_setting(mission: dict, key: str):
     keys = set(value)
     for pair in _POINT_KEYS:
         if keys == set(pair):
-            try:
-                a, b = (_number(f"{key}.{k}", value[k]) for k in pair)
-            except InvalidParameterError as exc:
-                raise DataError(str(exc)) from exc
+            a, b = (check_range(f"[mission] {key}.{k}", value[k], k) for k in pair)
             if pair == ("lat", "lon"):
-                if not -90.0 <= a <= 90.0:
-                    raise DataError(f"{key}.lat must lie in [-90, 90], got {a}")
                 return "lonlat", (b, a)
             return "xy", (a, b)
-    raise DataError(f"[mission] {key} has keys {sorted(keys)}; allowed: lat and lon, or x_m and y_m")
+    raise DataError(f"[mission] {key} has keys {_short(sorted(keys), 80)}; allowed: lat and lon, or x_m and y_m")
 
 
 def resolve_path(base: Path, value, what: str) -> Path:
+    """``value`` relative to ``base``; DataError for a non-string, an empty name, a control
+    character or a path component longer than the file system allows (before any system call)."""
     if not isinstance(value, str) or not value.strip():
-        raise DataError(f"{what} must be a file name (a string)")
-    p = Path(value).expanduser()
-    return p if p.is_absolute() else base / p
+        raise DataError(f"{what} must be a file name (a string), got {_short(value)}")
+    if "\x00" in value:
+        raise DataError(f"{what} holds a NUL character; give a plain file name")
+    try:
+        p = Path(value).expanduser()
+    except RuntimeError:  # "~user" of an unknown user
+        p = Path(value)
+    full = p if p.is_absolute() else base / p
+    check_path(full, what)
+    return full
+
+
+def check_path(path: Path, what: str) -> None:
+    """DataError when a component of ``path`` is longer than NAME_MAX_BYTES (ENAMETOOLONG)."""
+    for part in Path(path).parts:
+        size = len(os.fsencode(part))
+        if size > NAME_MAX_BYTES:
+            raise DataError(
+                f"{what}: the path component {part[:24]!r}... is {size} bytes long, over the "
+                f"{NAME_MAX_BYTES} a file name may have; shorten it"
+            )
 
 
 def vehicle_settings(table: dict) -> Vehicle:
     overrides = {k: v for k, v in table.items() if k != "preset"}
+    for k, v in overrides.items():
+        if k == "name":
+            check_text("[vehicle] name", v)
+        else:
+            overrides[k] = check_range(f"[vehicle] {k}", v)
+    if "preset" in table and not isinstance(table["preset"], str):
+        raise DataError(f"[vehicle] preset must be a preset's name (a string), got {_short(table['preset'])}")
     try:
         base = get_preset(table["preset"]) if "preset" in table else None
-        for k, v in overrides.items():
-            if k == "name":
-                if not isinstance(v, str):
-                    raise InvalidParameterError("[vehicle] name must be a string")
-            else:
-                _number(f"[vehicle] {k}", v)
         if base is None:
             if "airspeed_mps" not in overrides:
                 raise InvalidParameterError('[vehicle] needs preset = "..." or airspeed_mps')
@@ -216,6 +315,13 @@ def vehicle_settings(table: dict) -> Vehicle:
 
 
 def planner_settings(table: dict) -> PlannerSettings:
+    for key, value in table.items():
+        if f"[planner] {key}" in RANGES and key != "max_iter":
+            check_range(f"[planner] {key}", value)
+    if "max_iter" in table and (isinstance(table["max_iter"], bool) or not isinstance(table["max_iter"], int)):
+        raise DataError(f"[planner] max_iter must be a whole number of sweeps, got {_short(table['max_iter'])}")
+    if "max_iter" in table:
+        check_range("[planner] max_iter", table["max_iter"])
     try:
         return PlannerSettings(**table)
     except (InvalidParameterError, TypeError) as exc:
@@ -223,18 +329,21 @@ def planner_settings(table: dict) -> PlannerSettings:
 
 
 def _read_toml(path: Path) -> dict:
-    if not path.is_file():
-        raise DataError(f"mission file not found: {path}")
+    check_path(path, "the mission file")
     try:
+        if not path.is_file():
+            raise DataError(f"mission file not found: {path}")
         with path.open("rb") as fh:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         # tomllib's message carries "(at line L, column C)".
-        raise DataError(f"mission file {path} is not valid TOML: {exc}") from exc
+        raise DataError(f"mission file {path} is not valid TOML: {str(exc).splitlines()[0]}") from None
     except UnicodeDecodeError as exc:
-        raise DataError(f"mission file {path} is not UTF-8 text (byte {exc.start})") from exc
+        raise DataError(f"mission file {path} is not UTF-8 text (byte {exc.start})") from None
+    except RecursionError:
+        raise DataError(f"mission file {path} nests arrays or tables too deeply to be a mission") from None
     except OSError as exc:
-        raise DataError(f"cannot read mission file {path}: {exc}") from exc
+        raise DataError(f"cannot read mission file {path}: {exc.strerror or exc}") from None
 
 
 def wind_options(wind_t: dict, base: Path):
@@ -250,26 +359,30 @@ def wind_options(wind_t: dict, base: Path):
     sigma_values = {}
     for key in ("sigma_speed_mps", "sigma_direction_deg"):
         if key in wind_t:
-            try:
-                value = _number(f"[wind] {key}", wind_t[key])
-            except InvalidParameterError as exc:
-                raise DataError(str(exc)) from exc
-            if value < 0:
-                raise DataError(f"[wind] {key} must be non-negative, got {value}")
-            sigma_values[key] = value
+            sigma_values[key] = check_range(f"[wind] {key}", wind_t[key])
     for key in ("u", "v", "units", "sigma_speed", "sigma_direction"):
-        if key in wind_t and not isinstance(wind_t[key], str):
-            raise DataError(f"[wind] {key} must be a string")
+        if key in wind_t:
+            check_text(f"[wind] {key}", wind_t[key])
+    named = {key: wind_t[key] for key in ("u", "v", "sigma_speed", "sigma_direction") if key in wind_t}
+    for i, (key, value) in enumerate(named.items()):
+        for other, other_value in list(named.items())[i + 1 :]:
+            if value == other_value:
+                raise DataError(f"[wind] {key} and {other} both name the variable {value!r}; each needs its own")
     level = wind_t.get("level")
-    if level is not None and (isinstance(level, bool) or not isinstance(level, (int, float))):
-        raise DataError(f"[wind] level must be a number (the level's value), got {level!r}")
+    if level is not None:
+        level = check_range("[wind] level", level)
+    ensemble = wind_t.get("ensemble", "spread")
+    if isinstance(ensemble, bool) or not (ensemble in ("spread", "mean") or isinstance(ensemble, int)):
+        raise DataError(f'[wind] ensemble must be "spread", "mean" or a member number, got {_short(ensemble)}')
+    if isinstance(ensemble, int) and not 0 <= ensemble < 1_000_000:
+        raise DataError(f"[wind] ensemble = {ensemble} is out of range: a member number is 0 or more")
     options = {
         "u": wind_t.get("u"),
         "v": wind_t.get("v"),
         "sigma_speed": wind_t.get("sigma_speed"),
         "sigma_direction": wind_t.get("sigma_direction"),
         "level": level,
-        "ensemble": wind_t.get("ensemble", "spread"),
+        "ensemble": ensemble,
         "units": wind_t.get("units"),
     }
     return wind_file, options, sigma_values

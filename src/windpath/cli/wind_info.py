@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import json
+
 import click
 import numpy as np
 
 from ..errors import WindpathError
+from ..geo import plan_memory_bytes
+from ..io import load_wind
+from ..io.memory import format_bytes, machine_memory
 
 __all__ = ["wind", "describe_wind", "wind_summary"]
 
@@ -35,6 +40,19 @@ def _stats(values) -> dict | None:
     return {"min": float(finite.min()), "max": float(finite.max()), "mean": float(finite.mean())}
 
 
+def _plan_at_file_resolution(data) -> dict:
+    """What planning on the file's own grid (one cell a point, 8 actions) would need."""
+    memory = machine_memory()
+    need = plan_memory_bytes(data.shape)
+    return {
+        "shape": list(data.shape),
+        "bytes": need,
+        "available_bytes": memory.available,
+        "total_bytes": memory.total,
+        "fits": bool(need <= memory.available),
+    }
+
+
 def wind_summary(data) -> dict:
     """A JSON-ready summary of a :class:`windpath.io.WindData`."""
     x0, x1, y0, y1 = data.extent
@@ -62,6 +80,7 @@ def wind_summary(data) -> dict:
         "sigma_direction_deg": _stats(data.sigma_direction_deg),
         "sigma_direction_source": data.sigma_direction_source,
         "nan_share": float(data.nan_mask.mean()),
+        "plan_at_file_resolution": _plan_at_file_resolution(data),
     }
 
 
@@ -110,6 +129,12 @@ def describe_wind(data) -> list[str]:
         lines.append("uncertainty: none in the file (give sigma_speed_mps / sigma_direction_deg in the mission)")
     nan_share = float(data.nan_mask.mean())
     lines.append(f"missing values (NaN, land): {100.0 * nan_share:.1f} % of points")
+    plan = _plan_at_file_resolution(data)
+    verdict = "fits" if plan["fits"] else "does not fit: plan on larger cells"
+    lines.append(
+        f"planning at the file's resolution ({ny} x {nx} cells, 8 actions): about {format_bytes(plan['bytes'])}; "
+        f"this machine has {format_bytes(plan['available_bytes'])} available of {format_bytes(plan['total_bytes'])} ({verdict})"
+    )
     return lines
 
 
@@ -129,8 +154,6 @@ def wind() -> None:
 @click.option("--json", "as_json", is_flag=True, help="print a JSON object instead of text")
 def info(file, u_name, v_name, level, departure, member, units, as_json) -> None:
     """Print the variables, grid, extent, times, ensemble, speed range and NaN share of FILE."""
-    from ..io import load_wind
-
     try:
         data = load_wind(
             file,
@@ -144,8 +167,6 @@ def info(file, u_name, v_name, level, departure, member, units, as_json) -> None
     except WindpathError as err:
         raise _UserError(str(err).replace("\n", " ")) from err
     if as_json:
-        import json
-
         click.echo(json.dumps(wind_summary(data), indent=2))
         return
     for line in describe_wind(data):

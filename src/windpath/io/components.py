@@ -66,6 +66,8 @@ def pick_components(ds, u_name, v_name):
                 raise DataError(f'found {u_name!r} but no matching northward variable; name it with v = "..."')
         elif v_name not in ds.variables:
             raise DataError(f"variable {v_name!r} (v) is not in the file; its variables are: {listing}")
+        if u_name == v_name:
+            raise DataError(f"u and v both name the variable {u_name!r}; name the eastward and the northward component")
         others = [p for p in find_pairs(ds) if p != (u_name, v_name)]
         return u_name, v_name, others
     if v_name is not None:

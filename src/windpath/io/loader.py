@@ -7,20 +7,25 @@ longitudes into one continuous increasing range, and returns a :class:`WindData`
 
 from __future__ import annotations
 
+import contextlib
+import logging
+import warnings
 from pathlib import Path
 
 import numpy as np
+import xarray as xr
 
 from ..errors import DataError
 from . import names as N
 from .axes import arrange_longitude, attr, classify, coord_of, crs_wkt, metre_axis, select_level
 from .components import pick_components
 from .ensemble import ensemble_mean_and_spread
+from .memory import check_fits
 from .times import iso, parse_time, select_time
 from .units import speed_factor_to_mps
 from .winddata import WindData
 
-__all__ = ["load_wind", "open_wind_dataset", "parse_time", "wind_from_dataset"]
+__all__ = ["load_wind", "open_wind_dataset", "parse_time", "read_memory_bytes", "wind_from_dataset"]
 
 GRIB_SUFFIXES = (".grib", ".grb", ".grib2", ".grb2", ".grib1", ".grb1")
 
@@ -28,17 +33,64 @@ GRIB_SUFFIXES = (".grib", ".grb", ".grib2", ".grb2", ".grib1", ".grb1")
 #: an undeclared fill value or wrong units, not weather.
 MAX_PLAUSIBLE_SPEED_MPS = 150.0
 
+#: Loggers of the GRIB stack: their records (a skipped corrupt message logs a whole traceback)
+#: are kept off stderr and turned into the one-line error.
+GRIB_LOGGERS = ("cfgrib", "gribapi", "eccodes")
+#: Bytes per output point besides the components: the speed check's temporaries and the
+#: field's frozen copies (u, v, two σ, float64) and the mask a summary makes.
+READ_BYTES_PER_POINT = 6 * 8
+
+
+class _Records(logging.Handler):
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        message = record.getMessage().strip().splitlines()
+        text = message[0] if message else record.levelname
+        if record.exc_info and record.exc_info[1] is not None:
+            text += f" ({record.exc_info[1]})"
+        self.messages.append(text)
+
+
+@contextlib.contextmanager
+def _captured_grib_logs():
+    """Collects the GRIB stack's log records and every warning instead of printing them."""
+    handler = _Records()
+    loggers = [logging.getLogger(name) for name in GRIB_LOGGERS]
+    saved = [(lg.propagate, lg.level) for lg in loggers]
+    for lg in loggers:
+        lg.addHandler(handler)
+        lg.propagate = False
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            yield handler.messages
+    finally:
+        for lg, (propagate, level) in zip(loggers, saved):
+            lg.removeHandler(handler)
+            lg.propagate = propagate
+            lg.setLevel(level)
+
+
+def _check_path(path: Path) -> None:
+    """DataError for a missing path, a folder, or one the system refuses (a name too long)."""
+    try:
+        exists, is_file = path.exists(), path.is_file()
+    except OSError as exc:  # ENAMETOOLONG and the like are raised, not answered False
+        raise DataError(f"cannot read wind file {path}: {exc.strerror or exc}") from None
+    if not exists:
+        raise DataError(f"wind file not found: {path}")
+    if not is_file:
+        raise DataError(f"wind file is not a file: {path}")
+
 
 # ---- opening ------------------------------------------------------------------------------
 def open_wind_dataset(path):
     """Open a NetCDF or GRIB file as an xarray Dataset; DataError naming the path on failure."""
-    import xarray as xr
-
     path = Path(path)
-    if not path.exists():
-        raise DataError(f"wind file not found: {path}")
-    if not path.is_file():
-        raise DataError(f"wind file is not a file: {path}")
+    _check_path(path)
     if path.suffix.lower() in GRIB_SUFFIXES:
         try:
             import cfgrib  # noqa: F401  (an optional extra; only GRIB files need it)
@@ -55,9 +107,16 @@ def open_wind_dataset(path):
             kwargs = {"engine": engine} if engine else {}
             if engine == "cfgrib":
                 kwargs["backend_kwargs"] = {"indexpath": ""}
-            return xr.open_dataset(path, decode_timedelta=True, **kwargs)
+            with _captured_grib_logs() as logged:
+                ds = xr.open_dataset(path, decode_timedelta=True, **kwargs)
+            if logged:
+                ds.close()
+                raise DataError(f"the GRIB file {path} is truncated or corrupt: {logged[0]}")
+            return ds
+        except DataError:
+            raise
         except Exception as exc:  # each backend fails in its own way on a file it cannot read
-            errors.append(f"{engine or 'auto'}: {exc}")
+            errors.append(f"{engine or 'auto'}: {str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__}")
     raise DataError(f"cannot read wind file {path}: " + "; ".join(errors[:2]).replace("\n", " "))
 
 
@@ -110,7 +169,17 @@ def _extract(ds, var, by_kind, time_index, level_index, member, where):
     squeeze = [d for d in out.dims if d not in (ykey, xkey, *lead)]
     if squeeze:
         out = out.squeeze(squeeze, drop=True)
-    return np.asarray(out.transpose(*lead, ykey, xkey).values, dtype=np.float64)
+    try:
+        with _captured_grib_logs() as logged:
+            values = np.asarray(out.transpose(*lead, ykey, xkey).values, dtype=np.float64)
+    except MemoryError:
+        raise DataError(f"reading {var.name!r} ran out of memory; select a region or a coarser file") from None
+    except Exception as exc:  # the backends raise many types for a file that is cut short or damaged
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise DataError(f"cannot read the values of {var.name!r}: {first}") from None
+    if logged:
+        raise DataError(f"the values of {var.name!r} are truncated or corrupt: {logged[0]}")
+    return values
 
 
 def _speed_values(ds, var, by_kind, t, lev, member, units_override, where):
@@ -138,6 +207,29 @@ def load_wind(path, **options) -> WindData:
     ds = open_wind_dataset(path)
     with ds:
         return wind_from_dataset(ds, source=str(path), **options)
+
+
+def read_memory_bytes(points: int, members: int, itemsize: int, n_sigma_vars: int = 0) -> int:
+    """Estimated peak bytes of reading u and v (and named σ variables) at ``points`` grid points.
+
+    Each component is read in the file's dtype (``itemsize`` bytes), converted to float64 and
+    scaled (``members`` values a point when an ensemble is kept); an ensemble's reduction keeps
+    about six float64 temporaries a member; then READ_BYTES_PER_POINT for the checks and copies.
+    """
+    per_member = (2 + n_sigma_vars) * (int(itemsize) + 16)
+    reduce = 6 * 8 * members if members > 1 else 0
+    return int(points) * (members * per_member + reduce + READ_BYTES_PER_POINT)
+
+
+def _check_axes(y, x, geographic, ykey, xkey) -> None:
+    """DataError for a horizontal axis too short, with non-finite values or latitudes past a pole."""
+    for key, axis in ((ykey, y), (xkey, x)):
+        if axis.size < 2:
+            raise DataError(f"the {key!r} axis has {axis.size} point(s); windpath needs at least 2 to interpolate")
+        if not np.all(np.isfinite(axis)):
+            raise DataError(f"the {key!r} axis holds non-finite coordinates (NaN or inf); fix the file's coordinates")
+    if geographic and not (-90.0 <= float(np.min(y)) and float(np.max(y)) <= 90.0):
+        raise DataError(f"the latitude axis {ykey!r} runs {float(np.min(y)):g} .. {float(np.max(y)):g}, beyond -90 .. 90")
 
 
 def wind_from_dataset(
@@ -186,6 +278,9 @@ def wind_from_dataset(
             f"u ({u_name!r}, dims {list(u_var.dims)} shape {u_var.shape}) and v ({v_name!r}, dims "
             f"{list(v_var.dims)} shape {v_var.shape}) do not have the same grid"
         )
+    for dim, size in u_var.sizes.items():
+        if size == 0:
+            raise DataError(f"variable {u_name!r} has no points along {dim!r} (a zero-length axis): the file holds no field")
     by_kind, geographic = classify(ds, u_var)
     t_index, t_used, all_times = select_time(ds, u_var, by_kind.get("time"), departure)
     lev_index, lev_value, all_levels = select_level(ds, u_var, by_kind.get("level"), level)
@@ -206,23 +301,38 @@ def wind_from_dataset(
     crs = None
     is_global = False
     if geographic:
+        for key in (ykey, xkey):
+            if coord_of(ds, u_var, key) is None:
+                raise DataError(f"the axis {key!r} has no coordinate values; windpath needs the latitudes and longitudes")
         y = np.asarray(coord_of(ds, u_var, ykey).values, dtype=np.float64)
         x_raw = np.asarray(coord_of(ds, u_var, xkey).values, dtype=np.float64)
+        _check_axes(y, x_raw, geographic, ykey, xkey)
         x_index, x, is_global = arrange_longitude(x_raw, centre_lon)
     else:
         y = metre_axis(ds, u_var, ykey)
         x = metre_axis(ds, u_var, xkey)
+        _check_axes(y, x, geographic, ykey, xkey)
         x_index = np.argsort(x)
         x = x[x_index]
         crs = crs_wkt(ds, u_var)
     y_index = np.argsort(y)
     y = y[y_index]
+    if np.any(np.diff(y) <= 0) or np.any(np.diff(x) <= 0):
+        raise DataError(f"the {ykey!r} or {xkey!r} axis repeats a coordinate; each point needs its own position")
     file_extent = (float(x[0]), float(x[-1]), float(y[0]), float(y[-1]))
     region = region_lonlat if geographic else region_xy
     if region is not None:
         keep_x, keep_y = _region_indices(x, y, region, geographic)
         x, x_index, y, y_index = x[keep_x], x_index[keep_x], y[keep_y], y_index[keep_y]
     where = {ykey: y_index, xkey: x_index}
+    kept_members = n_members if member is None else 1
+    n_sigma = sum(name is not None for name in (sigma_speed, sigma_direction))
+    check_fits(
+        read_memory_bytes(y.size * x.size, kept_members, u_var.dtype.itemsize, n_sigma),
+        f"reading u and v of {y.size} x {x.size} points"
+        + (f" x {kept_members} members" if kept_members > 1 else ""),
+        "select a region or a coarser file",
+    )
 
     u_vals, u_units = _speed_values(ds, u_var, by_kind, t_index, lev_index, member, units, where)
     v_vals, _ = _speed_values(ds, v_var, by_kind, t_index, lev_index, member, units, where)
