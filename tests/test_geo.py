@@ -10,6 +10,7 @@ from cf_files import geographic, linear_u, linear_v, write
 from windpath.errors import DataError, InvalidParameterError
 from windpath.geo import LocalGrid, mission_grid, resample_wind
 from windpath.io import WindData, load_wind
+from windpath.io.memory import MachineMemory
 
 GEOD = pyproj.Geod(ellps="WGS84")
 
@@ -131,11 +132,15 @@ def test_mission_grid_is_trimmed_to_the_data(tmp_path):
     assert lat <= -26.0 + 0.05  # the top row stops at the data's northern edge
 
 
-def test_too_many_cells_is_an_invalid_parameter(tmp_path):
+def test_a_grid_whose_plan_exceeds_memory_is_refused_with_the_estimate(tmp_path):
     data = _data(tmp_path=tmp_path)
     grid = LocalGrid.centred_between((152.0, -27.0), (154.0, -28.0))
-    with pytest.raises(InvalidParameterError, match="larger cell_size_m"):
-        mission_grid(data, grid, [(-1e5, 0.0), (1e5, 0.0)], 50.0, 50e3)
+    # 300 km wide, 100 km tall of 200 m cells: 501 rows x 1501 columns, 416 bytes each with 8 actions
+    need = 501 * 1501 * (8 * (8 * 4 + 8) + 12 * 8)
+    with pytest.raises(DataError, match=rf"501 x 1501 plan \(8 actions\) needs about {need / 1e6:.0f} MB.*larger cell_size_m"):
+        mission_grid(data, grid, [(-1e5, 0.0), (1e5, 0.0)], 200.0, 50e3, memory=MachineMemory(200 * 10**6, 10**9))
+    _, _, shape = mission_grid(data, grid, [(-1e5, 0.0), (1e5, 0.0)], 200.0, 50e3, memory=MachineMemory(400 * 10**6, 10**9))
+    assert shape == (501, 1501)
 
 
 def test_projected_grid_is_the_identity_and_has_no_lonlat_without_crs():

@@ -300,7 +300,7 @@ def mission_grid(
         n_lo = np.ceil((anchor - lo) / cell_size_m)
         n_hi = np.ceil((hi - anchor) / cell_size_m)
         counts = n_lo + n_hi + 1
-    cells = float(np.prod(np.maximum(counts, 2)))
+    cells = max(float(counts[0]), 2.0) * max(float(counts[1]), 2.0)  # Python floats reach inf quietly
     if not (np.all(np.isfinite(counts)) and cells <= MAX_GRID_CELLS):
         raise DataError(
             f"a planning grid of {cell_size_m:g} m cells over {margin_m:g} m margins would have more than "
