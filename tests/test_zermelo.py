@@ -7,9 +7,13 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from windpath.errors import UnreachableGoalError
-from windpath.evaluation.zermelo import shear_polyline_time_s, zermelo_shear, zermelo_uniform_time_s
-from windpath.workflows.validate import SHEAR_CASES
+from windpath.evaluation.zermelo import (
+    shear_polyline_time_s,
+    zermelo_shear,
+    zermelo_uniform_time_s,
+)
 from windpath.wind.triangle import track_ground_speed
+from windpath.workflows.validate import SHEAR_CASES
 
 
 @pytest.mark.parametrize("wind", [(0.0, 0.0), (-4.0, 7.0), (3.0, -6.0), (12.0, 12.0)])
