@@ -1,0 +1,678 @@
+"""Continuous refinement of a route: move its vertices to the least flight time in the smooth wind.
+
+A grid planner finds the right corridor, but its 8-connected metric biases the curve (2.4 % slower
+than Zermelo's optimum in a linear shear at every resolution), and shortcutting
+(:func:`windpath.smoothing.smooth_path`) only straightens that route.  Here the route is refined
+in a continuous model of the wind:
+
+* **Wind.**  Between cell centres the wind is the bilinear interpolation of the WindField's
+  cell-centre means (u_mps, v_mps), clamped to the edge values outside the centres' hull.  A
+  linear field (a shear u = s·y) is represented exactly.
+* **Flight time.**  Each leg is flown holding its ground track (the aircraft crabs): with t the
+  leg's unit vector and w the wind, the ground speed is g = w·t + √(V² − (w × t)²).  A leg is cut
+  at the cell-centre grid lines (where the bilinear field has kinks) and wherever a piece would be
+  longer than one cell; each piece is integrated by Gauss–Legendre quadrature of order
+  :data:`QUADRATURE_ORDER` (8: on a piece of one cell the relative error is far below 1e-9 for
+  winds that change by a few m/s per cell, see the tests).  The kernel returns the time and its
+  exact gradient with respect to every vertex: the integrand is continuous across the cuts, so
+  by Leibniz's rule the moving cut points contribute nothing and the gradient is the quadrature of
+  the integrand's derivative at fixed quadrature fractions.
+* **Unflyable legs.**  Where the crosswind leaves less than 1e-4·V of along-track airspeed, or
+  the ground speed falls below 1e-4·V, the integrand is continued linearly (C¹) from that
+  threshold, so it becomes large (≥ 1e4 / V s per metre) but stays smooth and L-BFGS-B remains
+  usable.  :func:`route_time_s` reports ``inf`` for such a route.
+* **Refinement.**  :func:`refine_route` subdivides the route into vertices about
+  ``vertex_spacing_m`` apart (its own vertices kept, so the geometry is unchanged), then minimises
+  the flight time over the interior vertices with scipy's L-BFGS-B (``jac=True``), first on a
+  coarse subdivision and then on the full one (coarse-to-fine: the fine problem starts close to its
+  optimum).  The ends stay fixed.  Obstacles (blocked cells, no-fly polygons) enter as a smooth
+  penalty on a clearance field during the optimisation, and the result is checked exactly with
+  shapely; a route that still touches an obstacle is backed off toward the input.  The returned
+  route is never slower than the input, and is clear of obstacles whenever the input was.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from numba import njit
+from scipy.ndimage import distance_transform_edt
+from scipy.optimize import minimize
+
+from .errors import InvalidParameterError
+from .wind import WindField
+
+__all__ = [
+    "QUADRATURE_ORDER",
+    "RefinedRoute",
+    "blocked_geometry",
+    "default_vertex_spacing_m",
+    "load_kernels",
+    "obstacle_geometry",
+    "refine_route",
+    "route_clear",
+    "route_time_and_gradient",
+    "route_time_s",
+]
+
+#: Gauss–Legendre points per piece (a piece is at most one cell long)
+QUADRATURE_ORDER = 8
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(QUADRATURE_ORDER)
+# map [-1, 1] to [0, 1]
+_NODES01 = 0.5 * (_GL_NODES + 1.0)
+_WEIGHTS01 = 0.5 * _GL_WEIGHTS
+
+#: below this fraction of the airspeed (along-track air speed, ground speed) a leg counts as unflyable
+_FLYABLE_MARGIN = 1e-4
+#: at most this many vertices on a route by default, however large the grid
+_MAX_DEFAULT_VERTICES = 256
+#: vertices per leg of the coarse stage of the coarse-to-fine refinement
+_COARSE_FACTOR = 4
+#: a refined route must be faster than the input by more than this fraction to replace it
+_REL_IMPROVEMENT = 1e-12
+#: L-BFGS-B stops when an iteration lowers the time by less than this fraction
+_FTOL = 1e-9
+#: ... or when every gradient component, in units of (initial time) per (vertex spacing), is below this
+_GTOL = 1e-7
+
+
+# ---- the numba kernel ----------------------------------------------------------------------------
+@njit(cache=True)
+def _bilinear(field, fx, fy, ix, iy):
+    """Value and (d/dfx, d/dfy) of the bilinear interpolant of ``field`` in cell (iy, ix) at (fx, fy)."""
+    a = fx - ix
+    b = fy - iy
+    f00 = field[iy, ix]
+    f01 = field[iy, ix + 1]
+    f10 = field[iy + 1, ix]
+    f11 = field[iy + 1, ix + 1]
+    value = (1 - a) * (1 - b) * f00 + a * (1 - b) * f01 + (1 - a) * b * f10 + a * b * f11
+    dfa = (1 - b) * (f01 - f00) + b * (f11 - f10)
+    dfb = (1 - a) * (f10 - f00) + a * (f11 - f01)
+    return value, dfa, dfb
+
+
+@njit(cache=True)
+def _locate(p, origin, h, n):
+    """Lattice coordinate of ``p`` clamped to [0, n-1], its cell index, and d(coordinate)/dp."""
+    f = (p - origin) / h
+    scale = 1.0 / h
+    if f <= 0.0:
+        f = 0.0
+        scale = 0.0
+    elif f >= n - 1:
+        f = n - 1.0
+        scale = 0.0
+    i = int(math.floor(f))
+    if i > n - 2:
+        i = n - 2
+    return f, i, scale
+
+
+@njit(cache=True)
+def _leg_cuts(p0, p1, ox, oy, h, rows, cols):
+    """Sorted fractions in [0, 1] where the leg p0→p1 crosses a cell-centre grid line (0 and 1 included)."""
+    ax, bx = (p0[0] - ox) / h, (p1[0] - ox) / h
+    ay, by = (p0[1] - oy) / h, (p1[1] - oy) / h
+    nx = 0
+    ny = 0
+    if ax != bx:
+        lo = max(math.ceil(min(ax, bx)), 0.0)
+        hi = min(math.floor(max(ax, bx)), cols - 1.0)
+        nx = max(int(hi - lo) + 1, 0)
+    if ay != by:
+        lo = max(math.ceil(min(ay, by)), 0.0)
+        hi = min(math.floor(max(ay, by)), rows - 1.0)
+        ny = max(int(hi - lo) + 1, 0)
+    cuts = np.empty(nx + ny + 2)
+    cuts[0] = 0.0
+    cuts[1] = 1.0
+    k = 2
+    if nx > 0:
+        lo = max(math.ceil(min(ax, bx)), 0.0)
+        for j in range(nx):
+            cuts[k] = min(max((lo + j - ax) / (bx - ax), 0.0), 1.0)
+            k += 1
+    if ny > 0:
+        lo = max(math.ceil(min(ay, by)), 0.0)
+        for j in range(ny):
+            cuts[k] = min(max((lo + j - ay) / (by - ay), 0.0), 1.0)
+            k += 1
+    return np.sort(cuts)
+
+
+@njit(cache=True)
+def _pace(wx, wy, tx, ty, airspeed):
+    """Seconds per metre 1/g and its derivatives with respect to (wx, wy) and (tx, ty); unflyable flag.
+
+    Below the flyable margin the square root and then 1/g are continued linearly (C¹), so the
+    penalty grows smoothly with how far the leg is from flyable.
+    """
+    cross = wx * ty - wy * tx
+    r2 = airspeed * airspeed - cross * cross
+    r_min = _FLYABLE_MARGIN * airspeed
+    bad = False
+    if r2 >= r_min * r_min:
+        r = math.sqrt(r2)
+        dr_dr2 = 0.5 / r
+    else:
+        bad = True
+        r = r_min + (r2 - r_min * r_min) / (2.0 * r_min)
+        dr_dr2 = 0.5 / r_min
+    g = wx * tx + wy * ty + r
+    # dg/dw and dg/dt, through r2 = V² − cross²
+    dcross_coef = -2.0 * cross * dr_dr2
+    dg_dwx = tx + dcross_coef * ty
+    dg_dwy = ty - dcross_coef * tx
+    dg_dtx = wx - dcross_coef * wy
+    dg_dty = wy + dcross_coef * wx
+    g_min = _FLYABLE_MARGIN * airspeed
+    if g >= g_min:
+        f = 1.0 / g
+        df_dg = -1.0 / (g * g)
+    else:
+        bad = True
+        f = 1.0 / g_min - (g - g_min) / (g_min * g_min)
+        df_dg = -1.0 / (g_min * g_min)
+    return f, df_dg * dg_dwx, df_dg * dg_dwy, df_dg * dg_dtx, df_dg * dg_dty, bad
+
+
+@njit(cache=True)
+def _route_kernel(points, u, v, clearance, margin, weight, ox, oy, h, airspeed, nodes, weights):
+    """Flight time (plus the clearance penalty) of a polyline, its gradient, and the unflyable count.
+
+    Args:
+        points: (n, 2) vertices, metres.
+        u, v: (rows, cols) cell-centre wind, m/s.
+        clearance: (rows, cols) distance to the nearest obstacle at the cell centres, metres (signed:
+            negative inside), or a (0, 0) array for no obstacles.
+        margin, weight: the penalty weight·∫ max(0, margin − clearance)² ds (s·m⁻³, m).
+        ox, oy, h: origin of cell [0, 0] and cell size, metres.
+        airspeed: V, m/s.
+        nodes, weights: Gauss–Legendre rule on [0, 1].
+
+    Returns:
+        (time_s, penalty, gradient (n, 2) of time + penalty, number of unflyable quadrature points).
+    """
+    n = points.shape[0]
+    rows, cols = u.shape
+    use_penalty = clearance.shape[0] == rows and clearance.shape[1] == cols and weight > 0.0
+    grad = np.zeros((n, 2))
+    total = 0.0
+    penalty = 0.0
+    n_bad = 0
+    for leg in range(n - 1):
+        p0 = points[leg]
+        p1 = points[leg + 1]
+        dx = p1[0] - p0[0]
+        dy = p1[1] - p0[1]
+        length = math.sqrt(dx * dx + dy * dy)
+        if length == 0.0:
+            continue
+        tx = dx / length
+        ty = dy / length
+        cuts = _leg_cuts(p0, p1, ox, oy, h, rows, cols)
+        for c in range(cuts.shape[0] - 1):
+            ua = cuts[c]
+            ub = cuts[c + 1]
+            if ub <= ua:
+                continue
+            # pieces beyond the hull can be long: keep each at most one cell
+            n_sub = max(int(math.ceil((ub - ua) * length / h)), 1)
+            step = (ub - ua) / n_sub
+            for sub in range(n_sub):
+                sa = ua + sub * step
+                for q in range(nodes.shape[0]):
+                    s = sa + step * nodes[q]
+                    wq = step * weights[q]
+                    px = p0[0] + s * dx
+                    py = p0[1] + s * dy
+                    fx, ix, sx = _locate(px, ox, h, cols)
+                    fy, iy, sy = _locate(py, oy, h, rows)
+                    wx, dux_a, dux_b = _bilinear(u, fx, fy, ix, iy)
+                    wy, dvy_a, dvy_b = _bilinear(v, fx, fy, ix, iy)
+                    f, df_dwx, df_dwy, df_dtx, df_dty, bad = _pace(wx, wy, tx, ty, airspeed)
+                    if bad:
+                        n_bad += 1
+                    # ∂f/∂p through the wind's spatial gradient
+                    bx = df_dwx * dux_a * sx + df_dwy * dvy_a * sx
+                    by = df_dwx * dux_b * sy + df_dwy * dvy_b * sy
+                    # ∂f/∂t projected across the track: (I − t tᵀ) ∂f/∂t
+                    along = df_dtx * tx + df_dty * ty
+                    cx = df_dtx - along * tx
+                    cy = df_dty - along * ty
+                    if use_penalty:
+                        cl, dcl_a, dcl_b = _bilinear(clearance, fx, fy, ix, iy)
+                        depth = margin - cl
+                        if depth > 0.0:
+                            pen = weight * depth * depth
+                            dpen = -2.0 * weight * depth
+                            penalty += wq * length * pen
+                            f_all = f + pen
+                            bx += dpen * dcl_a * sx
+                            by += dpen * dcl_b * sy
+                        else:
+                            f_all = f
+                    else:
+                        f_all = f
+                    total += wq * length * f
+                    grad[leg + 1, 0] += wq * (f_all * tx + length * s * bx + cx)
+                    grad[leg + 1, 1] += wq * (f_all * ty + length * s * by + cy)
+                    grad[leg, 0] += wq * (-f_all * tx + length * (1.0 - s) * bx - cx)
+                    grad[leg, 1] += wq * (-f_all * ty + length * (1.0 - s) * by - cy)
+    return total, penalty, grad, n_bad
+
+
+_NO_CLEARANCE = np.zeros((0, 0))
+
+
+@functools.cache
+def load_kernels() -> None:
+    """Compile the route kernel (or load it from numba's cache) once per process, outside any timing."""
+    wind = np.zeros((2, 2))
+    _route_kernel(
+        np.array([[0.0, 0.0], [1.0, 1.0]]), wind, wind, wind, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, _NODES01, _WEIGHTS01
+    )
+
+
+# ---- public time ---------------------------------------------------------------------------------
+def _check_points(points_m) -> np.ndarray:
+    points = np.ascontiguousarray(np.asarray(points_m, dtype=np.float64))
+    if points.ndim != 2 or points.shape[1] != 2 or len(points) < 2:
+        raise InvalidParameterError(f"points_m must be an (n, 2) array of x, y with n ≥ 2, got shape {points.shape}")
+    if not np.all(np.isfinite(points)):
+        raise InvalidParameterError("points_m must be finite")
+    return points
+
+
+def _check_airspeed(airspeed_mps) -> float:
+    airspeed = float(airspeed_mps)
+    if not (math.isfinite(airspeed) and airspeed > 0):
+        raise InvalidParameterError(f"airspeed_mps must be a positive number, got {airspeed_mps}")
+    return airspeed
+
+
+def _evaluate(wind: WindField, airspeed: float, points: np.ndarray, clearance=_NO_CLEARANCE, margin=0.0, weight=0.0):
+    return _route_kernel(
+        points,
+        wind.u_mps,
+        wind.v_mps,
+        clearance,
+        float(margin),
+        float(weight),
+        wind.origin_x_m,
+        wind.origin_y_m,
+        wind.cell_size_m,
+        airspeed,
+        _NODES01,
+        _WEIGHTS01,
+    )
+
+
+def route_time_s(wind: WindField, airspeed_mps: float, points_m) -> float:
+    """Flight time (s) along the polyline ``points_m`` ((n, 2) x, y metres) in the bilinear wind.
+
+    ``inf`` when some leg cannot be flown (module docstring).
+    """
+    time_s, _, _, n_bad = _evaluate(wind, _check_airspeed(airspeed_mps), _check_points(points_m))
+    return math.inf if n_bad else float(time_s)
+
+
+def route_time_and_gradient(wind: WindField, airspeed_mps: float, points_m) -> tuple[float, np.ndarray]:
+    """Flight time (s) and its gradient (n, 2) in s/m with respect to every vertex (x, y).
+
+    Where a leg cannot be flown the time is the smooth penalty of the module docstring (finite,
+    large), and the gradient is that penalty's.
+    """
+    time_s, _, grad, _ = _evaluate(wind, _check_airspeed(airspeed_mps), _check_points(points_m))
+    return float(time_s), grad
+
+
+# ---- obstacles -----------------------------------------------------------------------------------
+def _check_mask(mask, shape: tuple[int, int], name: str = "blocked") -> np.ndarray:
+    mask = np.asarray(mask)
+    if mask.shape != tuple(shape):
+        raise InvalidParameterError(f"{name} must have shape {tuple(shape)}, got {mask.shape}")
+    return mask.astype(bool, copy=False)
+
+
+def blocked_geometry(blocked, cell_size_m: float, origin_x_m: float = 0.0, origin_y_m: float = 0.0):
+    """The union of the blocked cells' squares (side ``cell_size_m`` around each centre), a shapely geometry.
+
+    Each row's blocked cells are merged into runs first (vectorised), and runs repeated unchanged in
+    consecutive rows into rectangles, so the union handles thousands of rectangles rather than
+    millions of squares.  Empty geometry when nothing is blocked.
+    """
+    mask = np.asarray(blocked, dtype=bool)
+    if mask.ndim != 2:
+        raise InvalidParameterError(f"blocked must be a (rows, cols) mask, got shape {mask.shape}")
+    h = float(cell_size_m)
+    if not (math.isfinite(h) and h > 0):
+        raise InvalidParameterError(f"cell_size_m must be a positive number, got {cell_size_m}")
+    rows, cols = mask.shape
+    padded = np.zeros((rows, cols + 2), dtype=np.int8)
+    padded[:, 1:-1] = mask
+    edges = np.diff(padded, axis=1)
+    start_r, start_c = np.nonzero(edges == 1)  # row-major, so starts and ends pair up in order
+    _, end_c = np.nonzero(edges == -1)
+    if start_r.size == 0:
+        return shapely.Polygon()
+    # merge a run with the identical run in the row below it into one taller rectangle
+    order = np.lexsort((start_r, end_c, start_c))
+    sr, sc, ec = start_r[order], start_c[order], end_c[order]
+    new_block = np.ones(sr.size, dtype=bool)
+    new_block[1:] = (sc[1:] != sc[:-1]) | (ec[1:] != ec[:-1]) | (sr[1:] != sr[:-1] + 1)
+    first = np.nonzero(new_block)[0]
+    last = np.append(first[1:] - 1, sr.size - 1)
+    r_lo, r_hi = sr[first], sr[last]
+    c_lo, c_hi = sc[first], ec[first]  # end is one past the run's last cell
+    boxes = shapely.box(
+        origin_x_m + (c_lo - 0.5) * h,
+        origin_y_m + (r_lo - 0.5) * h,
+        origin_x_m + (c_hi - 0.5) * h,
+        origin_y_m + (r_hi + 0.5) * h,
+    )
+    return shapely.union_all(boxes)
+
+
+def obstacle_geometry(wind: WindField, blocked=None, obstacles=None):
+    """Prepared shapely geometry of the blocked cells of ``wind``'s grid and the ``obstacles`` polygons, or None."""
+    parts = []
+    if blocked is not None:
+        mask = _check_mask(blocked, wind.shape)
+        if mask.any():
+            parts.append(blocked_geometry(mask, wind.cell_size_m, wind.origin_x_m, wind.origin_y_m))
+    if obstacles is not None and not shapely.is_empty(obstacles):
+        parts.append(obstacles)
+    if not parts:
+        return None
+    geometry = shapely.union_all(parts)
+    shapely.prepare(geometry)
+    return geometry
+
+
+def route_clear(points_m, blocked_geometry) -> bool:
+    """True when the polyline ``points_m`` ((n, 2) metres) neither enters nor touches ``blocked_geometry``.
+
+    ``blocked_geometry`` is a shapely geometry (prepared or not, e.g. from :func:`obstacle_geometry`);
+    None means no obstacles.
+    """
+    if blocked_geometry is None or shapely.is_empty(blocked_geometry):
+        return True
+    points = np.asarray(points_m, dtype=np.float64).reshape(-1, 2)
+    line = shapely.LineString(points) if len(points) >= 2 else shapely.Point(points[0])
+    return not bool(shapely.intersects(blocked_geometry, line))
+
+
+def _polygon_clearance(wind: WindField, obstacles, reach_m: float) -> np.ndarray:
+    """(rows, cols) signed distance (m) from each cell centre to ``obstacles`` (negative inside).
+
+    Exact (shapely) at the centres within ``reach_m`` of a part's bounding box; ``inf`` elsewhere,
+    where only the sign of "farther than the penalty's margin" matters.
+    """
+    rows, cols = wind.shape
+    h = wind.cell_size_m
+    clearance = np.full((rows, cols), np.inf)
+    for part in shapely.get_parts(obstacles):
+        x0, y0, x1, y1 = part.bounds
+        c0 = max(int(math.floor((x0 - reach_m - wind.origin_x_m) / h)), 0)
+        c1 = min(int(math.ceil((x1 + reach_m - wind.origin_x_m) / h)), cols - 1)
+        r0 = max(int(math.floor((y0 - reach_m - wind.origin_y_m) / h)), 0)
+        r1 = min(int(math.ceil((y1 + reach_m - wind.origin_y_m) / h)), rows - 1)
+        if c1 < c0 or r1 < r0:
+            continue
+        cc, rr = np.meshgrid(np.arange(c0, c1 + 1), np.arange(r0, r1 + 1))
+        centres = shapely.points(wind.origin_x_m + cc * h, wind.origin_y_m + rr * h)
+        boundary = part.boundary
+        shapely.prepare(part)
+        distance = shapely.distance(boundary, centres)
+        signed = np.where(shapely.contains(part, centres), -distance, distance)
+        window = clearance[r0 : r1 + 1, c0 : c1 + 1]
+        np.minimum(window, signed, out=window)
+    return clearance
+
+
+def _clearance_field(wind: WindField, blocked, obstacles, reach_m: float) -> np.ndarray:
+    """(rows, cols) signed distance (m) from each cell centre to the nearest obstacle (negative inside).
+
+    Blocked cells: the Euclidean distance transform between cell centres, less half a cell (exact
+    across an edge, where the bilinear interpolant is then 0 on the square's side; an
+    over-estimate of at most 0.21 cell beside a corner, which the penalty's margin absorbs).
+    Polygons: the exact distance at the centres near them.
+    """
+    h = wind.cell_size_m
+    clearance = np.full(wind.shape, np.inf)
+    if blocked is not None and blocked.any():
+        outside = distance_transform_edt(~blocked)
+        inside = distance_transform_edt(blocked)
+        clearance = np.where(blocked, -(inside - 0.5) * h, (outside - 0.5) * h)
+    if obstacles is not None and not shapely.is_empty(obstacles):
+        clearance = np.minimum(clearance, _polygon_clearance(wind, obstacles, reach_m))
+    # far from every obstacle the value only has to exceed the margin; keep it finite for interpolation
+    return np.minimum(clearance, reach_m + 2.0 * h)
+
+
+# ---- refinement ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RefinedRoute:
+    """A route after :func:`refine_route`.
+
+    Attributes:
+        points_m: (n, 2) vertices x, y in metres; the first and last are the input's.
+        time_s: flight time of ``points_m`` in the bilinear wind (:func:`route_time_s`).
+        initial_time_s: flight time of the input route.
+        iterations: L-BFGS-B iterations, all stages together.
+        evaluations: time-and-gradient evaluations, all stages together.
+        converged: True when the last L-BFGS-B stage met its tolerance.
+        message: L-BFGS-B's last message, or why the input was returned.
+        vertex_spacing_m: the spacing the route was subdivided to.
+        clear: True when the route touches no obstacle (always True without obstacles).
+        improved: False when the input's own points were returned.
+    """
+
+    points_m: np.ndarray
+    time_s: float
+    initial_time_s: float
+    iterations: int
+    evaluations: int
+    converged: bool
+    message: str
+    vertex_spacing_m: float
+    clear: bool
+    improved: bool
+
+    @property
+    def gain_pct(self) -> float:
+        """(initial − refined) / initial × 100."""
+        if not math.isfinite(self.initial_time_s):
+            return math.nan
+        return (self.initial_time_s - self.time_s) / self.initial_time_s * 100.0
+
+
+def default_vertex_spacing_m(cell_size_m: float, route_length_m: float) -> float:
+    """Default vertex spacing: two cells, but never more than :data:`_MAX_DEFAULT_VERTICES` vertices."""
+    return max(2.0 * float(cell_size_m), float(route_length_m) / _MAX_DEFAULT_VERTICES)
+
+
+def _subdivide(points: np.ndarray, spacing_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each leg cut into equal pieces at most about ``spacing_m`` long; (vertices, indices of the input's)."""
+    legs = np.hypot(*np.diff(points, axis=0).T)
+    keep = np.concatenate([[True], legs > 0])
+    points, legs = points[keep], legs[legs > 0]
+    pieces = np.maximum(np.ceil(legs / spacing_m - 1e-9), 1).astype(np.int64)
+    kept = np.concatenate([[0], np.cumsum(pieces)])
+    frac = np.concatenate([np.arange(k) / k for k in pieces] + [np.array([1.0])])
+    leg_of = np.concatenate([np.full(k, i) for i, k in enumerate(pieces)] + [np.array([len(legs) - 1])])
+    out = points[leg_of] + frac[:, None] * (points[np.minimum(leg_of + 1, len(points) - 1)] - points[leg_of])
+    out[-1] = points[-1]
+    return out, kept
+
+
+def _arc_length(points: np.ndarray) -> np.ndarray:
+    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+
+
+class _Objective:
+    """Flight time (+ obstacle penalty) over the interior vertices, scaled to order one for L-BFGS-B."""
+
+    def __init__(self, wind, airspeed, ends, scale_m, time_scale_s, clearance, margin, weight):
+        self.wind, self.airspeed, self.ends = wind, airspeed, ends
+        self.scale_m, self.time_scale_s = scale_m, time_scale_s
+        self.clearance, self.margin, self.weight = clearance, margin, weight
+        self.evaluations = 0
+
+    def points(self, z: np.ndarray) -> np.ndarray:
+        return np.vstack([self.ends[0], z.reshape(-1, 2) * self.scale_m, self.ends[1]])
+
+    def __call__(self, z: np.ndarray):
+        self.evaluations += 1
+        time_s, penalty, grad, _ = _evaluate(
+            self.wind, self.airspeed, self.points(z), self.clearance, self.margin, self.weight
+        )
+        scale = self.scale_m / self.time_scale_s
+        return (time_s + penalty) / self.time_scale_s, grad[1:-1].ravel() * scale
+
+
+def _minimise(objective: _Objective, start: np.ndarray, bounds_m, max_iter: int):
+    """L-BFGS-B from the interior of ``start`` ((n, 2) metres); returns (points, scipy result)."""
+    z0 = start[1:-1].ravel() / objective.scale_m
+    (x_lo, y_lo), (x_hi, y_hi) = bounds_m
+    n = len(start) - 2
+    lower = np.tile([x_lo, y_lo], n) / objective.scale_m
+    upper = np.tile([x_hi, y_hi], n) / objective.scale_m
+    result = minimize(
+        objective,
+        z0,
+        jac=True,
+        method="L-BFGS-B",
+        bounds=list(zip(lower, upper)),
+        options={"maxiter": int(max_iter), "ftol": _FTOL, "gtol": _GTOL, "maxcor": 10},
+    )
+    return objective.points(result.x), result
+
+
+def refine_route(
+    wind: WindField,
+    airspeed_mps: float,
+    points_m,
+    *,
+    blocked=None,
+    obstacles=None,
+    vertex_spacing_m: float | None = None,
+    max_iter: int = 400,
+) -> RefinedRoute:
+    """Move the interior vertices of ``points_m`` ((n, 2) metres) to lower its flight time (module doc).
+
+    Args:
+        wind: the wind; its cell-centre means are interpolated bilinearly.
+        airspeed_mps: V, m/s.
+        points_m: (n, 2) the route, e.g. the shortcut grid path with the exact start and goal as ends.
+        blocked: (rows, cols) bool mask of cells the route must not enter, or None.
+        obstacles: a shapely geometry in the grid's local metres the route must not touch, or None.
+        vertex_spacing_m: target distance between vertices; None → :func:`default_vertex_spacing_m`.
+        max_iter: L-BFGS-B iterations per stage.
+
+    Returns:
+        A :class:`RefinedRoute`, never slower than the input, clear of obstacles when the input is.
+    """
+    airspeed = _check_airspeed(airspeed_mps)
+    original = _check_points(points_m)
+    if int(max_iter) < 1:
+        raise InvalidParameterError(f"max_iter must be at least 1, got {max_iter}")
+    load_kernels()
+    length = float(_arc_length(original)[-1])
+    h = wind.cell_size_m
+    spacing = default_vertex_spacing_m(h, length) if vertex_spacing_m is None else float(vertex_spacing_m)
+    if not (math.isfinite(spacing) and spacing > 0):
+        raise InvalidParameterError(f"vertex_spacing_m must be a positive distance, got {vertex_spacing_m}")
+    geometry = obstacle_geometry(wind, blocked, obstacles)
+    initial_time = route_time_s(wind, airspeed, original)
+    input_clear = route_clear(original, geometry)
+
+    def unchanged(message: str) -> RefinedRoute:
+        return RefinedRoute(original.copy(), initial_time, initial_time, 0, 0, False, message, spacing, input_clear, False)
+
+    if length == 0.0:
+        return unchanged("the route has no length")
+    fine, input_index = _subdivide(original, spacing)
+    if len(fine) <= 2:
+        return unchanged("a single leg: nothing to move")
+
+    # obstacles: a penalty on the clearance field keeps the route off them during the optimisation
+    if geometry is None:
+        clearance, margin, weights = _NO_CLEARANCE, 0.0, (0.0,)
+    else:
+        margin = 0.5 * h
+        mask = None if blocked is None else _check_mask(blocked, wind.shape)
+        clearance = _clearance_field(wind, mask, obstacles, 2.0 * h)
+        # penalty per metre at zero clearance = k × the still-air pace, raised while the route touches
+        weights = tuple(k / (airspeed * margin * margin) for k in (10.0, 100.0, 1000.0))
+
+    rows, cols = wind.shape
+    half = 0.5 * h
+    bounds_m = (
+        (wind.origin_x_m - half, wind.origin_y_m - half),
+        (wind.origin_x_m + (cols - 1) * h + half, wind.origin_y_m + (rows - 1) * h + half),
+    )
+    ends = (original[0], original[-1])
+    time_scale = initial_time if math.isfinite(initial_time) else length / airspeed
+
+    # coarse-to-fine: every _COARSE_FACTOR-th vertex (and the input's own) first
+    s_fine = _arc_length(fine)
+    coarse_index = np.union1d(np.arange(0, len(fine), _COARSE_FACTOR), input_index)
+    coarse_index = np.union1d(coarse_index, [len(fine) - 1])
+    iterations = evaluations = 0
+    current = fine
+    result = None
+    for weight in weights:
+        stages = [coarse_index, np.arange(len(fine))] if len(coarse_index) > 2 and weight == weights[0] else [None]
+        for stage in stages:
+            objective = _Objective(wind, airspeed, ends, spacing, time_scale, clearance, margin, weight)
+            if stage is not None and len(stage) < len(fine):
+                coarse, result = _minimise(objective, current[stage], bounds_m, max_iter)
+                # fine vertices at their arc-length fractions between the moved coarse ones
+                s_c = s_fine[stage]
+                current = np.column_stack([np.interp(s_fine, s_c, coarse[:, 0]), np.interp(s_fine, s_c, coarse[:, 1])])
+            else:
+                current, result = _minimise(objective, current, bounds_m, max_iter)
+            iterations += int(result.nit)
+            evaluations += objective.evaluations
+        if route_clear(current, geometry):
+            break
+
+    candidates = [current]
+    if not route_clear(current, geometry) and input_clear:
+        # back off toward the input (same geometry as ``fine``): the largest clear blend
+        lo, hi = 0.0, 1.0
+        for _ in range(20):
+            mid = 0.5 * (lo + hi)
+            if route_clear(fine + mid * (current - fine), geometry):
+                lo = mid
+            else:
+                hi = mid
+        if lo > 0:
+            candidates = [fine + lo * (current - fine)]
+        else:
+            candidates = []
+    best, best_time = None, initial_time
+    for candidate in candidates:
+        t = route_time_s(wind, airspeed, candidate)
+        ok = route_clear(candidate, geometry)
+        # an improvement must beat float rounding, else the input's own points are returned
+        if t < best_time - _REL_IMPROVEMENT * abs(best_time) and (ok or not input_clear):
+            best, best_time = candidate, t
+    if best is None:
+        return RefinedRoute(
+            original.copy(), initial_time, initial_time, iterations, evaluations, bool(result.success),
+            "refinement did not improve the route (or left it touching an obstacle); input returned",
+            spacing, input_clear, False,
+        )
+    best[0], best[-1] = original[0], original[-1]
+    return RefinedRoute(
+        best, best_time, initial_time, iterations, evaluations, bool(result.success), str(result.message),
+        spacing, route_clear(best, geometry), True,
+    )
