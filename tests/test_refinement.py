@@ -155,7 +155,8 @@ def planner_route(wind, start_m, goal_m, solver=policy_iteration, shortcut=True)
     return route
 
 
-def test_refining_the_grid_path_in_uniform_wind_reaches_the_straight_line_optimum():
+@pytest.mark.parametrize("spacing_m", [None, 2000.0])  # 2 km: fewer vertices than the grid path has
+def test_refining_the_grid_path_in_uniform_wind_reaches_the_straight_line_optimum(spacing_m):
     wind_uv = (3.0, -6.0)
     start, goal = np.array([4000.0, 1000.0]), np.array([2000.0, 8000.0])  # bearing 344 deg
     wind = WindField(np.full((41, 25), wind_uv[0]), np.full((41, 25), wind_uv[1]), cell_size_m=250.0)
@@ -163,7 +164,7 @@ def test_refining_the_grid_path_in_uniform_wind_reaches_the_straight_line_optimu
     route = planner_route(wind, start, goal, solver=value_iteration, shortcut=False)
     optimum = zermelo_uniform_time_s(start, goal, wind_uv, AIRSPEED)
     assert route_time_s(wind, AIRSPEED, route) > optimum * (1 + 1e-3)  # the grid's bias is there to remove
-    refined = refine_route(wind, AIRSPEED, route)
+    refined = refine_route(wind, AIRSPEED, route, vertex_spacing_m=spacing_m)
     assert refined.time_s == pytest.approx(optimum, rel=1e-4)
     assert refined.time_s >= optimum * (1 - 1e-12)
 

@@ -12,8 +12,9 @@ in a continuous model of the wind:
   leg's unit vector and w the wind, the ground speed is g = w·t + √(V² − (w × t)²).  A leg is cut
   at the cell-centre grid lines (where the bilinear field has kinks) and wherever a piece would be
   longer than one cell; each piece is integrated by Gauss–Legendre quadrature of order
-  :data:`QUADRATURE_ORDER` (8: on a piece of one cell the relative error is far below 1e-9 for
-  winds that change by a few m/s per cell, see the tests).  The kernel returns the time and its
+  :data:`QUADRATURE_ORDER` = 8.  Against a 40-point rule, at V = 20 m/s, the relative error of a
+  route's time is 7e-15 in a field whose cell-to-cell changes are ~3 m/s, and 3e-12 at ~7 m/s
+  (order 6: 2e-13 and 6e-10; order 4: 1e-9 and 2e-7).  The kernel returns the time and its
   exact gradient with respect to every vertex: the integrand is continuous across the cuts, so
   by Leibniz's rule the moving cut points contribute nothing and the gradient is the quadrature of
   the integrand's derivative at fixed quadrature fractions.
@@ -22,7 +23,8 @@ in a continuous model of the wind:
   threshold, so it becomes large (≥ 1e4 / V s per metre) but stays smooth and L-BFGS-B remains
   usable.  :func:`route_time_s` reports ``inf`` for such a route.
 * **Refinement.**  :func:`refine_route` subdivides the route into vertices about
-  ``vertex_spacing_m`` apart (its own vertices kept, so the geometry is unchanged), then minimises
+  ``vertex_spacing_m`` apart (:func:`default_vertex_spacing_m`; its own vertices kept, so the
+  geometry is unchanged), then minimises
   the flight time over the interior vertices with scipy's L-BFGS-B (``jac=True``), first on a
   coarse subdivision and then on the full one (coarse-to-fine: the fine problem starts close to its
   optimum).  The ends stay fixed.  Obstacles (blocked cells, no-fly polygons) enter as a smooth
@@ -41,7 +43,8 @@ import numpy as np
 import shapely
 from numba import njit
 from scipy.ndimage import distance_transform_edt
-from scipy.optimize import minimize
+from scipy.optimize import Bounds, minimize
+from threadpoolctl import ThreadpoolController
 
 from .errors import InvalidParameterError
 from .wind import WindField
@@ -485,6 +488,18 @@ class RefinedRoute:
     clear: bool
     improved: bool
 
+    def __post_init__(self) -> None:
+        points = np.array(self.points_m, dtype=np.float64)
+        if points.ndim != 2 or points.shape[1] != 2 or len(points) < 2 or not np.all(np.isfinite(points)):
+            raise InvalidParameterError(f"points_m must be a finite (n, 2) array with n ≥ 2, got shape {points.shape}")
+        for name in ("time_s", "initial_time_s", "vertex_spacing_m"):
+            value = float(getattr(self, name))
+            if math.isnan(value) or value < 0:
+                raise InvalidParameterError(f"{name} must be a non-negative number, got {value}")
+            object.__setattr__(self, name, value)
+        points.flags.writeable = False
+        object.__setattr__(self, "points_m", points)
+
     @property
     def gain_pct(self) -> float:
         """(initial − refined) / initial × 100."""
@@ -494,8 +509,15 @@ class RefinedRoute:
 
 
 def default_vertex_spacing_m(cell_size_m: float, route_length_m: float) -> float:
-    """Default vertex spacing: two cells, but never more than :data:`_MAX_DEFAULT_VERTICES` vertices."""
-    return max(2.0 * float(cell_size_m), float(route_length_m) / _MAX_DEFAULT_VERTICES)
+    """Default vertex spacing (m): one cell, but never more than :data:`_MAX_DEFAULT_VERTICES` vertices.
+
+    A polyline's error against the continuous optimum falls as the spacing squared.  Measured on
+    the 55 km shear route of the tests (u = 2e-4 s⁻¹·y, V = 20 m/s, the optimum turns by about
+    30°): 0.014 % at 4 km spacing (15 vertices), 0.0037 % at 2 km, 0.0011 % at 1 km, 0.00026 % at
+    500 m, 0.00007 % at 250 m; 0.01 % needs about 17 vertices.  One cell also follows the wind's
+    structure at the grid's own scale; the cap keeps a route across a 4096² grid at 256 vertices.
+    """
+    return max(float(cell_size_m), float(route_length_m) / _MAX_DEFAULT_VERTICES)
 
 
 def _subdivide(points: np.ndarray, spacing_m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -537,6 +559,11 @@ class _Objective:
         return (time_s + penalty) / self.time_scale_s, grad[1:-1].ravel() * scale
 
 
+@functools.cache
+def _blas_threads() -> ThreadpoolController:
+    return ThreadpoolController()
+
+
 def _minimise(objective: _Objective, start: np.ndarray, bounds_m, max_iter: int):
     """L-BFGS-B from the interior of ``start`` ((n, 2) metres); returns (points, scipy result)."""
     z0 = start[1:-1].ravel() / objective.scale_m
@@ -544,14 +571,17 @@ def _minimise(objective: _Objective, start: np.ndarray, bounds_m, max_iter: int)
     n = len(start) - 2
     lower = np.tile([x_lo, y_lo], n) / objective.scale_m
     upper = np.tile([x_hi, y_hi], n) / objective.scale_m
-    result = minimize(
-        objective,
-        z0,
-        jac=True,
-        method="L-BFGS-B",
-        bounds=list(zip(lower, upper)),
-        options={"maxiter": int(max_iter), "ftol": _FTOL, "gtol": _GTOL, "maxcor": 10},
-    )
+    # L-BFGS-B's BLAS calls work on vectors of a few hundred numbers: threading them costs far
+    # more than it saves (4-10x slower whole refinements measured on a busy 2-core machine)
+    with _blas_threads().limit(limits=1, user_api="blas"):
+        result = minimize(
+            objective,
+            z0,
+            jac=True,
+            method="L-BFGS-B",
+            bounds=Bounds(lower, upper),
+            options={"maxiter": int(max_iter), "ftol": _FTOL, "gtol": _GTOL, "maxcor": 10},
+        )
     return objective.points(result.x), result
 
 
@@ -598,7 +628,17 @@ def refine_route(
 
     if length == 0.0:
         return unchanged("the route has no length")
-    fine, input_index = _subdivide(original, spacing)
+    n_target = int(math.ceil(length / spacing)) + 1
+    if len(original) > 2 * n_target:
+        # a dense input (an unsmoothed grid path): evenly spaced vertices along it instead of all of
+        # its own; the geometry then changes slightly, and a back-off falls back to the input itself
+        s_in = _arc_length(original)
+        s_out = np.linspace(0.0, length, n_target)
+        fine = np.column_stack([np.interp(s_out, s_in, original[:, 0]), np.interp(s_out, s_in, original[:, 1])])
+        fine[0], fine[-1] = original[0], original[-1]
+        input_index = np.array([0, n_target - 1])
+    else:
+        fine, input_index = _subdivide(original, spacing)
     if len(fine) <= 2:
         return unchanged("a single leg: nothing to move")
 
