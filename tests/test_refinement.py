@@ -8,6 +8,7 @@ import shapely
 from scipy.integrate import quad
 from scipy.interpolate import RegularGridInterpolator
 
+from windpath import refinement
 from windpath.objectives.time import TimeObjective, build_time_mdp
 from windpath.paths import most_likely_path
 from windpath.refinement import (
@@ -264,3 +265,23 @@ def test_an_optimal_route_is_returned_unchanged():
     refined = refine_route(wind, AIRSPEED, route)
     assert not refined.improved
     np.testing.assert_array_equal(refined.points_m, route)
+
+
+def test_a_route_the_penalty_fails_to_keep_clear_is_backed_off_toward_the_input(monkeypatch):
+    # with no penalty at all the optimisation cuts through the wall; the exact check must catch it
+    monkeypatch.setattr(refinement, "_PENALTY_STEPS", (0.0,))
+    wind, blocked, route = wall_case()
+    wall = naive_blocked_union(blocked, wind.cell_size_m)
+    refined = refine_route(wind, AIRSPEED, route, blocked=blocked)
+    assert refined.clear
+    assert not shapely.LineString(refined.points_m).intersects(wall)
+    assert refined.time_s <= route_time_s(wind, AIRSPEED, route)
+
+
+def test_input_that_touches_an_obstacle_is_never_made_slower():
+    wind, blocked, _ = wall_case()
+    # straight through the wall: not clear, and the refinement may not make it slower
+    route = np.array([[2000.0, 5000.0], [10_000.0, 6_000.0], [18_000.0, 5000.0]])
+    refined = refine_route(wind, AIRSPEED, route, blocked=blocked)
+    assert refined.time_s <= route_time_s(wind, AIRSPEED, route)
+    assert refined.clear == route_clear(refined.points_m, obstacle_geometry(wind, blocked))

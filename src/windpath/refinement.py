@@ -42,7 +42,6 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 from numba import njit
-from scipy.ndimage import distance_transform_edt
 from scipy.optimize import Bounds, minimize
 from threadpoolctl import ThreadpoolController
 
@@ -77,8 +76,15 @@ _MAX_DEFAULT_VERTICES = 256
 _COARSE_FACTOR = 4
 #: a refined route must be faster than the input by more than this fraction to replace it
 _REL_IMPROVEMENT = 1e-12
+#: obstacle penalty per metre at zero clearance, in units of the still-air pace, raised in these
+#: steps while the route still touches an obstacle
+_PENALTY_STEPS = (1.0, 10.0, 100.0, 1000.0)
 #: L-BFGS-B stops when an iteration lowers the time by less than this fraction
 _FTOL = 1e-9
+#: ... or when the last _STALL_ITERATIONS iterations together lowered it by less than this fraction:
+#: the slow tail where vertices only slide along the route (the accuracy target is 1e-4)
+_STALL_FRACTION = 1e-7
+_STALL_ITERATIONS = 20
 #: ... or when every gradient component, in units of (initial time) per (vertex spacing), is below this
 _GTOL = 1e-7
 
@@ -111,8 +117,7 @@ def _locate(p, origin, h, n):
         f = n - 1.0
         scale = 0.0
     i = int(math.floor(f))
-    if i > n - 2:
-        i = n - 2
+    i = min(i, n - 2)
     return f, i, scale
 
 
@@ -280,6 +285,7 @@ def load_kernels() -> None:
     _route_kernel(
         np.array([[0.0, 0.0], [1.0, 1.0]]), wind, wind, wind, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, _NODES01, _WEIGHTS01
     )
+    _square_clearance(np.zeros((2, 2), np.bool_), 1)
 
 
 # ---- public time ---------------------------------------------------------------------------------
@@ -393,7 +399,7 @@ def obstacle_geometry(wind: WindField, blocked=None, obstacles=None):
         parts.append(obstacles)
     if not parts:
         return None
-    geometry = shapely.union_all(parts)
+    geometry = parts[0] if len(parts) == 1 else shapely.union_all(parts)
     shapely.prepare(geometry)
     return geometry
 
@@ -411,52 +417,148 @@ def route_clear(points_m, blocked_geometry) -> bool:
     return not bool(shapely.intersects(blocked_geometry, line))
 
 
-def _polygon_clearance(wind: WindField, obstacles, reach_m: float) -> np.ndarray:
-    """(rows, cols) signed distance (m) from each cell centre to ``obstacles`` (negative inside).
+@njit(cache=True)
+def _square_clearance(mask, reach):
+    """(rows, cols) signed distance, in cells, from each cell centre to the nearest square of the other kind.
+
+    Positive at free cells (distance to the nearest blocked square), negative at blocked ones
+    (distance to the nearest free square), capped at ``reach`` cells; exact for squares.
+    """
+    rows, cols = mask.shape
+    out = np.empty((rows, cols))
+    for r in range(rows):
+        for c in range(cols):
+            inside = mask[r, c]
+            best = float(reach)
+            for dr in range(-reach, reach + 1):
+                rr = r + dr
+                if rr < 0 or rr >= rows:
+                    continue
+                ey = max(abs(dr) - 0.5, 0.0)
+                if ey >= best:
+                    continue
+                for dc in range(-reach, reach + 1):
+                    cc = c + dc
+                    if cc < 0 or cc >= cols or mask[rr, cc] == inside:
+                        continue
+                    ex = max(abs(dc) - 0.5, 0.0)
+                    d = math.sqrt(ex * ex + ey * ey)
+                    best = min(best, d)
+            out[r, c] = -best if inside else best
+    return out
+
+
+@dataclass(frozen=True)
+class _Window:
+    """Cells [r0, r1] × [c0, c1] (inclusive) that the refined route is kept inside.
+
+    The vertices are bounded to the window's cell centres (its outer edge where it is the grid's
+    edge), so the route stays at least half a cell from every square outside it: obstacles need
+    only be built, and checked, inside.
+    """
+
+    r0: int
+    r1: int
+    c0: int
+    c1: int
+
+    @classmethod
+    def around(cls, wind: WindField, points: np.ndarray) -> _Window:
+        rows, cols = wind.shape
+        h = wind.cell_size_m
+        lo = (points.min(axis=0) - (wind.origin_x_m, wind.origin_y_m)) / h
+        hi = (points.max(axis=0) - (wind.origin_x_m, wind.origin_y_m)) / h
+        # room for the refined route to bend away from the input: a quarter of its extent, 8 cells at least
+        pad = max(8.0, 0.25 * float(np.max(hi - lo)))
+        c0, r0 = (max(int(math.floor(v - pad)), 0) for v in lo)
+        c1 = min(int(math.ceil(hi[0] + pad)), cols - 1)
+        r1 = min(int(math.ceil(hi[1] + pad)), rows - 1)
+        return cls(r0, max(r1, r0 + 1), c0, max(c1, c0 + 1))
+
+    def bounds_m(self, wind: WindField):
+        """((x_lo, y_lo), (x_hi, y_hi)) metres that the vertices are kept inside."""
+        rows, cols = wind.shape
+        h = wind.cell_size_m
+        half = 0.5 * h
+        x_lo = wind.origin_x_m + self.c0 * h - (half if self.c0 == 0 else 0.0)
+        x_hi = wind.origin_x_m + self.c1 * h + (half if self.c1 == cols - 1 else 0.0)
+        y_lo = wind.origin_y_m + self.r0 * h - (half if self.r0 == 0 else 0.0)
+        y_hi = wind.origin_y_m + self.r1 * h + (half if self.r1 == rows - 1 else 0.0)
+        return (x_lo, y_lo), (x_hi, y_hi)
+
+    def cells(self, array: np.ndarray) -> np.ndarray:
+        return array[self.r0 : self.r1 + 1, self.c0 : self.c1 + 1]
+
+
+def _polygon_clearance(wind: WindField, obstacles, reach_m: float, window: _Window) -> np.ndarray:
+    """Signed distance (m) from each window cell centre to ``obstacles`` (negative inside).
 
     Exact (shapely) at the centres within ``reach_m`` of a part's bounding box; ``inf`` elsewhere,
-    where only the sign of "farther than the penalty's margin" matters.
+    where it only has to exceed the penalty's margin.
     """
-    rows, cols = wind.shape
     h = wind.cell_size_m
-    clearance = np.full((rows, cols), np.inf)
+    clearance = np.full((window.r1 - window.r0 + 1, window.c1 - window.c0 + 1), np.inf)
     for part in shapely.get_parts(obstacles):
         x0, y0, x1, y1 = part.bounds
-        c0 = max(int(math.floor((x0 - reach_m - wind.origin_x_m) / h)), 0)
-        c1 = min(int(math.ceil((x1 + reach_m - wind.origin_x_m) / h)), cols - 1)
-        r0 = max(int(math.floor((y0 - reach_m - wind.origin_y_m) / h)), 0)
-        r1 = min(int(math.ceil((y1 + reach_m - wind.origin_y_m) / h)), rows - 1)
+        c0 = max(int(math.floor((x0 - reach_m - wind.origin_x_m) / h)), window.c0)
+        c1 = min(int(math.ceil((x1 + reach_m - wind.origin_x_m) / h)), window.c1)
+        r0 = max(int(math.floor((y0 - reach_m - wind.origin_y_m) / h)), window.r0)
+        r1 = min(int(math.ceil((y1 + reach_m - wind.origin_y_m) / h)), window.r1)
         if c1 < c0 or r1 < r0:
             continue
         cc, rr = np.meshgrid(np.arange(c0, c1 + 1), np.arange(r0, r1 + 1))
         centres = shapely.points(wind.origin_x_m + cc * h, wind.origin_y_m + rr * h)
-        boundary = part.boundary
         shapely.prepare(part)
-        distance = shapely.distance(boundary, centres)
+        distance = shapely.distance(part.boundary, centres)
         signed = np.where(shapely.contains(part, centres), -distance, distance)
-        window = clearance[r0 : r1 + 1, c0 : c1 + 1]
-        np.minimum(window, signed, out=window)
+        view = clearance[r0 - window.r0 : r1 - window.r0 + 1, c0 - window.c0 : c1 - window.c0 + 1]
+        np.minimum(view, signed, out=view)
     return clearance
 
 
-def _clearance_field(wind: WindField, blocked, obstacles, reach_m: float) -> np.ndarray:
+#: cells within which the clearance field is resolved (beyond, it is capped)
+_REACH_CELLS = 3
+
+
+def _clearance_field(wind: WindField, blocked, obstacles, window: _Window) -> np.ndarray:
     """(rows, cols) signed distance (m) from each cell centre to the nearest obstacle (negative inside).
 
-    Blocked cells: the Euclidean distance transform between cell centres, less half a cell (exact
-    across an edge, where the bilinear interpolant is then 0 on the square's side; an
-    over-estimate of at most 0.21 cell beside a corner, which the penalty's margin absorbs).
-    Polygons: the exact distance at the centres near them.
+    Exact at the centres inside ``window`` up to :data:`_REACH_CELLS` cells (blocked squares:
+    :func:`_square_clearance`; polygons: shapely), capped there, and the cap outside the window
+    (the route never goes there).  Between centres the field is interpolated bilinearly: across an
+    edge between a free and a blocked cell it is then 0 on the square's side.
     """
     h = wind.cell_size_m
-    clearance = np.full(wind.shape, np.inf)
-    if blocked is not None and blocked.any():
-        outside = distance_transform_edt(~blocked)
-        inside = distance_transform_edt(blocked)
-        clearance = np.where(blocked, -(inside - 0.5) * h, (outside - 0.5) * h)
+    cap = _REACH_CELLS * h
+    local = np.full((window.r1 - window.r0 + 1, window.c1 - window.c0 + 1), cap)
+    if blocked is not None:
+        sub = np.ascontiguousarray(window.cells(blocked))
+        if sub.any():
+            local = _square_clearance(sub, _REACH_CELLS) * h
     if obstacles is not None and not shapely.is_empty(obstacles):
-        clearance = np.minimum(clearance, _polygon_clearance(wind, obstacles, reach_m))
-    # far from every obstacle the value only has to exceed the margin; keep it finite for interpolation
-    return np.minimum(clearance, reach_m + 2.0 * h)
+        local = np.minimum(local, _polygon_clearance(wind, obstacles, cap, window))
+    clearance = np.full(wind.shape, cap)
+    window.cells(clearance)[...] = np.minimum(local, cap)
+    return clearance
+
+
+def _window_geometry(wind: WindField, blocked, obstacles, window: _Window):
+    """Prepared geometry of the blocked squares inside ``window`` and the polygons, or None."""
+    parts = []
+    if blocked is not None:
+        sub = window.cells(blocked)
+        if sub.any():
+            h = wind.cell_size_m
+            parts.append(
+                blocked_geometry(sub, h, wind.origin_x_m + window.c0 * h, wind.origin_y_m + window.r0 * h)
+            )
+    if obstacles is not None and not shapely.is_empty(obstacles):
+        parts.append(obstacles)
+    if not parts:
+        return None
+    geometry = parts[0] if len(parts) == 1 else shapely.union_all(parts)
+    shapely.prepare(geometry)
+    return geometry
 
 
 # ---- refinement ----------------------------------------------------------------------------------
@@ -565,12 +667,23 @@ def _blas_threads() -> ThreadpoolController:
 
 
 def _minimise(objective: _Objective, start: np.ndarray, bounds_m, max_iter: int):
-    """L-BFGS-B from the interior of ``start`` ((n, 2) metres); returns (points, scipy result)."""
+    """L-BFGS-B from the interior of ``start`` ((n, 2) metres); returns (points, iterations, converged, message)."""
     z0 = start[1:-1].ravel() / objective.scale_m
     (x_lo, y_lo), (x_hi, y_hi) = bounds_m
     n = len(start) - 2
     lower = np.tile([x_lo, y_lo], n) / objective.scale_m
     upper = np.tile([x_hi, y_hi], n) / objective.scale_m
+    history: list[float] = []
+    stalled = []
+
+    def stop_when_stalled(intermediate_result) -> None:
+        history.append(float(intermediate_result.fun))
+        if len(history) > _STALL_ITERATIONS:
+            before = history[-_STALL_ITERATIONS - 1]
+            if before - history[-1] <= _STALL_FRACTION * abs(before):
+                stalled.append(True)
+                raise StopIteration
+
     # L-BFGS-B's BLAS calls work on vectors of a few hundred numbers: threading them costs far
     # more than it saves (4-10x slower whole refinements measured on a busy 2-core machine)
     with _blas_threads().limit(limits=1, user_api="blas"):
@@ -580,9 +693,15 @@ def _minimise(objective: _Objective, start: np.ndarray, bounds_m, max_iter: int)
             jac=True,
             method="L-BFGS-B",
             bounds=Bounds(lower, upper),
+            callback=stop_when_stalled,
             options={"maxiter": int(max_iter), "ftol": _FTOL, "gtol": _GTOL, "maxcor": 10},
         )
-    return objective.points(result.x), result
+    converged = bool(result.success) or bool(stalled)
+    if stalled:
+        message = f"converged: the last {_STALL_ITERATIONS} iterations gained under {_STALL_FRACTION:g}"
+    else:
+        message = str(result.message)
+    return objective.points(result.x), int(result.nit), converged, message
 
 
 def refine_route(
@@ -619,7 +738,9 @@ def refine_route(
     spacing = default_vertex_spacing_m(h, length) if vertex_spacing_m is None else float(vertex_spacing_m)
     if not (math.isfinite(spacing) and spacing > 0):
         raise InvalidParameterError(f"vertex_spacing_m must be a positive distance, got {vertex_spacing_m}")
-    geometry = obstacle_geometry(wind, blocked, obstacles)
+    mask = None if blocked is None else _check_mask(blocked, wind.shape)
+    window = _Window.around(wind, original)
+    geometry = _window_geometry(wind, mask, obstacles, window)
     initial_time = route_time_s(wind, airspeed, original)
     input_clear = route_clear(original, geometry)
 
@@ -647,17 +768,11 @@ def refine_route(
         clearance, margin, weights = _NO_CLEARANCE, 0.0, (0.0,)
     else:
         margin = 0.5 * h
-        mask = None if blocked is None else _check_mask(blocked, wind.shape)
-        clearance = _clearance_field(wind, mask, obstacles, 2.0 * h)
+        clearance = _clearance_field(wind, mask, obstacles, window)
         # penalty per metre at zero clearance = k × the still-air pace, raised while the route touches
-        weights = tuple(k / (airspeed * margin * margin) for k in (10.0, 100.0, 1000.0))
+        weights = tuple(k / (airspeed * margin * margin) for k in _PENALTY_STEPS)
 
-    rows, cols = wind.shape
-    half = 0.5 * h
-    bounds_m = (
-        (wind.origin_x_m - half, wind.origin_y_m - half),
-        (wind.origin_x_m + (cols - 1) * h + half, wind.origin_y_m + (rows - 1) * h + half),
-    )
+    bounds_m = window.bounds_m(wind)
     ends = (original[0], original[-1])
     time_scale = initial_time if math.isfinite(initial_time) else length / airspeed
 
@@ -667,19 +782,19 @@ def refine_route(
     coarse_index = np.union1d(coarse_index, [len(fine) - 1])
     iterations = evaluations = 0
     current = fine
-    result = None
+    converged, message = False, ""
     for weight in weights:
         stages = [coarse_index, np.arange(len(fine))] if len(coarse_index) > 2 and weight == weights[0] else [None]
         for stage in stages:
             objective = _Objective(wind, airspeed, ends, spacing, time_scale, clearance, margin, weight)
             if stage is not None and len(stage) < len(fine):
-                coarse, result = _minimise(objective, current[stage], bounds_m, max_iter)
+                coarse, nit, converged, message = _minimise(objective, current[stage], bounds_m, max_iter)
                 # fine vertices at their arc-length fractions between the moved coarse ones
                 s_c = s_fine[stage]
                 current = np.column_stack([np.interp(s_fine, s_c, coarse[:, 0]), np.interp(s_fine, s_c, coarse[:, 1])])
             else:
-                current, result = _minimise(objective, current, bounds_m, max_iter)
-            iterations += int(result.nit)
+                current, nit, converged, message = _minimise(objective, current, bounds_m, max_iter)
+            iterations += nit
             evaluations += objective.evaluations
         if route_clear(current, geometry):
             break
@@ -707,12 +822,12 @@ def refine_route(
             best, best_time = candidate, t
     if best is None:
         return RefinedRoute(
-            original.copy(), initial_time, initial_time, iterations, evaluations, bool(result.success),
+            original.copy(), initial_time, initial_time, iterations, evaluations, converged,
             "refinement did not improve the route (or left it touching an obstacle); input returned",
             spacing, input_clear, False,
         )
     best[0], best[-1] = original[0], original[-1]
     return RefinedRoute(
-        best, best_time, initial_time, iterations, evaluations, bool(result.success), str(result.message),
+        best, best_time, initial_time, iterations, evaluations, converged, message,
         spacing, route_clear(best, geometry), True,
     )
