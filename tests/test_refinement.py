@@ -80,6 +80,30 @@ def test_gradient_matches_central_differences_on_random_smooth_fields(rng, trial
     assert np.max(np.abs(grad - numeric)) <= 1e-6 * np.max(np.abs(grad))
 
 
+def test_gradient_of_time_plus_obstacle_penalty_matches_central_differences(rng):
+    wind = smooth_random_wind(rng)
+    # signed distance to a disc, at the cell centres, as refine_route builds it
+    x, y = wind.cell_centres_m()
+    clearance = np.hypot(x - x.mean(), y - y.mean()) - 600.0
+    points = random_route(rng, wind, 6)
+    margin, weight = 250.0, 1.0 / (AIRSPEED * 250.0**2)
+
+    def total(p):
+        time_s, penalty, grad, _ = refinement._evaluate(wind, AIRSPEED, p, clearance, margin, weight)
+        return time_s + penalty, grad
+
+    value, grad = total(points)
+    assert value > route_time_s(wind, AIRSPEED, points)  # the penalty is active somewhere
+    numeric = np.zeros_like(points)
+    for i in range(len(points)):
+        for k in range(2):
+            up, down = points.copy(), points.copy()
+            up[i, k] += 1e-3
+            down[i, k] -= 1e-3
+            numeric[i, k] = (total(up)[0] - total(down)[0]) / 2e-3
+    assert np.max(np.abs(grad - numeric)) <= 1e-6 * np.max(np.abs(grad))
+
+
 def test_unflyable_leg_is_infinite_but_its_penalty_is_smooth():
     # a 25 m/s northward wind at 20 m/s airspeed: an eastward leg cannot be held
     shape = (6, 6)
@@ -273,9 +297,9 @@ def test_a_route_the_penalty_fails_to_keep_clear_is_backed_off_toward_the_input(
     wind, blocked, route = wall_case()
     wall = naive_blocked_union(blocked, wind.cell_size_m)
     refined = refine_route(wind, AIRSPEED, route, blocked=blocked)
-    assert refined.clear
+    assert refined.clear and refined.improved
     assert not shapely.LineString(refined.points_m).intersects(wall)
-    assert refined.time_s <= route_time_s(wind, AIRSPEED, route)
+    assert refined.time_s < route_time_s(wind, AIRSPEED, route)
 
 
 def test_input_that_touches_an_obstacle_is_never_made_slower():

@@ -190,6 +190,40 @@ def _pace(wx, wy, tx, ty, airspeed):
 
 
 @njit(cache=True)
+def _clearance_at(clearance, px, py, ox, oy, h, rows, cols):
+    fx, ix, _ = _locate(px, ox, h, cols)
+    fy, iy, _ = _locate(py, oy, h, rows)
+    return _bilinear(clearance, fx, fy, ix, iy)[0]
+
+
+@njit(cache=True)
+def _unit_roots(c, b, a):
+    """Roots in (0, 1) of a·u² + b·u + c, ascending: (low, high, how many)."""
+    if abs(a) <= 1e-12 * (abs(b) + abs(c)):
+        if b != 0.0 and 0.0 < -c / b < 1.0:
+            return -c / b, -c / b, 1
+        return 0.0, 0.0, 0
+    disc = b * b - 4.0 * a * c
+    if disc <= 0.0:
+        return 0.0, 0.0, 0
+    # the numerically stable pair
+    qv = -0.5 * (b + math.copysign(math.sqrt(disc), b))
+    r1 = qv / a
+    r2 = c / qv if qv != 0.0 else r1
+    lo = min(r1, r2)
+    hi = max(r1, r2)
+    lo_in = 0.0 < lo < 1.0
+    hi_in = 0.0 < hi < 1.0 and hi != lo
+    if lo_in and hi_in:
+        return lo, hi, 2
+    if lo_in:
+        return lo, lo, 1
+    if hi_in:
+        return hi, hi, 1
+    return 0.0, 0.0, 0
+
+
+@njit(cache=True)
 def _route_kernel(points, u, v, clearance, margin, weight, ox, oy, h, airspeed, nodes, weights):
     """Flight time (plus the clearance penalty) of a polyline, its gradient, and the unflyable count.
 
@@ -210,6 +244,7 @@ def _route_kernel(points, u, v, clearance, margin, weight, ox, oy, h, airspeed, 
     rows, cols = u.shape
     use_penalty = clearance.shape[0] == rows and clearance.shape[1] == cols and weight > 0.0
     grad = np.zeros((n, 2))
+    splits = np.empty(4)
     total = 0.0
     penalty = 0.0
     n_bad = 0
@@ -234,44 +269,68 @@ def _route_kernel(points, u, v, clearance, margin, weight, ox, oy, h, airspeed, 
             step = (ub - ua) / n_sub
             for sub in range(n_sub):
                 sa = ua + sub * step
-                for q in range(nodes.shape[0]):
-                    s = sa + step * nodes[q]
-                    wq = step * weights[q]
-                    px = p0[0] + s * dx
-                    py = p0[1] + s * dy
-                    fx, ix, sx = _locate(px, ox, h, cols)
-                    fy, iy, sy = _locate(py, oy, h, rows)
-                    wx, dux_a, dux_b = _bilinear(u, fx, fy, ix, iy)
-                    wy, dvy_a, dvy_b = _bilinear(v, fx, fy, ix, iy)
-                    f, df_dwx, df_dwy, df_dtx, df_dty, bad = _pace(wx, wy, tx, ty, airspeed)
-                    if bad:
-                        n_bad += 1
-                    # ∂f/∂p through the wind's spatial gradient
-                    bx = df_dwx * dux_a * sx + df_dwy * dvy_a * sx
-                    by = df_dwx * dux_b * sy + df_dwy * dvy_b * sy
-                    # ∂f/∂t projected across the track: (I − t tᵀ) ∂f/∂t
-                    along = df_dtx * tx + df_dty * ty
-                    cx = df_dtx - along * tx
-                    cy = df_dty - along * ty
-                    if use_penalty:
-                        cl, dcl_a, dcl_b = _bilinear(clearance, fx, fy, ix, iy)
-                        depth = margin - cl
-                        if depth > 0.0:
-                            pen = weight * depth * depth
-                            dpen = -2.0 * weight * depth
-                            penalty += wq * length * pen
-                            f_all = f + pen
-                            bx += dpen * dcl_a * sx
-                            by += dpen * dcl_b * sy
+                sb = sa + step
+                # split where the clearance crosses the margin, so the penalty is smooth on each part
+                # (the clearance is quadratic along a piece inside one cell) and integrated exactly
+                splits[0] = sa
+                n_split = 1
+                if use_penalty:
+                    c0 = _clearance_at(clearance, p0[0] + sa * dx, p0[1] + sa * dy, ox, oy, h, rows, cols) - margin
+                    cm = _clearance_at(
+                        clearance, p0[0] + (sa + 0.5 * step) * dx, p0[1] + (sa + 0.5 * step) * dy, ox, oy, h, rows, cols
+                    ) - margin
+                    c1 = _clearance_at(clearance, p0[0] + sb * dx, p0[1] + sb * dy, ox, oy, h, rows, cols) - margin
+                    r_lo, r_hi, n_roots = _unit_roots(c0, 4.0 * cm - 3.0 * c0 - c1, 2.0 * (c0 + c1) - 4.0 * cm)
+                    if n_roots >= 1:
+                        splits[n_split] = sa + r_lo * step
+                        n_split += 1
+                    if n_roots == 2:
+                        splits[n_split] = sa + r_hi * step
+                        n_split += 1
+                splits[n_split] = sb
+                for part in range(n_split):
+                    pa = splits[part]
+                    width = splits[part + 1] - pa
+                    if width <= 0.0:
+                        continue
+                    for q in range(nodes.shape[0]):
+                        s = pa + width * nodes[q]
+                        wq = width * weights[q]
+                        px = p0[0] + s * dx
+                        py = p0[1] + s * dy
+                        fx, ix, sx = _locate(px, ox, h, cols)
+                        fy, iy, sy = _locate(py, oy, h, rows)
+                        wx, dux_a, dux_b = _bilinear(u, fx, fy, ix, iy)
+                        wy, dvy_a, dvy_b = _bilinear(v, fx, fy, ix, iy)
+                        f, df_dwx, df_dwy, df_dtx, df_dty, bad = _pace(wx, wy, tx, ty, airspeed)
+                        if bad:
+                            n_bad += 1
+                        # ∂f/∂p through the wind's spatial gradient
+                        bx = df_dwx * dux_a * sx + df_dwy * dvy_a * sx
+                        by = df_dwx * dux_b * sy + df_dwy * dvy_b * sy
+                        # ∂f/∂t projected across the track: (I − t tᵀ) ∂f/∂t
+                        along = df_dtx * tx + df_dty * ty
+                        cx = df_dtx - along * tx
+                        cy = df_dty - along * ty
+                        if use_penalty:
+                            cl, dcl_a, dcl_b = _bilinear(clearance, fx, fy, ix, iy)
+                            depth = margin - cl
+                            if depth > 0.0:
+                                pen = weight * depth * depth
+                                dpen = -2.0 * weight * depth
+                                penalty += wq * length * pen
+                                f_all = f + pen
+                                bx += dpen * dcl_a * sx
+                                by += dpen * dcl_b * sy
+                            else:
+                                f_all = f
                         else:
                             f_all = f
-                    else:
-                        f_all = f
-                    total += wq * length * f
-                    grad[leg + 1, 0] += wq * (f_all * tx + length * s * bx + cx)
-                    grad[leg + 1, 1] += wq * (f_all * ty + length * s * by + cy)
-                    grad[leg, 0] += wq * (-f_all * tx + length * (1.0 - s) * bx - cx)
-                    grad[leg, 1] += wq * (-f_all * ty + length * (1.0 - s) * by - cy)
+                        total += wq * length * f
+                        grad[leg + 1, 0] += wq * (f_all * tx + length * s * bx + cx)
+                        grad[leg + 1, 1] += wq * (f_all * ty + length * s * by + cy)
+                        grad[leg, 0] += wq * (-f_all * tx + length * (1.0 - s) * bx - cx)
+                        grad[leg, 1] += wq * (-f_all * ty + length * (1.0 - s) * by - cy)
     return total, penalty, grad, n_bad
 
 
@@ -661,6 +720,46 @@ class _Objective:
         return (time_s + penalty) / self.time_scale_s, grad[1:-1].ravel() * scale
 
 
+def _touching_legs(points: np.ndarray, geometry) -> np.ndarray:
+    """(n - 1,) True for the legs of ``points`` that touch ``geometry``."""
+    legs = shapely.linestrings(np.stack([points[:-1], points[1:]], axis=1))
+    return shapely.intersects(geometry, legs)
+
+
+def _blend_back(start: np.ndarray, refined: np.ndarray, geometry) -> np.ndarray:
+    """The clear route nearest ``refined`` on the blend start + α (refined − start), by bisection on α."""
+    lo, hi = 0.0, 1.0
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        if route_clear(start + mid * (refined - start), geometry):
+            lo = mid
+        else:
+            hi = mid
+    return start + lo * (refined - start)
+
+
+def _back_off(start: np.ndarray, refined: np.ndarray, geometry, rounds: int = 30) -> np.ndarray:
+    """``refined`` with the vertices of legs that touch ``geometry`` moved back toward ``start``.
+
+    ``start`` (same vertex count) must be clear.  Each round halves the step from ``start`` of both
+    vertices of every touching leg, so only the part of the route near an obstacle gives up its
+    gain (good for a grazed corner, poor for a deep cut, where the moved vertices zig-zag); after
+    ``rounds`` the remaining offenders go back to ``start`` outright, then :func:`_blend_back`.
+    """
+    step = np.ones(len(start))
+    trial = refined
+    for k in range(rounds + 1):
+        trial = start + step[:, None] * (refined - start)
+        touching = _touching_legs(trial, geometry)
+        if not touching.any():
+            return trial
+        vertices = np.zeros(len(start), bool)
+        vertices[:-1] |= touching
+        vertices[1:] |= touching
+        step[vertices] = 0.0 if k == rounds - 1 else 0.5 * step[vertices]
+    return _blend_back(start, trial, geometry)
+
+
 @functools.cache
 def _blas_threads() -> ThreadpoolController:
     return ThreadpoolController()
@@ -801,18 +900,8 @@ def refine_route(
 
     candidates = [current]
     if not route_clear(current, geometry) and input_clear:
-        # back off toward the input (same geometry as ``fine``): the largest clear blend
-        lo, hi = 0.0, 1.0
-        for _ in range(20):
-            mid = 0.5 * (lo + hi)
-            if route_clear(fine + mid * (current - fine), geometry):
-                lo = mid
-            else:
-                hi = mid
-        if lo > 0:
-            candidates = [fine + lo * (current - fine)]
-        else:
-            candidates = []
+        # two ways back to a clear route: vertex by vertex, or the whole route at once
+        candidates = [_back_off(fine, current, geometry), _blend_back(fine, current, geometry)]
     best, best_time = None, initial_time
     for candidate in candidates:
         t = route_time_s(wind, airspeed, candidate)
