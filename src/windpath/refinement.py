@@ -24,13 +24,22 @@ in a continuous model of the wind:
   usable.  :func:`route_time_s` reports ``inf`` for such a route.
 * **Refinement.**  :func:`refine_route` subdivides the route into vertices about
   ``vertex_spacing_m`` apart (:func:`default_vertex_spacing_m`; its own vertices kept, so the
-  geometry is unchanged), then minimises
-  the flight time over the interior vertices with scipy's L-BFGS-B (``jac=True``), first on a
-  coarse subdivision and then on the full one (coarse-to-fine: the fine problem starts close to its
-  optimum).  The ends stay fixed.  Obstacles (blocked cells, no-fly polygons) enter as a smooth
-  penalty on a clearance field during the optimisation, and the result is checked exactly with
-  shapely; a route that still touches an obstacle is backed off toward the input.  The returned
-  route is never slower than the input, and is clear of obstacles whenever the input was.
+  geometry is unchanged), then minimises the flight time over the interior vertices with scipy's
+  L-BFGS-B (``jac=True``), first on every fourth vertex and then on all of them (coarse-to-fine:
+  the fine problem starts close to its optimum).  The ends stay fixed, and the vertices are bounded to a window of the grid around the
+  input route (a quarter of its extent, at least 8 cells, beyond its bounding box).
+* **Obstacles** (blocked cells, no-fly polygons) enter as a smooth penalty
+  weight·∫ max(0, margin − clearance)² ds with a margin of half a cell, the clearance being the
+  signed distance to the nearest obstacle at the cell centres (exact for squares and polygons),
+  interpolated bilinearly; pieces are split where it crosses the margin, so the penalty too is
+  integrated exactly.  The weight is raised while the route touches.  The result is checked
+  exactly with shapely (touching counts); a route that still touches is backed off toward the
+  input.  The returned route is never slower than the input, and is clear whenever the input was.
+
+Measured (shear u = 2e-4 s⁻¹·y, 60 km square, V = 20 m/s, the tests' case; one busy core): from
+the shortcut grid path (+2.41 % against Zermelo's optimum) refinement reaches +0.00026 % at 121²
+cells (111 vertices, 92 iterations, 0.015 s CPU) and +0.00007 % at 241² (221 vertices, 241
+iterations, 0.06 s CPU).
 """
 
 from __future__ import annotations
