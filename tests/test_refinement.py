@@ -8,10 +8,15 @@ import shapely
 from scipy.integrate import quad
 from scipy.interpolate import RegularGridInterpolator
 
-from windpath import refinement
+from windpath.evaluation.zermelo import (
+    shear_polyline_time_s,
+    shear_wind,
+    zermelo_shear,
+    zermelo_uniform_time_s,
+)
 from windpath.objectives.time import TimeObjective, build_time_mdp
-from windpath.paths import most_likely_path
-from windpath.refinement import (
+from windpath.paths import refine as refinement
+from windpath.paths.refine import (
     blocked_geometry,
     obstacle_geometry,
     refine_route,
@@ -19,17 +24,12 @@ from windpath.refinement import (
     route_time_and_gradient,
     route_time_s,
 )
-from windpath.smoothing import smooth_path
+from windpath.paths.smoothing import smooth_path
+from windpath.paths.walk import most_likely_path
 from windpath.solvers import policy_iteration, value_iteration
-from windpath.validation.zermelo import (
-    shear_polyline_time_s,
-    shear_wind,
-    zermelo_shear,
-    zermelo_uniform_time_s,
-)
-from windpath.vehicle import Vehicle
-from windpath.wind import WindField
-from windpath.wind_triangle import heading_for_track
+from windpath.vehicle.model import Vehicle
+from windpath.wind.field import WindField
+from windpath.wind.triangle import heading_for_track
 
 AIRSPEED = 20.0
 
