@@ -9,6 +9,7 @@ import click
 from ..errors import InvalidParameterError
 from ..experiments import configure, plan_paper
 from ..export import write_mdp_npz
+from ..outdir import exit_on_signal, output_files
 from ..scenarios import get_scenario
 from .options import scenario_options
 
@@ -57,13 +58,16 @@ def mission_or_scenario(scenario: str, **options):
 
 @click.command("export-mdp")
 @scenario_options(resolve=mission_or_scenario)
-@click.argument("out_npz", type=click.Path(path_type=Path))
-def export_mdp(case, out_npz: Path) -> None:
+@click.argument("out_npz", type=click.Path(dir_okay=False))
+@exit_on_signal
+def export_mdp(case, out_npz: str) -> None:
     """Write the MDP of SCENARIO (a scenario name or a MISSION.toml) to OUT_NPZ and OUT.transitions.npz.
 
     The scenario options apply to scenario names only; a mission file carries its own settings.
     """
-    mdp, solution, wind, start, scalars = case() if callable(case) else _scenario_export(case)
-    main, transitions = write_mdp_npz(out_npz, mdp, solution, wind, start, scalars=scalars)
-    click.echo(f"wrote {main} and {transitions}")
+    with output_files(out_npz, command="export-mdp") as stage:  # checked and locked before the plan
+        mdp, solution, wind, start, scalars = case() if callable(case) else _scenario_export(case)
+        main, transitions = write_mdp_npz(stage / Path(out_npz).name, mdp, solution, wind, start, scalars=scalars)
+    folder = Path(out_npz).parent
+    click.echo(f"wrote {folder / main.name} and {folder / transitions.name}")
 

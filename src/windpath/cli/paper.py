@@ -8,7 +8,7 @@ import click
 import numpy as np
 
 from ..experiments import run_case, sensitivity
-from ..outdir import staged_output_dir
+from ..outdir import exit_on_signal, output_folder
 from ..progress import progress_for
 from ..report import case_to_dict, paper_markdown, write_case_figures, write_json
 from ..scenarios import get_scenario
@@ -17,7 +17,7 @@ CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-ca
 
 
 @click.command("paper")
-@click.option("--out", type=click.Path(path_type=Path), default=Path("results"), show_default=True,
+@click.option("--out", type=click.Path(file_okay=False), default="results", show_default=True,
               help="Folder for report.json, report.md and the figures.")
 @click.option("--flights", type=click.IntRange(min=0), default=500, show_default=True,
               help="Monte-Carlo flights per planner and case (0: no planner comparison).")
@@ -25,8 +25,10 @@ CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-ca
 @click.option("--scheduler", default=None, metavar="ADDRESS|local",
               help="Plan Case 3's 21 perturbed fields as Dask tasks: 'local' starts a LocalCluster, "
                    "an address uses a running scheduler. [default: in this process]")
+@click.option("--force", is_flag=True, help="Replace files in --out that windpath did not write or that were changed since.")
 @click.option("--quiet", is_flag=True, help="No progress bars; print nothing on success.")
-def paper(out: Path, flights: int, seed: int, scheduler: str | None, quiet: bool) -> None:
+@exit_on_signal
+def paper(out: str, flights: int, seed: int, scheduler: str | None, force: bool, quiet: bool) -> None:
     """Run Cases 1-3 of the paper and write DIR/report.json, DIR/report.md and figures."""
     map_fn = map
     if scheduler is not None:
@@ -36,7 +38,7 @@ def paper(out: Path, flights: int, seed: int, scheduler: str | None, quiet: bool
             return map_tasks(fn, items, scheduler=None if scheduler == "local" else scheduler)
 
     records, figures = {}, {}
-    with progress_for(quiet=quiet) as progress, staged_output_dir(out) as stage:
+    with progress_for(quiet=quiet) as progress, output_folder(out, command="paper", force=force) as stage:
         for key, name in CASES:
             with progress.stage(f"{name}: plan, evaluate, fly {flights} flights per planner"):
                 result = run_case(

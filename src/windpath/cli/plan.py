@@ -6,32 +6,38 @@ from pathlib import Path
 
 import click
 
+from ..outdir import exit_on_signal, output_folder
+
 
 @click.command("plan")
 @click.argument("mission_file", metavar="MISSION.toml", type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option(
-    "--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
+    "--out", "out_dir", required=True, type=click.Path(file_okay=False),
     help="Folder for report.json, report.md, mission.plan, mission.waypoints, path.geojson/.kml/.gpx, map.png/.html.",
 )
 @click.option(
     "--smooth/--no-smooth", default=True, show_default=True,
     help="Shortcut the grid path where a straight leg crosses no obstacle and is no slower (fewer waypoints).",
 )
+@click.option("--force", is_flag=True, help="Replace files in --out that windpath did not write or that were changed since.")
 @click.option("--quiet", is_flag=True, help="No progress bars and no summary line.")
-def plan(mission_file: Path, out_dir: Path, smooth: bool, quiet: bool) -> None:
+@exit_on_signal
+def plan(mission_file: Path, out_dir: str, smooth: bool, force: bool, quiet: bool) -> None:
     """Plan MISSION.toml through its forecast wind and write mission files to --out.
 
-    All files are written, or none: a failure leaves the output folder as it was.
+    All files are written, or none: a failure or a signal leaves the output folder as it was.
     """
     from ..mission import load_mission
-    from ..planning import plan_mission, write_plan_outputs
+    from ..outputs.plan_files import write_plan_files
+    from ..planning import plan_mission
     from ..progress import progress_for
 
-    with progress_for(quiet=quiet) as progress:
+    # --out is checked and locked before the plan, and written only when the plan is done
+    with progress_for(quiet=quiet) as progress, output_folder(out_dir, command="plan", force=force) as stage:
         with progress.stage(f"Loading {mission_file.name}"):
             mission = load_mission(mission_file)
         result = plan_mission(mission, smooth=smooth, progress=progress)
-        written = write_plan_outputs(result, mission, out_dir, progress=progress)
+        written = write_plan_files(result, mission, stage, progress=progress)
     if not quiet:
         eff = result.efficiency_pct
         eff_text = f"{eff:+.1f} % vs straight line" if eff == eff else "straight line not flyable"

@@ -7,24 +7,26 @@ from pathlib import Path
 import click
 
 from ..experiments import run_case
-from ..outdir import staged_output_dir
+from ..outdir import exit_on_signal, output_folder
 from ..report import case_markdown, case_to_dict, write_case_figures, write_json
 from .options import scenario_options
 
 
 @click.command("run")
 @scenario_options
-@click.option("--out", type=click.Path(path_type=Path), required=True, help="Folder for the report and figures.")
+@click.option("--out", type=click.Path(file_okay=False), required=True, help="Folder for the report and figures.")
+@click.option("--force", is_flag=True, help="Replace files in --out that windpath did not write or that were changed since.")
 @click.option("--quiet", is_flag=True, help="Print nothing on success.")
-def run(case, out: Path, quiet: bool) -> None:
+@exit_on_signal
+def run(case, out: str, force: bool, quiet: bool) -> None:
     """Run one SCENARIO (paper-case1, paper-case2, paper-case3) and write its report and figures.
 
     Exit status 1 (with the report written) when the policy does not reach the goal.
     """
     scenario, vehicle, objective = case
-    result = run_case(scenario, vehicle, objective)
-    record = case_to_dict(result)
-    with staged_output_dir(out) as stage:
+    with output_folder(out, command="run", force=force) as stage:  # checked and locked before the run
+        result = run_case(scenario, vehicle, objective)
+        record = case_to_dict(result)
         figures = write_case_figures(result, stage, "case")
         write_json({"cases": {"case": record}}, stage / "report.json")
         (stage / "report.md").write_text(f"# windpath run {scenario.name}\n\n" + case_markdown(record, figures), encoding="utf-8")

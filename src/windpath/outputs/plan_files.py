@@ -1,4 +1,8 @@
-"""Every file of a planned mission, written all or nothing (:func:`write_plan_outputs`)."""
+"""Every file of a planned mission, written all or nothing (:func:`write_plan_outputs`).
+
+:func:`write_plan_files` writes them into a folder as it is (a command's stage from
+:func:`windpath.outdir.output_folder`); :func:`write_plan_outputs` stages them itself.
+"""
 
 from __future__ import annotations
 
@@ -17,7 +21,7 @@ from .qgc_wpl import write_qgc_wpl
 from .report import format_value, plan_report, report_markdown
 from .route import Route
 
-__all__ = ["write_plan_outputs", "no_fly_in_metres", "OUTPUT_FILES"]
+__all__ = ["write_plan_outputs", "write_plan_files", "no_fly_in_metres", "OUTPUT_FILES"]
 
 #: every file :func:`write_plan_outputs` writes (the lon/lat ones only when the grid has lon/lat)
 OUTPUT_FILES = (
@@ -46,18 +50,28 @@ def no_fly_in_metres(mission) -> tuple:
 def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
     """Write every output file of ``plan`` into ``out_dir``; returns their paths.
 
-    All files are written into a temporary folder and moved into ``out_dir`` only when every one
-    succeeded; an existing ``out_dir`` is fine (files of the same names are replaced).  Formats
-    that need longitude / latitude are skipped, with the reason in the reports, when the
-    mission's grid has none.
+    All files are written into a stage beside ``out_dir`` and moved in only when every one
+    succeeded (:func:`windpath.outdir.staged_output_dir`); an existing ``out_dir`` is fine (files
+    of the same names are replaced, others kept).  Formats that need longitude / latitude are
+    skipped, with the reason in the reports, when the mission's grid has none.
 
     Raises:
-        DataError: the output folder cannot be created or written.
+        OutputError: the output folder cannot be created or written.
+    """
+    with staged_output_dir(out_dir) as stage:
+        names = write_plan_files(plan, mission, stage, progress=progress)
+    return [Path(out_dir) / name for name in names]
+
+
+def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
+    """Write every output file of ``plan`` straight into the existing ``folder``; returns their names.
+
+    No staging: ``folder`` is meant to be a stage (:func:`windpath.outdir.output_folder`).
     """
     from ..plots.maps import MapLayers, map_html, map_png_bytes
 
     progress = progress or NullProgress()
-    out_dir = Path(out_dir)
+    folder = Path(folder)
     report = plan_report(plan, mission)
     geo = plan.waypoints_lonlat is not None
     skipped = {} if geo else {name: plan.lonlat_note for name in _LONLAT_FILES}
@@ -108,8 +122,7 @@ def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
             "path.gpx": lambda p: write_gpx(route, p),
         })
     with progress.stage(f"Writing {len(files)} files", total=len(files)) as bar:
-        with staged_output_dir(out_dir) as stage:
-            for name in files:
-                writers[name](stage / name)
-                bar.advance()
-    return [out_dir / name for name in files]
+        for name in files:
+            writers[name](folder / name)
+            bar.advance()
+    return list(files)
