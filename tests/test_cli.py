@@ -159,3 +159,97 @@ def test_paper_on_a_local_dask_cluster_gives_the_same_robust_path(run_cli, tmp_p
         reports[name] = json.loads((tmp_path / name / "report.json").read_text())["cases"]["case3"]
     for key in ("robust_path", "visit_counts", "perturbed_paths"):
         assert reports["dask"][key] == reports["serial"][key]
+
+
+# --- output folders: staged, checked first, locked, and never losing a file ---------------------
+
+
+def _snapshot(folder):
+    return {p.name: (None if p.is_dir() else p.read_bytes()) for p in sorted(folder.iterdir())}
+
+
+def test_run_into_its_previous_output_replaces_that_run_and_keeps_the_users_files(run_cli, tmp_path):
+    from windpath.outdir import MANIFEST, read_manifest
+
+    out = tmp_path / "out"
+    assert run_cli("run", "paper-case3", "--out", out, "--quiet")[0] == 0
+    assert (out / "case_visits.png").exists()  # only Case 3 has a robust path
+    assert "robust_path" in json.loads((out / "report.json").read_text())["cases"]["case"]
+    (out / "notes.txt").write_text("mine")
+    code, _, err = run_cli("run", "paper-case1", "--out", out, "--quiet")
+    assert code == 0, err
+    assert not (out / "case_visits.png").exists()  # no stale figure beside the new report
+    assert (out / "notes.txt").read_text() == "mine"
+    assert set(read_manifest(out)) == set(os.listdir(out)) - {"notes.txt", MANIFEST}
+    assert "robust_path" not in json.loads((out / "report.json").read_text())["cases"]["case"]
+
+
+def test_run_never_overwrites_a_report_it_did_not_write_unless_forced(run_cli, tmp_path):
+    (tmp_path / "report.md").write_text("my own report")
+    code, _, err = run_cli("run", "paper-case1", "--out", tmp_path, "--quiet")
+    assert code == 2 and err.count("\n") == 1 and "report.md exists and was not written by windpath" in err
+    assert os.listdir(tmp_path) == ["report.md"] and (tmp_path / "report.md").read_text() == "my own report"
+    code, _, err = run_cli("run", "paper-case1", "--out", tmp_path, "--quiet", "--force")
+    assert code == 0, err
+    assert (tmp_path / "report.md").read_text().startswith("# windpath run paper-case1")
+
+
+def test_report_md_being_a_folder_leaves_every_old_file_untouched(run_cli, tmp_path):
+    out = tmp_path / "out"
+    assert run_cli("run", "paper-case1", "--out", out, "--quiet")[0] == 0
+    (out / "report.md").unlink()
+    (out / "report.md").mkdir()
+    before = _snapshot(out)
+    code, _, err = run_cli("run", "paper-case1", "--out", out, "--quiet", "--gamma", "0.9", "--force")
+    assert code == 2 and err.count("\n") == 1 and "report.md: it is a folder" in err
+    assert _snapshot(out) == before  # report.json and the figures are the old ones
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", "paper-case1", "--out", ""],
+        ["paper", "--flights", "0", "--out", ""],
+        ["export-mdp", "paper-case1", ""],
+    ],
+)
+def test_an_empty_output_path_is_refused_and_nothing_lands_in_the_current_folder(run_cli, tmp_path, monkeypatch, argv):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run_cli(*argv)
+    assert code == 2 and err.count("\n") == 1 and "empty string" in err and "Traceback" not in err
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", "paper-case1", "--out", "{long}"],
+        ["paper", "--flights", "0", "--out", "{long}/results"],
+        ["export-mdp", "paper-case1", "{long}.npz"],
+    ],
+)
+def test_a_300_character_name_is_refused_in_one_line(run_cli, tmp_path, argv):
+    long = str(tmp_path / ("x" * 300))
+    code, _, err = run_cli(*[a.replace("{long}", long) for a in argv])
+    assert code == 2 and err.count("\n") == 1 and "is 30" in err and "at most 255 bytes" in err
+    assert os.listdir(tmp_path) == []
+
+
+def test_a_second_run_into_a_folder_in_use_is_refused(run_cli, tmp_path):
+    from windpath.outdir import output_folder
+
+    out = tmp_path / "out"
+    with output_folder(out, command="paper", signals=False):
+        code, _, err = run_cli("run", "paper-case1", "--out", out, "--quiet")
+        assert code == 2 and err.count("\n") == 1 and f"another windpath run (pid {os.getpid()}, paper)" in err
+        code, _, err = run_cli("export-mdp", "paper-case1", tmp_path / "out.npz")
+        assert code == 0, err  # a file beside it is another target
+    assert sorted(os.listdir(out)) == [".windpath-run.json"]
+
+
+def test_export_mdp_onto_a_folder_is_refused(run_cli, tmp_path):
+    (tmp_path / "m.npz").mkdir()
+    code, _, err = run_cli("export-mdp", "paper-case1", tmp_path / "m.npz")
+    assert code == 2 and err.count("\n") == 1 and "it is a folder" in err
+    assert os.listdir(tmp_path) == ["m.npz"] and os.listdir(tmp_path / "m.npz") == []

@@ -4,6 +4,7 @@ import importlib
 import importlib.util
 import io
 import json
+import os
 import sys
 import types
 
@@ -13,13 +14,17 @@ from mission_standin import standin_mission
 from windpath.errors import DataError
 
 
+LOADED = []  # the mission files the stand-in loader was asked for
+
+
 def _fake_load_mission(path):
     """Reads only what these tests vary; the wind and the rest come from the stand-in mission."""
+    LOADED.append(path)
     text = open(path, encoding="utf-8").read()
     if "broken" in text:
         raise DataError(f"{path}: [wind] needs a 'file'")
     objective = text.split("objective", 1)[1].split('"')[1] if "objective" in text else "paper"
-    return standin_mission(objective=objective)
+    return standin_mission(objective=objective, geographic="projected" not in text)
 
 
 @pytest.fixture
@@ -159,3 +164,48 @@ def test_export_mdp_takes_a_mission_file(tmp_path, capsys):
     assert cli_main(["export-mdp", str(mission_file), str(tmp_path / "x.npz"), "--gamma", "0.9"]) == 2
     assert "set them in the mission file" in capsys.readouterr().err
     assert not (tmp_path / "x.npz").exists()
+
+
+# --- the output folder ------------------------------------------------------------------------
+
+
+def test_replanning_into_the_same_folder_replaces_the_previous_plan_as_a_whole(cli_main, mission_file, tmp_path):
+    from windpath.outdir import MANIFEST
+
+    out = tmp_path / "out"
+    assert cli_main(["plan", str(mission_file), "--out", str(out), "--quiet"]) == 0
+    assert {"mission.plan", "path.kml", "map.html"} <= set(os.listdir(out))
+    (out / "notes.txt").write_text("mine")
+    projected = tmp_path / "projected.toml"
+    projected.write_text('# projected\n[planner]\nobjective = "paper"\n')
+    assert cli_main(["plan", str(projected), "--out", str(out), "--quiet"]) == 0
+    # the lon/lat formats of the first plan are gone: no mission.plan from another plan
+    assert sorted(os.listdir(out)) == sorted([MANIFEST, "notes.txt", "report.json", "report.md", "map.png"])
+    assert json.loads((out / MANIFEST).read_text())["command"] == "plan"
+
+
+@pytest.mark.parametrize("bad_out", ["", "{tmp}/file", "{tmp}/file/out", "{tmp}/" + "n" * 300])
+def test_out_is_checked_before_the_mission_is_loaded(cli_main, mission_file, tmp_path, capsys, monkeypatch, bad_out):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "file").write_text("a file")
+    before = sorted(os.listdir(tmp_path))
+    LOADED.clear()
+    assert cli_main(["plan", str(mission_file), "--out", bad_out.replace("{tmp}", str(tmp_path))]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("windpath: error:") and "Traceback" not in err
+    assert LOADED == []  # refused before any work
+    assert sorted(os.listdir(tmp_path)) == before
+
+
+def test_two_plans_into_one_folder_the_second_is_refused(cli_main, mission_file, tmp_path, capsys):
+    from windpath.outdir import output_folder
+
+    out = tmp_path / "out"
+    LOADED.clear()
+    with output_folder(out, command="plan", signals=False) as stage:
+        (stage / "report.md").write_text("first")
+        assert cli_main(["plan", str(mission_file), "--out", str(out), "--quiet"]) == 2
+        assert LOADED == []
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "another windpath run" in err and "is writing to" in err
+    assert sorted(os.listdir(out)) == [".windpath-run.json", "report.md"]  # only the first run's files

@@ -118,14 +118,14 @@ def _check_names(path: Path, display: str) -> None:
         raise OutputError(f"cannot write {_short(display)}: the path is longer than {PATH_MAX} bytes")
 
 
-def _absolute(out, what: str) -> tuple[Path, str]:
+def _absolute(out, what: str, example: str) -> tuple[Path, str]:
     """(absolute path, the path as given), refusing the empty path and bad names."""
     if out is None:
         raise OutputError(f"no {what} given")
     text = os.fsdecode(os.fspath(out))
     if text == "":
         # Path("") is "." — the current folder — which is never what an empty --out meant
-        raise OutputError(f"the {what} is the empty string; name one, e.g. --out results")
+        raise OutputError(f"the {what} is the empty string; name one, e.g. {example}")
     if "\0" in text:
         raise OutputError(f"the {what} {text!r} holds a NUL character")
     path = Path(os.path.abspath(os.path.expanduser(text)))
@@ -146,7 +146,7 @@ def check_output_folder(out) -> Path:
     is not a folder, a folder that cannot be written, a missing folder whose nearest existing
     ancestor is a file or cannot be written.  Nothing is created.
     """
-    path, display = _absolute(out, "output folder")
+    path, display = _absolute(out, "output folder", "--out results")
     if os.path.islink(path) and not path.exists():
         raise OutputError(f"output folder {display} is a broken symbolic link")
     real = Path(os.path.realpath(path))
@@ -167,7 +167,7 @@ def check_output_folder(out) -> Path:
 
 def check_output_file(path) -> Path:
     """The absolute output file, or an :class:`OutputError` (empty path, a folder, a long name, ...)."""
-    target, display = _absolute(path, "output file")
+    target, display = _absolute(path, "output file", "mdp.npz")
     if target.is_dir():
         raise OutputError(f"cannot write {display}: it is a folder")
     check_output_folder(target.parent)
@@ -570,27 +570,25 @@ class _Run:
     # -- closing ------------------------------------------------------------------------------
 
     def discard(self) -> None:
-        """Remove the stage (it holds only what this run wrote) and, unless published, the
-        folders made for it while they are empty."""
+        """Remove the stage: it holds only what this run wrote."""
         if self.stage is not None:
             shutil.rmtree(self.stage, ignore_errors=True)
             self.stage = None
-        if self.published:
-            return
-        for folder in reversed(self.created):
-            try:
-                os.rmdir(folder)
-            except OSError:
-                break  # something else is in it now: keep it
-        self.created = []
 
     def release(self) -> None:
-        if self.lock_fd is None:
-            return
-        with contextlib.suppress(OSError):
-            os.unlink(self.lock_path)  # still ours: we hold the lock (see _lock)
-        os.close(self.lock_fd)
-        self.lock_fd = None
+        """Drop the lock and, unless published, the folders made for the stage while empty."""
+        if self.lock_fd is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(self.lock_path)  # still ours: we hold the lock (see _lock)
+            os.close(self.lock_fd)
+            self.lock_fd = None
+        if not self.published:
+            for folder in reversed(self.created):
+                try:
+                    os.rmdir(folder)
+                except OSError:
+                    break  # something else is in it now: keep it
+        self.created = []
 
 
 @contextlib.contextmanager

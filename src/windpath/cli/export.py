@@ -58,7 +58,7 @@ def mission_or_scenario(scenario: str, **options):
 
 @click.command("export-mdp")
 @scenario_options(resolve=mission_or_scenario)
-@click.argument("out_npz", type=click.Path(dir_okay=False))
+@click.argument("out_npz", type=click.Path())
 @exit_on_signal
 def export_mdp(case, out_npz: str) -> None:
     """Write the MDP of SCENARIO (a scenario name or a MISSION.toml) to OUT_NPZ and OUT.transitions.npz.

@@ -17,7 +17,7 @@ CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-ca
 
 
 @click.command("paper")
-@click.option("--out", type=click.Path(file_okay=False), default="results", show_default=True,
+@click.option("--out", type=click.Path(), default="results", show_default=True,
               help="Folder for report.json, report.md and the figures.")
 @click.option("--flights", type=click.IntRange(min=0), default=500, show_default=True,
               help="Monte-Carlo flights per planner and case (0: no planner comparison).")

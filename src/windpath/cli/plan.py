@@ -12,7 +12,7 @@ from ..outdir import exit_on_signal, output_folder
 @click.command("plan")
 @click.argument("mission_file", metavar="MISSION.toml", type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option(
-    "--out", "out_dir", required=True, type=click.Path(file_okay=False),
+    "--out", "out_dir", required=True, type=click.Path(),
     help="Folder for report.json, report.md, mission.plan, mission.waypoints, path.geojson/.kml/.gpx, map.png/.html.",
 )
 @click.option(

@@ -14,7 +14,7 @@ from .options import scenario_options
 
 @click.command("run")
 @scenario_options
-@click.option("--out", type=click.Path(file_okay=False), required=True, help="Folder for the report and figures.")
+@click.option("--out", type=click.Path(), required=True, help="Folder for the report and figures.")
 @click.option("--force", is_flag=True, help="Replace files in --out that windpath did not write or that were changed since.")
 @click.option("--quiet", is_flag=True, help="Print nothing on success.")
 @exit_on_signal
