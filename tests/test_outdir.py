@@ -223,6 +223,22 @@ def test_unusable_output_folders_are_refused_in_one_line(tmp_path, make, message
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".")]
 
 
+def test_a_newline_in_a_name_keeps_the_message_on_one_line(tmp_path):
+    (tmp_path / "f").write_text("a file")
+    with pytest.raises(OutputError, match="is not a folder") as info:
+        check_output_folder(tmp_path / "f" / "two\nlines")
+    assert len(str(info.value).splitlines()) == 1 and "two\\nlines" in str(info.value)
+
+
+def test_hidden_folders_that_are_not_stages_are_never_swept(tmp_path):
+    mine = [tmp_path / ".windpath-settings", tmp_path / ".windpath-0123456789abcdef.1.x.stage.bak"]
+    for folder in mine:
+        folder.mkdir()
+        (folder / "f").write_text("mine")
+    write_run(tmp_path / "out", {"a": "a"})
+    assert all((folder / "f").read_text() == "mine" for folder in mine)
+
+
 def test_a_255_byte_name_is_fine(tmp_path):
     assert check_output_folder(tmp_path / ("a" * 255)) == tmp_path / ("a" * 255)
 
@@ -401,6 +417,7 @@ CLI_CHILD = textwrap.dedent(
     """
     import signal, sys, time
     signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     import windpath.outdir as outdir
 
     real = outdir._Run.publish

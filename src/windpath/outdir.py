@@ -56,7 +56,7 @@ import sys
 import tempfile
 import threading
 from pathlib import Path
-from typing import Iterator
+from collections.abc import Iterator
 
 try:
     import fcntl
@@ -91,7 +91,6 @@ SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP"
 
 _PREFIX = ".windpath-"
 _STAGE_RE = re.compile(r"^\.windpath-([0-9a-f]{16})\.(\d+)\.[a-z0-9_]+\.stage$")
-_OLD_STAGE_RE = re.compile(r"^\.windpath-[a-z0-9_]{8}$")  # stages inside --out of earlier versions
 
 
 # ---------------------------------------------------------------------------------------------
@@ -103,7 +102,11 @@ def _os_error(action: str, path, err: OSError) -> OutputError:
 
 
 def _short(text: str, limit: int = 60) -> str:
-    return text if len(text) <= limit else text[: limit - 1] + "…"
+    """``text`` cut in the middle to at most ``limit`` characters."""
+    if len(text) <= limit:
+        return text
+    head = (limit - 1) // 2
+    return text[:head] + "…" + text[len(text) - (limit - 1 - head):]
 
 
 def _check_names(path: Path, display: str) -> None:
@@ -118,19 +121,25 @@ def _check_names(path: Path, display: str) -> None:
         raise OutputError(f"cannot write {_short(display)}: the path is longer than {PATH_MAX} bytes")
 
 
+def _shown(text: str) -> str:
+    """``text`` for a one-line message: control characters (a newline in a name) escaped."""
+    return text if text.isprintable() else text.encode("unicode_escape").decode("ascii")
+
+
 def _absolute(out, what: str, example: str) -> tuple[Path, str]:
-    """(absolute path, the path as given), refusing the empty path and bad names."""
+    """(absolute path, the path as given, for messages), refusing the empty path and bad names."""
     if out is None:
         raise OutputError(f"no {what} given")
     text = os.fsdecode(os.fspath(out))
     if text == "":
         # Path("") is "." — the current folder — which is never what an empty --out meant
         raise OutputError(f"the {what} is the empty string; name one, e.g. {example}")
+    display = _shown(text)
     if "\0" in text:
-        raise OutputError(f"the {what} {text!r} holds a NUL character")
+        raise OutputError(f"the {what} {display!r} holds a NUL character")
     path = Path(os.path.abspath(os.path.expanduser(text)))
-    _check_names(path, text)
-    return path, text
+    _check_names(path, display)
+    return path, display
 
 
 def _nearest_existing(path: Path) -> Path:
@@ -139,13 +148,7 @@ def _nearest_existing(path: Path) -> Path:
     return path
 
 
-def check_output_folder(out) -> Path:
-    """The absolute (symlink-resolved) output folder, or an :class:`OutputError` saying why not.
-
-    Refused: ``None`` or the empty string, a name component over 255 bytes, a path that exists and
-    is not a folder, a folder that cannot be written, a missing folder whose nearest existing
-    ancestor is a file or cannot be written.  Nothing is created.
-    """
+def _check_folder(out) -> tuple[Path, str]:
     path, display = _absolute(out, "output folder", "--out results")
     if os.path.islink(path) and not path.exists():
         raise OutputError(f"output folder {display} is a broken symbolic link")
@@ -156,22 +159,37 @@ def check_output_folder(out) -> Path:
     if real.is_dir():
         if not os.access(real, os.W_OK | os.X_OK):
             raise OutputError(f"cannot write to output folder {display}: permission denied")
-        return real
+        return real, display
     ancestor = _nearest_existing(real.parent)
     if not ancestor.is_dir():
-        raise OutputError(f"cannot create output folder {display}: {ancestor} is not a folder")
+        raise OutputError(f"cannot create output folder {display}: {_shown(str(ancestor))} is not a folder")
     if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise OutputError(f"cannot write to output folder {display}: permission denied in {ancestor}")
-    return real
+        raise OutputError(f"cannot write to output folder {display}: permission denied in {_shown(str(ancestor))}")
+    return real, display
+
+
+def check_output_folder(out) -> Path:
+    """The absolute (symlink-resolved) output folder, or an :class:`OutputError` saying why not.
+
+    Refused: ``None`` or the empty string, a name component over 255 bytes, a path that exists and
+    is not a folder, a folder that cannot be written, a missing folder whose nearest existing
+    ancestor is a file or cannot be written.  Nothing is created.
+    """
+    return _check_folder(out)[0]
+
+
+def _check_file(path) -> tuple[Path, Path, str]:
+    """(the file, its resolved folder, the folder as given for messages)."""
+    target, display = _absolute(path, "output file", "mdp.npz")
+    if target.is_dir():
+        raise OutputError(f"cannot write {display}: it is a folder")
+    folder, _ = _check_folder(target.parent)
+    return target, folder, _shown(str(Path(os.fsdecode(os.fspath(path))).parent))
 
 
 def check_output_file(path) -> Path:
     """The absolute output file, or an :class:`OutputError` (empty path, a folder, a long name, ...)."""
-    target, display = _absolute(path, "output file", "mdp.npz")
-    if target.is_dir():
-        raise OutputError(f"cannot write {display}: it is a folder")
-    check_output_folder(target.parent)
-    return target
+    return _check_file(path)[0]
 
 
 def check_writable_dir(out_dir) -> Path:
@@ -351,7 +369,7 @@ def _lock(path: Path, display: str, command: str) -> int | None:
         os.close(fd)
 
 
-def _sweep(home: Path, key: str, out: Path | None) -> None:
+def _sweep(home: Path, key: str) -> None:
     """Remove the stages of runs that are gone: ours (we hold the lock) and any whose pid is dead."""
     try:
         entries = list(os.scandir(home))
@@ -359,14 +377,9 @@ def _sweep(home: Path, key: str, out: Path | None) -> None:
         return
     for entry in entries:
         match = _STAGE_RE.match(entry.name)
-        if match and entry.is_dir(follow_symlinks=False):
-            if match[1] == key or not _alive(int(match[2])):
-                shutil.rmtree(entry.path, ignore_errors=True)
-    if out is not None and out.is_dir():
-        with contextlib.suppress(OSError):
-            for entry in os.scandir(out):
-                if _OLD_STAGE_RE.match(entry.name) and entry.is_dir(follow_symlinks=False):
-                    shutil.rmtree(entry.path, ignore_errors=True)
+        stale = match is not None and (match[1] == key or not _alive(int(match[2])))
+        if stale and entry.is_dir(follow_symlinks=False):
+            shutil.rmtree(entry.path, ignore_errors=True)
 
 
 def _sha256(path: Path) -> str:
@@ -451,7 +464,7 @@ class _Run:
         key = _key(self.file_name if self.file_name is not None else out.name or "/")
         self.lock_path = home / f"{_PREFIX}{key}.lock"
         self.lock_fd = _lock(self.lock_path, self.display, self.command)
-        _sweep(home, key, None if self.file_name is not None else out)
+        _sweep(home, key)
         try:
             self.stage = Path(tempfile.mkdtemp(prefix=f"{_PREFIX}{key}.{os.getpid()}.", suffix=".stage", dir=home))
             os.chmod(self.stage, 0o777 & ~_umask())  # the folder the stage becomes gets the usual mode
@@ -487,10 +500,16 @@ class _Run:
         return files
 
     def publish(self, guard: _SignalGuard) -> None:
-        files = self._entries()
+        try:
+            files = self._entries()
+        except OSError as err:
+            raise _os_error("read the finished files in", self.stage, err) from None
         if not os.path.lexists(self.out):
             if self.manifest:
-                (self.stage / MANIFEST).write_text(_manifest_text(self.command, {n: [h] for n, h in files.items()}, True))
+                try:
+                    self._stage_manifest(_manifest_text(self.command, {n: [h] for n, h in files.items()}, True))
+                except OSError as err:
+                    raise _os_error("write to output folder", self.display, err) from None
             with guard.held():
                 try:
                     os.rename(self.stage, self.out)
@@ -517,9 +536,12 @@ class _Run:
         def current_hash(name: str) -> str | None:
             """The SHA-256 of ``out/name`` when windpath wrote it and it is unchanged, else None."""
             path = out / name
-            if name not in old or not stat.S_ISREG(os.lstat(path).st_mode):
+            try:
+                if name not in old or not stat.S_ISREG(os.lstat(path).st_mode):
+                    return None
+                digest = _sha256(path)
+            except OSError:  # unreadable or gone: not known to be ours
                 return None
-            digest = _sha256(path)
             return digest if digest in old[name] else None
 
         # every check before the first move: a refused run changes nothing
@@ -562,10 +584,13 @@ class _Run:
                 raise _os_error("move a finished file into", self.display, err) from None
             self.published = True
 
+    def _stage_manifest(self, text: str) -> Path:
+        path = self.stage / MANIFEST
+        path.write_text(text, encoding="utf-8")
+        return path
+
     def _move_manifest(self, text: str) -> None:
-        tmp = self.stage / MANIFEST
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, self.out / MANIFEST)
+        os.replace(self._stage_manifest(text), self.out / MANIFEST)
 
     # -- closing ------------------------------------------------------------------------------
 
@@ -634,8 +659,8 @@ def output_folder(out, *, command: str, force: bool = False, signals: bool = Tru
         OutputError: ``out`` cannot be used, another run holds it, or a file would be lost.
         Interrupted: SIGINT, SIGTERM or SIGHUP arrived (only with ``signals=True``).
     """
-    real = check_output_folder(out)
-    with _staged_run(real, os.fsdecode(os.fspath(out)), command, manifest=True, force=force, signals=signals) as stage:
+    real, display = _check_folder(out)
+    with _staged_run(real, display, command, manifest=True, force=force, signals=signals) as stage:
         yield stage
 
 
@@ -648,9 +673,7 @@ def output_files(path, *, command: str, signals: bool = True) -> Iterator[Path]:
     (:func:`check_output_file`) and locked on entry; no manifest is written and no other file in
     the folder is touched.  Failures and signals as for :func:`output_folder`.
     """
-    target = check_output_file(path)
-    folder = Path(os.path.realpath(target.parent))
-    display = str(Path(os.fsdecode(os.fspath(path))).parent)
+    target, folder, display = _check_file(path)
     with _staged_run(
         folder, display, command, manifest=False, force=True, signals=signals, file_name=target.name
     ) as stage:
@@ -665,8 +688,8 @@ def staged_output_dir(out_dir) -> Iterator[Path]:
     others kept, no manifest is written); no signal handlers are installed.  Staged, locked and
     checked as :func:`output_folder`; a failure leaves ``out_dir`` as it was.
     """
-    real = check_output_folder(out_dir)
-    with _staged_run(real, os.fsdecode(os.fspath(out_dir)), "library", manifest=False, force=True, signals=False) as stage:
+    real, display = _check_folder(out_dir)
+    with _staged_run(real, display, "library", manifest=False, force=True, signals=False) as stage:
         yield stage
 
 
