@@ -1,5 +1,6 @@
 """Output folders that never lose data: staging, publication, the run manifest, locks, signals."""
 
+import contextlib
 import hashlib
 import json
 import os
@@ -94,6 +95,21 @@ def test_a_failed_run_removes_only_the_empty_folders_it_made(tmp_path):
             (tmp_path / "a" / "saved meanwhile.txt").write_text("mine")
             raise RuntimeError
     assert os.listdir(tmp_path / "a") == ["saved meanwhile.txt"]  # its folder is kept
+
+
+@pytest.mark.parametrize("fail", [False, True])
+def test_a_file_saved_into_the_new_folder_during_the_run_survives(tmp_path, fail):
+    out = tmp_path / "out"
+    with pytest.raises(RuntimeError) if fail else contextlib.nullcontext():
+        with output_folder(out, command="test", signals=False) as stage:
+            (stage / "report.md").write_text("new")
+            out.mkdir()  # the user makes the folder and saves a file there meanwhile
+            (out / "saved.txt").write_text("mine")
+            if fail:
+                raise RuntimeError("a writer failed")
+    assert (out / "saved.txt").read_text() == "mine"
+    assert sorted(os.listdir(out)) == (["saved.txt"] if fail else sorted([MANIFEST, "report.md", "saved.txt"]))
+    assert hidden_leftovers(tmp_path) == []
 
 
 def test_a_new_run_replaces_the_previous_run_as_a_whole_and_keeps_the_users_files(tmp_path):
