@@ -639,6 +639,7 @@ def _staged_run(out: Path, display: str, command: str, *, signals: bool, **optio
             raise
         finally:
             guard.hold()
+            run.discard()  # again, in case a signal came before the clean-up above began
             run.release()
         if guard.pending is not None:  # came during the clean-up of a run that was published
             raise Interrupted(guard.pending, display)
