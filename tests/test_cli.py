@@ -5,7 +5,7 @@ import warnings
 import numpy as np
 import pytest
 
-from windpath.export import read_mdp_npz
+from windpath.outputs.mdp_export import read_mdp_npz
 
 
 def test_paper_writes_report_and_figures_for_all_three_cases(run_cli, tmp_path):
@@ -35,7 +35,7 @@ def test_paper_writes_report_and_figures_for_all_three_cases(run_cli, tmp_path):
 
 
 def test_case2_goes_around_the_reversed_wind(run_cli, tmp_path):
-    from windpath.scenarios import REVERSED_RADIUS_CELLS
+    from windpath.wind.scenarios import REVERSED_RADIUS_CELLS
 
     code, _, err = run_cli("run", "paper-case2", "--out", tmp_path)
     assert code == 0, err
@@ -169,7 +169,7 @@ def _snapshot(folder):
 
 
 def test_run_into_its_previous_output_replaces_that_run_and_keeps_the_users_files(run_cli, tmp_path):
-    from windpath.outdir import MANIFEST, read_manifest
+    from windpath.outputs.outdir import MANIFEST, read_manifest
 
     out = tmp_path / "out"
     assert run_cli("run", "paper-case3", "--out", out, "--quiet")[0] == 0
@@ -237,7 +237,7 @@ def test_a_300_character_name_is_refused_in_one_line(run_cli, tmp_path, argv):
 
 
 def test_a_second_run_into_a_folder_in_use_is_refused(run_cli, tmp_path):
-    from windpath.outdir import output_folder
+    from windpath.outputs.outdir import output_folder
 
     out = tmp_path / "out"
     with output_folder(out, command="paper", signals=False):

@@ -9,8 +9,8 @@ import sys
 import types
 
 import pytest
-
 from mission_standin import standin_mission
+
 from windpath.errors import DataError
 
 
@@ -30,12 +30,12 @@ def _fake_load_mission(path):
 @pytest.fixture
 def cli_main(monkeypatch):
     """``windpath.cli.main.main`` with the mission loader replaced by the stand-in."""
-    if importlib.util.find_spec("windpath.mission") is None:
-        loader = types.ModuleType("windpath.mission")
+    if importlib.util.find_spec("windpath.inputs.mission") is None:
+        loader = types.ModuleType("windpath.inputs.mission")
         loader.load_mission = _fake_load_mission
-        monkeypatch.setitem(sys.modules, "windpath.mission", loader)
+        monkeypatch.setitem(sys.modules, "windpath.inputs.mission", loader)
     else:
-        monkeypatch.setattr(importlib.import_module("windpath.mission"), "load_mission", _fake_load_mission)
+        monkeypatch.setattr(importlib.import_module("windpath.inputs.mission"), "load_mission", _fake_load_mission)
     return importlib.import_module("windpath.cli.main").main
 
 
@@ -147,8 +147,8 @@ def test_export_mdp_takes_a_mission_file(tmp_path, capsys):
     import numpy as np
 
     from windpath.cli.main import main as cli_main
-    from windpath.export import read_mdp_npz
-    from windpath.mission import load_mission
+    from windpath.inputs.mission import load_mission
+    from windpath.outputs.mdp_export import read_mdp_npz
 
     mission_file = Path(__file__).resolve().parent.parent / "examples" / "seq_aircraft.toml"
     out = tmp_path / "seq.npz"
@@ -170,7 +170,7 @@ def test_export_mdp_takes_a_mission_file(tmp_path, capsys):
 
 
 def test_replanning_into_the_same_folder_replaces_the_previous_plan_as_a_whole(cli_main, mission_file, tmp_path):
-    from windpath.outdir import MANIFEST
+    from windpath.outputs.outdir import MANIFEST
 
     out = tmp_path / "out"
     assert cli_main(["plan", str(mission_file), "--out", str(out), "--quiet"]) == 0
@@ -198,7 +198,7 @@ def test_out_is_checked_before_the_mission_is_loaded(cli_main, mission_file, tmp
 
 
 def test_two_plans_into_one_folder_the_second_is_refused(cli_main, mission_file, tmp_path, capsys):
-    from windpath.outdir import output_folder
+    from windpath.outputs.outdir import output_folder
 
     out = tmp_path / "out"
     LOADED.clear()

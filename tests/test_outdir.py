@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
-import windpath.outdir as outdir
+import windpath.outputs.outdir as outdir
 from windpath.errors import OutputError
-from windpath.outdir import (
+from windpath.outputs.outdir import (
     MANIFEST,
     Interrupted,
     check_output_file,
@@ -297,7 +297,7 @@ CHILD = textwrap.dedent(
         signal.signal(getattr(signal, name), signal.SIG_DFL)
     if "--nohup" in sys.argv:
         signal.signal(signal.SIGHUP, signal.SIG_IGN)
-    from windpath.outdir import exit_on_signal, output_folder
+    from windpath.outputs.outdir import exit_on_signal, output_folder
 
     @exit_on_signal
     def main(out):
@@ -433,7 +433,7 @@ CLI_CHILD = textwrap.dedent(
     import signal, sys, time
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    import windpath.outdir as outdir
+    import windpath.outputs.outdir as outdir
 
     real = outdir._Run.publish
 

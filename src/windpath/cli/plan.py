@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from ..outdir import exit_on_signal, output_folder
+from windpath.outputs.outdir import exit_on_signal, output_folder
 
 
 @click.command("plan")
@@ -27,10 +27,10 @@ def plan(mission_file: Path, out_dir: str, smooth: bool, force: bool, quiet: boo
 
     All files are written, or none: a failure or a signal leaves the output folder as it was.
     """
-    from ..mission import load_mission
-    from ..outputs.plan_files import write_plan_files
-    from ..planning import plan_mission
-    from ..progress import progress_for
+    from windpath.inputs.mission import load_mission
+    from windpath.outputs.plan_files import write_plan_files
+    from windpath.progress import progress_for
+    from windpath.workflows.mission_plan import plan_mission
 
     # --out is checked and locked before the plan, and written only when the plan is done
     with progress_for(quiet=quiet) as progress, output_folder(out_dir, command="plan", force=force) as stage:

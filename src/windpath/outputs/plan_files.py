@@ -1,7 +1,7 @@
 """Every file of a planned mission, written all or nothing (:func:`write_plan_outputs`).
 
 :func:`write_plan_files` writes them into a folder as it is (a command's stage from
-:func:`windpath.outdir.output_folder`); :func:`write_plan_outputs` stages them itself.
+:func:`windpath.outputs.outdir.output_folder`); :func:`write_plan_outputs` stages them itself.
 """
 
 from __future__ import annotations
@@ -11,15 +11,20 @@ from pathlib import Path
 
 import numpy as np
 
-from ..progress import NullProgress
-from ..outdir import staged_output_dir, write_bytes_atomic, write_text_atomic
-from .geojson import write_geojson
-from .gpx import write_gpx
-from .kml import write_kml
-from .qgc_plan import write_qgc_plan
-from .qgc_wpl import write_qgc_wpl
-from .report import format_value, plan_report, report_markdown
-from .route import Route
+from windpath.outputs.figures.maps import MapLayers, map_html, map_png_bytes
+from windpath.outputs.geojson import write_geojson
+from windpath.outputs.gpx import write_gpx
+from windpath.outputs.kml import write_kml
+from windpath.outputs.outdir import (
+    staged_output_dir,
+    write_bytes_atomic,
+    write_text_atomic,
+)
+from windpath.outputs.qgc_plan import write_qgc_plan
+from windpath.outputs.qgc_wpl import write_qgc_wpl
+from windpath.outputs.report import format_value, plan_report, report_markdown
+from windpath.outputs.route import Route
+from windpath.progress import NullProgress
 
 __all__ = ["write_plan_outputs", "write_plan_files", "no_fly_in_metres", "OUTPUT_FILES"]
 
@@ -51,9 +56,9 @@ def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
     """Write every output file of ``plan`` into ``out_dir``; returns their paths.
 
     All files are written into a stage beside ``out_dir`` and moved in only when every one
-    succeeded (:func:`windpath.outdir.staged_output_dir`); an existing ``out_dir`` is fine (files
-    of the same names are replaced, others kept).  Formats that need longitude / latitude are
-    skipped, with the reason in the reports, when the mission's grid has none.
+    succeeded (:func:`windpath.outputs.outdir.staged_output_dir`); an existing ``out_dir`` is
+    fine (files of the same names are replaced, others kept).  Formats that need longitude /
+    latitude are skipped, with the reason in the reports, when the mission's grid has none.
 
     Raises:
         OutputError: the output folder cannot be created or written.
@@ -66,10 +71,8 @@ def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
 def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
     """Write every output file of ``plan`` straight into the existing ``folder``; returns their names.
 
-    No staging: ``folder`` is meant to be a stage (:func:`windpath.outdir.output_folder`).
+    No staging: ``folder`` is meant to be a stage (:func:`windpath.outputs.outdir.output_folder`).
     """
-    from ..plots.maps import MapLayers, map_html, map_png_bytes
-
     progress = progress or NullProgress()
     folder = Path(folder)
     report = plan_report(plan, mission)
