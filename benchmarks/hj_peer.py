@@ -42,11 +42,11 @@ import time
 
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
 
-import hj_reachability as hj  # noqa: E402
-import jax  # noqa: E402
-import jax.numpy as jnp  # noqa: E402
-import numpy as np  # noqa: E402
-from hj_reachability.finite_differences import upwind_first  # noqa: E402
+import hj_reachability as hj
+import jax
+import jax.numpy as jnp
+import numpy as np
+from hj_reachability.finite_differences import upwind_first
 
 
 class ShearPlatform(hj.ControlAndDisturbanceAffineDynamics):
@@ -120,7 +120,7 @@ class Peer:
         )
         max_speed = airspeed_mps + abs(shear_per_s) * float(np.max(domain_m))
         self.dt_s = dt_cells * spacing / max_speed
-        self.max_steps = int(math.ceil(2.0 * self.horizon_s / self.dt_s))
+        self.max_steps = math.ceil(2.0 * self.horizon_s / self.dt_s)
         self._fly = jax.jit(self._fly_impl)
 
     def _fly_impl(self, grad_t, x0):

@@ -47,7 +47,12 @@ import numpy as np
 import pyproj
 import xarray as xr
 
-from windpath.validation.zermelo import planner_paths, shear_polyline_time_s, shear_wind, zermelo_shear
+from windpath.validation.zermelo import (
+    planner_paths,
+    shear_polyline_time_s,
+    shear_wind,
+    zermelo_shear,
+)
 from windpath.vehicle import Vehicle
 
 HERE = Path(__file__).resolve().parent
@@ -135,7 +140,7 @@ def run_windpath_plan(n: int, work: Path, optimum_s: float, repeats: int = 1) ->
     for k in range(repeats + 1):
         shutil.rmtree(out, ignore_errors=True)
         t0 = time.perf_counter()
-        done = subprocess.run(cmd, capture_output=True, text=True)
+        done = subprocess.run(cmd, check=False, capture_output=True, text=True)
         elapsed = time.perf_counter() - t0
         if done.returncode != 0:
             raise RuntimeError(f"windpath plan failed ({done.returncode}): {done.stderr.strip()}")
@@ -155,6 +160,8 @@ def run_windpath_plan(n: int, work: Path, optimum_s: float, repeats: int = 1) ->
         "waypoints": len(points),
         "own_estimate_s": report.get("path_time_s"),
         "files": len(report.get("files", [])),
+        "build_s": report.get("build_s"),
+        "solve_s": report.get("solve_s"),
     }
 
 
@@ -174,7 +181,7 @@ def run_hj(n: int, optimum_s: float, python: str, horizon_s: float, n_times: int
            "--n-times", str(n_times), "--shear", repr(SHEAR_PER_S), "--airspeed", repr(AIRSPEED_MPS),
            "--domain-m", repr(SIDE_M), repr(SIDE_M), "--start-m", *map(repr, START_M),
            "--goal-m", *map(repr, GOAL_M)]
-    done = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    done = subprocess.run(cmd, check=False, capture_output=True, text=True, env=env)
     if done.returncode != 0:
         raise RuntimeError(f"the hj_reachability peer failed ({done.returncode}): {done.stderr.strip()[-2000:]}")
     result = json.loads(done.stdout.strip().splitlines()[-1])
@@ -200,8 +207,8 @@ def run_library(n: int, optimum_s: float) -> dict:
     h = cell_size_m(n)
     wind = shear_wind((n, n), h, SHEAR_PER_S)
     vehicle = Vehicle(airspeed_mps=AIRSPEED_MPS)
-    start_cell = (int(round(START_M[1] / h)), int(round(START_M[0] / h)))
-    goal_cell = (int(round(GOAL_M[1] / h)), int(round(GOAL_M[0] / h)))
+    start_cell = (round(START_M[1] / h), round(START_M[0] / h))
+    goal_cell = (round(GOAL_M[1] / h), round(GOAL_M[0] / h))
     planner_paths(wind, vehicle, start_cell, goal_cell)  # load the compiled kernels
     t0 = time.perf_counter()
     relaxed, _, _ = planner_paths(wind, vehicle, start_cell, goal_cell)
@@ -262,7 +269,11 @@ def markdown(rows: list[dict], optimum_s: float) -> str:
                     f"- {n}²: windpath plan's route starts {plan['start_gap_m']:.0f} m from the start and ends "
                     f"{plan['goal_gap_m']:.0f} m from the goal (at the goal's cell centre, not the goal)."
                 )
-            lines.append(f"- {n}²: windpath plan's own estimate of its route time: {plan['own_estimate_s']:.1f} s.")
+            lines.append(
+                f"- {n}²: windpath plan's own estimate of its route time: {plan['own_estimate_s']:.1f} s; "
+                f"inside the process, MDP build {plan['build_s']:.3g} s and solve {plan['solve_s']:.3g} s "
+                f"({plan['files']} files written)."
+            )
         if peer:
             lines.append(
                 f"- {n}²: hj_reachability compiled in {peer['cold_s']:.3g} s (first run); horizon "
