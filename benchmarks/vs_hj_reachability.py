@@ -47,13 +47,9 @@ import numpy as np
 import pyproj
 import xarray as xr
 
-from windpath.validation.zermelo import (
-    planner_paths,
-    shear_polyline_time_s,
-    shear_wind,
-    zermelo_shear,
-)
-from windpath.vehicle import Vehicle
+from windpath.evaluation.zermelo import shear_polyline_time_s, shear_wind, zermelo_shear
+from windpath.vehicle.model import Vehicle
+from windpath.workflows.validate import planner_route
 
 HERE = Path(__file__).resolve().parent
 
@@ -203,20 +199,18 @@ def run_hj(n: int, optimum_s: float, python: str, horizon_s: float, n_times: int
 
 
 def run_library(n: int, optimum_s: float) -> dict:
-    """windpath's time planner in the library: grid path, shortcut, relaxation (warm)."""
+    """windpath's plan step in the library, as ``validate`` runs it (warm, no files)."""
     h = cell_size_m(n)
     wind = shear_wind((n, n), h, SHEAR_PER_S)
     vehicle = Vehicle(airspeed_mps=AIRSPEED_MPS)
-    start_cell = (round(START_M[1] / h), round(START_M[0] / h))
-    goal_cell = (round(GOAL_M[1] / h), round(GOAL_M[0] / h))
-    planner_paths(wind, vehicle, start_cell, goal_cell)  # load the compiled kernels
+    planner_route(wind, vehicle, START_M, GOAL_M)  # load the compiled kernels
     t0 = time.perf_counter()
-    relaxed, _, _ = planner_paths(wind, vehicle, start_cell, goal_cell)
+    relaxed = planner_route(wind, vehicle, START_M, GOAL_M).route_m
     elapsed = time.perf_counter() - t0
     route_s = shear_polyline_time_s(relaxed, SHEAR_PER_S, AIRSPEED_MPS)
     return {
         "grid": n,
-        "method": "windpath library (time MDP + shortcut + relax, in process)",
+        "method": "windpath library (the plan step, in process)",
         "seconds": elapsed,
         "route_s": route_s,
         "error_pct": (route_s / optimum_s - 1.0) * 100.0,
