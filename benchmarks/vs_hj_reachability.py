@@ -20,10 +20,9 @@ track held, ds / ground speed integrated), so no method is judged by its own gri
   1.1 x the straight line's time, an upper bound of the optimum known before solving (the ocean
   planner's mission time-out).  It runs in ``--hj-python`` (default: this interpreter when it
   can import hj_reachability, else $WINDPATH_HJ_PYTHON).
-* windpath in the library (``--library``, for reference): the time planner's path, shortcut
-  and relaxed (:func:`~windpath.validation.zermelo.planner_paths`, what ``windpath validate``
-  flies), timed in the process after a warm-up run, the wind field built in memory.  Off by
-  default: the relaxation takes minutes (about 90 s at 61^2 on a busy 2-core machine).
+* windpath in the library (``--library``, for reference): the one plan step as ``windpath
+  validate`` runs it (:func:`~windpath.workflows.validate.planner_route`), timed in the process
+  after a warm-up run, the wind field built in memory and no files written.
 
     python benchmarks/vs_hj_reachability.py                 # 121 and 241
     python benchmarks/vs_hj_reachability.py --sizes 61 121
@@ -156,8 +155,9 @@ def run_windpath_plan(n: int, work: Path, optimum_s: float, repeats: int = 1) ->
         "waypoints": len(points),
         "own_estimate_s": report.get("path_time_s"),
         "files": len(report.get("files", [])),
-        "build_s": report.get("build_s"),
-        "solve_s": report.get("solve_s"),
+        "build_s": report["timings_s"]["build"],
+        "solve_s": report["timings_s"]["solve"],
+        "solver": report["solver"]["method"],
     }
 
 
@@ -265,7 +265,7 @@ def markdown(rows: list[dict], optimum_s: float) -> str:
                 )
             lines.append(
                 f"- {n}²: windpath plan's own estimate of its route time: {plan['own_estimate_s']:.1f} s; "
-                f"inside the process, MDP build {plan['build_s']:.3g} s and solve {plan['solve_s']:.3g} s "
+                f"inside the process, MDP build {plan['build_s']:.3g} s and solve {plan['solve_s']:.3g} s ({plan['solver']}) "
                 f"({plan['files']} files written)."
             )
         if peer:
@@ -284,7 +284,7 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--hj-python", default=None, help="interpreter with hj_reachability (default: see above)")
     ap.add_argument("--hj-times", type=int, default=199, help="time intervals the peer keeps the value at")
     ap.add_argument("--library", action="store_true",
-                    help="add the in-library windpath row (slow: its relaxation takes minutes even at 61^2)")
+                    help="add the in-library windpath row (the plan step without process start-up or files)")
     ap.add_argument("--no-hj", action="store_true", help="skip hj_reachability")
     args = ap.parse_args(argv)
     for n in args.sizes:

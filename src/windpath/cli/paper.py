@@ -16,6 +16,7 @@ from windpath.outputs.paper_report import (
 )
 from windpath.progress import progress_for
 from windpath.wind.scenarios import get_scenario
+from windpath.workflows.distributed import map_tasks
 from windpath.workflows.paper import run_case, sensitivity
 
 CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-case3"))
@@ -37,7 +38,6 @@ def paper(out: str, flights: int, seed: int, scheduler: str | None, force: bool,
     """Run Cases 1-3 of the paper and write DIR/report.json, DIR/report.md and figures."""
     map_fn = map
     if scheduler is not None:
-        from windpath.workflows.distributed import map_tasks
 
         def map_fn(fn, items):
             return map_tasks(fn, items, scheduler=None if scheduler == "local" else scheduler)
