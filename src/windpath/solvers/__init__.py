@@ -1,6 +1,8 @@
 """Solvers for :class:`~windpath.mdp.GridMDP`: plain functions returning a :class:`Solution`.
 
-:func:`solve` picks one by name; every method reaches the same fixed point to the tolerance.
+:func:`solve` runs the method :func:`choose_method` picks for the MDP, or one by name; every
+method reaches the same fixed point and stops by the same rule (a full Bellman sweep that changes
+no value by more than ``tolerance``).
 
 * ``"value_iteration"`` — synchronous (Jacobi) sweeps, Eq. 15; any backend (numba, numpy, jax).
 * ``"gauss_seidel"`` — in-place sweeps in four alternating orders, shortest-path start.
@@ -13,15 +15,22 @@ import inspect
 
 from ..errors import InvalidParameterError
 from ..mdp import GridMDP
+from .choice import BACKEND_CHOICES, METHOD_CHOICES, SolverChoice, choose_method
 from .gauss_seidel import gauss_seidel
 from .policy_iteration import policy_iteration
 from .result import Solution
 from .shortest_path import shortest_path_costs, shortest_path_values
+from .threads import choose_threads
 from .value_iteration import value_iteration
 
 __all__ = [
+    "BACKEND_CHOICES",
     "METHODS",
+    "METHOD_CHOICES",
     "Solution",
+    "SolverChoice",
+    "choose_method",
+    "choose_threads",
     "gauss_seidel",
     "policy_iteration",
     "shortest_path_costs",
@@ -37,18 +46,45 @@ METHODS = {
 }
 
 
-def solve(mdp: GridMDP, method: str = "value_iteration", **kwargs) -> Solution:
-    """Solve ``mdp`` with the algorithm called ``method``; ``kwargs`` go to that solver.
+def resolve_choice(mdp: GridMDP, method: str = "auto", backend: str = "auto", **kwargs) -> SolverChoice:
+    """The :class:`SolverChoice` that ``solve(mdp, method, backend, **kwargs)`` runs.
 
-    Common keywords: ``tolerance``, ``max_iter``, ``initial``; ``backend`` (value iteration);
-    ``start`` (gauss_seidel, policy_iteration); ``evaluation_sweeps`` (policy_iteration).
+    "auto" method: :func:`choose_method`, its keywords under the caller's.  An explicit method
+    keeps the solver's own defaults; ``backend`` must then be "auto"/"numba" unless the method is
+    value iteration.  Unknown names, and keywords the solver does not take, are refused.
     """
+    if method not in METHOD_CHOICES:
+        raise InvalidParameterError(f"unknown solver method {method!r}; choose one of: {', '.join(METHOD_CHOICES)}")
+    if backend not in BACKEND_CHOICES:
+        raise InvalidParameterError(f"backend must be one of {', '.join(BACKEND_CHOICES)}; got {backend!r}")
+    if method == "auto":
+        chosen = choose_method(mdp, backend, kwargs.get("threads"))
+        merged = {**chosen.kwargs, **kwargs}
+        choice = SolverChoice(chosen.method, chosen.backend, merged, chosen.reason)
+    else:
+        resolved = "numba" if backend == "auto" else backend
+        if method == "value_iteration":
+            kwargs = {"backend": resolved, **kwargs}
+        elif resolved != "numba":
+            raise InvalidParameterError(
+                f"method {method!r} runs on the numba backend only; backend {backend!r} runs value_iteration"
+            )
+        choice = SolverChoice(method, resolved, kwargs, f"method {method!r} asked for")
     try:
-        solver = METHODS[method]
-    except KeyError:
-        raise InvalidParameterError(f"unknown solver method {method!r}; choose one of: {', '.join(METHODS)}") from None
-    try:
-        inspect.signature(solver).bind(mdp, **kwargs)
+        inspect.signature(METHODS[choice.method]).bind(mdp, **choice.kwargs)
     except TypeError as err:
-        raise InvalidParameterError(f"solver {method!r}: {err}") from None
-    return solver(mdp, **kwargs)
+        raise InvalidParameterError(f"solver {choice.method!r}: {err}") from None
+    return choice
+
+
+def solve(mdp: GridMDP, method: str = "auto", backend: str = "auto", **kwargs) -> Solution:
+    """Solve ``mdp``: by the method :func:`choose_method` picks ("auto"), or the one named.
+
+    ``method``: "auto", "value_iteration", "gauss_seidel", "policy_iteration"; ``backend``:
+    "auto", "numba", "numpy", "jax" (other than numba: value iteration only).  ``kwargs`` go to
+    the solver: ``tolerance`` (stop after the first full sweep that changes no value by more),
+    ``max_iter``, ``initial``, ``threads``; ``start`` (gauss_seidel, policy_iteration);
+    ``evaluation_sweeps`` (policy_iteration).  The :class:`Solution` names what ran.
+    """
+    choice = resolve_choice(mdp, method, backend, **kwargs)
+    return METHODS[choice.method](mdp, **choice.kwargs)

@@ -19,7 +19,8 @@ from ..mdp import GridMDP
 from .kernels import gauss_seidel_sweep, load_kernels
 from . import shortest_path
 from .result import Solution, greedy_solution
-from .start import padded_values, start_values
+from .start import padded_values, resolve_start, start_values
+from .threads import check_threads, numba_threads
 from .value_iteration import check_stopping
 
 __all__ = ["gauss_seidel", "SWEEP_ORDERS"]
@@ -35,16 +36,26 @@ def gauss_seidel(
     max_iter: int = 10_000,
     initial: np.ndarray | None = None,
     start: str = "auto",
+    threads: int | None = None,
 ) -> Solution:
     """Solve ``mdp`` by in-place sweeps in alternating orders.
 
     Stops after the first sweep whose largest value change is ≤ ``tolerance`` (or after
-    ``max_iter`` sweeps).  ``start`` ("auto", "zero", "shortest_path") picks the start values
-    when ``initial`` is not given.  The policy is greedy with respect to the values returned.
+    ``max_iter`` sweeps).  ``start`` ("auto", "zero", "fail", "shortest_path") picks the start
+    values when ``initial`` is not given.  The policy is greedy with respect to the values
+    returned.  The sweeps are sequential; ``threads`` (None: the free cores, see
+    :mod:`~windpath.solvers.threads`) runs the parallel start and final greedy step.
     """
     check_stopping(tolerance, max_iter)
+    threads = check_threads(threads)
+    start_name = resolve_start(mdp, initial, start)
     load_kernels()  # compile (or load from the cache) outside the solver's timing
     shortest_path.load_kernels()
+    with numba_threads(threads):
+        return _gauss_seidel(mdp, tolerance, max_iter, initial, start, threads, start_name)
+
+
+def _gauss_seidel(mdp, tolerance, max_iter, initial, start, threads, start_name) -> Solution:
     started = time.perf_counter()
     vpad = padded_values(mdp, start_values(mdp, initial, start))
     fixed = mdp.terminal_mask()
@@ -62,5 +73,5 @@ def gauss_seidel(
             break
     return greedy_solution(
         mdp, rewards, vpad, policy, iterations=iterations, residual=residual, tolerance=tolerance,
-        started=started, method="gauss_seidel",
+        started=started, method="gauss_seidel", threads=threads, start=start_name,
     )

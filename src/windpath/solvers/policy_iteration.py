@@ -21,7 +21,8 @@ from .gauss_seidel import SWEEP_ORDERS
 from .kernels import bellman_sweep, gauss_seidel_sweep, load_kernels, policy_stencil
 from . import shortest_path
 from .result import Solution, greedy_solution
-from .start import padded_values, start_values
+from .start import padded_values, resolve_start, start_values
+from .threads import check_threads, numba_threads
 from .value_iteration import check_stopping
 
 __all__ = ["policy_iteration"]
@@ -36,6 +37,7 @@ def policy_iteration(
     start: str = "auto",
     evaluation_sweeps: int = 8,
     improvement: str = "gauss_seidel",
+    threads: int | None = None,
 ) -> Solution:
     """Solve ``mdp`` by modified policy iteration.
 
@@ -46,14 +48,27 @@ def policy_iteration(
         evaluation_sweeps: in-place evaluation sweeps of each greedy policy (0 = no evaluation).
         improvement: "gauss_seidel" (in place, alternating orders; default) or "jacobi"
             (synchronous, multi-threaded) improvement sweeps.
+        threads: threads of the parallel kernels (None: the free cores, see
+            :mod:`~windpath.solvers.threads`); the in-place sweeps are sequential.
     """
     check_stopping(tolerance, max_iter)
     if int(evaluation_sweeps) != evaluation_sweeps or evaluation_sweeps < 0:
         raise InvalidParameterError(f"evaluation_sweeps must be a non-negative integer, got {evaluation_sweeps}")
     if improvement not in ("gauss_seidel", "jacobi"):
         raise InvalidParameterError(f"improvement must be 'gauss_seidel' or 'jacobi', got {improvement!r}")
+    threads = check_threads(threads)
+    start_name = resolve_start(mdp, initial, start)
     load_kernels()  # compile (or load from the cache) outside the solver's timing
     shortest_path.load_kernels()
+    with numba_threads(threads):
+        return _policy_iteration(
+            mdp, tolerance, max_iter, initial, start, int(evaluation_sweeps), improvement, threads, start_name
+        )
+
+
+def _policy_iteration(
+    mdp, tolerance, max_iter, initial, start, evaluation_sweeps, improvement, threads, start_name
+) -> Solution:
     started = time.perf_counter()
     vpad = padded_values(mdp, start_values(mdp, initial, start))
     vpad_next = vpad.copy()
@@ -84,7 +99,7 @@ def policy_iteration(
             break
         if improvement == "jacobi":
             policy_stencil(mdp.transitions, rewards, policy, p_policy, r_policy)
-        for i in range(int(evaluation_sweeps)):
+        for i in range(evaluation_sweeps):
             # start each evaluation where the improvement sweep left off in the cycle of orders
             row_step, col_step = SWEEP_ORDERS[(iterations + i) % len(SWEEP_ORDERS)]
             n_eval += 1
@@ -95,5 +110,5 @@ def policy_iteration(
                 break
     return greedy_solution(
         mdp, rewards, vpad, policy, iterations=iterations, residual=residual, tolerance=tolerance,
-        started=started, method="policy_iteration", evaluation_sweeps=n_eval,
+        started=started, method="policy_iteration", evaluation_sweeps=n_eval, threads=threads, start=start_name,
     )

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .kernels import bellman_sweep
+
 __all__ = ["Solution", "greedy_solution"]
 
 
@@ -27,6 +29,9 @@ class Solution:
         evaluation_sweeps: policy-evaluation sweeps (one action per cell, ≈ 1/A of a full sweep's
             reads) done besides the full sweeps — modified policy iteration only.
         backend: the array backend that ran the sweeps ("numba", "numpy", "jax").
+        threads: threads the parallel numba kernels ran on (1 for the numpy backend; for JAX,
+            the count numba had, JAX managing its own).  The in-place sweeps are sequential.
+        start: the start values: "zero", "fail", "shortest_path" or "initial" (given).
     """
 
     values: np.ndarray
@@ -39,18 +44,19 @@ class Solution:
     method: str = "value_iteration"
     evaluation_sweeps: int = 0
     backend: str = "numba"
+    threads: int = 1
+    start: str = "zero"
 
 
 def greedy_solution(
     mdp, rewards: np.ndarray, vpad: np.ndarray, policy: np.ndarray, *, iterations: int, residual: float,
-    tolerance: float, started: float, method: str, evaluation_sweeps: int = 0,
+    tolerance: float, started: float, method: str, evaluation_sweeps: int = 0, threads: int = 1,
+    start: str = "zero",
 ) -> Solution:
     """The :class:`Solution` of padded values ``vpad``, its ``policy`` made greedy for them (Eq. 16).
 
     ``started`` is the ``time.perf_counter()`` reading when the solve began.
     """
-    from .kernels import bellman_sweep
-
     bellman_sweep(
         mdp.transitions, rewards, vpad, mdp.discount, mdp.terminal_mask(), mdp.fail_value, vpad.copy(), policy
     )
@@ -64,4 +70,7 @@ def greedy_solution(
         solve_s=time.perf_counter() - started,
         method=method,
         evaluation_sweeps=evaluation_sweeps,
+        backend="numba",
+        threads=threads,
+        start=start,
     )

@@ -16,7 +16,7 @@ from ..errors import InvalidParameterError
 from ..mdp import GridMDP
 from .shortest_path import shortest_path_values, supports_shortest_path
 
-__all__ = ["START_CHOICES", "initial_values", "padded_values", "start_values"]
+__all__ = ["START_CHOICES", "initial_values", "padded_values", "resolve_start", "start_values"]
 
 START_CHOICES = ("auto", "zero", "fail", "shortest_path")
 
@@ -41,14 +41,24 @@ def padded_values(mdp: GridMDP, values: np.ndarray) -> np.ndarray:
     return vpad
 
 
-def start_values(mdp: GridMDP, initial: np.ndarray | None, start: str) -> np.ndarray:
-    """The (rows, cols) values a solver starts from: ``initial`` if given, else by ``start``."""
+def resolve_start(mdp: GridMDP, initial: np.ndarray | None, start: str) -> str:
+    """The start that :func:`start_values` uses: "initial" (given), "zero", "fail" or "shortest_path"."""
     if start not in START_CHOICES:
         raise InvalidParameterError(f"start must be one of {', '.join(START_CHOICES)}; got {start!r}")
     if initial is not None:
+        return "initial"
+    if start == "auto":
+        return "shortest_path" if supports_shortest_path(mdp) else "zero"
+    return start
+
+
+def start_values(mdp: GridMDP, initial: np.ndarray | None, start: str) -> np.ndarray:
+    """The (rows, cols) values a solver starts from: ``initial`` if given, else by ``start``."""
+    resolved = resolve_start(mdp, initial, start)
+    if resolved == "initial":
         return initial_values(mdp, initial)
-    if start == "shortest_path" or (start == "auto" and supports_shortest_path(mdp)):
+    if resolved == "shortest_path":
         return shortest_path_values(mdp)
-    if start == "fail":
+    if resolved == "fail":
         return initial_values(mdp, np.full(mdp.shape, mdp.fail_value))
     return initial_values(mdp)

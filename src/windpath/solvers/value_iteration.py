@@ -11,6 +11,7 @@ from ..errors import InvalidParameterError
 from ..mdp import GridMDP
 from .result import Solution
 from .start import initial_values, padded_values
+from .threads import check_threads, numba_threads
 
 __all__ = ["value_iteration", "padded_values", "initial_values", "check_stopping"]
 
@@ -30,6 +31,7 @@ def value_iteration(
     max_iter: int = 10_000,
     initial: np.ndarray | None = None,
     backend: str = "numba",
+    threads: int | None = None,
 ) -> Solution:
     """Solve ``mdp`` by synchronous (Jacobi) value iteration.
 
@@ -37,14 +39,20 @@ def value_iteration(
     ``max_iter`` sweeps (then ``converged`` is False).  The returned policy is greedy with respect
     to the returned values.  ``backend`` chooses the array library that runs the sweeps
     ("numba", "numpy" or "jax", see :mod:`windpath.backends`); all give the same answer.
+    ``threads`` sets the numba kernel's threads (None: the free cores, see
+    :mod:`~windpath.solvers.threads`); the numpy backend runs on one.
     """
     check_stopping(tolerance, max_iter)
+    threads = 1 if backend == "numpy" else check_threads(threads)
     module = get_backend(backend)
     module.load_kernels()  # compile (or load from the cache) outside the solver's timing
     values = initial_values(mdp, initial)
-    start = time.perf_counter()
-    values, policy, iterations, residual = module.value_iteration_loop(mdp, values, float(tolerance), int(max_iter))
-    elapsed = time.perf_counter() - start
+    with numba_threads(threads):
+        start = time.perf_counter()
+        values, policy, iterations, residual = module.value_iteration_loop(
+            mdp, values, float(tolerance), int(max_iter)
+        )
+        elapsed = time.perf_counter() - start
     return Solution(
         values=values,
         policy=policy,
@@ -55,4 +63,6 @@ def value_iteration(
         solve_s=elapsed,
         method="value_iteration",
         backend=backend,
+        threads=threads,
+        start="zero" if initial is None else "initial",
     )
