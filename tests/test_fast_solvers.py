@@ -25,6 +25,7 @@ from windpath.solvers.kernels import (
     _bellman_sweep_parallel,
     _bellman_sweep_serial,
     bellman_sweep,
+    evaluation_sweep,
     gauss_seidel_sweep,
     q_values,
     stream_sum,
@@ -263,3 +264,18 @@ def test_fast_methods_reach_value_iterations_answer_on_the_time_objective(method
     sol = solve(mdp, method, tolerance=1e-9)
     assert ref.converged and sol.converged and sol.iterations < ref.iterations
     np.testing.assert_allclose(sol.values, ref.values, atol=1e-5)
+
+
+@pytest.mark.parametrize("row_step, col_step", [(1, 1), (-1, -1), (1, -1), (-1, 1)])
+def test_evaluation_sweep_is_the_in_place_sweep_of_the_one_action_stencil(rng, row_step, col_step):
+    mdp = _random_mdp(rng, 9, 11, n_actions=1)  # some cells have no action (reward −inf)
+    start = padded_values(mdp, rng.normal(size=mdp.shape) * 10)
+    fixed = mdp.terminal_mask()
+    ref = start.copy()
+    res_ref = gauss_seidel_sweep(mdp.transitions, mdp.rewards, ref, mdp.discount, fixed, mdp.fail_value,
+                                 row_step, col_step, np.zeros(mdp.shape, np.int64))
+    out = start.copy()
+    res = evaluation_sweep(mdp.transitions, mdp.rewards, out, mdp.discount, fixed, mdp.fail_value, row_step, col_step)
+    np.testing.assert_allclose(out, ref, rtol=1e-13, atol=1e-12)
+    assert res == pytest.approx(res_ref, rel=1e-12)
+    assert np.all(out[1:-1, 1:-1][~np.isfinite(mdp.rewards[:, 0]) & ~fixed] == mdp.fail_value)

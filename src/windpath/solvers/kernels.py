@@ -229,6 +229,48 @@ def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, 
                               policy, True, p_out, r_out)
 
 
+@njit(cache=True, fastmath=FASTMATH)
+def evaluation_sweep(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step):
+    """One in-place sweep of a fixed policy's values, in the order ``row_step``, ``col_step`` = ±1.
+
+    ``p_policy`` (rows, 1, 8, cols) float32 and ``r_policy`` (rows, 1, cols) hold the policy's
+    masses and rewards (see :func:`policy_stencil`; reward −inf: no action, the cell fails).
+    The same update as :func:`gauss_seidel_sweep` on that one-action stencil, without its max
+    over actions: each value is the previous one in the row times one mass plus a term computed
+    for the whole row beforehand, a chain of one multiply-add per cell with no branch.  Returns
+    max |ΔV|.
+    """
+    rows, _, _, cols = p_policy.shape
+    partial = np.empty(cols)
+    k_prev = 6 if col_step > 0 else 2
+    residual = 0.0
+    for i in range(rows):
+        r = i if row_step > 0 else rows - 1 - i
+        vN = vpad[r + 2]
+        vC = vpad[r + 1]
+        vS = vpad[r]
+        t = p_policy[r, 0]
+        rw = r_policy[r, 0]
+        if col_step > 0:
+            for c in range(cols):
+                partial[c] = rw[c] + discount * _without_west(t, vN, vC, vS, c, c)
+        else:
+            for c in range(cols):
+                partial[c] = rw[c] + discount * _without_east(t, vN, vC, vS, c, c)
+        t_prev = t[k_prev]
+        held = fixed[r]
+        for j in range(cols):
+            c = j if col_step > 0 else cols - 1 - j
+            old = vC[c + 1]
+            new = partial[c] + discount * t_prev[c] * vC[c + 1 - col_step]
+            new = fail_value if new == -np.inf else new
+            new = old if held[c] else new
+            vC[c + 1] = new
+            change = abs(new - old)
+            residual = change if change > residual else residual
+    return residual
+
+
 @njit(parallel=True, cache=True)
 def policy_stencil(transitions, rewards, policy, p_out, r_out):
     """Gather the masses and rewards of one action per cell: p_out (rows, 1, 8, cols), r_out (rows, 1, cols).
@@ -293,3 +335,4 @@ def load_kernels() -> None:
     gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy)
     gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy, t.copy(), r.copy())
     policy_stencil(t, r, policy, t.copy(), r.copy())
+    evaluation_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1)

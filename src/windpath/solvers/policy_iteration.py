@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import InvalidParameterError
 from ..mdp import GridMDP
 from .gauss_seidel import SWEEP_ORDERS
-from .kernels import bellman_sweep, gauss_seidel_sweep, load_kernels, policy_stencil
+from .kernels import bellman_sweep, evaluation_sweep, gauss_seidel_sweep, load_kernels, policy_stencil
 from . import shortest_path
 from .result import Solution, greedy_solution
 from .start import padded_values, resolve_start, start_values
@@ -75,10 +75,10 @@ def _policy_iteration(
     fixed = mdp.terminal_mask()
     rewards = np.ascontiguousarray(mdp.rewards)
     rows, _, n_nb, cols = mdp.transitions.shape
-    p_policy = np.empty((rows, 1, n_nb, cols), np.float32)
-    r_policy = np.empty((rows, 1, cols))
+    # held cells are skipped by the gathering sweep: zero masses, no action
+    p_policy = np.zeros((rows, 1, n_nb, cols), np.float32)
+    r_policy = np.full((rows, 1, cols), -np.inf)
     policy = np.full(mdp.shape, -1, dtype=np.int64)
-    scratch_policy = np.empty(mdp.shape, dtype=np.int64)
     residual = np.inf
     iterations = 0
     n_eval = 0
@@ -103,9 +103,7 @@ def _policy_iteration(
             # start each evaluation where the improvement sweep left off in the cycle of orders
             row_step, col_step = SWEEP_ORDERS[(iterations + i) % len(SWEEP_ORDERS)]
             n_eval += 1
-            change = gauss_seidel_sweep(
-                p_policy, r_policy, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, scratch_policy
-            )
+            change = evaluation_sweep(p_policy, r_policy, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step)
             if change <= tolerance:
                 break
     return greedy_solution(
