@@ -1,5 +1,7 @@
 """The fast solvers against plain value iteration, exact solutions and an independent Dijkstra."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -30,6 +32,7 @@ from windpath.solvers.kernels import (
     q_values,
     stream_sum,
 )
+from windpath.solvers.shortest_path import relaxation_values
 from windpath.solvers.start import initial_values, padded_values
 from windpath.backends.numpy_backend import q_values as numpy_q_values
 from windpath.timevarying import slice_mdp, track_slice
@@ -279,3 +282,42 @@ def test_evaluation_sweep_is_the_in_place_sweep_of_the_one_action_stencil(rng, r
     np.testing.assert_allclose(out, ref, rtol=1e-13, atol=1e-12)
     assert res == pytest.approx(res_ref, rel=1e-12)
     assert np.all(out[1:-1, 1:-1][~np.isfinite(mdp.rewards[:, 0]) & ~fixed] == mdp.fail_value)
+
+
+def _dijkstra_values(mdp):
+    cost = shortest_path_costs(mdp)
+    values = np.maximum(np.where(np.isfinite(cost), mdp.goal_value - cost, mdp.fail_value), mdp.fail_value)
+    values[mdp.blocked] = mdp.fail_value
+    return values
+
+
+@pytest.mark.parametrize("spread", [0.0, 0.2])
+def test_relaxation_sweeps_reach_dijkstras_values_around_obstacles(spread):
+    mdp = _time_mdp(shape=(30, 34), goal=(24, 27), spread=spread)
+    blocked = np.zeros(mdp.shape, bool)
+    blocked[5:25, 14:17] = True  # a wall between most of the grid and the goal
+    blocked[10, 20] = True
+    mdp = dataclasses.replace(mdp, blocked=blocked)
+    values, converged = relaxation_values(mdp)
+    assert converged
+    np.testing.assert_allclose(values, _dijkstra_values(mdp), rtol=1e-12, atol=1e-9)
+    # the start the solvers use is the same, and so is its fallback when the sweeps run out
+    np.testing.assert_allclose(shortest_path_values(mdp), values, rtol=0, atol=0)
+    np.testing.assert_allclose(shortest_path_values(mdp, max_sweeps=1), values, rtol=1e-12, atol=1e-9)
+    assert not relaxation_values(mdp, max_sweeps=1)[1]
+
+
+def test_relaxation_values_of_a_discounted_objective_satisfy_their_own_bellman_equation():
+    mdp = build_paper_mdp(paper_case2_wind((20, 22)), Vehicle(), (15, 17), PaperObjective())
+    values, converged = relaxation_values(mdp, max_sweeps=2000, tolerance=1e-10)
+    assert converged
+    # V(s) = max(fail, max over actions of r + γ V(most likely neighbour)), checked cell by cell
+    vpad = padded_values(mdp, values)
+    free = ~mdp.terminal_mask()
+    for r, c in zip(*np.nonzero(free)):
+        best = mdp.fail_value
+        for a in range(mdp.n_actions):
+            k = int(np.argmax(mdp.transitions[r, a, :, c]))
+            dr, dc = NEIGHBOUR_OFFSETS[k]
+            best = max(best, mdp.rewards[r, a, c] + mdp.discount * vpad[r + 1 + dr, c + 1 + dc])
+        assert values[r, c] == pytest.approx(best, abs=1e-8)

@@ -5,13 +5,15 @@ Bellman sweep that changes no value by more than the tolerance), so the choice i
 only; the tests check the chosen method against plain value iteration and pymdptoolbox.
 
 * Cost objective (γ = 1, no positive reward: time, energy): modified policy iteration from the
-  Dijkstra start.  Jacobi value iteration carries the goal's value one cell per sweep (1,540
-  sweeps for a 1024² time MDP); the Dijkstra start is already close everywhere and the in-place
-  sweeps in alternating orders only add the effect of the spread.
+  shortest-path start (the deterministic relaxation's values, as Dijkstra's method gives them).
+  Jacobi value iteration carries the goal's value one cell per sweep (1,540 sweeps for a 1024²
+  time MDP); the shortest-path start is already close everywhere and the in-place sweeps in
+  alternating orders only add the effect of the spread (7 full + 44 evaluation sweeps at 1024²).
 * Discounted objective (γ < 1: the paper's): modified policy iteration from the fail value.
   The pessimistic start lets each in-place sweep carry the goal's value as far as the sweep
   order allows, and the evaluation sweeps, reading one action's masses per cell, do most of the
-  remaining contraction at ~1/A of a full sweep's cost.
+  remaining contraction at ~1/A of a full sweep's cost (15 full + 110 evaluation sweeps at 512²,
+  where value iteration takes 371).  The relaxation's values as a start save no sweep here.
 * Anything else (γ = 1 with positive rewards, where no Dijkstra bound exists, or a backend other
   than numba): plain value iteration, the reference that needs no assumption.
 

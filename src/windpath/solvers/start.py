@@ -4,7 +4,8 @@ Any start converges to the same fixed point; a good one saves sweeps.  ``"zero"`
 value-iteration start; ``"fail"`` starts every free cell at the fail value — pessimistic, so an
 in-place sweep carries the goal's value outward as far as the sweep order allows, where an
 optimistic start (zero, for a cost) is only worn down one leg per sweep; ``"shortest_path"``
-starts from the deterministic Dijkstra solve on expected costs (cost objectives only);
+starts from the deterministic shortest paths on expected costs (cost objectives only; see
+:func:`~windpath.solvers.shortest_path.shortest_path_values`);
 ``"auto"`` picks ``"shortest_path"`` where it applies, else ``"zero"``.
 """
 
