@@ -36,7 +36,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from windpath.mdp import to_sparse
-from windpath.solvers import choose_method, solve, value_iteration
+from windpath.solvers import choose_threads, solve, value_iteration
+from windpath.solvers.threads import available_cores
 
 from problems import paper_mdp, scenario
 
@@ -73,6 +74,13 @@ def _value_iteration(blocks, rewards, discount, epsilon, max_iter):
         return _ValueIteration(blocks, rewards, discount, epsilon=epsilon, max_iter=max_iter)
 
 
+def jacobi_ms_per_sweep(mdp, threads: int, sweeps: int = 20) -> float:
+    """Milliseconds per parallel Jacobi sweep on ``threads`` threads (best of two runs)."""
+    return 1000 * min(
+        value_iteration(mdp, tolerance=1e-300, max_iter=sweeps, threads=threads).solve_s for _ in range(2)
+    ) / sweeps
+
+
 def converged(n: int, repeats: int = 1) -> dict:
     """windpath's default solve against pymdptoolbox ValueIteration.run() to the same threshold."""
     sc = scenario(n)
@@ -92,6 +100,8 @@ def converged(n: int, repeats: int = 1) -> dict:
         theirs_s = min(theirs_s, time.perf_counter() - t0)
     theirs = np.asarray(vi.V).reshape(mdp.shape)
     free = ~mdp.terminal_mask()
+    # what the thread choice is worth to the parallel kernel: every core against the cores free now
+    chosen = choose_threads()
     return {
         "comparison": "converged",
         "n": n,
@@ -110,6 +120,10 @@ def converged(n: int, repeats: int = 1) -> dict:
         "max_abs_diff": float(np.abs(ours.values[free] - theirs[free]).max()),
         "same_policy_share": float(np.mean(ours.policy[free] == np.asarray(vi.policy).reshape(mdp.shape)[free])),
         "load_avg_1min": os.getloadavg()[0],
+        "jacobi_threads_chosen": chosen,
+        "jacobi_ms_per_sweep_chosen": jacobi_ms_per_sweep(mdp, chosen),
+        "jacobi_threads_all": available_cores(),
+        "jacobi_ms_per_sweep_all": jacobi_ms_per_sweep(mdp, available_cores()),
     }
 
 
@@ -189,7 +203,9 @@ def main(argv=None) -> list[dict]:
             print(f"{row['comparison']}: {row['n']}² paper objective, windpath {row['method']} "
                   f"({row['full_sweeps']} full + {row['evaluation_sweeps']} evaluation sweeps, {row['threads']} threads) "
                   f"{row['windpath_s']:.3f} s vs pymdptoolbox ValueIteration.run() ({row['pymdptoolbox_sweeps']} sweeps) "
-                  f"{row['pymdptoolbox_s']:.2f} s: ratio {row['ratio']:.4f}")
+                  f"{row['pymdptoolbox_s']:.2f} s: ratio {row['ratio']:.4f}; a parallel Jacobi sweep "
+                  f"{row['jacobi_ms_per_sweep_chosen']:.1f} ms on the {row['jacobi_threads_chosen']} threads chosen, "
+                  f"{row['jacobi_ms_per_sweep_all']:.1f} ms on all {row['jacobi_threads_all']} cores")
     return rows
 
 

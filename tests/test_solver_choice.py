@@ -211,10 +211,21 @@ def test_the_choice_names_are_the_ones_solve_accepts():
 
 def test_threads_leave_out_the_cores_other_processes_keep_busy(monkeypatch):
     pool = numba.config.NUMBA_NUM_THREADS
+    monkeypatch.setattr(solver_threads, "REUSE_S", 0.0)  # measure on every call
     monkeypatch.setattr(solver_threads, "available_cores", lambda: 8)
     for busy, expected in [(0.0, 8), (1.0, 7), (2.6, 5), (7.0, 1), (30.0, 1)]:
         monkeypatch.setattr(solver_threads, "busy_cores", lambda busy=busy: busy)
         assert choose_threads() == max(1, min(expected, pool))
+
+
+def test_a_thread_count_is_reused_briefly_and_small_grids_get_one_thread(monkeypatch):
+    monkeypatch.setattr(solver_threads, "_last", [])
+    monkeypatch.setattr(solver_threads, "available_cores", lambda: 2)
+    monkeypatch.setattr(solver_threads, "busy_cores", lambda: 0.0)
+    first = choose_threads()
+    monkeypatch.setattr(solver_threads, "busy_cores", lambda: 5.0)
+    assert choose_threads() == first  # within REUSE_S of the measurement
+    assert choose_threads(cells=solver_threads.PARALLEL_MIN_CELLS - 1) == 1
 
 
 def test_busy_cores_count_other_processes_only(monkeypatch):

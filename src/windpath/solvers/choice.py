@@ -85,7 +85,7 @@ def choose_method(mdp: GridMDP, backend: str = "auto", threads: int | None = Non
     """
     if backend not in BACKEND_CHOICES:
         raise InvalidParameterError(f"backend must be one of {', '.join(BACKEND_CHOICES)}; got {backend!r}")
-    threads = choose_threads() if threads is None else threads
+    threads = choose_threads(mdp.n_states) if threads is None else threads
     if backend not in ("auto", "numba"):
         return SolverChoice("value_iteration", backend, {"backend": backend, "threads": threads},
                             f"backend {backend!r} runs value iteration only")

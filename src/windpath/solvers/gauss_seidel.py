@@ -47,7 +47,7 @@ def gauss_seidel(
     :mod:`~windpath.solvers.threads`) runs the parallel start and final greedy step.
     """
     check_stopping(tolerance, max_iter)
-    threads = check_threads(threads)
+    threads = check_threads(threads, mdp.n_states)
     start_name = resolve_start(mdp, initial, start)
     load_kernels()  # compile (or load from the cache) outside the solver's timing
     shortest_path.load_kernels()

@@ -56,7 +56,7 @@ def policy_iteration(
         raise InvalidParameterError(f"evaluation_sweeps must be a non-negative integer, got {evaluation_sweeps}")
     if improvement not in ("gauss_seidel", "jacobi"):
         raise InvalidParameterError(f"improvement must be 'gauss_seidel' or 'jacobi', got {improvement!r}")
-    threads = check_threads(threads)
+    threads = check_threads(threads, mdp.n_states)
     start_name = resolve_start(mdp, initial, start)
     load_kernels()  # compile (or load from the cache) outside the solver's timing
     shortest_path.load_kernels()

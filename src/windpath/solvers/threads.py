@@ -7,7 +7,10 @@ Jacobi sweep was measured at 2.4× the time of the one-thread sweep.  So the thr
 cores this process may run on (``os.sched_getaffinity``) less the threads of *other* processes
 that are runnable right now (``procs_running`` in ``/proc/stat`` minus this process's own running
 threads, the median of a few samples), never more than numba's pool and never below one.  Where
-``/proc`` is not readable the 1-minute load average stands in for the runnable count.
+``/proc`` is not readable the 1-minute load average stands in for the runnable count.  A count
+is reused for :data:`REUSE_S` seconds, so a loop of small solves does not sample each time, and a
+grid too small for the parallel sweep (:data:`~windpath.solvers.kernels.PARALLEL_MIN_CELLS`) gets
+one thread without sampling.
 
 The in-place (Gauss-Seidel) sweeps are sequential and do not depend on this number.
 """
@@ -23,6 +26,7 @@ from collections.abc import Iterator
 import numba
 
 from ..errors import InvalidParameterError
+from .kernels import PARALLEL_MIN_CELLS
 
 __all__ = ["available_cores", "busy_cores", "choose_threads", "check_threads", "numba_threads"]
 
@@ -30,6 +34,9 @@ __all__ = ["available_cores", "busy_cores", "choose_threads", "check_threads", "
 #: milliseconds ignores a short burst (e.g. a thread pool still spinning after its last task)
 _SAMPLES = 5
 _SAMPLE_PAUSE_S = 0.001
+#: seconds a measured thread count is reused
+REUSE_S = 1.0
+_last: list[tuple[float, int]] = []  # (time.monotonic(), threads) of the last measurement
 
 
 def available_cores() -> int:
@@ -88,16 +95,26 @@ def busy_cores() -> float:
         return 0.0
 
 
-def choose_threads() -> int:
-    """Threads for the parallel kernels: free cores now, within 1 .. numba's pool size."""
+def choose_threads(cells: int | None = None) -> int:
+    """Threads for the parallel kernels: free cores now, within 1 .. numba's pool size.
+
+    ``cells``: the grid's size, if known; below the parallel sweep's threshold the answer is 1.
+    """
+    if cells is not None and cells < PARALLEL_MIN_CELLS:
+        return 1
+    now = time.monotonic()
+    if _last and now - _last[0][0] < REUSE_S:
+        return _last[0][1]
     free = available_cores() - int(round(busy_cores()))
-    return max(1, min(free, numba.config.NUMBA_NUM_THREADS))
+    threads = max(1, min(free, numba.config.NUMBA_NUM_THREADS))
+    _last[:] = [(time.monotonic(), threads)]
+    return threads
 
 
-def check_threads(threads: int | None) -> int:
-    """``threads`` validated (None: :func:`choose_threads`); at most numba's pool size."""
+def check_threads(threads: int | None, cells: int | None = None) -> int:
+    """``threads`` validated (None: :func:`choose_threads` for a grid of ``cells``); at most numba's pool."""
     if threads is None:
-        return choose_threads()
+        return choose_threads(cells)
     if isinstance(threads, bool) or int(threads) != threads or threads < 1:
         raise InvalidParameterError(f"threads must be a positive integer, got {threads!r}")
     limit = numba.config.NUMBA_NUM_THREADS

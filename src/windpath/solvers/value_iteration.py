@@ -43,7 +43,7 @@ def value_iteration(
     :mod:`~windpath.solvers.threads`); the numpy backend runs on one.
     """
     check_stopping(tolerance, max_iter)
-    threads = 1 if backend == "numpy" else check_threads(threads)
+    threads = 1 if backend == "numpy" else check_threads(threads, mdp.n_states)
     module = get_backend(backend)
     module.load_kernels()  # compile (or load from the cache) outside the solver's timing
     values = initial_values(mdp, initial)
