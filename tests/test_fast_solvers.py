@@ -2,6 +2,7 @@
 
 import dataclasses
 
+import numba
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -24,6 +25,7 @@ from windpath.solvers import (
 )
 from windpath.solvers.kernels import (
     PARALLEL_MIN_CELLS,
+    SWEEP_BLOCKS,
     _bellman_sweep_parallel,
     _bellman_sweep_serial,
     bellman_sweep,
@@ -31,6 +33,7 @@ from windpath.solvers.kernels import (
     gauss_seidel_sweep,
     q_values,
     stream_sum,
+    sweep_blocks,
 )
 from windpath.solvers.shortest_path import relaxation_values
 from windpath.solvers.start import initial_values, padded_values
@@ -321,3 +324,17 @@ def test_relaxation_values_of_a_discounted_objective_satisfy_their_own_bellman_e
             dr, dc = NEIGHBOUR_OFFSETS[k]
             best = max(best, mdp.rewards[r, a, c] + mdp.discount * vpad[r + 1 + dr, c + 1 + dc])
         assert values[r, c] == pytest.approx(best, abs=1e-8)
+
+
+def test_block_sweeps_give_the_same_answer_on_any_number_of_threads_and_value_iterations_fixed_point():
+    mdp = _time_mdp(shape=(130, 140), goal=(100, 120), spread=0.15)
+    assert len(sweep_blocks(*mdp.shape)) - 1 == SWEEP_BLOCKS > 1
+    ref = value_iteration(mdp, tolerance=1e-8, max_iter=100_000)
+    one = policy_iteration(mdp, tolerance=1e-8, threads=1)
+    both = policy_iteration(mdp, tolerance=1e-8, threads=min(2, numba.config.NUMBA_NUM_THREADS))
+    assert np.array_equal(one.values, both.values) and np.array_equal(one.policy, both.policy)
+    assert (one.iterations, one.evaluation_sweeps) == (both.iterations, both.evaluation_sweeps)
+    gs = gauss_seidel(mdp, tolerance=1e-8, start="fail", threads=1)
+    for sol in (one, gs):
+        assert sol.converged
+        np.testing.assert_allclose(sol.values, ref.values, atol=1e-4)

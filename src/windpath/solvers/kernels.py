@@ -150,20 +150,44 @@ def bellman_sweep(transitions, rewards, vpad, discount, fixed, fail_value, vpad_
     return kernel(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy)
 
 
+#: rows of the grid are split into this many blocks for the in-place sweeps (on grids of at least
+#: PARALLEL_MIN_CELLS cells): a fixed count, so the answer does not depend on the threads
+SWEEP_BLOCKS = 2
+
+
+def sweep_blocks(rows: int, cols: int) -> np.ndarray:
+    """Row bounds (n_blocks + 1,) int64 of the blocks an in-place sweep updates side by side."""
+    n_blocks = SWEEP_BLOCKS if rows * cols >= PARALLEL_MIN_CELLS and rows >= 2 * SWEEP_BLOCKS else 1
+    return np.linspace(0, rows, n_blocks + 1).round().astype(np.int64)
+
+
 @njit(cache=True, fastmath=FASTMATH)
-def _gauss_seidel_rows(transitions, rewards, v, discount, fixed, fail_value, row_step, col_step, policy,
-                       gather, p_out, r_out):
-    """The body of :func:`gauss_seidel_sweep` (``p_out``, ``r_out`` are always arrays here)."""
-    rows, n_actions, n_nb, cols = transitions.shape
+def _block_edges(v, bounds):
+    """Copies of the padded value rows just south and just north of each block, before a sweep."""
+    n_blocks = bounds.size - 1
+    south = np.empty((n_blocks, v.shape[1]))
+    north = np.empty((n_blocks, v.shape[1]))
+    for b in range(n_blocks):
+        south[b] = v[bounds[b]]
+        north[b] = v[bounds[b + 1] + 1]
+    return south, north
+
+
+@njit(inline="always", fastmath=FASTMATH)
+def _gauss_seidel_block(transitions, rewards, v, discount, fixed, fail_value, row_step, col_step, policy,
+                        gather, p_out, r_out, lo, hi, south, north):
+    """Rows lo..hi−1 of :func:`gauss_seidel_sweep`; the rows beyond the block are read from the
+    copies ``south``, ``north`` taken before the sweep.  Returns the block's max |ΔV|."""
+    _, n_actions, n_nb, cols = transitions.shape
     partial = np.empty((n_actions, cols))
     # neighbour index of the cell updated just before, in the same row: W when going east, E when west
     k_prev = 6 if col_step > 0 else 2
     residual = 0.0
-    for i in range(rows):
-        r = i if row_step > 0 else rows - 1 - i
-        vN = v[r + 2]
+    for i in range(hi - lo):
+        r = lo + i if row_step > 0 else hi - 1 - i
+        vN = north if r == hi - 1 else v[r + 2]
         vC = v[r + 1]
-        vS = v[r]
+        vS = south if r == lo else v[r]
         # the seven terms that do not depend on this row's updates, for the whole row (vectorised)
         for a in range(n_actions):
             t = transitions[r, a]
@@ -205,7 +229,20 @@ def _gauss_seidel_rows(transitions, rewards, v, discount, fixed, fail_value, row
     return residual
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True, fastmath=FASTMATH)
+def _gauss_seidel_blocks(transitions, rewards, v, discount, fixed, fail_value, row_step, col_step, policy,
+                         gather, p_out, r_out, bounds):
+    south, north = _block_edges(v, bounds)
+    n_blocks = bounds.size - 1
+    residual = np.zeros(n_blocks)
+    for b in prange(n_blocks):
+        residual[b] = _gauss_seidel_block(
+            transitions, rewards, v, discount, fixed, fail_value, row_step, col_step, policy, gather, p_out, r_out,
+            bounds[b], bounds[b + 1], south[b], north[b],
+        )
+    return residual.max()
+
+
 def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step, policy,
                        p_out=None, r_out=None):
     """One in-place (Gauss-Seidel) sweep in the order given by ``row_step``, ``col_step`` = ±1.
@@ -215,40 +252,39 @@ def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, 
     order; alternating the four orders covers every direction (the fast-sweeping idea).  Returns
     max |ΔV|.  The seven neighbour terms that do not depend on this row's updates are computed for
     the whole row first (vectorised); only the term of the neighbour just updated in the same row
-    is added in a sequential pass.  Single-threaded and deterministic.
+    is added in a sequential pass.
+
+    On a large grid the rows form :data:`SWEEP_BLOCKS` blocks (:func:`sweep_blocks`), swept side by
+    side on the threads numba has (one after the other on one thread); a block reads its
+    neighbours' edge rows as they were before the sweep, so the answer is the same whatever the
+    number of threads, and deterministic.
 
     ``policy`` (rows, cols) int64 receives each update's maximising action (−1 where none or
     fixed).  When ``p_out`` (rows, 1, 8, cols) float32 and ``r_out`` (rows, 1, cols) are given,
     the masses and reward of that action are copied into them on the way (the policy's stencil).
     """
-    n_nb = transitions.shape[2]
+    rows, _, n_nb, cols = transitions.shape
+    bounds = sweep_blocks(rows, cols)
     if p_out is None:
-        return _gauss_seidel_rows(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step,
-                                  policy, False, np.empty((1, 1, n_nb, 1), np.float32), np.empty((1, 1, 1)))
-    return _gauss_seidel_rows(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step,
-                              policy, True, p_out, r_out)
+        return _gauss_seidel_blocks(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step,
+                                    policy, False, np.empty((1, 1, n_nb, 1), np.float32), np.empty((1, 1, 1)), bounds)
+    return _gauss_seidel_blocks(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step,
+                                policy, True, p_out, r_out, bounds)
 
 
-@njit(cache=True, fastmath=FASTMATH)
-def evaluation_sweep(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step):
-    """One in-place sweep of a fixed policy's values, in the order ``row_step``, ``col_step`` = ±1.
-
-    ``p_policy`` (rows, 1, 8, cols) float32 and ``r_policy`` (rows, 1, cols) hold the policy's
-    masses and rewards (see :func:`policy_stencil`; reward −inf: no action, the cell fails).
-    The same update as :func:`gauss_seidel_sweep` on that one-action stencil, without its max
-    over actions: each value is the previous one in the row times one mass plus a term computed
-    for the whole row beforehand, a chain of one multiply-add per cell with no branch.  Returns
-    max |ΔV|.
-    """
-    rows, _, _, cols = p_policy.shape
+@njit(inline="always", fastmath=FASTMATH)
+def _evaluation_block(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step, lo, hi,
+                      south, north):
+    """Rows lo..hi−1 of :func:`evaluation_sweep` (edge rows beyond the block from ``south``, ``north``)."""
+    cols = p_policy.shape[3]
     partial = np.empty(cols)
     k_prev = 6 if col_step > 0 else 2
     residual = 0.0
-    for i in range(rows):
-        r = i if row_step > 0 else rows - 1 - i
-        vN = vpad[r + 2]
+    for i in range(hi - lo):
+        r = lo + i if row_step > 0 else hi - 1 - i
+        vN = north if r == hi - 1 else vpad[r + 2]
         vC = vpad[r + 1]
-        vS = vpad[r]
+        vS = south if r == lo else vpad[r]
         t = p_policy[r, 0]
         rw = r_policy[r, 0]
         if col_step > 0:
@@ -269,6 +305,31 @@ def evaluation_sweep(p_policy, r_policy, vpad, discount, fixed, fail_value, row_
             change = abs(new - old)
             residual = change if change > residual else residual
     return residual
+
+
+@njit(parallel=True, cache=True, fastmath=FASTMATH)
+def _evaluation_blocks(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step, bounds):
+    south, north = _block_edges(vpad, bounds)
+    n_blocks = bounds.size - 1
+    residual = np.zeros(n_blocks)
+    for b in prange(n_blocks):
+        residual[b] = _evaluation_block(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step,
+                                        bounds[b], bounds[b + 1], south[b], north[b])
+    return residual.max()
+
+
+def evaluation_sweep(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step):
+    """One in-place sweep of a fixed policy's values, in the order ``row_step``, ``col_step`` = ±1.
+
+    ``p_policy`` (rows, 1, 8, cols) float32 and ``r_policy`` (rows, 1, cols) hold the policy's
+    masses and rewards (see :func:`policy_stencil`; reward −inf: no action, the cell fails).
+    The same update as :func:`gauss_seidel_sweep` on that one-action stencil (and the same row
+    blocks), without its max over actions: each value is the previous one in the row times one
+    mass plus a term computed for the whole row beforehand, a chain of one multiply-add per cell
+    with no branch.  Returns max |ΔV|.
+    """
+    bounds = sweep_blocks(p_policy.shape[0], p_policy.shape[3])
+    return _evaluation_blocks(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step, bounds)
 
 
 @njit(parallel=True, cache=True)
