@@ -18,7 +18,7 @@ only; the tests check the chosen method against plain value iteration and pymdpt
   than numba): plain value iteration, the reference that needs no assumption.
 
 The thread count of the parallel kernels comes from the cores free now
-(:func:`~windpath.solvers.threads.choose_threads`); the in-place sweeps are sequential anyway.
+(:func:`~windpath.solvers.threads.choose_threads`); the answer does not depend on it.
 """
 
 from __future__ import annotations

@@ -43,8 +43,9 @@ def gauss_seidel(
     Stops after the first sweep whose largest value change is ≤ ``tolerance`` (or after
     ``max_iter`` sweeps).  ``start`` ("auto", "zero", "fail", "shortest_path") picks the start
     values when ``initial`` is not given.  The policy is greedy with respect to the values
-    returned.  The sweeps are sequential; ``threads`` (None: the free cores, see
-    :mod:`~windpath.solvers.threads`) runs the parallel start and final greedy step.
+    returned.  ``threads`` (None: the free cores, see :mod:`~windpath.solvers.threads`) run the
+    sweeps' row blocks side by side and the parallel start and greedy step; the answer does not
+    depend on it.
     """
     check_stopping(tolerance, max_iter)
     threads = check_threads(threads, mdp.n_states)

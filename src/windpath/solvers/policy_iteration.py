@@ -49,7 +49,7 @@ def policy_iteration(
         improvement: "gauss_seidel" (in place, alternating orders; default) or "jacobi"
             (synchronous, multi-threaded) improvement sweeps.
         threads: threads of the parallel kernels (None: the free cores, see
-            :mod:`~windpath.solvers.threads`); the in-place sweeps are sequential.
+            :mod:`~windpath.solvers.threads`); the answer does not depend on it.
     """
     check_stopping(tolerance, max_iter)
     if int(evaluation_sweeps) != evaluation_sweeps or evaluation_sweeps < 0:

@@ -30,7 +30,7 @@ class Solution:
             reads) done besides the full sweeps — modified policy iteration only.
         backend: the array backend that ran the sweeps ("numba", "numpy", "jax").
         threads: threads the parallel numba kernels ran on (1 for the numpy backend; for JAX,
-            the count numba had, JAX managing its own).  The in-place sweeps are sequential.
+            the count numba had, JAX managing its own).  The values do not depend on it.
         start: the start values: "zero", "fail", "shortest_path" or "initial" (given).
     """
 

@@ -12,7 +12,8 @@ is reused for :data:`REUSE_S` seconds, so a loop of small solves does not sample
 grid too small for the parallel sweep (:data:`~windpath.solvers.kernels.PARALLEL_MIN_CELLS`) gets
 one thread without sampling.
 
-The in-place (Gauss-Seidel) sweeps are sequential and do not depend on this number.
+The in-place sweeps run their two fixed row blocks side by side when two threads are given, one
+after the other on one; no answer depends on this number.
 """
 
 from __future__ import annotations
