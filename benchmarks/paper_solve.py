@@ -45,7 +45,7 @@ def main() -> None:
     args = parser.parse_args()
     plan(16, args.method)  # warm-up: compile or load the kernels
     print(f"paper objective (Case 2 field rebuilt on n x n cells), {os.cpu_count()} CPUs\n")
-    print("| grid | build (s) | method | threads | solve (s) | sweeps (full + eval) | ms/full sweep | path (s) "
+    print("| grid | build (s) | method | threads | solve (s) | sweeps (full + eval) | solve ms per full sweep | path (s) "
           "| total (s) | converged | reached |")
     print("|---:|---:|:---|---:|---:|---:|---:|---:|---:|:---:|:---:|")
     for size in args.sizes:
