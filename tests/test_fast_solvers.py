@@ -1,5 +1,8 @@
 """The fast solvers against plain value iteration, exact solutions and an independent Dijkstra."""
 
+import dataclasses
+
+import numba
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -23,13 +26,17 @@ from windpath.solvers.backends import jax_available
 from windpath.solvers.backends.numpy_backend import q_values as numpy_q_values
 from windpath.solvers.kernels import (
     PARALLEL_MIN_CELLS,
+    SWEEP_BLOCKS,
     _bellman_sweep_parallel,
     _bellman_sweep_serial,
     bellman_sweep,
+    evaluation_sweep,
     gauss_seidel_sweep,
     q_values,
     stream_sum,
+    sweep_blocks,
 )
+from windpath.solvers.shortest_path import relaxation_values
 from windpath.solvers.start import initial_values, padded_values
 from windpath.vehicle.model import Vehicle
 from windpath.wind.scenarios import paper_case1_wind, paper_case2_wind
@@ -263,3 +270,71 @@ def test_fast_methods_reach_value_iterations_answer_on_the_time_objective(method
     sol = solve(mdp, method, tolerance=1e-9)
     assert ref.converged and sol.converged and sol.iterations < ref.iterations
     np.testing.assert_allclose(sol.values, ref.values, atol=1e-5)
+
+
+@pytest.mark.parametrize("row_step, col_step", [(1, 1), (-1, -1), (1, -1), (-1, 1)])
+def test_evaluation_sweep_is_the_in_place_sweep_of_the_one_action_stencil(rng, row_step, col_step):
+    mdp = _random_mdp(rng, 9, 11, n_actions=1)  # some cells have no action (reward −inf)
+    start = padded_values(mdp, rng.normal(size=mdp.shape) * 10)
+    fixed = mdp.terminal_mask()
+    ref = start.copy()
+    res_ref = gauss_seidel_sweep(mdp.transitions, mdp.rewards, ref, mdp.discount, fixed, mdp.fail_value,
+                                 row_step, col_step, np.zeros(mdp.shape, np.int64))
+    out = start.copy()
+    res = evaluation_sweep(mdp.transitions, mdp.rewards, out, mdp.discount, fixed, mdp.fail_value, row_step, col_step)
+    np.testing.assert_allclose(out, ref, rtol=1e-13, atol=1e-12)
+    assert res == pytest.approx(res_ref, rel=1e-12)
+    assert np.all(out[1:-1, 1:-1][~np.isfinite(mdp.rewards[:, 0]) & ~fixed] == mdp.fail_value)
+
+
+def _dijkstra_values(mdp):
+    cost = shortest_path_costs(mdp)
+    values = np.maximum(np.where(np.isfinite(cost), mdp.goal_value - cost, mdp.fail_value), mdp.fail_value)
+    values[mdp.blocked] = mdp.fail_value
+    return values
+
+
+@pytest.mark.parametrize("spread", [0.0, 0.2])
+def test_relaxation_sweeps_reach_dijkstras_values_around_obstacles(spread):
+    mdp = _time_mdp(shape=(30, 34), goal=(24, 27), spread=spread)
+    blocked = np.zeros(mdp.shape, bool)
+    blocked[5:25, 14:17] = True  # a wall between most of the grid and the goal
+    blocked[10, 20] = True
+    mdp = dataclasses.replace(mdp, blocked=blocked)
+    values, converged = relaxation_values(mdp)
+    assert converged
+    np.testing.assert_allclose(values, _dijkstra_values(mdp), rtol=1e-12, atol=1e-9)
+    # the start the solvers use is the same, and so is its fallback when the sweeps run out
+    np.testing.assert_allclose(shortest_path_values(mdp), values, rtol=0, atol=0)
+    np.testing.assert_allclose(shortest_path_values(mdp, max_sweeps=1), values, rtol=1e-12, atol=1e-9)
+    assert not relaxation_values(mdp, max_sweeps=1)[1]
+
+
+def test_relaxation_values_of_a_discounted_objective_satisfy_their_own_bellman_equation():
+    mdp = build_paper_mdp(paper_case2_wind((20, 22)), Vehicle(), (15, 17), PaperObjective())
+    values, converged = relaxation_values(mdp, max_sweeps=2000, tolerance=1e-10)
+    assert converged
+    # V(s) = max(fail, max over actions of r + γ V(most likely neighbour)), checked cell by cell
+    vpad = padded_values(mdp, values)
+    free = ~mdp.terminal_mask()
+    for r, c in zip(*np.nonzero(free)):
+        best = mdp.fail_value
+        for a in range(mdp.n_actions):
+            k = int(np.argmax(mdp.transitions[r, a, :, c]))
+            dr, dc = NEIGHBOUR_OFFSETS[k]
+            best = max(best, mdp.rewards[r, a, c] + mdp.discount * vpad[r + 1 + dr, c + 1 + dc])
+        assert values[r, c] == pytest.approx(best, abs=1e-8)
+
+
+def test_block_sweeps_give_the_same_answer_on_any_number_of_threads_and_value_iterations_fixed_point():
+    mdp = _time_mdp(shape=(130, 140), goal=(100, 120), spread=0.15)
+    assert len(sweep_blocks(*mdp.shape)) - 1 == SWEEP_BLOCKS > 1
+    ref = value_iteration(mdp, tolerance=1e-8, max_iter=100_000)
+    one = policy_iteration(mdp, tolerance=1e-8, threads=1)
+    both = policy_iteration(mdp, tolerance=1e-8, threads=min(2, numba.config.NUMBA_NUM_THREADS))
+    assert np.array_equal(one.values, both.values) and np.array_equal(one.policy, both.policy)
+    assert (one.iterations, one.evaluation_sweeps) == (both.iterations, both.evaluation_sweeps)
+    gs = gauss_seidel(mdp, tolerance=1e-8, start="fail", threads=1)
+    for sol in (one, gs):
+        assert sol.converged
+        np.testing.assert_allclose(sol.values, ref.values, atol=1e-4)

@@ -3,9 +3,9 @@
 import ast
 import importlib
 import pkgutil
-from pathlib import Path
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 

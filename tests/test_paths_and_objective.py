@@ -40,7 +40,7 @@ def test_reward_is_the_wind_component_toward_the_target_scaled_by_c_over_wmax():
 
 
 def test_a_policy_that_circles_is_reported_not_returned_as_a_path():
-    # a tiny goal reward makes circling in the tailwind worth more than arriving (PAPER.md)
+    # a tiny goal reward makes circling in the tailwind worth more than arriving (docs/paper.md)
     from windpath.wind.scenarios import get_scenario
 
     sc = get_scenario("paper-case1")

@@ -58,6 +58,9 @@ def write_mdp_npz(
         "policy": solution.policy.ravel(),
         "blocked": mdp.blocked.ravel(),
         "objective": np.array(mdp.objective),
+        # what solved it: the plan step's choice (or the command line's)
+        "solver_method": np.array(solution.method),
+        "solver_backend": np.array(solution.backend),
     }
     arrays.update({k: np.float64(v) for k, v in scalars.items()})
     t_path = transitions_path(out_npz)

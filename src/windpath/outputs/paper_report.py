@@ -70,6 +70,14 @@ def case_to_dict(result: CaseResult) -> dict:
         "converged": sol.converged,
         "residual": float(sol.residual),
         "solve_s": _num(sol.solve_s, 6),
+        "solver": {
+            "method": sol.method,
+            "backend": sol.backend,
+            "iterations": sol.iterations,
+            "evaluation_sweeps": sol.evaluation_sweeps,
+            "residual": float(sol.residual),
+            "converged": sol.converged,
+        },
         "displacement": {"path": _series(timing), "straight_line": _series(straight)},
     }
     if result.planners is not None:

@@ -21,12 +21,14 @@ from windpath.solvers import shortest_path
 from windpath.solvers.gauss_seidel import SWEEP_ORDERS
 from windpath.solvers.kernels import (
     bellman_sweep,
+    evaluation_sweep,
     gauss_seidel_sweep,
     load_kernels,
     policy_stencil,
 )
 from windpath.solvers.result import Solution, greedy_solution
-from windpath.solvers.start import padded_values, start_values
+from windpath.solvers.start import padded_values, resolve_start, start_values
+from windpath.solvers.threads import check_threads, numba_threads
 from windpath.solvers.value_iteration import check_stopping
 
 __all__ = ["policy_iteration"]
@@ -41,6 +43,7 @@ def policy_iteration(
     start: str = "auto",
     evaluation_sweeps: int = 8,
     improvement: str = "gauss_seidel",
+    threads: int | None = None,
 ) -> Solution:
     """Solve ``mdp`` by modified policy iteration.
 
@@ -51,24 +54,37 @@ def policy_iteration(
         evaluation_sweeps: in-place evaluation sweeps of each greedy policy (0 = no evaluation).
         improvement: "gauss_seidel" (in place, alternating orders; default) or "jacobi"
             (synchronous, multi-threaded) improvement sweeps.
+        threads: threads of the parallel kernels (None: the free cores, see
+            :mod:`~windpath.solvers.threads`); the answer does not depend on it.
     """
     check_stopping(tolerance, max_iter)
     if int(evaluation_sweeps) != evaluation_sweeps or evaluation_sweeps < 0:
         raise InvalidParameterError(f"evaluation_sweeps must be a non-negative integer, got {evaluation_sweeps}")
     if improvement not in ("gauss_seidel", "jacobi"):
         raise InvalidParameterError(f"improvement must be 'gauss_seidel' or 'jacobi', got {improvement!r}")
+    threads = check_threads(threads, mdp.n_states)
+    start_name = resolve_start(mdp, initial, start)
     load_kernels()  # compile (or load from the cache) outside the solver's timing
     shortest_path.load_kernels()
+    with numba_threads(threads):
+        return _policy_iteration(
+            mdp, tolerance, max_iter, initial, start, int(evaluation_sweeps), improvement, threads, start_name
+        )
+
+
+def _policy_iteration(
+    mdp, tolerance, max_iter, initial, start, evaluation_sweeps, improvement, threads, start_name
+) -> Solution:
     started = time.perf_counter()
     vpad = padded_values(mdp, start_values(mdp, initial, start))
     vpad_next = vpad.copy()
     fixed = mdp.terminal_mask()
     rewards = np.ascontiguousarray(mdp.rewards)
     rows, _, n_nb, cols = mdp.transitions.shape
-    p_policy = np.empty((rows, 1, n_nb, cols), np.float32)
-    r_policy = np.empty((rows, 1, cols))
+    # held cells are skipped by the gathering sweep: zero masses, no action
+    p_policy = np.zeros((rows, 1, n_nb, cols), np.float32)
+    r_policy = np.full((rows, 1, cols), -np.inf)
     policy = np.full(mdp.shape, -1, dtype=np.int64)
-    scratch_policy = np.empty(mdp.shape, dtype=np.int64)
     residual = np.inf
     iterations = 0
     n_eval = 0
@@ -89,16 +105,14 @@ def policy_iteration(
             break
         if improvement == "jacobi":
             policy_stencil(mdp.transitions, rewards, policy, p_policy, r_policy)
-        for i in range(int(evaluation_sweeps)):
+        for i in range(evaluation_sweeps):
             # start each evaluation where the improvement sweep left off in the cycle of orders
             row_step, col_step = SWEEP_ORDERS[(iterations + i) % len(SWEEP_ORDERS)]
             n_eval += 1
-            change = gauss_seidel_sweep(
-                p_policy, r_policy, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, scratch_policy
-            )
+            change = evaluation_sweep(p_policy, r_policy, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step)
             if change <= tolerance:
                 break
     return greedy_solution(
         mdp, rewards, vpad, policy, iterations=iterations, residual=residual, tolerance=tolerance,
-        started=started, method="policy_iteration", evaluation_sweeps=n_eval,
+        started=started, method="policy_iteration", evaluation_sweeps=n_eval, threads=threads, start=start_name,
     )

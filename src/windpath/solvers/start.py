@@ -4,7 +4,8 @@ Any start converges to the same fixed point; a good one saves sweeps.  ``"zero"`
 value-iteration start; ``"fail"`` starts every free cell at the fail value — pessimistic, so an
 in-place sweep carries the goal's value outward as far as the sweep order allows, where an
 optimistic start (zero, for a cost) is only worn down one leg per sweep; ``"shortest_path"``
-starts from the deterministic Dijkstra solve on expected costs (cost objectives only);
+starts from the deterministic shortest paths on expected costs (cost objectives only; see
+:func:`~windpath.solvers.shortest_path.shortest_path_values`);
 ``"auto"`` picks ``"shortest_path"`` where it applies, else ``"zero"``.
 """
 
@@ -16,7 +17,7 @@ from windpath.errors import InvalidParameterError
 from windpath.mdp.grid import GridMDP
 from windpath.solvers.shortest_path import shortest_path_values, supports_shortest_path
 
-__all__ = ["START_CHOICES", "initial_values", "padded_values", "start_values"]
+__all__ = ["START_CHOICES", "initial_values", "padded_values", "resolve_start", "start_values"]
 
 START_CHOICES = ("auto", "zero", "fail", "shortest_path")
 
@@ -41,14 +42,24 @@ def padded_values(mdp: GridMDP, values: np.ndarray) -> np.ndarray:
     return vpad
 
 
-def start_values(mdp: GridMDP, initial: np.ndarray | None, start: str) -> np.ndarray:
-    """The (rows, cols) values a solver starts from: ``initial`` if given, else by ``start``."""
+def resolve_start(mdp: GridMDP, initial: np.ndarray | None, start: str) -> str:
+    """The start that :func:`start_values` uses: "initial" (given), "zero", "fail" or "shortest_path"."""
     if start not in START_CHOICES:
         raise InvalidParameterError(f"start must be one of {', '.join(START_CHOICES)}; got {start!r}")
     if initial is not None:
+        return "initial"
+    if start == "auto":
+        return "shortest_path" if supports_shortest_path(mdp) else "zero"
+    return start
+
+
+def start_values(mdp: GridMDP, initial: np.ndarray | None, start: str) -> np.ndarray:
+    """The (rows, cols) values a solver starts from: ``initial`` if given, else by ``start``."""
+    resolved = resolve_start(mdp, initial, start)
+    if resolved == "initial":
         return initial_values(mdp, initial)
-    if start == "shortest_path" or (start == "auto" and supports_shortest_path(mdp)):
+    if resolved == "shortest_path":
         return shortest_path_values(mdp)
-    if start == "fail":
+    if resolved == "fail":
         return initial_values(mdp, np.full(mdp.shape, mdp.fail_value))
     return initial_values(mdp)

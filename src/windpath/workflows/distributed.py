@@ -73,7 +73,7 @@ class PlanResult:
     Attributes:
         path: the most-likely path from the start.
         start_value: V*(start).
-        iterations, converged, residual: of the solve.
+        iterations, converged, residual: of the solve; method: the solver that ran.
     """
 
     path: GridPath
@@ -81,6 +81,7 @@ class PlanResult:
     iterations: int
     converged: bool
     residual: float
+    method: str = ""
 
 
 def plan_problem(problem: PlanningProblem) -> PlanResult:
@@ -99,6 +100,7 @@ def plan_problem(problem: PlanningProblem) -> PlanResult:
         iterations=result.solution.iterations,
         converged=result.solution.converged,
         residual=result.solution.residual,
+        method=result.solution.method,
     )
 
 

@@ -247,13 +247,6 @@ def _leg_airspeeds(mdp: GridMDP, path: GridPath, vehicle: Vehicle) -> np.ndarray
     return np.where(np.isfinite(speeds), speeds, vehicle.airspeed_mps)
 
 
-def _solve(mdp: GridMDP, settings: PlanSettings) -> Solution:
-    options = {"tolerance": settings.tolerance, "max_iter": settings.max_iter}
-    if settings.backend != "auto":
-        options["backend"] = settings.backend
-    return solve(mdp, settings.method, **options)
-
-
 def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=None) -> Plan:
     """Plan ``problem`` with ``settings`` (module docstring).
 
@@ -273,7 +266,9 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
         require_reachable(mdp, start)
     timings["build"] = time.perf_counter() - t0
     with progress.stage(f"Solving ({objective.name} objective, {mdp.shape[0]} x {mdp.shape[1]} cells)"):
-        solution = _solve(mdp, settings)
+        solution = solve(
+            mdp, settings.method, settings.backend, tolerance=settings.tolerance, max_iter=settings.max_iter
+        )
     timings["solve"] = solution.solve_s
     t0 = time.perf_counter()
     if objective.name == "energy":
