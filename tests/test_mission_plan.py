@@ -45,7 +45,7 @@ def test_plan_avoids_the_no_fly_cells(mission, plan):
 
 
 def test_the_route_is_timed_as_flown_and_beats_the_grid_path(mission, plan):
-    t = time_along_polyline(mission.wind, mission.vehicle, plan.route_m).time_s
+    t = time_along_polyline(mission.wind, mission.vehicle, plan.route_m, wind_model="interpolated").time_s
     assert t == pytest.approx(plan.time_s, rel=1e-12)
     assert plan.time_s < plan.grid_timing.time_s
     straight = plan.straight_line_timing.time_s
@@ -211,7 +211,7 @@ def test_energy_objective_may_choose_airspeeds_and_the_files_command_them(tmp_pa
     # energy summed leg by leg at each leg's own airspeed
     vehicle = mission.vehicle
     legs = [
-        time_along_polyline(mission.wind, replace(vehicle, airspeed_mps=s), plan.route_m[k : k + 2])
+        time_along_polyline(mission.wind, replace(vehicle, airspeed_mps=s), plan.route_m[k : k + 2], wind_model="interpolated")
         for k, s in enumerate(speeds)
     ]
     assert plan.time_s == pytest.approx(sum(t.time_s for t in legs), rel=1e-9)
@@ -280,7 +280,7 @@ def test_each_route_stage_is_never_slower_and_clears_the_no_fly_zone(objective):
         assert plan.route.stage == name
         assert np.array_equal(plan.path.cells, stages["grid"].path.cells)
         assert plan.route_m[0].tolist() == list(mission.start_xy_m) and plan.route_m[-1].tolist() == list(mission.goal_xy_m)
-        flown = time_along_polyline(mission.wind, mission.vehicle, plan.route_m)
+        flown = time_along_polyline(mission.wind, mission.vehicle, plan.route_m, wind_model="interpolated")
         assert flown.time_s == pytest.approx(plan.time_s, rel=1e-12)
         assert not mission.blocked[flown.cells[:, 0], flown.cells[:, 1]].any()
         lonlat, _ = route_lonlat(mission.grid, plan.route_m)

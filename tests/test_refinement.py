@@ -8,6 +8,8 @@ import shapely
 from scipy.integrate import quad
 from scipy.interpolate import RegularGridInterpolator
 
+from windpath.evaluation import interpolated
+from windpath.evaluation.interpolated import route_time_and_gradient, route_time_s
 from windpath.evaluation.zermelo import (
     shear_polyline_time_s,
     shear_wind,
@@ -21,8 +23,6 @@ from windpath.paths.refine import (
     obstacle_geometry,
     refine_route,
     route_clear,
-    route_time_and_gradient,
-    route_time_s,
 )
 from windpath.paths.smoothing import smooth_path
 from windpath.paths.walk import most_likely_path
@@ -89,7 +89,7 @@ def test_gradient_of_time_plus_obstacle_penalty_matches_central_differences(rng)
     margin, weight = 250.0, 1.0 / (AIRSPEED * 250.0**2)
 
     def total(p):
-        time_s, penalty, grad, _ = refinement._evaluate(wind, AIRSPEED, p, clearance, margin, weight)
+        time_s, penalty, grad, _ = interpolated.evaluate_route(wind, AIRSPEED, p, clearance, margin, weight)
         return time_s + penalty, grad
 
     value, grad = total(points)

@@ -12,8 +12,8 @@ from windpath.workflows.validate import (
     validation_table,
 )
 
-#: the planner must come within this of the analytic optimum at the finest resolution
-TOLERANCE_PCT = 1.0
+#: the route must come within this of the analytic optimum at the finest resolution
+TOLERANCE_PCT = 0.05
 
 
 def _parse_sizes(text: str) -> tuple[float, ...]:
@@ -54,7 +54,7 @@ def format_table(rows: list[ConvergenceRow]) -> str:
 def validate(ctx: click.Context, cell_sizes: str, airspeed_mps: float, quick: bool) -> None:
     """Compare the route `windpath plan` flies with Zermelo's least time (uniform wind, linear shear).
 
-    Exit status 0 when every case is within 1 % of the analytic optimum at the finest resolution,
+    Exit status 0 when every case is within 0.05 % of the analytic optimum at the finest resolution,
     1 otherwise.
     """
     if quick:

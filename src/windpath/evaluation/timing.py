@@ -1,9 +1,17 @@
 """Time and energy along a path, the straight-line baseline, and Eq. 17.
 
-A path is a polyline in metres.  Each leg is cut where it crosses a cell boundary, and each piece
-is flown at the ground speed the wind triangle gives in the cell that holds it (the aircraft crabs
-to hold its track: the paper's "drift neglected").  The cut is exact, so the time of a leg does not
-depend on any sampling step.
+A path is a polyline in metres.  Each leg is cut where it crosses a cell boundary and each piece
+is flown holding its track (the aircraft crabs: the paper's "drift neglected"), in one of two
+models of the wind between the forecast's points (``wind_model``):
+
+* ``"cells"`` — the wind of the cell that holds the piece, constant across the cell: the paper's
+  reading of Eq. 17 ("wind taken cell by cell"); the piece's time is its length over the wind
+  triangle's ground speed, exactly;
+* ``"interpolated"`` — the wind interpolated bilinearly between cell centres, integrated along
+  the piece (:mod:`windpath.evaluation.interpolated`): what mission plans fly and report, and what
+  the continuous refinement minimises.
+
+Either way the cut is exact, so the time of a leg does not depend on any sampling step.
 """
 
 from __future__ import annotations
@@ -13,11 +21,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from windpath.angles import bearing_rad
+from windpath.errors import InvalidParameterError
+from windpath.evaluation.interpolated import leg_times_s
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 from windpath.wind.triangle import track_ground_speed
 
-__all__ = ["PathTiming", "time_along_polyline", "time_along_cells", "straight_line", "efficiency_pct"]
+__all__ = ["WIND_MODELS", "PathTiming", "time_along_polyline", "time_along_cells", "straight_line", "efficiency_pct"]
 
 
 @dataclass(frozen=True)
@@ -64,8 +74,14 @@ def _cut_leg(wind: WindField, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
     return t
 
 
-def time_along_polyline(wind: WindField, vehicle: Vehicle, points_m) -> PathTiming:
+#: the models of the wind between cell centres (module docstring)
+WIND_MODELS = ("cells", "interpolated")
+
+
+def time_along_polyline(wind: WindField, vehicle: Vehicle, points_m, *, wind_model: str = "cells") -> PathTiming:
     """Fly the polyline ``points_m`` ((n, 2) x, y in metres) through ``wind`` at the vehicle's airspeed."""
+    if wind_model not in WIND_MODELS:
+        raise InvalidParameterError(f"wind_model must be one of {', '.join(WIND_MODELS)}, got {wind_model!r}")
     points = np.asarray(points_m, dtype=np.float64).reshape(-1, 2)
     bounds, cells, speeds = [points[0]], [], []
     rows, cols = wind.shape
@@ -78,8 +94,13 @@ def time_along_polyline(wind: WindField, vehicle: Vehicle, points_m) -> PathTimi
         row, col = wind.cell_of(mids[:, 0], mids[:, 1])
         inside = (row >= 0) & (row < rows) & (col >= 0) & (col < cols)
         rr, cc = np.clip(row, 0, rows - 1), np.clip(col, 0, cols - 1)
-        track = bearing_rad(p1[0] - p0[0], p1[1] - p0[1])
-        g = track_ground_speed(wind.u_mps[rr, cc], wind.v_mps[rr, cc], track, vehicle.airspeed_mps)
+        if wind_model == "cells":
+            track = bearing_rad(p1[0] - p0[0], p1[1] - p0[1])
+            g = track_ground_speed(wind.u_mps[rr, cc], wind.v_mps[rr, cc], track, vehicle.airspeed_mps)
+        else:
+            with np.errstate(divide="ignore"):
+                g = np.hypot(*np.diff(pieces, axis=0).T) / leg_times_s(wind, vehicle.airspeed_mps, pieces)
+            g = np.where(g > 0, g, np.nan)
         speeds.append(np.where(inside, g, np.nan))
         cells.append(np.stack([row, col], axis=1))
         bounds.extend(pieces[1:])
@@ -104,9 +125,9 @@ def time_along_polyline(wind: WindField, vehicle: Vehicle, points_m) -> PathTimi
     )
 
 
-def time_along_cells(wind: WindField, vehicle: Vehicle, cells) -> PathTiming:
+def time_along_cells(wind: WindField, vehicle: Vehicle, cells, *, wind_model: str = "cells") -> PathTiming:
     """Fly from cell centre to cell centre along a grid path ((n, 2) [row, col])."""
-    return time_along_polyline(wind, vehicle, wind.cell_centre_m(np.asarray(cells)))
+    return time_along_polyline(wind, vehicle, wind.cell_centre_m(np.asarray(cells)), wind_model=wind_model)
 
 
 def straight_line(wind: WindField, vehicle: Vehicle, start, goal) -> PathTiming:

@@ -1,8 +1,8 @@
 """The route that is flown, from the grid path of a solved MDP.
 
 Three stages, each kept only when it is no slower than the one before (timed by
-:func:`~windpath.evaluation.timing.time_along_polyline`, the evaluation every report uses) and
-clear of every obstacle:
+:func:`~windpath.evaluation.timing.time_along_polyline` in the plan's wind model, the evaluation
+its report uses) and clear of every obstacle:
 
 1. ``grid``: the most-likely path's cell centres, with the first and last replaced by the exact
    start and goal — the route starts and ends at the mission's points, not at cell centres (the
@@ -84,17 +84,20 @@ def _flyer(vehicle: Vehicle, speed: float) -> Vehicle:
     return vehicle if speed == vehicle.airspeed_mps else dataclasses.replace(vehicle, airspeed_mps=speed)
 
 
-def timing_at_airspeeds(wind: WindField, vehicle: Vehicle, points_m: np.ndarray, leg_speeds: np.ndarray) -> PathTiming:
-    """The flight along ``points_m`` with each leg at its own airspeed (energy at that airspeed)."""
+def timing_at_airspeeds(
+    wind: WindField, vehicle: Vehicle, points_m: np.ndarray, leg_speeds: np.ndarray, *, wind_model: str = "cells"
+) -> PathTiming:
+    """The flight along ``points_m`` with each leg at its own airspeed (energy at that airspeed),
+    in ``wind_model`` (see :mod:`windpath.evaluation.timing`)."""
     points_m = np.asarray(points_m, float)
     leg_speeds = np.asarray(leg_speeds, float)
     if len(leg_speeds) != len(points_m) - 1:
         raise InvalidParameterError(f"{len(points_m)} points need {len(points_m) - 1} leg airspeeds, got {len(leg_speeds)}")
     if len(leg_speeds) == 0:
-        return time_along_polyline(wind, vehicle, points_m)
+        return time_along_polyline(wind, vehicle, points_m, wind_model=wind_model)
     parts = []
     for i0, i1, speed in _speed_runs(leg_speeds):
-        timing = time_along_polyline(wind, _flyer(vehicle, speed), points_m[i0 : i1 + 1])
+        timing = time_along_polyline(wind, _flyer(vehicle, speed), points_m[i0 : i1 + 1], wind_model=wind_model)
         parts.append((timing, vehicle.energy_wh(timing.time_s, speed)))
     if len(parts) == 1:
         timing, energy = parts[0]
@@ -177,6 +180,7 @@ def flown_route(
     no_fly=None,
     smooth: bool = True,
     refine: bool = True,
+    wind_model: str = "interpolated",
 ) -> FlownRoute:
     """The route flown along the grid path ``cells`` (module docstring).
 
@@ -188,19 +192,20 @@ def flown_route(
         blocked: (rows, cols) obstacle cells; no_fly: a shapely geometry of no-fly polygons in
             local metres, or None.
         smooth, refine: which stages to try after the grid stage.
+        wind_model: the wind between cell centres in which stages are timed and compared.
     """
     blocked = np.zeros(wind.shape, bool) if blocked is None else np.asarray(blocked, bool)
     clear = _clearance_check(wind, blocked, no_fly)
 
     points, speeds = _exact_ends(grid_points_m, leg_speeds_mps, start_m, goal_m, clear)
     stages = {"grid": points}
-    times = {"grid": timing_at_airspeeds(wind, vehicle, points, speeds).time_s}
+    times = {"grid": timing_at_airspeeds(wind, vehicle, points, speeds, wind_model=wind_model).time_s}
     stage, notes = "grid", []
     runs = _speed_runs(speeds)
 
     def accept(name: str, candidate: np.ndarray, candidate_speeds: np.ndarray) -> None:
         nonlocal points, speeds, stage
-        t = timing_at_airspeeds(wind, vehicle, candidate, candidate_speeds).time_s
+        t = timing_at_airspeeds(wind, vehicle, candidate, candidate_speeds, wind_model=wind_model).time_s
         stages[name], times[name] = candidate, t
         if not clear(candidate):
             notes.append(f"the {name} route touched an obstacle; the {stage} route is flown")
@@ -224,11 +229,13 @@ def flown_route(
             pieces.append(shortcut[1:])
             piece_speeds.extend([speed] * (len(shortcut) - 1))
         accept("shortcut", np.concatenate(pieces), np.asarray(piece_speeds, float))
-    if refine and len(points) > 2:
+    if refine:
+        # a straight shortcut is refined too: refine_route subdivides its legs, and a straight leg
+        # is rarely the least time in a wind that varies
         pieces, piece_speeds = [points[:1]], []
         for i0, i1, speed in _speed_runs(speeds):
             run = points[i0 : i1 + 1]
-            refined = refine_route(wind, speed, run, blocked=blocked, obstacles=no_fly).points_m if len(run) > 2 else run
+            refined = refine_route(wind, speed, run, blocked=blocked, obstacles=no_fly).points_m
             pieces.append(refined[1:])
             piece_speeds.extend([speed] * (len(refined) - 1))
         accept("refined", np.concatenate(pieces), np.asarray(piece_speeds, float))

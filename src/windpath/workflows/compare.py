@@ -240,8 +240,10 @@ def compare_planners(
             base = _result(name, wind, vehicle, best.cells, True, best.leg_airspeeds_mps, blocked, None)
             results[name] = dataclasses.replace(base, mc=fly(PathPilot(base.points_m), child))
         else:
+            # the comparison's evaluation (and the simulated flights' gusts) takes the wind cell by cell
             plan_settings = PlanSettings(
-                objective=objectives.get(name, _MDP_OBJECTIVES[name]), tolerance=solver_tolerance, refine=refine
+                objective=objectives.get(name, _MDP_OBJECTIVES[name]), tolerance=solver_tolerance, refine=refine,
+                wind_model="cells",
             )
             try:
                 result = plan(Problem.from_cells(wind, vehicle, start, goal, blocked), plan_settings)

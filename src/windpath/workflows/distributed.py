@@ -91,6 +91,7 @@ def plan_problem(problem: PlanningProblem) -> PlanResult:
         raise InvalidParameterError(f"solver_options may set tolerance and max_iter only, got {unknown}")
     settings = PlanSettings(
         objective=as_objective(problem.objective), method=problem.method, smooth=False, refine=False,
+        wind_model="cells",
         **problem.solver_options,
     )
     result = plan(Problem.from_cells(problem.wind, problem.vehicle, problem.start, problem.goal, problem.blocked), settings)

@@ -104,7 +104,7 @@ def plan_paper(
     """The paper's plan on ``wind`` from the ``start`` cell to the ``goal`` cell (grid path only)."""
     settings = PlanSettings(
         objective=objective, method=method, backend=backend, tolerance=tolerance, max_iter=max_iter,
-        smooth=False, refine=False,
+        smooth=False, refine=False, wind_model="cells",
     )
     return plan(Problem.from_cells(wind, vehicle, start, goal), settings)
 

@@ -12,8 +12,9 @@ comparison), ``validate``, ``export-mdp``, the Dask batches and the benchmarks â
 4. **fly**: turn the grid path into the route that is flown â€” from the exact start to the exact
    goal, shortcut, then refined continuously in the wind, never slower and never through an
    obstacle (:func:`windpath.paths.route.flown_route`);
-5. **evaluate** the route, the grid path cell by cell (the paper's Eq. 17 reading) and the
-   straight line, time and energy, against the battery.
+5. **evaluate** the route, the grid path and the straight line, time and energy, against the
+   battery, all in one model of the wind between cell centres (``wind_model``: interpolated for
+   missions, cell by cell for the paper's Eq. 17).
 
 A policy that does not reach the goal is a result, not an error (the paper's sensitivity study
 counts them); :meth:`Plan.require_reached` turns it into an error that says why, for the
@@ -29,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from windpath.errors import InvalidParameterError, UnreachableGoalError
-from windpath.evaluation.timing import PathTiming, efficiency_pct, time_along_polyline
+from windpath.evaluation.timing import WIND_MODELS, PathTiming, efficiency_pct, time_along_polyline
 from windpath.mdp.grid import GridMDP
 from windpath.mdp.reachability import require_reachable
 from windpath.objectives import Objective, TimeObjective, as_objective
@@ -125,6 +126,9 @@ class PlanSettings:
         max_iter: most full sweeps.
         smooth: shortcut the grid path (the "shortcut" stage of :mod:`windpath.paths.route`).
         refine: refine the route continuously in the wind (the "refined" stage).
+        wind_model: the wind between cell centres in which every flight of the plan is timed:
+            "interpolated" (bilinear between the forecast's points; missions) or "cells" (each
+            cell's wind across the cell: the paper's Eq. 17).  See :mod:`windpath.evaluation.timing`.
     """
 
     objective: Objective = field(default_factory=TimeObjective)
@@ -134,9 +138,12 @@ class PlanSettings:
     max_iter: int = 10_000
     smooth: bool = True
     refine: bool = True
+    wind_model: str = "interpolated"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "objective", as_objective(self.objective))
+        if self.wind_model not in WIND_MODELS:
+            raise InvalidParameterError(f"wind_model must be one of {', '.join(WIND_MODELS)}, got {self.wind_model!r}")
         tolerance = float(self.tolerance)
         if not (math.isfinite(tolerance) and tolerance > 0):
             raise InvalidParameterError(f"tolerance must be a positive number, got {self.tolerance}")
@@ -157,8 +164,7 @@ class Plan:
             reaches the goal, ``path.reason`` why not).
         route: the route flown (None when the path does not reach the goal).
         route_timing: the flight along the route, each leg at its airspeed (None likewise).
-        grid_timing: the flight along the grid path's cell centres, cell by cell (Eq. 17's
-            reading; None likewise).
+        grid_timing: the flight along the grid path's cell centres (None likewise).
         straight_line_timing: the flight along the straight line from the exact start to the
             exact goal at the vehicle's airspeed.
         timings_s: wall-clock seconds of each step ("build", "solve", "walk", "route").
@@ -275,20 +281,21 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
         require_battery(mdp, solution, start, vehicle)  # no route at all fits the battery
     path = most_likely_path(mdp, solution, start)
     timings["walk"] = time.perf_counter() - t0
-    straight = time_along_polyline(wind, vehicle, np.array([problem.start_m, problem.goal_m]))
+    model = settings.wind_model
+    straight = time_along_polyline(wind, vehicle, np.array([problem.start_m, problem.goal_m]), wind_model=model)
     route = route_timing = grid_timing = None
     if path.reached:
         t0 = time.perf_counter()
         with progress.stage("Refining the route" if settings.refine else "Evaluating the route"):
             centres = wind.cell_centre_m(path.cells)
             speeds = _leg_airspeeds(mdp, path, vehicle)
-            grid_timing = timing_at_airspeeds(wind, vehicle, centres, speeds)
+            grid_timing = timing_at_airspeeds(wind, vehicle, centres, speeds, wind_model=model)
             route = flown_route(
                 wind, vehicle, centres, speeds, problem.start_m, problem.goal_m,
                 cells=path.cells, blocked=mdp.blocked, no_fly=problem.no_fly,
-                smooth=settings.smooth, refine=settings.refine,
+                smooth=settings.smooth, refine=settings.refine, wind_model=model,
             )
-            route_timing = timing_at_airspeeds(wind, vehicle, route.points_m, route.leg_airspeeds_mps)
+            route_timing = timing_at_airspeeds(wind, vehicle, route.points_m, route.leg_airspeeds_mps, wind_model=model)
         timings["route"] = time.perf_counter() - t0
     return Plan(problem, settings, mdp, solution, path, route, route_timing, grid_timing, straight, timings)
 

@@ -49,9 +49,10 @@ class ConvergenceRow:
         case: a label of the problem.
         cell_size_m: grid resolution.
         analytic_s: Zermelo's least time.
-        planner_s: time of the route the plan step flies (exact ends, shortcut, refined).
-        shortcut_s: time of the shortcut path alone.
-        grid_path_s: time of the planner's 8-connected grid path.
+        planner_s: time of the route the plan step flies (exact ends, shortcut, refined), in the
+            plan's wind model (interpolated between cell centres).
+        shortcut_s: time of the shortcut path alone; grid_path_s: of the 8-connected grid path
+            (both in the plan's wind model).
         true_wind_s: that route flown in the exact (continuous) wind rather than the
             grid's cell-by-cell sampling of it; never below the analytic optimum.
         error_pct: (planner − analytic) / analytic × 100.
@@ -75,6 +76,11 @@ def planner_route(wind: WindField, vehicle: Vehicle, start_m, goal_m) -> Plan:
     return plan(Problem(wind, vehicle, start_m, goal_m), PlanSettings(VALIDATION_OBJECTIVE)).require_reached()
 
 
+def _uniform_time_s(wind: WindField, vehicle: Vehicle, points) -> float:
+    # a uniform field is the same in every wind model: the true-wind time is the grid's
+    return time_along_polyline(wind, vehicle, points).time_s
+
+
 def _row(label, h, analytic, wind, vehicle, result: Plan, true_time) -> ConvergenceRow:
     stages = result.route.stages
     shortcut = stages.get("shortcut", stages["grid"])
@@ -83,7 +89,7 @@ def _row(label, h, analytic, wind, vehicle, result: Plan, true_time) -> Converge
         float(h),
         analytic,
         result.time_s,
-        time_along_polyline(wind, vehicle, shortcut).time_s,
+        time_along_polyline(wind, vehicle, shortcut, wind_model=result.settings.wind_model).time_s,
         result.grid_timing.time_s,
         true_time(result.route_m),
     )
@@ -133,10 +139,7 @@ def uniform_convergence(
             for point in (start, goal):  # the cases put both on cell centres
                 _cell(point, h)
             result = planner_route(wind, vehicle, start, goal)
-            # a uniform field is sampled exactly by the grid: the true-wind time is the grid time
-            rows_out.append(
-                _row(label, h, analytic, wind, vehicle, result, lambda p, w=wind: time_along_polyline(w, vehicle, p).time_s)
-            )
+            rows_out.append(_row(label, h, analytic, wind, vehicle, result, lambda p, w=wind: _uniform_time_s(w, vehicle, p)))
     return rows_out
 
 
