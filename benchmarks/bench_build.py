@@ -28,8 +28,8 @@ def _rss_mb() -> float:
 
 def run_one(n: int, builder: str) -> dict:
     import numpy as np
-    from problems import VEHICLE, scenario
 
+    from problems import VEHICLE, scenario
     from windpath.objectives.cost_mdp import build_cost_mdp_reference
     from windpath.objectives.time import build_time_mdp
 

@@ -33,7 +33,6 @@ def _peak_mb() -> float:
 def run_one(n: int, method: str) -> dict:
     started = time.perf_counter()
     from problems import TIME_OBJECTIVE_NAME, scenario, time_mdp, timed
-
     from windpath.paths.walk import most_likely_path
     from windpath.solvers import solve
 

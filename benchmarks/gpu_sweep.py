@@ -12,8 +12,8 @@ import argparse
 import json
 
 import numpy as np
-from problems import paper_mdp, scenario
 
+from problems import paper_mdp, scenario
 from windpath.solvers import value_iteration
 from windpath.solvers.backends import jax_available
 

@@ -14,8 +14,8 @@ import argparse
 import json
 
 import numpy as np
-from problems import best_of, paper_mdp, scenario
 
+from problems import best_of, paper_mdp, scenario
 from windpath.solvers.kernels import bellman_sweep, stream_sum
 from windpath.solvers.start import initial_values, padded_values
 

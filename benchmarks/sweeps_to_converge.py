@@ -13,8 +13,8 @@ import argparse
 import json
 
 import numpy as np
-from problems import paper_mdp, scenario, time_mdp
 
+from problems import paper_mdp, scenario, time_mdp
 from windpath.solvers import solve
 
 #: (label, method, keywords); value iteration from zero is the reference

@@ -34,8 +34,8 @@ from unittest import mock
 
 import numpy as np
 import scipy.sparse as sp
-from problems import paper_mdp, scenario
 
+from problems import paper_mdp, scenario
 from windpath.mdp.grid import to_sparse
 from windpath.solvers import choose_threads, solve, value_iteration
 from windpath.solvers.threads import available_cores

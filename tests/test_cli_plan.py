@@ -7,8 +7,8 @@ import json
 import os
 
 import pytest
-from mission_standin import standin_mission
 
+from mission_standin import standin_mission
 from windpath.errors import DataError
 
 LOADED = []  # the mission files the stand-in loader was asked for

@@ -6,9 +6,9 @@ import importlib.util
 
 import numpy as np
 import pytest
-from cf_files import geographic, times, write
 from click.testing import CliRunner
 
+from cf_files import geographic, times, write
 from windpath.cli.wind_info import wind
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pyproj
 import pytest
-from cf_files import geographic, linear_u, linear_v, write
 
+from cf_files import geographic, linear_u, linear_v, write
 from windpath.errors import DataError
 from windpath.inputs.geo import LocalGrid, mission_grid, resample_wind
 from windpath.inputs.windfile import WindData, load_wind

@@ -10,9 +10,9 @@ import warnings
 import netCDF4
 import numpy as np
 import pytest
-from cf_files import geographic, linear_u, linear_v, times, write, write_grib
 from click.testing import CliRunner
 
+from cf_files import geographic, linear_u, linear_v, times, write, write_grib
 from windpath.cli.main import cli
 from windpath.errors import DataError, WindpathError
 from windpath.inputs.geo import (

@@ -9,8 +9,8 @@ import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
-from cf_files import geographic, linear_u, linear_v, times, write, write_grib
 
+from cf_files import geographic, linear_u, linear_v, times, write, write_grib
 from windpath.errors import DataError
 from windpath.inputs.windfile import load_wind
 

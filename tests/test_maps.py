@@ -5,8 +5,8 @@ import subprocess
 import numpy as np
 import pytest
 from matplotlib.image import imread
-from mission_standin import TangentPlaneGrid, standin_mission
 
+from mission_standin import TangentPlaneGrid, standin_mission
 from windpath.errors import DataError
 from windpath.outputs.figures.maps import (
     OFFLINE_NOTE,

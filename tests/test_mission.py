@@ -8,8 +8,8 @@ import textwrap
 import numpy as np
 import pytest
 import xarray as xr
-from cf_files import geographic, times, write
 
+from cf_files import geographic, times, write
 from windpath.errors import DataError
 from windpath.inputs.mission import ALLOWED_KEYS, Mission, PlannerSettings, load_mission
 from windpath.vehicle.presets import SMALL_AUV

@@ -6,8 +6,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import shapely
-from mission_standin import standin_mission
 
+from mission_standin import standin_mission
 from windpath.errors import InvalidParameterError, OutputError, UnreachableGoalError
 from windpath.evaluation.timing import time_along_polyline
 from windpath.inputs.mission import PlannerSettings

@@ -29,6 +29,7 @@ from windpath.objectives.paper import (
 from windpath.objectives.policy_evaluation import evaluate_policy
 from windpath.objectives.time import TimeObjective, build_time_mdp
 
+
 class Objective(Protocol):
     """What every objective's settings offer (:class:`PaperObjective`, :class:`TimeObjective`,
     :class:`EnergyObjective`): a name, whether it is a cost, and the MDP it builds."""

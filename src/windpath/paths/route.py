@@ -29,10 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from windpath.paths.refine import blocked_geometry, refine_route
 
 from windpath.errors import InvalidParameterError
 from windpath.evaluation.timing import PathTiming, time_along_polyline
+from windpath.paths.refine import blocked_geometry, refine_route
 from windpath.paths.smoothing import smooth_path
 from windpath.paths.waypoints import simplify_path
 from windpath.vehicle.model import Vehicle
