@@ -42,7 +42,16 @@ __all__ = [
     "perturbed_winds",
     "map_tasks",
     "monte_carlo",
+    "check_scheduler_address",
+    "ensure_scheduler_reachable",
+    "CONNECT_TIMEOUT_S",
 ]
+
+#: seconds to wait for a scheduler at an address to answer before giving up (Dask's own default
+#: is 30 s, long enough to look like a hang)
+CONNECT_TIMEOUT_S = 5.0
+#: address schemes of distributed's communication back ends that have a host and a port
+_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
 
 
 @dataclass(frozen=True)
@@ -118,12 +127,66 @@ def _client(scheduler, n_workers: int | None) -> Iterator[Any]:
             yield client
         return
     if isinstance(scheduler, str):
-        with Client(scheduler) as client:
+        address = check_scheduler_address(scheduler)
+        client = _connect(address, CONNECT_TIMEOUT_S)
+        with client:
             yield client
         return
     raise InvalidParameterError(
         f"scheduler must be None, 'serial', a scheduler address or a distributed.Client; got {scheduler!r}"
     )
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` of a Dask scheduler as ``scheme://host:port``, or an InvalidParameterError saying why not.
+
+    A bare ``host:port`` means TCP.  Only the form is checked; see :func:`ensure_scheduler_reachable`.
+    """
+    text = str(address).strip()
+    example = "an address such as tcp://10.0.0.5:8786"
+    scheme, sep, rest = text.partition("://")
+    if not sep:
+        scheme, rest = "tcp", text
+    if scheme not in _SCHEMES:
+        raise InvalidParameterError(
+            f"{text!r} is not a Dask scheduler address: the scheme must be one of {', '.join(_SCHEMES)}; give {example}"
+        )
+    if rest.startswith("["):  # IPv6 in brackets: [::1]:8786
+        host, close, port = rest[1:].partition("]")
+        good_host = bool(close and host) and all(ch in "0123456789abcdefABCDEF:." for ch in host)
+        host_text = f"[{host}]"
+        port = port[1:] if port.startswith(":") else ""
+    else:
+        if ":" not in rest:
+            raise InvalidParameterError(f"{text!r} is not a Dask scheduler address: it has no port; give {example}")
+        host, _, port = rest.rpartition(":")
+        good_host = bool(host) and all(ch.isprintable() and not ch.isspace() and ch not in "/:@?#[]" for ch in host)
+        host_text = host
+    if not good_host:
+        raise InvalidParameterError(
+            f"{text!r} is not a Dask scheduler address: {host_text!r} is not a host name; give {example}"
+        )
+    if not (port.isascii() and port.isdigit() and 0 < int(port) < 65536):
+        raise InvalidParameterError(
+            f"{text!r} is not a Dask scheduler address: the port must be a number in 1..65535; give {example}"
+        )
+    return f"{scheme}://{host_text}:{int(port)}"
+
+
+def _connect(address: str, timeout_s: float):
+    from distributed import Client
+
+    try:
+        return Client(address, timeout=timeout_s, set_as_default=False)
+    except Exception:  # refused, timed out, unknown host, or not a Dask scheduler at all
+        raise InvalidParameterError(
+            f"could not reach the Dask scheduler at {address} within {timeout_s:g} s"
+        ) from None
+
+
+def ensure_scheduler_reachable(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+    """Connect to the scheduler at ``address`` and disconnect, or raise InvalidParameterError within ``timeout_s``."""
+    _connect(check_scheduler_address(address), timeout_s).close()
 
 
 def map_tasks(fn: Callable, items: Sequence, *, scheduler=None, n_workers: int | None = None) -> list:

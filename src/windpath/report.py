@@ -62,7 +62,7 @@ def case_to_dict(result: CaseResult) -> dict:
         "efficiency_pct": _num(result.efficiency_pct),
         "iterations": sol.iterations,
         "converged": sol.converged,
-        "residual": float(sol.residual),
+        "residual": _num(sol.residual, 17),
         "solve_s": _num(sol.solve_s, 6),
         "displacement": {"path": _series(timing), "straight_line": _series(straight)},
     }
@@ -155,8 +155,15 @@ def _default(obj):
     raise TypeError(f"cannot write {type(obj).__name__} to JSON")
 
 
-def _fmt(x, unit: str = "", digits: int = 1) -> str:
-    return "—" if x is None else f"{x:.{digits}f}{unit}"
+def _fmt(x, unit: str = "", digits: int = 1, *, scale: float = 1.0) -> str:
+    """``x * scale`` with ``digits`` decimals and ``unit``; "—" for a missing value (None, NaN, inf)."""
+    if x is None or not math.isfinite(x):
+        return "—"
+    return f"{x * scale:.{digits}f}{unit}"
+
+
+def _sci(x) -> str:
+    return "—" if x is None or not math.isfinite(x) else f"{x:.1e}"
 
 
 def case_markdown(record: dict, figures: dict[str, str]) -> str:
@@ -178,20 +185,20 @@ def case_markdown(record: dict, figures: dict[str, str]) -> str:
         "",
         "| | time (s) | distance (km) | energy at constant throttle (Wh) |",
         "|---|---:|---:|---:|",
-        f"| MDP path | {_fmt(record['path_time_s'])} | {_fmt(record['path_distance_m'] and record['path_distance_m'] / 1000, digits=2)} | {_fmt(record['energy_wh'], digits=2)} |",
-        f"| straight line | {_fmt(record['straight_line_time_s'])} | {_fmt(record['straight_line_distance_m'] / 1000, digits=2)} | {_fmt(record['straight_line_energy_wh'], digits=2)} |",
+        f"| MDP path | {_fmt(record['path_time_s'])} | {_fmt(record['path_distance_m'], digits=2, scale=1e-3)} | {_fmt(record['energy_wh'], digits=2)} |",
+        f"| straight line | {_fmt(record['straight_line_time_s'])} | {_fmt(record['straight_line_distance_m'], digits=2, scale=1e-3)} | {_fmt(record['straight_line_energy_wh'], digits=2)} |",
     ]
     if "robust_path" in record:
-        distance = record["robust_path_distance_m"]
         lines.append(
-            f"| robust path | {_fmt(record['robust_path_time_s'])} | {_fmt(distance and distance / 1000, digits=2)} "
+            f"| robust path | {_fmt(record['robust_path_time_s'])} | {_fmt(record['robust_path_distance_m'], digits=2, scale=1e-3)} "
             f"| {_fmt(record['robust_path_energy_wh'], digits=2)} |"
         )
     lines += [
         "",
         f"Efficiency (Eq. 17): **{_fmt(record['efficiency_pct'], ' %', 2)}**. "
-        f"Value iteration: {record['iterations']} sweeps, residual {record['residual']:.1e}, "
-        f"{'converged' if record['converged'] else 'NOT converged'}, {record['solve_s'] * 1000:.1f} ms.",
+        # no wall-clock time here: report.md is the same for the same inputs (solve_s is in report.json)
+        f"Value iteration: {record['iterations']} sweeps, residual {_sci(record['residual'])}, "
+        f"{'converged' if record['converged'] else 'NOT converged'}.",
         "",
     ]
     if "robust_path" in record:
@@ -252,7 +259,7 @@ def _sensitivity_markdown(rows: list[dict]) -> list[str]:
             cells = []
             for g in gammas:
                 row = next(r for r in rows if r["gamma"] == g and r["goal_reward"] == reward and r["sigma_omega_deg"] == sigma)
-                cells.append("no path" if not row["reached"] else f"{row['efficiency_pct']:.2f}")
+                cells.append("no path" if not row["reached"] else _fmt(row["efficiency_pct"], digits=2))
             out.append(f"| {reward:g} | " + " | ".join(cells) + " |")
         out.append("")
     return out

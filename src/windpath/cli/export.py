@@ -10,7 +10,7 @@ from ..errors import InvalidParameterError
 from ..experiments import configure, plan_paper
 from ..export import write_mdp_npz
 from ..scenarios import get_scenario
-from .options import scenario_options
+from .options import OutputFileType, scenario_options
 
 
 def _scenario_export(case):
@@ -57,7 +57,7 @@ def mission_or_scenario(scenario: str, **options):
 
 @click.command("export-mdp")
 @scenario_options(resolve=mission_or_scenario)
-@click.argument("out_npz", type=click.Path(path_type=Path))
+@click.argument("out_npz", type=OutputFileType())
 def export_mdp(case, out_npz: Path) -> None:
     """Write the MDP of SCENARIO (a scenario name or a MISSION.toml) to OUT_NPZ and OUT.transitions.npz.
 

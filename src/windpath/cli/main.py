@@ -1,17 +1,38 @@
 """Entry point of the ``windpath`` command.
 
 Commands parse their options, call the library and write files; they hold no planning logic.
-A :class:`~windpath.errors.WindpathError` (or a click usage error) becomes one line on stderr and
-exit status 2, never a traceback.
+What reaches the user is always one line on stderr, never a traceback:
+
+* a :class:`~windpath.errors.WindpathError` or a click usage error: ``windpath: error: ...``,
+  exit status 2;
+* running out of memory: one line saying what was running, exit status 2;
+* any other exception (a bug): ``windpath CMD: internal error while DOING: Type: message``
+  naming a file in the system temp folder with the full traceback, exit status 1 (``--debug``
+  prints the traceback instead);
+* Ctrl-C: ``windpath CMD: interrupted``, exit status 130, after the command's own clean-up ran.
+
+Warnings of numpy, xarray, cfgrib, dask and the like, and their log records, are kept out of
+the terminal (``--debug`` shows them); they go into the traceback file of a crash.
 """
 
 from __future__ import annotations
 
+import contextlib
+import datetime as _dt
+import importlib
+import logging
+import platform
 import sys
+import tempfile
+import traceback
+import warnings
+from importlib import metadata
 
 import click
 
 from ..errors import WindpathError
+
+__all__ = ["cli", "main", "activity_of", "one_line"]
 
 COMMANDS: list[tuple[str, str]] = [
     # (module under windpath.cli, attribute)
@@ -23,27 +44,204 @@ COMMANDS: list[tuple[str, str]] = [
     ("plan", "plan"),
 ]
 
+#: what a command is doing while a frame of windpath.<first part> runs (the deepest such frame
+#: of a traceback names it); old flat modules and the stage folders alike
+ACTIVITIES: dict[str, str] = {
+    "solvers": "solving the MDP",
+    "backends": "solving the MDP",
+    "timevarying": "solving the time-varying MDP",
+    "heading_mdp": "solving the heading MDP",
+    "objectives": "building the MDP",
+    "mdp": "building the MDP",
+    "transitions": "building the MDP",
+    "costs": "building the MDP",
+    "robust": "planning the robust path",
+    "paths": "extracting the path",
+    "smoothing": "smoothing the path",
+    "waypoints": "choosing the waypoints",
+    "evaluation": "evaluating the path",
+    "simulation": "simulating flights",
+    "planners": "comparing the planners",
+    "baselines": "comparing the planners",
+    "mission": "reading the mission",
+    "mission_toml": "reading the mission",
+    "io": "reading the input files",
+    "inputs": "reading the input files",
+    "nofly": "reading the no-fly zones",
+    "wind": "preparing the wind field",
+    "presets": "setting up the vehicle",
+    "vehicle": "setting up the vehicle",
+    "power": "setting up the vehicle",
+    "scenarios": "setting up the scenario",
+    "plots": "drawing the figures",
+    "outputs": "writing the output files",
+    "report": "writing the report",
+    "export": "exporting the MDP",
+    "outdir": "writing the output folder",
+    "validation": "running the validation cases",
+    "distributed": "running the Dask tasks",
+}
+
+#: loggers of libraries that print their warnings to the terminal themselves
+LIBRARY_LOGGERS = (
+    "distributed", "dask", "tornado", "asyncio", "cfgrib", "xarray", "numba", "fsspec",
+    "matplotlib", "PIL", "pyproj", "shapely", "jax", "absl", "bokeh", "urllib3",
+)
+#: longest message of an internal error printed in its one line (the file holds all of it)
+MAX_MESSAGE_CHARS = 300
+
+
+def one_line(text: str, limit: int | None = None) -> str:
+    """``text`` with every run of whitespace (newlines included) as one space, cut to ``limit`` characters."""
+    flat = " ".join(str(text).split())
+    if limit is not None and len(flat) > limit:
+        flat = flat[: limit - 1] + "…"
+    return flat
+
+
+def activity_of(err: BaseException) -> str:
+    """What the command was doing when ``err`` was raised, from the deepest windpath module in its traceback."""
+    doing = "running the command"
+    tb = err.__traceback__
+    while tb is not None:
+        module = tb.tb_frame.f_globals.get("__name__", "")
+        parts = module.split(".")
+        if parts[0] == "windpath" and len(parts) > 1 and parts[1] in ACTIVITIES:
+            doing = ACTIVITIES[parts[1]]
+        tb = tb.tb_next
+    return doing
+
+
+def _version() -> str:
+    try:
+        return metadata.version("windpath")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def _write_traceback(err: BaseException, command: str, captured: list) -> str | None:
+    """Write the traceback, the command line and the captured warnings to a temp file; its path (None on failure)."""
+    lines = [
+        f"windpath {_version()} on Python {platform.python_version()} ({platform.platform()})",
+        f"at {_dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')}",
+        f"command: windpath {' '.join(sys.argv[1:]) if command == '?' else command}",
+        f"argv: {sys.argv!r}",
+        "",
+        *traceback.format_exception(err),
+    ]
+    if captured:
+        lines += ["", f"{len(captured)} warnings and log records before the error (at most 100 shown):"]
+        lines += [str(item) for item in captured[:100]]
+    try:
+        with tempfile.NamedTemporaryFile(
+            "w", encoding="utf-8", prefix="windpath-traceback-", suffix=".txt", delete=False
+        ) as fh:
+            fh.write("\n".join(line.rstrip("\n") for line in lines) + "\n")
+            return fh.name
+    except OSError:
+        return None
+
+
+class _Capture(logging.Handler):
+    """Keeps log records in a list instead of printing them."""
+
+    def __init__(self, sink: list):
+        super().__init__(logging.DEBUG)
+        self.sink = sink
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            self.sink.append(f"log {record.name} {record.levelname}: {record.getMessage()}")
+        except Exception:  # a record that cannot format itself is dropped, never raised
+            pass
+
+
+@contextlib.contextmanager
+def _quiet_libraries(debug: bool, sink: list):
+    """Keep library warnings and log records off the terminal (into ``sink``) unless ``debug``."""
+    if debug:
+        yield
+        return
+    handler = _Capture(sink)
+    levels = {name: logging.getLogger(name).level for name in LIBRARY_LOGGERS}
+    root = logging.getLogger()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")
+        root.addHandler(handler)  # also keeps Python's last-resort handler from printing records
+        for name in LIBRARY_LOGGERS:
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+        try:
+            yield
+        finally:
+            for name, level in levels.items():
+                logging.getLogger(name).setLevel(level)
+            root.removeHandler(handler)
+            sink[:0] = [f"warning {w.category.__name__} at {w.filename}:{w.lineno}: {w.message}" for w in caught]
+
 
 class _Group(click.Group):
-    """Loads the command modules lazily and maps user errors to exit status 2."""
+    """Loads the command modules lazily and turns every failure into one line on stderr."""
+
+    def resolve_command(self, ctx, args):
+        name, command, rest = super().resolve_command(ctx, args)
+        ctx.meta["windpath.command"] = name
+        return name, command, rest
 
     def invoke(self, ctx):
-        try:
-            return super().invoke(ctx)
-        except WindpathError as err:
-            click.echo(f"windpath: error: {err}", err=True)
-            ctx.exit(2)
+        debug = bool(ctx.params.get("debug"))
+        captured: list = []
+        with _quiet_libraries(debug, captured):
+            try:
+                return super().invoke(ctx)
+            except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
+                raise
+            except WindpathError as err:
+                click.echo(f"windpath: error: {one_line(err)}", err=True)
+                ctx.exit(2)
+            except KeyboardInterrupt:
+                # the output-folder code has cleaned up on its way out; say so once, exit as a shell does
+                click.echo(f"windpath {self._command(ctx)}: interrupted", err=True)
+                raise click.exceptions.Exit(130) from None
+            except MemoryError as err:
+                if debug:
+                    traceback.print_exception(err)
+                click.echo(
+                    f"windpath {self._command(ctx)}: ran out of memory while {activity_of(err)}; "
+                    "try a coarser grid or a smaller problem",
+                    err=True,
+                )
+                ctx.exit(2)
+            except Exception as err:
+                self._report_crash(ctx, err, debug, captured)
+                ctx.exit(1)
+
+    @staticmethod
+    def _command(ctx) -> str:
+        return ctx.meta.get("windpath.command") or "?"
+
+    def _report_crash(self, ctx, err: Exception, debug: bool, captured: list) -> None:
+        command = self._command(ctx)
+        summary = f"{type(err).__name__}: {one_line(err, MAX_MESSAGE_CHARS)}".rstrip(": ")
+        if debug:
+            traceback.print_exception(err)
+            where = "the traceback is above"
+        else:
+            path = _write_traceback(err, command, captured)
+            where = f"full traceback in {path} (--debug prints it)" if path else "run again with --debug to see the traceback"
+        click.echo(
+            f"windpath {command}: internal error while {activity_of(err)}: {summary}; {where}; please report it",
+            err=True,
+        )
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="windpath")
-def cli() -> None:
+@click.option("--debug", is_flag=True, help="Print full tracebacks and library warnings instead of one line.")
+def cli(debug: bool) -> None:
     """Plan energy- and time-optimal routes through uncertain wind with MDPs."""
 
 
 def _register() -> None:
-    import importlib
-
     for module, attr in COMMANDS:
         cli.add_command(getattr(importlib.import_module(f"windpath.cli.{module}"), attr))
 
@@ -59,11 +257,18 @@ def main(argv: list[str] | None = None) -> int:
         return status if isinstance(status, int) else 0
     except click.exceptions.Exit as exc:
         return exc.exit_code
-    except click.Abort:
+    except click.Abort as exc:
+        if isinstance(exc.__context__, KeyboardInterrupt):  # Ctrl-C while click itself was parsing
+            click.echo("windpath: interrupted", err=True)
+            return 130
         click.echo("windpath: aborted", err=True)
         return 1
     except click.ClickException as exc:
-        click.echo(f"windpath: error: {exc.format_message()}", err=True)
+        no_args_help = getattr(click.exceptions, "NoArgsIsHelpError", None)
+        if no_args_help is not None and isinstance(exc, no_args_help):  # bare ``windpath``: the help, as asked
+            click.echo(exc.ctx.get_help() if exc.ctx is not None else cli.get_help(click.Context(cli)))
+            return 0
+        click.echo(f"windpath: error: {one_line(exc.format_message())}", err=True)
         return 2
 
 

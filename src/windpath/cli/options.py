@@ -1,13 +1,103 @@
-"""Options shared by the commands that run a scenario (``run``, ``export-mdp``)."""
+"""Option types of the commands and the options shared by ``run`` and ``export-mdp``.
+
+Every number a user types is checked here, at the edge: finite, in range, and refused with one
+line that names the option, the allowed range and its unit (exit status 2), before any work starts.
+"""
 
 from __future__ import annotations
 
 import functools
+import math
+import os
+from pathlib import Path
 
 import click
 
+from ..angles import N_DIRECTIONS
+from ..distributed import check_scheduler_address, ensure_scheduler_reachable
+from ..errors import InvalidParameterError
 from ..experiments import configure
 from ..scenarios import get_scenario
+
+__all__ = [
+    "Number",
+    "CellType",
+    "GridType",
+    "SchedulerType",
+    "OutputFileType",
+    "grid_memory_bytes",
+    "machine_memory_bytes",
+    "scenario_options",
+    "MAX_SPEED_MPS",
+    "MAX_GRID_SIDE",
+]
+
+#: fastest airspeed or wind the commands accept, m/s: the speed of sound at sea level (windpath
+#: plans for small aircraft, gliders and AUVs; a larger number is a typo)
+MAX_SPEED_MPS = 343.0
+#: largest goal reward and reward weight: far beyond any useful setting, small enough that
+#: values and rewards stay finite in float64
+MAX_REWARD = 1e9
+#: most rows or columns of a grid (the memory check below usually stops far earlier)
+MAX_GRID_SIDE = 100_000
+#: largest |row| or |col| of a cell (the scenario then says whether it lies on its grid)
+MAX_CELL_INDEX = 10**9
+#: bytes per (cell, action) of a grid MDP: float64 (8 bytes) times the ~4 arrays of that size
+#: the build holds at once (stencil probabilities, rewards, values, the solver's scratch)
+BYTES_PER_CELL_ACTION = 8 * 4
+
+
+def _format_number(value) -> str:
+    return str(value) if isinstance(value, int) else f"{value:g}"
+
+
+class Number(click.ParamType):
+    """A finite number in a range, refused with its unit and range in one line.
+
+    Args:
+        unit: printed after numbers, e.g. "m/s" or "°" (empty for dimensionless).
+        low, high: the bounds (None: unbounded on that side).
+        low_open, high_open: exclude the bound itself.
+        integer: accept integers only.
+    """
+
+    def __init__(self, unit: str = "", *, low=None, high=None, low_open=False, high_open=False, integer=False):
+        self.unit = unit
+        self.low, self.high = low, high
+        self.low_open, self.high_open = low_open, high_open
+        self.integer = integer
+        self.name = "INTEGER" if integer else "FLOAT"
+
+    def _range_text(self) -> str:
+        unit = f" {self.unit}" if self.unit and self.unit != "°" else self.unit
+        if self.low is not None and self.high is not None:
+            left = "(" if self.low_open else "["
+            right = ")" if self.high_open else "]"
+            return f"in {left}{_format_number(self.low)}, {_format_number(self.high)}{right}{unit}"
+        if self.low is not None:
+            return f"{'>' if self.low_open else '>='} {_format_number(self.low)}{unit}"
+        if self.high is not None:
+            return f"{'<' if self.high_open else '<='} {_format_number(self.high)}{unit}"
+        return "finite"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            number = value
+        else:
+            text = str(value).strip()
+            try:
+                number = int(text) if self.integer else float(text)
+            except (ValueError, OverflowError):
+                kind = "an integer" if self.integer else "a valid float"
+                self.fail(f"{value!r} is not {kind}; give a number {self._range_text()}", param, ctx)
+        if not self.integer and not math.isfinite(number):
+            self.fail(f"{number} is not a finite number; give one {self._range_text()}", param, ctx)
+        below = self.low is not None and (number <= self.low if self.low_open else number < self.low)
+        above = self.high is not None and (number >= self.high if self.high_open else number > self.high)
+        if below or above:
+            unit = f" {self.unit}" if self.unit and self.unit != "°" else self.unit
+            self.fail(f"{_format_number(number)}{unit} is out of range: give a number {self._range_text()}", param, ctx)
+        return number
 
 
 class CellType(click.ParamType):
@@ -22,11 +112,26 @@ class CellType(click.ParamType):
             row, col = (int(v) for v in str(value).split(","))
         except ValueError:
             self.fail(f"{value!r} is not a cell: write ROW,COL with two integers, e.g. 2,3", param, ctx)
+        if max(abs(row), abs(col)) > MAX_CELL_INDEX:
+            self.fail(f"{row},{col} is not a cell index of any grid windpath can hold", param, ctx)
         return row, col
 
 
+def machine_memory_bytes() -> int | None:
+    """Physical memory of this machine in bytes (None where the platform does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def grid_memory_bytes(rows: int, cols: int, n_actions: int = N_DIRECTIONS) -> int:
+    """A rough lower bound of the bytes a grid MDP of rows × cols cells needs while it is built and solved."""
+    return int(rows) * int(cols) * int(n_actions) * BYTES_PER_CELL_ACTION
+
+
 class GridType(click.ParamType):
-    """A grid size written ROWSxCOLS."""
+    """A grid size written ROWSxCOLS, refused when its MDP cannot fit in this machine's memory."""
 
     name = "ROWSxCOLS"
 
@@ -37,7 +142,63 @@ class GridType(click.ParamType):
             rows, cols = (int(v) for v in str(value).lower().split("x"))
         except ValueError:
             self.fail(f"{value!r} is not a grid size: write ROWSxCOLS, e.g. 40x40", param, ctx)
+        if rows < 4 or cols < 4:
+            self.fail(f"{rows}x{cols}: the grid must be at least 4 x 4 cells", param, ctx)
+        if rows > MAX_GRID_SIDE or cols > MAX_GRID_SIDE:
+            self.fail(f"{rows}x{cols}: at most {MAX_GRID_SIDE} cells along a side", param, ctx)
+        need, have = grid_memory_bytes(rows, cols), machine_memory_bytes()
+        if have is not None and need > have:
+            self.fail(
+                f"{rows}x{cols}: the MDP needs at least {need / 2**30:.3g} GiB of memory and this machine has "
+                f"{have / 2**30:.3g} GiB; choose a coarser grid",
+                param,
+                ctx,
+            )
         return rows, cols
+
+
+class SchedulerType(click.ParamType):
+    """'local' or the address of a running Dask scheduler, which must answer within a few seconds."""
+
+    name = "ADDRESS|local"
+
+    def convert(self, value, param, ctx):
+        text = str(value).strip()
+        if text == "local":
+            return text
+        try:
+            address = check_scheduler_address(text)
+            ensure_scheduler_reachable(address)
+        except InvalidParameterError as err:
+            self.fail(str(err), param, ctx)
+        return address
+
+
+class OutputFileType(click.ParamType):
+    """The path of an output file: a non-empty file name, not an existing folder."""
+
+    name = "FILE"
+
+    def convert(self, value, param, ctx):
+        text = os.fspath(value) if isinstance(value, os.PathLike) else str(value)
+        if not text.strip():
+            self.fail("the output file name is empty; give a file name such as case1.npz", param, ctx)
+        if "\x00" in text:
+            self.fail(f"{text!r} is not a file name: it holds a NUL character", param, ctx)
+        path = Path(text)
+        if path.name in ("", ".", "..") or text.endswith(("/", os.sep)):
+            self.fail(f"{text!r} names a folder, not a file; give a file name such as case1.npz", param, ctx)
+        if path.is_dir():
+            self.fail(f"{text!r} is an existing folder, not a file; give a file name inside it", param, ctx)
+        return path
+
+
+#: the numeric options of the paper's objective and vehicle, shared by run and export-mdp
+GAMMA = Number(low=0.0, high=1.0, low_open=True, high_open=True)
+SIGMA_OMEGA_DEG = Number("°", low=0.0, high=180.0, low_open=True)
+GOAL_REWARD = Number(low=0.0, high=MAX_REWARD, low_open=True)
+REWARD_WEIGHT = Number(low=0.0, high=MAX_REWARD, low_open=True)
+SPEED_MPS = Number("m/s", low=0.0, high=MAX_SPEED_MPS, low_open=True)
 
 
 def scenario_options(func=None, *, resolve=None):
@@ -52,12 +213,12 @@ def scenario_options(func=None, *, resolve=None):
         click.option("--start", type=CellType(), help="Start cell (default: the scenario's)."),
         click.option("--goal", type=CellType(), help="Goal cell (default: the scenario's)."),
         click.option("--grid", type=GridType(), help="Rebuild the scenario's field on this grid; start and goal scale with it."),
-        click.option("--gamma", type=float, help="Discount factor γ, in (0, 1). [default: 0.95]"),
-        click.option("--sigma-omega-deg", type=float, help="σ_ω of the ground-track bearing, degrees. [default: 20]"),
-        click.option("--goal-reward", type=float, help="Value of reaching the goal. [default: 1000]"),
-        click.option("--reward-weight", "reward_weight", type=float, help="C of Eq. 13. [default: 30]"),
-        click.option("--max-wind", "max_wind_mps", type=float, help="W_max of Eq. 13, m/s. [default: 15]"),
-        click.option("--airspeed", "airspeed_mps", type=float, help="Airspeed V_min, m/s. [default: 20]"),
+        click.option("--gamma", type=GAMMA, help="Discount factor γ, in (0, 1). [default: 0.95]"),
+        click.option("--sigma-omega-deg", type=SIGMA_OMEGA_DEG, help="σ_ω of the ground-track bearing, degrees, in (0, 180]. [default: 20]"),
+        click.option("--goal-reward", type=GOAL_REWARD, help="Value of reaching the goal, > 0. [default: 1000]"),
+        click.option("--reward-weight", "reward_weight", type=REWARD_WEIGHT, help="C of Eq. 13, > 0. [default: 30]"),
+        click.option("--max-wind", "max_wind_mps", type=SPEED_MPS, help="W_max of Eq. 13, m/s, in (0, 343]. [default: 15]"),
+        click.option("--airspeed", "airspeed_mps", type=SPEED_MPS, help="Airspeed V_min, m/s, in (0, 343]. [default: 20]"),
     ]
 
     @functools.wraps(func)

@@ -12,6 +12,10 @@ from ..outdir import staged_output_dir
 from ..progress import progress_for
 from ..report import case_to_dict, paper_markdown, write_case_figures, write_json
 from ..scenarios import get_scenario
+from .options import Number, SchedulerType
+
+#: most Monte-Carlo flights per planner and case (each is a full closed-loop simulation)
+MAX_FLIGHTS = 100_000
 
 CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-case3"))
 
@@ -19,10 +23,11 @@ CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-ca
 @click.command("paper")
 @click.option("--out", type=click.Path(path_type=Path), default=Path("results"), show_default=True,
               help="Folder for report.json, report.md and the figures.")
-@click.option("--flights", type=click.IntRange(min=0), default=500, show_default=True,
+@click.option("--flights", type=Number("flights", low=0, high=MAX_FLIGHTS, integer=True), default=500, show_default=True,
               help="Monte-Carlo flights per planner and case (0: no planner comparison).")
-@click.option("--seed", type=int, default=2012, show_default=True, help="Seed of the simulated wind gusts.")
-@click.option("--scheduler", default=None, metavar="ADDRESS|local",
+@click.option("--seed", type=Number(low=0, high=2**63 - 1, integer=True), default=2012, show_default=True,
+              help="Seed of the simulated wind gusts, a non-negative integer.")
+@click.option("--scheduler", type=SchedulerType(), default=None,
               help="Plan Case 3's 21 perturbed fields as Dask tasks: 'local' starts a LocalCluster, "
                    "an address uses a running scheduler. [default: in this process]")
 @click.option("--quiet", is_flag=True, help="No progress bars; print nothing on success.")

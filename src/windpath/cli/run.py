@@ -32,7 +32,12 @@ def run(case, out: Path, quiet: bool) -> None:
         click.echo(f"windpath: warning: the policy does not reach the goal ({record['reason']}); see {out}", err=True)
         raise click.exceptions.Exit(1)
     if not quiet:
+        def seconds(value):  # None: not flyable at this airspeed in this wind
+            return "not flyable" if value is None else f"{value} s"
+
+        eff = record["efficiency_pct"]
         click.echo(
-            f"{scenario.name}: path {record['path_time_s']} s, straight line {record['straight_line_time_s']} s, "
-            f"efficiency {record['efficiency_pct']:.2f} %; wrote {Path(out) / 'report.md'}"
+            f"{scenario.name}: path {seconds(record['path_time_s'])}, straight line "
+            f"{seconds(record['straight_line_time_s'])}, efficiency {'n/a' if eff is None else f'{eff:.2f} %'}; "
+            f"wrote {Path(out) / 'report.md'}"
         )

@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
+import math
+
 import click
 
 from ..errors import InvalidParameterError
-from ..validation.zermelo import SHEAR_CASES, UNIFORM_CASES, ConvergenceRow, validation_table
+from ..validation.zermelo import MIN_CELL_SIZE_M, SHEAR_CASES, UNIFORM_CASES, ConvergenceRow, validation_table
+from .options import SPEED_MPS
 
 #: the planner must come within this of the analytic optimum at the finest resolution
 TOLERANCE_PCT = 1.0
+#: the validation domains are laid out on a 1 km lattice: no cell may be coarser
+MAX_CELL_SIZE_M = 1000.0
+#: most resolutions in one run (each is a full set of solves)
+MAX_CELL_SIZES = 8
 
 
 def _parse_sizes(text: str) -> tuple[float, ...]:
+    """The cell sizes of ``--cell-sizes``, metres: each finite, in [50, 1000] and dividing 1000."""
     try:
         sizes = tuple(float(part) for part in text.split(",") if part.strip())
     except ValueError:
@@ -19,7 +27,18 @@ def _parse_sizes(text: str) -> tuple[float, ...]:
             f"--cell-sizes must be comma-separated metres, e.g. 1000,500,250; got {text!r}"
         ) from None
     if len(sizes) < 1:
-        raise InvalidParameterError("--cell-sizes needs at least one cell size")
+        raise InvalidParameterError("--cell-sizes needs at least one cell size in metres, e.g. 1000,500,250")
+    if len(sizes) > MAX_CELL_SIZES:
+        raise InvalidParameterError(f"--cell-sizes takes at most {MAX_CELL_SIZES} cell sizes, got {len(sizes)}")
+    for h in sizes:
+        if not (math.isfinite(h) and MIN_CELL_SIZE_M <= h <= MAX_CELL_SIZE_M):
+            raise InvalidParameterError(
+                f"--cell-sizes: each cell size must lie in [{MIN_CELL_SIZE_M:g}, {MAX_CELL_SIZE_M:g}] m, got {h:g} m"
+            )
+        if abs(MAX_CELL_SIZE_M / h - round(MAX_CELL_SIZE_M / h)) > 1e-9:
+            raise InvalidParameterError(
+                f"--cell-sizes: each cell size must divide 1000 m (500, 250, 200, 125, 100, ...), got {h:g} m"
+            )
     return sizes
 
 
@@ -43,7 +62,8 @@ def format_table(rows: list[ConvergenceRow]) -> str:
 @click.option(
     "--cell-sizes", default="1000,500,250", show_default=True, help="Grid resolutions in metres (each divides 1000)."
 )
-@click.option("--airspeed", "airspeed_mps", default=20.0, show_default=True, type=float, help="Airspeed, m/s.")
+@click.option("--airspeed", "airspeed_mps", default=20.0, show_default=True, type=SPEED_MPS,
+              help="Airspeed, m/s, in (0, 343].")
 @click.option("--quick", is_flag=True, help="One uniform and one shear case at 1000 m and 500 m (a fast smoke check).")
 @click.pass_context
 def validate(ctx: click.Context, cell_sizes: str, airspeed_mps: float, quick: bool) -> None:
@@ -52,6 +72,7 @@ def validate(ctx: click.Context, cell_sizes: str, airspeed_mps: float, quick: bo
     Exit status 0 when every case is within 1 % of the analytic optimum at the finest resolution,
     1 otherwise.
     """
+    sizes = _parse_sizes(cell_sizes)  # checked even with --quick, which does not use them
     if quick:
         rows = validation_table(
             (1000.0, 500.0),
@@ -61,7 +82,7 @@ def validate(ctx: click.Context, cell_sizes: str, airspeed_mps: float, quick: bo
             vertex_spacing_m=2000.0,
         )
     else:
-        rows = validation_table(_parse_sizes(cell_sizes), airspeed_mps)
+        rows = validation_table(sizes, airspeed_mps)
     click.echo(format_table(rows))
     finest = min(r.cell_size_m for r in rows)
     worst = max(abs(r.error_pct) for r in rows if r.cell_size_m == finest)

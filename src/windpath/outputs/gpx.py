@@ -9,6 +9,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 
 from ..outdir import write_bytes_atomic
+from .kml import clean_xml_tree
 from .route import Route
 
 __all__ = ["GPX_NAMESPACE", "gpx_tree", "write_gpx"]
@@ -39,7 +40,7 @@ def gpx_tree(route: Route) -> ET.ElementTree:
         _sub(pt, "name", label)
         _sub(pt, "desc", f"{route.altitude_m:g} m above home")
     ET.indent(root)
-    return ET.ElementTree(root)
+    return ET.ElementTree(clean_xml_tree(root))
 
 
 def write_gpx(route: Route, path):

@@ -7,14 +7,37 @@ No-fly zones are Polygon Placemarks clamped to the ground.
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 
 from ..outdir import write_bytes_atomic
 from .route import Route
 
-__all__ = ["KML_NAMESPACE", "kml_tree", "write_kml"]
+__all__ = ["KML_NAMESPACE", "kml_tree", "write_kml", "xml_text", "clean_xml_tree"]
 
 KML_NAMESPACE = "http://www.opengis.net/kml/2.2"
+
+#: characters XML 1.0 cannot hold even as references (C0 controls but tab, LF and CR; lone
+#: surrogates, e.g. from undecodable file names; U+FFFE, U+FFFF), and the C1 controls and DEL,
+#: which it allows but readers of GPS files choke on
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\ud800-\udfff\ufffe\uffff]")
+
+
+def xml_text(text: str) -> str:
+    """``text`` without the characters an XML document cannot carry (ElementTree writes them as they are)."""
+    return _NOT_XML.sub("", text)
+
+
+def clean_xml_tree(root: ET.Element) -> ET.Element:
+    """Drop those characters from every text, tail and attribute value under ``root`` (in place)."""
+    for el in root.iter():
+        if el.text:
+            el.text = xml_text(el.text)
+        if el.tail:
+            el.tail = xml_text(el.tail)
+        for key, value in el.attrib.items():
+            el.attrib[key] = xml_text(value)
+    return root
 
 
 def _coords(points) -> str:
@@ -62,7 +85,7 @@ def kml_tree(route: Route) -> ET.ElementTree:
         ring = _sub(_sub(poly, "outerBoundaryIs"), "LinearRing")
         _sub(ring, "coordinates", _coords((float(x), float(y), 0.0) for x, y in polygon.exterior.coords))
     ET.indent(root)
-    return ET.ElementTree(root)
+    return ET.ElementTree(clean_xml_tree(root))
 
 
 def write_kml(route: Route, path):

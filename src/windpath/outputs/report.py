@@ -140,9 +140,13 @@ def _wind_source_text(source) -> str:
 
 def format_value(value, unit: str = "", digits: int = 1) -> str:
     """``value`` with ``digits`` decimals and its unit; "n/a" for None, inf and NaN."""
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
         return "n/a"
-    return f"{value:.{digits}f}{(' ' + unit) if unit else ''}"
+    if not math.isfinite(number):
+        return "n/a"
+    return f"{number:.{digits}f}{(' ' + unit) if unit else ''}"
 
 
 def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> str:
@@ -165,7 +169,8 @@ def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> 
         f"| altitude above home | {format_value(report['altitude_above_home_m'], 'm', 0)} |",
         f"| cruise airspeed | {format_value(report['cruise_speed_mps'], 'm/s')} |",
         f"| solver | {report['solver']['method']}, {report['solver']['iterations']} sweeps, "
-        f"{'converged' if report['solver']['converged'] else 'NOT converged'}, {format_value(report['solve_s'], 's', 3)} |",
+        # no wall-clock time: report.md is the same for the same inputs (build_s and solve_s are in report.json)
+        f"{'converged' if report['solver']['converged'] else 'NOT converged'} |",
         "",
     ]
     if not report["within_battery"]:
@@ -186,9 +191,12 @@ def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> 
     for k, wp in enumerate(report["waypoints"]):
         speed = format_value(wp.get("airspeed_to_next_mps"))
         if geo:
-            lines.append(f"| {k} | {wp['lat']:.6f} | {wp['lon']:.6f} | {wp['x_m']:.0f} | {wp['y_m']:.0f} | {speed} |")
+            lines.append(
+                f"| {k} | {format_value(wp['lat'], digits=6)} | {format_value(wp['lon'], digits=6)} | "
+                f"{format_value(wp['x_m'], digits=0)} | {format_value(wp['y_m'], digits=0)} | {speed} |"
+            )
         else:
-            lines.append(f"| {k} | {wp['x_m']:.0f} | {wp['y_m']:.0f} | {speed} |")
+            lines.append(f"| {k} | {format_value(wp['x_m'], digits=0)} | {format_value(wp['y_m'], digits=0)} | {speed} |")
     lines += ["", "## Files", ""] + [f"- `{name}`" for name in files]
     if skipped:
         lines += ["", "Not written:"] + [f"- `{name}`: {why}" for name, why in skipped.items()]

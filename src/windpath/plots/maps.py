@@ -14,8 +14,12 @@ OpenStreetMap, and the page says so in a visible note.
 from __future__ import annotations
 
 import base64
+import contextlib
+import hashlib
 import io
+import itertools
 import math
+import threading
 from dataclasses import dataclass
 from importlib import resources
 
@@ -256,10 +260,46 @@ def _arrow_lines_lonlat(layers: MapLayers) -> list[list[list[float]]]:
     return [np.stack([lat[i], lon[i]], axis=1).tolist() for i in np.flatnonzero(keep)]
 
 
+#: held while branca's id generator is replaced (it is one class attribute for every thread)
+_ID_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _deterministic_element_ids(seed: str):
+    """Make branca (folium) elements created inside take ids from a counter instead of os.urandom.
+
+    Every element gets a 32-hex-digit id (its JavaScript variable and HTML id) when it is made;
+    branca draws it from ``os.urandom``, so two renders of the same map differed.  Here the n-th
+    element made gets sha256(seed/n), so the same map renders to the same bytes.
+    """
+    from branca.element import Element
+
+    counter = itertools.count()
+
+    def generate(cls) -> str:
+        return hashlib.sha256(f"{seed}/{next(counter)}".encode()).hexdigest()[:32]
+
+    with _ID_LOCK:
+        original = Element.__dict__["_generate_id"]
+        Element._generate_id = classmethod(generate)
+        try:
+            yield
+        finally:
+            Element._generate_id = original
+
+
 def map_html(layers: MapLayers) -> str:
-    """``map.html``: a self-contained Leaflet page (only the background tiles need a network)."""
+    """``map.html``: a self-contained Leaflet page (only the background tiles need a network).
+
+    The same layers give the same bytes (element ids come from a counter, not from random bytes).
+    """
     if not layers.has_lonlat:
         raise DataError("map.html needs longitude / latitude, but this mission's grid has no projection to them")
+    with _deterministic_element_ids("windpath-map"):
+        return _render_map_html(layers)
+
+
+def _render_map_html(layers: MapLayers) -> str:
     import folium
     from branca.element import Element
     from jinja2 import Template
