@@ -159,3 +159,49 @@ def test_paper_on_a_local_dask_cluster_gives_the_same_robust_path(run_cli, tmp_p
         reports[name] = json.loads((tmp_path / name / "report.json").read_text())["cases"]["case3"]
     for key in ("robust_path", "visit_counts", "perturbed_paths"):
         assert reports["dask"][key] == reports["serial"][key]
+
+
+#: report.json keys that hold wall-clock seconds (the only bytes allowed to differ between runs)
+WALL_CLOCK_KEYS = ("build_s", "solve_s")
+
+
+def _without_wall_clock(obj):
+    if isinstance(obj, dict):
+        return {k: _without_wall_clock(v) for k, v in obj.items() if k not in WALL_CLOCK_KEYS}
+    if isinstance(obj, list):
+        return [_without_wall_clock(v) for v in obj]
+    return obj
+
+
+def _assert_same_files(first, second):
+    names = sorted(p.name for p in first.iterdir())
+    assert names == sorted(p.name for p in second.iterdir()) and names
+    for name in names:
+        a, b = (first / name).read_bytes(), (second / name).read_bytes()
+        if name == "report.json":
+            a, b = (json.dumps(_without_wall_clock(json.loads(x))) for x in (a, b))
+        assert a == b, f"{name} differs between two identical runs"
+    return names
+
+
+def test_two_identical_plan_runs_write_byte_identical_files(run_cli, tmp_path, monkeypatch):
+    from mission_standin import standin_mission
+
+    monkeypatch.setattr("windpath.mission.load_mission", lambda path: standin_mission())
+    mission = tmp_path / "mission.toml"
+    mission.write_text('[planner]\nobjective = "paper"\n')
+    for name in ("a", "b"):
+        code, _, err = run_cli("plan", mission, "--out", tmp_path / name, "--quiet")
+        assert code == 0, err
+    names = _assert_same_files(tmp_path / "a", tmp_path / "b")
+    assert {"map.html", "report.md", "path.kml", "path.gpx", "map.png"} <= set(names)
+    report = json.loads((tmp_path / "a" / "report.json").read_text())
+    assert report["solve_s"] > 0  # the wall-clock time is kept, in report.json only
+
+
+def test_two_identical_scenario_runs_write_byte_identical_files(run_cli, tmp_path):
+    for name in ("a", "b"):
+        code, _, err = run_cli("run", "paper-case1", "--grid", "10x10", "--out", tmp_path / name, "--quiet")
+        assert code == 0, err
+    _assert_same_files(tmp_path / "a", tmp_path / "b")
+    assert " ms" not in (tmp_path / "a" / "report.md").read_text()

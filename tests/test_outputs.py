@@ -222,3 +222,39 @@ def test_speed_changes_become_do_change_speed_items(route, tmp_path):
 def test_leg_airspeeds_need_one_per_leg(route):
     with pytest.raises(InvalidParameterError, match="one value per leg"):
         Route(route.lat_deg, route.lon_deg, 100.0, 20.0, leg_airspeeds_mps=[20.0])
+
+
+#: C0 controls (XML 1.0 cannot hold them, not even as &#1;), DEL, a C1 control, a lone surrogate
+#: (what an undecodable file name becomes) and U+FFFF, around ordinary and non-ASCII text
+NASTY = "a\x00b\x01c\x07d\x0be\x1bf\x7fg\x85h\udcffi\uffffj Brisbane–Moreton ✈"
+
+
+def test_control_characters_in_names_never_make_kml_or_gpx_ill_formed(route, tmp_path):
+    gpxpy = pytest.importorskip("gpxpy")
+    from dataclasses import replace
+
+    nasty = replace(route, name=NASTY, properties={"wind_source": NASTY, "reached": True})
+    kml = ET.parse(write_kml(nasty, tmp_path / "path.kml")).getroot()
+    assert kml.find(f"{KML}Document/{KML}name").text == "abcdefghij Brisbane–Moreton ✈"
+    assert "\x1b" not in kml.find(f"{KML}Document/{KML}description").text
+    gpx_file = write_gpx(nasty, tmp_path / "path.gpx")
+    root = ET.parse(gpx_file).getroot()
+    assert root.find(f"{GPX}metadata/{GPX}name").text == "abcdefghij Brisbane–Moreton ✈"
+    parsed = gpxpy.parse(gpx_file.read_text(encoding="utf-8"))
+    assert parsed.routes[0].name == "abcdefghij Brisbane–Moreton ✈"
+    assert [p.latitude for p in parsed.routes[0].points] == route.lat_deg.tolist()
+
+
+def test_a_mission_named_with_control_characters_plans_to_well_formed_xml(tmp_path):
+    gpxpy = pytest.importorskip("gpxpy")
+    from dataclasses import replace
+
+    from mission_standin import standin_mission
+    from windpath.planning import plan_mission, write_plan_outputs
+
+    mission = replace(standin_mission(shape=(8, 8), no_fly_zone=False), path=f"{NASTY}.toml", wind_source=NASTY)
+    write_plan_outputs(plan_mission(mission), mission, tmp_path / "out")
+    kml = ET.parse(tmp_path / "out" / "path.kml").getroot()
+    assert kml.find(f"{KML}Document/{KML}name").text == "abcdefghij Brisbane–Moreton ✈"
+    gpx = gpxpy.parse((tmp_path / "out" / "path.gpx").read_text(encoding="utf-8"))
+    assert gpx.routes[0].name == "abcdefghij Brisbane–Moreton ✈"

@@ -184,9 +184,12 @@ def _connect(address: str, timeout_s: float):
         ) from None
 
 
-def ensure_scheduler_reachable(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
-    """Connect to the scheduler at ``address`` and disconnect, or raise InvalidParameterError within ``timeout_s``."""
-    _connect(check_scheduler_address(address), timeout_s).close()
+def ensure_scheduler_reachable(address: str, timeout_s: float | None = None) -> None:
+    """Connect to the scheduler at ``address`` and disconnect, or raise InvalidParameterError.
+
+    Gives up after ``timeout_s`` seconds (default :data:`CONNECT_TIMEOUT_S`).
+    """
+    _connect(check_scheduler_address(address), CONNECT_TIMEOUT_S if timeout_s is None else timeout_s).close()
 
 
 def map_tasks(fn: Callable, items: Sequence, *, scheduler=None, n_workers: int | None = None) -> list:

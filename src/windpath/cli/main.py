@@ -119,13 +119,13 @@ def _version() -> str:
         return "unknown"
 
 
-def _write_traceback(err: BaseException, command: str, captured: list) -> str | None:
+def _write_traceback(err: BaseException, argv: list[str], captured: list) -> str | None:
     """Write the traceback, the command line and the captured warnings to a temp file; its path (None on failure)."""
     lines = [
         f"windpath {_version()} on Python {platform.python_version()} ({platform.platform()})",
         f"at {_dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')}",
-        f"command: windpath {' '.join(sys.argv[1:]) if command == '?' else command}",
-        f"argv: {sys.argv!r}",
+        f"command: windpath {' '.join(argv)}",
+        f"arguments: {argv!r}",
         "",
         *traceback.format_exception(err),
     ]
@@ -182,6 +182,10 @@ def _quiet_libraries(debug: bool, sink: list):
 class _Group(click.Group):
     """Loads the command modules lazily and turns every failure into one line on stderr."""
 
+    def parse_args(self, ctx, args):
+        ctx.meta["windpath.argv"] = list(args)  # for the traceback file
+        return super().parse_args(ctx, args)
+
     def resolve_command(self, ctx, args):
         name, command, rest = super().resolve_command(ctx, args)
         ctx.meta["windpath.command"] = name
@@ -226,7 +230,7 @@ class _Group(click.Group):
             traceback.print_exception(err)
             where = "the traceback is above"
         else:
-            path = _write_traceback(err, command, captured)
+            path = _write_traceback(err, ctx.meta.get("windpath.argv", sys.argv[1:]), captured)
             where = f"full traceback in {path} (--debug prints it)" if path else "run again with --debug to see the traceback"
         click.echo(
             f"windpath {command}: internal error while {activity_of(err)}: {summary}; {where}; please report it",

@@ -15,6 +15,8 @@ from importlib import metadata
 
 import numpy as np
 
+from .kml import xml_text
+
 __all__ = ["plan_report", "report_markdown", "jsonable", "format_value"]
 
 _PLANNER_NAMES = ("objective", "cell_size_m", "gamma", "goal_reward", "sigma_omega_deg", "tolerance", "max_iter")
@@ -201,4 +203,5 @@ def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> 
     if skipped:
         lines += ["", "Not written:"] + [f"- `{name}`: {why}" for name, why in skipped.items()]
     lines += ["", "Planner settings: `" + json.dumps(report["planner"], sort_keys=True) + "`", ""]
-    return "\n".join(lines)
+    # names from the mission may hold control characters or undecodable bytes: keep them out
+    return xml_text("\n".join(lines))
