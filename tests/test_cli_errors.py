@@ -3,6 +3,7 @@
 import json
 import logging
 import socket
+import sys
 import warnings
 from pathlib import Path
 
@@ -47,13 +48,26 @@ def test_unexpected_exception_is_one_line_naming_command_activity_and_traceback_
     assert line.startswith(
         "windpath run: internal error while solving the MDP: ValueError: injected failure second line; full traceback in "
     )
-    path = Path(line.split("full traceback in ", 1)[1].split(" (--debug", 1)[0])
+    path = Path(line.split("full traceback in ", 1)[1].split(" ('windpath --debug run ...' prints it)", 1)[0])
     try:
         text = path.read_text()
         assert "Traceback (most recent call last)" in text and "injected failure" in text and "run paper-case1" in text
     finally:
         path.unlink()
     assert not (tmp_path / "out").exists()
+
+
+def test_a_real_process_prints_one_line_for_a_bad_option(tmp_path):
+    import subprocess
+
+    result = subprocess.run(
+        [sys.executable, "-m", "windpath.cli.main", "validate", "--quick", "--airspeed", "1e308"],
+        capture_output=True, text=True, cwd=tmp_path, timeout=120,
+    )
+    assert result.returncode == 2 and result.stdout == ""
+    assert _one_line(result.stderr) == (
+        "windpath: error: Invalid value for '--airspeed': 1e+308 m/s is out of range: give a number in (0, 343] m/s"
+    )
 
 
 def test_debug_prints_the_traceback_then_the_one_line(run_cli, monkeypatch, small_run):
@@ -227,3 +241,23 @@ def test_case_markdown_writes_every_missing_number_as_a_dash():
     text = report_module.case_markdown(record, {})
     assert "| MDP path | — | — | — |" in text and "| straight line | — | — | — |" in text
     assert "residual —" in text and "0.25" not in text and "ms" not in text  # no wall-clock time in report.md
+
+
+def test_the_traceback_file_keeps_the_warnings_and_log_records_before_a_crash(run_cli, monkeypatch, small_run):
+    fail = _raiser_in("windpath.evaluation.injected", ZeroDivisionError("late"))
+
+    def run_case(*args, **kwargs):
+        warnings.warn("numpy said something", RuntimeWarning)
+        logging.getLogger("distributed.scheduler").warning("dask said something")
+        fail()
+
+    monkeypatch.setattr("windpath.cli.run.run_case", run_case)
+    code, _, err = run_cli(*small_run)
+    line = _one_line(err)
+    assert code == 1 and "internal error while evaluating the path: ZeroDivisionError: late" in line
+    path = Path(line.split("full traceback in ", 1)[1].split(" (", 1)[0])
+    try:
+        text = path.read_text()
+    finally:
+        path.unlink()
+    assert "RuntimeWarning" in text and "numpy said something" in text and "dask said something" in text

@@ -156,27 +156,41 @@ class _Capture(logging.Handler):
             pass
 
 
+class _Captured:
+    """What the libraries said while a command ran: warnings and log records, as text lines."""
+
+    def __init__(self):
+        self.records: list[str] = []
+        self.warnings: list = []
+
+    def lines(self) -> list[str]:
+        shown = [f"warning {w.category.__name__} at {w.filename}:{w.lineno}: {w.message}" for w in self.warnings]
+        return shown + self.records
+
+
 @contextlib.contextmanager
-def _quiet_libraries(debug: bool, sink: list):
-    """Keep library warnings and log records off the terminal (into ``sink``) unless ``debug``."""
+def _quiet_libraries(debug: bool):
+    """Keep library warnings and log records off the terminal (yields them as a _Captured) unless ``debug``."""
+    captured = _Captured()
     if debug:
-        yield
+        yield captured
         return
-    handler = _Capture(sink)
-    levels = {name: logging.getLogger(name).level for name in LIBRARY_LOGGERS}
+    handler = _Capture(captured.records)
+    loggers = [logging.getLogger(name) for name in LIBRARY_LOGGERS]
+    saved = [(logger.handlers, logger.propagate) for logger in loggers]
     root = logging.getLogger()
     with warnings.catch_warnings(record=True) as caught:
+        captured.warnings = caught
         warnings.simplefilter("default")
         root.addHandler(handler)  # also keeps Python's last-resort handler from printing records
-        for name in LIBRARY_LOGGERS:
-            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+        for logger in loggers:  # their own stderr handlers (dask installs one) give way to the capture
+            logger.handlers, logger.propagate = [handler], False
         try:
-            yield
+            yield captured
         finally:
-            for name, level in levels.items():
-                logging.getLogger(name).setLevel(level)
+            for logger, (handlers, propagate) in zip(loggers, saved):
+                logger.handlers, logger.propagate = handlers, propagate
             root.removeHandler(handler)
-            sink[:0] = [f"warning {w.category.__name__} at {w.filename}:{w.lineno}: {w.message}" for w in caught]
 
 
 class _Group(click.Group):
@@ -193,8 +207,7 @@ class _Group(click.Group):
 
     def invoke(self, ctx):
         debug = bool(ctx.params.get("debug"))
-        captured: list = []
-        with _quiet_libraries(debug, captured):
+        with _quiet_libraries(debug) as captured:
             try:
                 return super().invoke(ctx)
             except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
@@ -223,15 +236,16 @@ class _Group(click.Group):
     def _command(ctx) -> str:
         return ctx.meta.get("windpath.command") or "?"
 
-    def _report_crash(self, ctx, err: Exception, debug: bool, captured: list) -> None:
+    def _report_crash(self, ctx, err: Exception, debug: bool, captured: _Captured) -> None:
         command = self._command(ctx)
         summary = f"{type(err).__name__}: {one_line(err, MAX_MESSAGE_CHARS)}".rstrip(": ")
         if debug:
             traceback.print_exception(err)
             where = "the traceback is above"
         else:
-            path = _write_traceback(err, ctx.meta.get("windpath.argv", sys.argv[1:]), captured)
-            where = f"full traceback in {path} (--debug prints it)" if path else "run again with --debug to see the traceback"
+            path = _write_traceback(err, ctx.meta.get("windpath.argv", sys.argv[1:]), captured.lines())
+            rerun = f"'windpath --debug {command} ...' prints it"
+            where = f"full traceback in {path} ({rerun})" if path else f"no traceback file could be written; {rerun}"
         click.echo(
             f"windpath {command}: internal error while {activity_of(err)}: {summary}; {where}; please report it",
             err=True,
