@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, event, given, settings  # noqa: E402
+from hypothesis import HealthCheck, event, example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 import windpath.cli.paper as paper_cli  # noqa: E402
@@ -56,11 +56,15 @@ def mostly(valid, invalid, share: float = 0.7):
     return st.integers(0, 9).flatmap(lambda k: valid if k < cut else invalid)
 
 
-def numbers(low: float, high: float):
-    """Text for a numeric option: mostly values in [low, high]; else odd text, any float, any integer."""
+def numbers(low: float, high: float, typical=()):
+    """Text for a numeric option: mostly values in [low, high] (often a ``typical`` one); else odd text, any float."""
+    valid = st.floats(min_value=low, max_value=high, allow_nan=False).map(repr)
+    if typical:
+        valid = st.one_of(st.sampled_from([str(t) for t in typical]), valid)
     return mostly(
-        st.floats(min_value=low, max_value=high, allow_nan=False).map(repr),
+        valid,
         st.one_of(
+            st.sampled_from(ODD_NUMBERS),
             st.sampled_from(ODD_NUMBERS),
             st.floats(allow_nan=True, allow_infinity=True).map(repr),
             st.integers(min_value=-(10**6), max_value=10**6).map(str),
@@ -93,12 +97,12 @@ GRIDS = mostly(
 SCENARIO_OPTIONS = {
     "--start": CELLS,
     "--goal": CELLS,
-    "--gamma": numbers(1e-9, 1.0),
-    "--sigma-omega-deg": numbers(1e-6, 180.0),
-    "--goal-reward": numbers(1e-9, 1e9),
-    "--reward-weight": numbers(1e-9, 1e9),
-    "--max-wind": numbers(1e-6, 343.0),
-    "--airspeed": numbers(1e-6, 343.0),
+    "--gamma": numbers(1e-9, 1.0, typical=(0.5, 0.9, 0.99, 0.999999)),
+    "--sigma-omega-deg": numbers(1e-6, 180.0, typical=(1e-6, 1, 20, 90, 180)),
+    "--goal-reward": numbers(1e-9, 1e9, typical=(1e-9, 1, 50, 1000, 1e9)),
+    "--reward-weight": numbers(1e-9, 1e9, typical=(1e-9, 1, 30, 1e9)),
+    "--max-wind": numbers(1e-6, 343.0, typical=(1e-6, 1, 15, 343)),
+    "--airspeed": numbers(1e-6, 343.0, typical=(1e-6, 0.5, 5, 10, 15, 20, 343)),
 }
 
 
@@ -144,12 +148,14 @@ def _leftovers(folder: Path) -> list[str]:
 
 
 # ---- the commands -----------------------------------------------------------------------------
-@_settings(20)
+@_settings(50)
 @given(argv=scenario_argv())
+@example(argv=["paper-case1", "--grid", "8x8", "--airspeed", "5"])  # once formatted None and crashed
+@example(argv=["paper-case1", "--grid", "8x8", "--airspeed", "1e-300", "--sigma-omega-deg", "1e-300"])
 def test_run_never_crashes(argv):
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "out"
-        full = ["run", *argv, "--out", str(out), "--quiet"]
+        full = ["run", *argv, "--out", str(out)]  # not --quiet: the summary line is formatted too
         code, _, err = invoke(full)
         check(full, code, err, exit_1_says="does not reach the goal")
         if code == 2:
@@ -165,8 +171,10 @@ OUT_NAMES = st.one_of(
 )
 
 
-@_settings(40)
+@_settings(80)
 @given(argv=scenario_argv(), name=OUT_NAMES)
+@example(argv=["paper-case1", "--grid", "8x8"], name="")  # an empty name once crashed
+@example(argv=["paper-case1", "--grid", "100000x100000"], name="x.npz")  # once a MemoryError
 def test_export_mdp_never_crashes(argv, name):
     with tempfile.TemporaryDirectory() as tmp:
         target = "" if name == "" else str(Path(tmp) / name)
@@ -183,9 +191,9 @@ def uniform_validation_only(monkeypatch):
     monkeypatch.setattr(validate_cli, "SHEAR_CASES", ())
 
 
-@_settings(25)
+@_settings(50)
 @given(
-    airspeed=numbers(1e-6, 343.0),
+    airspeed=numbers(1e-6, 343.0, typical=(1e-6, 1, 5, 8, 20, 343)),
     cell_sizes=mostly(
         st.lists(st.sampled_from(["1000", "500", "250", "200", "125", "100", "50", "1e3", " 500 "]), min_size=1, max_size=3).map(",".join),
         st.one_of(
@@ -194,13 +202,14 @@ def uniform_validation_only(monkeypatch):
         ),
     ),
 )
+@example(airspeed="1e308", cell_sizes="1000")  # once an OverflowError
 def test_validate_quick_options_never_crash(uniform_validation_only, airspeed, cell_sizes):
     full = ["validate", "--quick", "--airspeed", airspeed, "--cell-sizes", cell_sizes]
     code, out, err = invoke(full)
     check(full, code, err, out=out, exit_1_says="FAIL: largest |error|")
 
 
-@_settings(3)
+@_settings(4)
 @given(airspeed=st.one_of(st.sampled_from(["1e-6", "7", "8.06", "343"]), st.floats(1e-6, 343.0).map(repr)))
 def test_validate_quick_with_the_shear_case_never_crashes(airspeed):
     full = ["validate", "--quick", "--airspeed", airspeed]
@@ -220,12 +229,14 @@ SCHEDULERS = st.sampled_from(
 )
 
 
-@_settings(10)
+@_settings(20)
 @given(
     flights=st.one_of(st.sampled_from(["0", "0", "1"]), integers_text(-5, 2)),
     seed=integers_text(0, 2**63 - 1),
     scheduler=st.one_of(st.none(), SCHEDULERS),
 )
+@example(flights="0", seed="-1", scheduler=None)  # once a ValueError from numpy
+@example(flights="0", seed="1", scheduler="bogus::address")  # once a ValueError from dask
 def test_paper_never_crashes(tiny_paper, flights, seed, scheduler):
     try:
         cheap = int(flights) <= 1
@@ -235,7 +246,7 @@ def test_paper_never_crashes(tiny_paper, flights, seed, scheduler):
         flights = "0"
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "out"
-        full = ["paper", "--out", str(out), "--quiet", "--flights", flights, "--seed", seed]
+        full = ["paper", "--out", str(out), "--flights", flights, "--seed", seed]
         if scheduler is not None:
             full += ["--scheduler", scheduler]
         code, _, err = invoke(full)
@@ -253,3 +264,40 @@ def test_bare_and_unknown_invocations_are_one_line_or_help():
         code, _, err = invoke(argv)
         check(argv, code, err)
         assert code == 2, argv
+
+
+@pytest.fixture(scope="module")
+def wind_file(tmp_path_factory):
+    """A small CF netCDF file with times and ensemble members (as ``windpath wind info`` reads)."""
+    import numpy as np
+
+    from cf_files import geographic, times, write
+
+    ds = geographic(
+        u_name="u10", v_name="v10", units="m s**-1",
+        extra_dims=[("valid_time", times(3), {}), ("number", np.arange(3), {})],
+    )
+    return write(ds, tmp_path_factory.mktemp("wind") / "w.nc")
+
+
+@_settings(50)
+@given(
+    level=st.one_of(st.none(), numbers(-1e4, 1e4)),
+    member=st.one_of(st.none(), integers_text(-2, 4)),
+    when=st.one_of(
+        st.none(),
+        st.sampled_from(["2026-12-14T07:00:00Z", "2026-12-14", "", "yesterday", "2026-13-40T99:00", "1e308", "NaT",
+                         "9999-12-31T23:59:59Z", "0001-01-01", "2026-12-14T07:00:00+25:00"]),
+    ),
+    units=st.one_of(st.none(), st.sampled_from(["m/s", "knots", "km/h", "", "furlongs", "m s-1", "1e308"])),
+    as_json=st.booleans(),
+)
+def test_wind_info_never_crashes(wind_file, level, member, when, units, as_json):
+    full = ["wind", "info", wind_file]
+    for name, value in (("--level", level), ("--member", member), ("--time", when), ("--units", units)):
+        if value is not None:
+            full += [name, value]
+    if as_json:
+        full.append("--json")
+    code, out, err = invoke(full)
+    check(full, code, err)
