@@ -215,8 +215,8 @@ def scenario_options(func=None, *, resolve=None):
         click.option("--grid", type=GridType(), help="Rebuild the scenario's field on this grid; start and goal scale with it."),
         click.option("--gamma", type=GAMMA, help="Discount factor γ, in (0, 1). [default: 0.95]"),
         click.option("--sigma-omega-deg", type=SIGMA_OMEGA_DEG, help="σ_ω of the ground-track bearing, degrees, in (0, 180]. [default: 20]"),
-        click.option("--goal-reward", type=GOAL_REWARD, help="Value of reaching the goal, > 0. [default: 1000]"),
-        click.option("--reward-weight", "reward_weight", type=REWARD_WEIGHT, help="C of Eq. 13, > 0. [default: 30]"),
+        click.option("--goal-reward", type=GOAL_REWARD, help="Value of reaching the goal, in (0, 1e9]. [default: 1000]"),
+        click.option("--reward-weight", "reward_weight", type=REWARD_WEIGHT, help="C of Eq. 13, in (0, 1e9]. [default: 30]"),
         click.option("--max-wind", "max_wind_mps", type=SPEED_MPS, help="W_max of Eq. 13, m/s, in (0, 343]. [default: 15]"),
         click.option("--airspeed", "airspeed_mps", type=SPEED_MPS, help="Airspeed V_min, m/s, in (0, 343]. [default: 20]"),
     ]
