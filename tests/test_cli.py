@@ -98,14 +98,14 @@ def test_export_mdp_round_trips_and_pymdptoolbox_finds_the_same_values(run_cli, 
         (["run", "paper-case1", "--out", "{tmp}", "--gamma", "1.0"], "gamma"),
         (["run", "paper-case1", "--out", "{tmp}", "--gamma", "0"], "gamma"),
         (["run", "paper-case1", "--out", "{tmp}", "--gamma", "abc"], "not a valid float"),
-        (["run", "paper-case1", "--out", "{tmp}", "--airspeed", "-3"], "airspeed_mps"),
-        (["run", "paper-case1", "--out", "{tmp}", "--sigma-omega-deg", "nan"], "sigma_omega_deg"),
+        (["run", "paper-case1", "--out", "{tmp}", "--airspeed", "-3"], "'--airspeed': -3 m/s is out of range: give a number in (0, 343] m/s"),
+        (["run", "paper-case1", "--out", "{tmp}", "--sigma-omega-deg", "nan"], "'--sigma-omega-deg': nan is not a finite number"),
         (["run", "paper-case1", "--out", "{tmp}", "--start", "40,2"], "start [row, col] = [40, 2] is outside"),
         (["run", "paper-case1", "--out", "{tmp}", "--goal", "-1,2"], "goal [row, col] = [-1, 2] is outside"),
         (["run", "paper-case1", "--out", "{tmp}", "--start", "5,5", "--goal", "5,5"], "same cell"),
         (["run", "paper-case1", "--out", "{tmp}", "--start", "5"], "ROW,COL"),
         (["run", "paper-case1", "--out", "{tmp}", "--grid", "2x2"], "at least 4 x 4"),
-        (["export-mdp", "paper-case1", "{tmp}/x.npz", "--goal-reward", "-5"], "goal_reward"),
+        (["export-mdp", "paper-case1", "{tmp}/x.npz", "--goal-reward", "-5"], "'--goal-reward': -5 is out of range"),
     ],
 )
 def test_user_errors_print_one_line_and_exit_2(run_cli, tmp_path, argv, message):
@@ -217,7 +217,7 @@ def test_report_md_being_a_folder_leaves_every_old_file_untouched(run_cli, tmp_p
 def test_an_empty_output_path_is_refused_and_nothing_lands_in_the_current_folder(run_cli, tmp_path, monkeypatch, argv):
     monkeypatch.chdir(tmp_path)
     code, _, err = run_cli(*argv)
-    assert code == 2 and err.count("\n") == 1 and "empty string" in err and "Traceback" not in err
+    assert code == 2 and err.count("\n") == 1 and "empty" in err and "Traceback" not in err
     assert os.listdir(tmp_path) == []
 
 
@@ -251,5 +251,53 @@ def test_a_second_run_into_a_folder_in_use_is_refused(run_cli, tmp_path):
 def test_export_mdp_onto_a_folder_is_refused(run_cli, tmp_path):
     (tmp_path / "m.npz").mkdir()
     code, _, err = run_cli("export-mdp", "paper-case1", tmp_path / "m.npz")
-    assert code == 2 and err.count("\n") == 1 and "it is a folder" in err
+    assert code == 2 and err.count("\n") == 1 and "folder" in err
     assert os.listdir(tmp_path) == ["m.npz"] and os.listdir(tmp_path / "m.npz") == []
+
+
+#: report.json keys that hold wall-clock seconds (the only bytes allowed to differ between runs)
+WALL_CLOCK_KEYS = ("timings_s", "solve_s")
+
+
+def _without_wall_clock(obj):
+    if isinstance(obj, dict):
+        return {k: _without_wall_clock(v) for k, v in obj.items() if k not in WALL_CLOCK_KEYS}
+    if isinstance(obj, list):
+        return [_without_wall_clock(v) for v in obj]
+    return obj
+
+
+def _assert_same_files(first, second):
+    names = sorted(p.name for p in first.iterdir())
+    assert names == sorted(p.name for p in second.iterdir()) and names
+    for name in names:
+        a, b = (first / name).read_bytes(), (second / name).read_bytes()
+        if name == "report.json":
+            a, b = (json.dumps(_without_wall_clock(json.loads(x))) for x in (a, b))
+        elif name == ".windpath-run.json":  # the manifest hashes report.json, wall-clock times and all
+            a, b = (json.dumps({k: v for k, v in json.loads(x)["files"].items() if k != "report.json"}) for x in (a, b))
+        assert a == b, f"{name} differs between two identical runs"
+    return names
+
+
+def test_two_identical_plan_runs_write_byte_identical_files(run_cli, tmp_path, monkeypatch):
+    from mission_standin import standin_mission
+
+    monkeypatch.setattr("windpath.cli.plan.load_mission", lambda path: standin_mission())
+    mission = tmp_path / "mission.toml"
+    mission.write_text('[planner]\nobjective = "paper"\n')
+    for name in ("a", "b"):
+        code, _, err = run_cli("plan", mission, "--out", tmp_path / name, "--quiet")
+        assert code == 0, err
+    names = _assert_same_files(tmp_path / "a", tmp_path / "b")
+    assert {"map.html", "report.md", "path.kml", "path.gpx", "map.png"} <= set(names)
+    report = json.loads((tmp_path / "a" / "report.json").read_text())
+    assert report["timings_s"]["solve"] > 0  # the wall-clock time is kept, in report.json only
+
+
+def test_two_identical_scenario_runs_write_byte_identical_files(run_cli, tmp_path):
+    for name in ("a", "b"):
+        code, _, err = run_cli("run", "paper-case1", "--grid", "10x10", "--out", tmp_path / name, "--quiet")
+        assert code == 0, err
+    _assert_same_files(tmp_path / "a", tmp_path / "b")
+    assert " ms" not in (tmp_path / "a" / "report.md").read_text()

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from windpath.cli.options import scenario_options
+from windpath.cli.options import OutputFileType, scenario_options
 from windpath.errors import InvalidParameterError
 from windpath.inputs.mission import load_mission
 from windpath.outputs.mdp_export import write_mdp_npz
@@ -59,9 +59,9 @@ def mission_or_scenario(scenario: str, **options):
 
 @click.command("export-mdp")
 @scenario_options(resolve=mission_or_scenario)
-@click.argument("out_npz", type=click.Path())
+@click.argument("out_npz", type=OutputFileType())
 @exit_on_signal
-def export_mdp(case, out_npz: str) -> None:
+def export_mdp(case, out_npz: Path) -> None:
     """Write the MDP of SCENARIO (a scenario name or a MISSION.toml) to OUT_NPZ and OUT.transitions.npz.
 
     The scenario options apply to scenario names only; a mission file carries its own settings.

@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from windpath.cli.options import Number, SchedulerType
 from windpath.outputs.outdir import exit_on_signal, output_folder
 from windpath.outputs.paper_report import (
     case_to_dict,
@@ -19,16 +20,20 @@ from windpath.wind.scenarios import get_scenario
 from windpath.workflows.distributed import map_tasks
 from windpath.workflows.paper import run_case, sensitivity
 
+#: most Monte-Carlo flights per planner and case (each is a full closed-loop simulation)
+MAX_FLIGHTS = 100_000
+
 CASES = (("case1", "paper-case1"), ("case2", "paper-case2"), ("case3", "paper-case3"))
 
 
 @click.command("paper")
 @click.option("--out", type=click.Path(), default="results", show_default=True,
               help="Folder for report.json, report.md and the figures.")
-@click.option("--flights", type=click.IntRange(min=0), default=500, show_default=True,
+@click.option("--flights", type=Number("flights", low=0, high=MAX_FLIGHTS, integer=True), default=500, show_default=True,
               help="Monte-Carlo flights per planner and case (0: no planner comparison).")
-@click.option("--seed", type=int, default=2012, show_default=True, help="Seed of the simulated wind gusts.")
-@click.option("--scheduler", default=None, metavar="ADDRESS|local",
+@click.option("--seed", type=Number(low=0, high=2**63 - 1, integer=True), default=2012, show_default=True,
+              help="Seed of the simulated wind gusts, a non-negative integer.")
+@click.option("--scheduler", type=SchedulerType(), default=None,
               help="Plan Case 3's 21 perturbed fields as Dask tasks: 'local' starts a LocalCluster, "
                    "an address uses a running scheduler. [default: in this process]")
 @click.option("--force", is_flag=True, help="Replace files in --out that windpath did not write or that were changed since.")

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
+from windpath.outputs.kml import clean_xml_tree
 from windpath.outputs.outdir import write_bytes_atomic
 from windpath.outputs.route import Route
 
@@ -39,7 +40,7 @@ def gpx_tree(route: Route) -> ET.ElementTree:
         _sub(pt, "name", label)
         _sub(pt, "desc", f"{route.altitude_m:g} m above home")
     ET.indent(root)
-    return ET.ElementTree(root)
+    return ET.ElementTree(clean_xml_tree(root))
 
 
 def write_gpx(route: Route, path):

@@ -42,7 +42,6 @@ Library callers that write into a folder without a run manifest use :func:`stage
 from __future__ import annotations
 
 import contextlib
-import datetime
 import errno
 import functools
 import hashlib
@@ -418,7 +417,6 @@ def _manifest_text(command: str, files: dict[str, list[str]], complete: bool) ->
     doc = {
         "windpath_run": 1,
         "command": command,
-        "written_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "complete": complete,
         "files": {name: files[name] for name in sorted(files)},
     }
