@@ -56,7 +56,10 @@ def open_wind_dataset(path):
             ) from exc
         engines = ["cfgrib"]
     else:
-        engines = [None, "h5netcdf", "netcdf4", "scipy"]
+        # Naming the engine skips xarray's guessing, which imports every installed backend
+        # (cfgrib and its ecCodes bindings among them: a quarter of a second) to ask each one;
+        # netCDF4 reads NetCDF 3 and 4 alike, the others are fallbacks, xarray's guess last.
+        engines = ["netcdf4", "h5netcdf", "scipy", None]
     errors = []
     for engine in engines:
         try:
