@@ -295,8 +295,11 @@ def map_html(layers: MapLayers) -> str:
     ))
 
     wind_layer = folium.FeatureGroup(name="wind or current (arrows)").add_to(fmap)
-    for line in _arrow_lines_lonlat(layers):
-        folium.PolyLine(line, color="#1f5fa8", weight=1.5, opacity=0.8, class_name="windpath-wind").add_to(wind_layer)
+    arrows = _arrow_lines_lonlat(layers)
+    if arrows:
+        # one multi-polyline: folium renders each element through its own freshly compiled
+        # template, so 600 separate arrows took most of a second to write
+        folium.PolyLine(arrows, color="#1f5fa8", weight=1.5, opacity=0.8, class_name="windpath-wind").add_to(wind_layer)
     if layers.blocked.any():
         blocked_layer = folium.FeatureGroup(name="obstacles / no wind data").add_to(fmap)
         for polygon in _blocked_outline_m(layers):
