@@ -23,10 +23,11 @@ from windpath.errors import DataError, InvalidParameterError
 from windpath.inputs.windfile.winddata import WindData
 from windpath.wind.field import WindField
 
-__all__ = ["LocalGrid", "LocalWind", "mission_grid", "resample_wind", "MAX_CELLS"]
+__all__ = ["LocalGrid", "LocalWind", "bilinear", "mission_grid", "resample_wind", "MAX_CELLS"]
 
-#: Largest planning grid built from a file; beyond it ask for a larger cell.
-MAX_CELLS = 4_000_000
+#: Largest planning grid built from a file; beyond it ask for a larger cell.  A 4096 x 4096
+#: plan (about 6 GB of MDP) fits, with room for its margin.
+MAX_CELLS = 4200 * 4200
 
 
 @dataclass(frozen=True)
@@ -238,6 +239,42 @@ def mission_grid(
     return float(x[c0]), float(y[r0]), (int(r1 - r0 + 1), int(c1 - c0 + 1))
 
 
+def bilinear(y_axis: np.ndarray, x_axis: np.ndarray, fields, py: np.ndarray, px: np.ndarray) -> list[np.ndarray]:
+    """Bilinear interpolation of several fields on one rectilinear grid at the same points.
+
+    Args:
+        y_axis, x_axis: (ny,), (nx,) strictly increasing node coordinates, at least 2 each.
+        fields: arrays (ny, nx) of values at the nodes.
+        py, px: the points' coordinates, arrays of one shape.
+
+    Returns one array of the points' shape per field: NaN at a point outside the axes' range,
+    and NaN where any of the four surrounding nodes is NaN (even one of zero weight), as
+    scipy's ``RegularGridInterpolator(method="linear", bounds_error=False, fill_value=nan)``
+    gives.  The cell and weights of each point are found once for all fields, a block of rows
+    at a time, so a 4096 x 4096 grid needs no full-size temporaries beyond the results.
+    """
+    py, px = np.asarray(py, dtype=np.float64), np.asarray(px, dtype=np.float64)
+    out = [np.empty(py.shape) for _ in fields]
+    flat_y, flat_x = py.reshape(-1), px.reshape(-1)
+    flat_out = [o.reshape(-1) for o in out]
+    block = 1 << 18  # points per block: a few MB of temporaries
+    for p0 in range(0, flat_y.size, block):
+        qy, qx = flat_y[p0 : p0 + block], flat_x[p0 : p0 + block]
+        # the node at or below each point (side="right"), the last cell for a point on the far edge
+        iy = np.clip(np.searchsorted(y_axis, qy, side="right") - 1, 0, y_axis.size - 2)
+        ix = np.clip(np.searchsorted(x_axis, qx, side="right") - 1, 0, x_axis.size - 2)
+        ty = (qy - y_axis[iy]) / (y_axis[iy + 1] - y_axis[iy])
+        tx = (qx - x_axis[ix]) / (x_axis[ix + 1] - x_axis[ix])
+        outside = ~((qy >= y_axis[0]) & (qy <= y_axis[-1]) & (qx >= x_axis[0]) & (qx <= x_axis[-1]))
+        for values, dest in zip(fields, flat_out):
+            below = values[iy, ix] * (1.0 - tx) + values[iy, ix + 1] * tx
+            above = values[iy + 1, ix] * (1.0 - tx) + values[iy + 1, ix + 1] * tx
+            res = below * (1.0 - ty) + above * ty
+            res[outside] = np.nan
+            dest[p0 : p0 + block] = res
+    return out
+
+
 def resample_wind(
     data: WindData,
     grid: LocalGrid,
@@ -253,24 +290,16 @@ def resample_wind(
     is the vector mean.  Interpolation runs in the file's own coordinates (degrees on a
     geographic grid); vectors are then rotated into the local frame.
     """
-    from scipy.interpolate import RegularGridInterpolator
-
     rows, cols = shape
     x = origin_x_m + np.arange(cols) * cell_size_m
     y = origin_y_m + np.arange(rows) * cell_size_m
     xx, yy = np.meshgrid(x, y)
     sx, sy = _source_points(data, grid, xx, yy)
     outside = ~data.contains(sx, sy)
-    points = np.stack([sy.ravel(), sx.ravel()], axis=-1)
-
-    def interp(values):
-        f = RegularGridInterpolator((data.y, data.x), values, method="linear", bounds_error=False, fill_value=np.nan)
-        return f(points).reshape(shape)
-
-    u = interp(data.u_mps)
-    v = interp(data.v_mps)
-    sigma_speed = np.zeros(shape) if data.sigma_speed_mps is None else interp(data.sigma_speed_mps)
-    sigma_dir = np.zeros(shape) if data.sigma_direction_deg is None else interp(data.sigma_direction_deg)
+    given = [f for f in (data.sigma_speed_mps, data.sigma_direction_deg) if f is not None]
+    u, v, *sigmas = bilinear(data.y, data.x, [data.u_mps, data.v_mps, *given], sy, sx)
+    sigma_speed = sigmas.pop(0) if data.sigma_speed_mps is not None else np.zeros(shape)
+    sigma_dir = sigmas.pop(0) if data.sigma_direction_deg is not None else np.zeros(shape)
     no_data = ~(np.isfinite(u) & np.isfinite(v) & np.isfinite(sigma_speed) & np.isfinite(sigma_dir)) & ~outside
     bad = no_data | outside
     # Carry the vector on the local images of true east and north, keeping its speed.
