@@ -7,8 +7,11 @@ exit status 2, never a traceback.
 
 from __future__ import annotations
 
+import atexit
 import importlib
+import os
 import sys
+import threading
 
 import click
 
@@ -55,7 +58,7 @@ def cli() -> None:
     """Plan energy- and time-optimal routes through uncertain wind with MDPs."""
 
 
-def main(argv: list[str] | None = None) -> int:
+def run(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     try:
         # without standalone mode click returns the status of ctx.exit() instead of raising
@@ -69,6 +72,36 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as exc:
         click.echo(f"windpath: error: {exc.format_message()}", err=True)
         return 2
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status.
+
+    Without ``argv`` — the ``windpath`` command itself — the process ends here once the command
+    is done (:func:`exit_without_teardown`); with ``argv`` it returns, for callers in Python.
+    """
+    status = run(argv)
+    if argv is None:
+        exit_without_teardown(status)
+    return status
+
+
+def exit_without_teardown(status: int) -> None:
+    """End the process after the atexit handlers and a flush of stdout / stderr, but skip the
+    interpreter's teardown of every module, which only frees memory the system frees anyway:
+    with numpy, numba, scipy, xarray, matplotlib and folium loaded it takes 0.3–0.4 s of CPU,
+    a quarter of a small plan.  Returns (and lets Python exit normally) while another Python
+    thread still runs, since a normal exit would wait for it.
+    """
+    if threading.active_count() > 1:
+        return
+    atexit._run_exitfuncs()  # logging, multiprocessing, weakref.finalize: everything registered
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed or broken pipe: nothing more can be said
+            pass
+    os._exit(status)
 
 
 if __name__ == "__main__":  # pragma: no cover
