@@ -2,7 +2,7 @@
 
     python benchmarks/run_all.py                       # the sizes of docs/performance.md
     python benchmarks/run_all.py --quick               # small sizes, a minute or so
-    python benchmarks/run_all.py --large               # adds the 4096 x 4096 end-to-end plan
+    python benchmarks/run_all.py --large               # adds the 4096 x 4096 end-to-end plans
     python benchmarks/run_all.py --out benchmarks/results.md
 
 Timings are the best of several runs (the machine's other load only ever slows a run down);
@@ -23,6 +23,7 @@ sys.path.insert(0, HERE)
 import bench_build  # noqa: E402
 import end_to_end  # noqa: E402
 import gpu_sweep  # noqa: E402
+import plan_process  # noqa: E402
 import sweep_bandwidth  # noqa: E402
 import sweeps_to_converge  # noqa: E402
 import vs_pymdptoolbox  # noqa: E402
@@ -62,8 +63,10 @@ def main(argv=None) -> str:
         sweep_sizes, converge_sizes, e2e_sizes, pmt_sizes, gpu_sizes = (
             [256, 512, 1024], [128, 256, 512], [256, 1024], [20, 64, 128], [256, 512, 1024]
         )
+    plan_sizes, plan_runs = ([121, 256], 1) if args.quick else ([121, 256, 1024], 3)
     if args.large:
         e2e_sizes = e2e_sizes + [4096]
+        plan_sizes = plan_sizes + [4096]
 
     parts = [
         "# windpath benchmarks",
@@ -111,6 +114,15 @@ def main(argv=None) -> str:
     parts += ["", "MDP: `build_time_mdp` (defaults); solve: policy iteration; path: `most_likely_path`.",
               "Total = build + solve + path (Python start-up, imports and the wind field excluded; build and",
               "solve include loading their compiled kernels from numba's cache in the fresh process)."]
+    parts += ["", "## `windpath plan` as a process (what users run)", "",
+              f"Median of {plan_runs} run(s) after an untimed warm-up (numba's cache warm); start-up, imports,",
+              "loading the NetCDF file and writing all nine files included.  Peak RSS is the child's VmHWM;",
+              "CPU is the child's user + system time (all threads).  The stage columns are report.json's.", ""]
+    rows = plan_process.main(["--sizes", *map(str, plan_sizes), "--runs", str(plan_runs)])
+    parts.append(plan_process.table(rows))
+    parts += ["", "Where the time of the 121² plan goes (each stage in a fresh process):", ""]
+    breakdown = plan_process.main(["--profile", "--runs", str(plan_runs)])
+    parts.append(plan_process.profile_table(breakdown[0]))
     parts += ["", "## windpath against pymdptoolbox (same MDP via `to_sparse`, same number of sweeps)", "",
               "Paper objective, γ = 0.95, 100 Jacobi sweeps from zero each.", ""]
     rows = vs_pymdptoolbox.main(["--sizes", *map(str, pmt_sizes)])
