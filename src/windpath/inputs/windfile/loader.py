@@ -7,6 +7,7 @@ longitudes into one continuous increasing range, and returns a :class:`WindData`
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 
 import numpy as np
@@ -60,10 +61,16 @@ def open_wind_dataset(path):
         # (cfgrib and its ecCodes bindings among them: a quarter of a second) to ask each one;
         # netCDF4 reads NetCDF 3 and 4 alike, the others are fallbacks, xarray's guess last.
         engines = ["netcdf4", "h5netcdf", "scipy", None]
+    # Without default (pandas) indexes on the coordinates, which the loader never uses, xarray
+    # does not import dask to ask whether each coordinate is a dask array: 0.1 s of the first
+    # load.  (The option is newer than the oldest xarray supported.)
+    can_skip_indexes = "create_default_indexes" in inspect.signature(xr.open_dataset).parameters
     errors = []
     for engine in engines:
         try:
-            kwargs = {"engine": engine} if engine else {}
+            kwargs = {"create_default_indexes": False} if can_skip_indexes else {}
+            if engine:
+                kwargs["engine"] = engine
             if engine == "cfgrib":
                 kwargs["backend_kwargs"] = {"indexpath": ""}
             return xr.open_dataset(path, decode_timedelta=True, **kwargs)
@@ -103,10 +110,27 @@ def _region_indices(x, y, region, geographic):
     return keep_x, keep_y
 
 
+def _as_slice(index: np.ndarray):
+    """An evenly spaced index array as the equal slice, else the array itself.
+
+    xarray reads a slice by basic indexing; an integer array takes outer indexing, which
+    imports dask (a tenth of a second) to ask whether the indexer is a dask array, and reads
+    the file point by point rather than in blocks.
+    """
+    index = np.asarray(index)
+    if index.size == 0:
+        return index
+    step = int(index[1] - index[0]) if index.size > 1 else 1
+    if step == 0 or not np.all(np.diff(index) == step):
+        return index
+    stop = int(index[-1]) + step
+    return slice(int(index[0]), stop if stop >= 0 else None, step)
+
+
 def _extract(ds, var, by_kind, time_index, level_index, member, where):
     """The variable at one time and level as (ny, nx), or (members, ny, nx) when members are kept;
     ``where`` maps the y and x dimensions to the indices to read, in output order."""
-    sel = dict(where)
+    sel = {dim: _as_slice(index) for dim, index in where.items()}
     if time_index is not None:
         sel[by_kind["time"]] = time_index
     if level_index is not None:
