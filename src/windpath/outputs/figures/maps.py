@@ -34,6 +34,8 @@ OFFLINE_NOTE = (
 )
 #: most wind arrows along one axis of a map
 MAX_ARROWS_PER_AXIS = 25
+#: most obstacle blocks along one axis of map.png (about one per pixel of the map)
+MAX_MESH_PER_AXIS = 600
 #: class name of the route polyline in map.html (tests and style sheets find it by this)
 ROUTE_CLASS = "windpath-route"
 
@@ -117,12 +119,30 @@ def _arrow_cells(shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
     return r.ravel(), c.ravel()
 
 
-def _cell_corners_m(wind: WindField) -> tuple[np.ndarray, np.ndarray]:
+def _cell_corners_m(wind: WindField, step: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) metres of the corners of blocks of step x step cells (the last block of a row or
+    column may be smaller), each ((rows + step - 1) // step + 1, (cols + ...) // step + 1)."""
     rows, cols = wind.shape
     h = wind.cell_size_m
-    x = wind.origin_x_m + (np.arange(cols + 1) - 0.5) * h
-    y = wind.origin_y_m + (np.arange(rows + 1) - 0.5) * h
+    x = wind.origin_x_m + (np.minimum(np.arange(0, cols + step, step), cols) - 0.5) * h
+    y = wind.origin_y_m + (np.minimum(np.arange(0, rows + step, step), rows) - 0.5) * h
     return np.meshgrid(x, y)
+
+
+def _mesh_step(shape: tuple[int, int]) -> int:
+    """Cells per side of the blocks map.png draws obstacles in (1 up to MAX_MESH_PER_AXIS cells)."""
+    return max(1, math.ceil(max(shape) / MAX_MESH_PER_AXIS))
+
+
+def _blocks_any(mask: np.ndarray, step: int) -> np.ndarray:
+    """(ceil(rows / step), ceil(cols / step)) bool: blocks of step x step cells with any cell set."""
+    if step == 1:
+        return mask
+    rows, cols = mask.shape
+    nr, nc = -(-rows // step), -(-cols // step)
+    padded = np.zeros((nr * step, nc * step), dtype=bool)
+    padded[:rows, :cols] = mask
+    return padded.reshape(nr, step, nc, step).any(axis=(1, 3))
 
 
 # ---- map.png ---------------------------------------------------------------------------------
@@ -145,11 +165,15 @@ def map_figure(layers: MapLayers):
     height_in = float(np.clip(8.0 * rows / cols, 3.5, 9.0)) + 1.2
     fig = Figure(figsize=(9.0, height_in), layout="constrained")
     ax = fig.add_subplot()
-    cx, cy = xy(*_cell_corners_m(wind))
+    # beyond MAX_MESH_PER_AXIS cells (finer than the picture's pixels) obstacles are drawn in
+    # blocks, any blocked cell filling its block: a million-cell mesh takes seconds to draw
+    step = _mesh_step(wind.shape)
+    cx, cy = xy(*_cell_corners_m(wind, step))
     if layers.blocked.any():
+        shown = _blocks_any(layers.blocked, step)
         # opaque and edge-free: a translucent mesh shows seams between cells
         ax.pcolormesh(
-            cx, cy, np.ma.masked_where(~layers.blocked, layers.blocked.astype(float)),
+            cx, cy, np.ma.masked_where(~shown, shown.astype(float)),
             cmap=ListedColormap(["0.78"]), shading="flat", edgecolors="face", linewidth=0, zorder=1,
         )
         ax.plot([], [], "s", color="0.78", label="obstacle / no wind data")
@@ -224,9 +248,18 @@ def _blocked_outline_m(layers: MapLayers) -> list:
     from shapely.geometry import box
     from shapely.ops import unary_union
 
-    h = layers.wind.cell_size_m
-    centres = layers.wind.cell_centre_m(np.argwhere(layers.blocked))
-    merged = unary_union([box(x - h / 2, y - h / 2, x + h / 2, y + h / 2) for x, y in centres])
+    wind = layers.wind
+    h = wind.cell_size_m
+    # one rectangle per run of blocked cells along a row, not one per cell: the union of a
+    # few hundred rectangles instead of tens of thousands of squares, the same area
+    edges = np.diff(np.pad(layers.blocked, ((0, 0), (1, 1))).astype(np.int8), axis=1)
+    rows, first = np.nonzero(edges == 1)  # row-major, so the runs' starts and ends pair up
+    _, end = np.nonzero(edges == -1)
+    x0 = wind.origin_x_m + (first - 0.5) * h
+    x1 = wind.origin_x_m + (end - 0.5) * h
+    y0 = wind.origin_y_m + (rows - 0.5) * h
+    y1 = wind.origin_y_m + (rows + 0.5) * h
+    merged = unary_union([box(*corners) for corners in zip(x0, y0, x1, y1)])
     return _polygons([merged])
 
 
@@ -273,7 +306,7 @@ def map_html(layers: MapLayers) -> str:
             super().__init__()
             self.markup = markup
 
-    cx, cy = _cell_corners_m(layers.wind)
+    cx, cy = _cell_corners_m(layers.wind, step=max(layers.wind.shape))  # the grid's four corners
     lon_c, lat_c = layers.to_lonlat(cx[[0, 0, -1, -1], [0, -1, 0, -1]], cy[[0, 0, -1, -1], [0, -1, 0, -1]])
     bounds = [[float(lat_c.min()), float(lon_c.min())], [float(lat_c.max()), float(lon_c.max())]]
     fmap = folium.Map(location=np.mean(bounds, axis=0).tolist(), zoom_start=8, tiles="OpenStreetMap",
