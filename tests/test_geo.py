@@ -136,7 +136,7 @@ def test_too_many_cells_is_an_invalid_parameter(tmp_path):
     data = _data(tmp_path=tmp_path)
     grid = LocalGrid.centred_between((152.0, -27.0), (154.0, -28.0))
     with pytest.raises(InvalidParameterError, match="larger cell_size_m"):
-        mission_grid(data, grid, [(-1e5, 0.0), (1e5, 0.0)], 50.0, 50e3)
+        mission_grid(data, grid, [(-1e5, 0.0), (1e5, 0.0)], 20.0, 50e3)  # 15001 x 5001 cells, over MAX_CELLS
 
 
 def test_projected_grid_is_the_identity_and_has_no_lonlat_without_crs():

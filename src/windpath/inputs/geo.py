@@ -302,14 +302,19 @@ def resample_wind(
     sigma_dir = sigmas.pop(0) if data.sigma_direction_deg is not None else np.zeros(shape)
     no_data = ~(np.isfinite(u) & np.isfinite(v) & np.isfinite(sigma_speed) & np.isfinite(sigma_dir)) & ~outside
     bad = no_data | outside
-    # Carry the vector on the local images of true east and north, keeping its speed.
-    ex, ey, nx, ny = grid.east_north_axes(xx, yy)
-    u_local = u * ex + v * nx
-    v_local = u * ey + v * ny
-    with np.errstate(invalid="ignore", divide="ignore"):
-        scale = np.where(np.hypot(u_local, v_local) > 0, np.hypot(u, v) / np.hypot(u_local, v_local), 1.0)
-    u_local *= scale
-    v_local *= scale
+    if grid.is_geographic:
+        # Carry the vector on the local images of true east and north, keeping its speed.
+        ex, ey, nx, ny = grid.east_north_axes(xx, yy)
+        u_local = u * ex + v * nx
+        v_local = u * ey + v * ny
+        with np.errstate(invalid="ignore", divide="ignore"):
+            scale = np.where(np.hypot(u_local, v_local) > 0, np.hypot(u, v) / np.hypot(u_local, v_local), 1.0)
+        u_local *= scale
+        v_local *= scale
+    else:
+        # a projected file's x / y are the local frame (east_north_axes is the identity there):
+        # the vectors are already in it, and a 4096 x 4096 grid skips seconds of arithmetic
+        u_local, v_local = u, v
     for arr in (u_local, v_local, sigma_speed, sigma_dir):
         arr[bad] = 0.0
     wind = WindField(
