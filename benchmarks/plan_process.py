@@ -297,7 +297,9 @@ def profile_child(mission: str, out_dir: str) -> dict:
     import importlib  # this child times its imports: windpath is imported below, on purpose
 
     clock = {"start": (time.perf_counter(), time.process_time())}
-    from windpath.cli.main import run
+    import windpath.cli.main as command_line
+
+    run = getattr(command_line, "run", command_line.main)  # main(argv) returns where run is absent
 
     importlib.import_module("windpath.cli.plan")
     originals = {}
