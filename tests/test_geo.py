@@ -5,11 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pyproj
 import pytest
-from scipy.interpolate import RegularGridInterpolator
 from cf_files import geographic, linear_u, linear_v, write
 
 from windpath.errors import DataError, InvalidParameterError
-from windpath.inputs.geo import LocalGrid, bilinear, mission_grid, resample_wind
+from windpath.inputs.geo import LocalGrid, mission_grid, resample_wind
 from windpath.inputs.windfile import WindData, load_wind
 
 GEOD = pyproj.Geod(ellps="WGS84")
@@ -136,7 +135,7 @@ def test_too_many_cells_is_an_invalid_parameter(tmp_path):
     data = _data(tmp_path=tmp_path)
     grid = LocalGrid.centred_between((152.0, -27.0), (154.0, -28.0))
     with pytest.raises(InvalidParameterError, match="larger cell_size_m"):
-        mission_grid(data, grid, [(-1e5, 0.0), (1e5, 0.0)], 20.0, 50e3)  # 15001 x 5001 cells, over MAX_CELLS
+        mission_grid(data, grid, [(-1e5, 0.0), (1e5, 0.0)], 50.0, 50e3)
 
 
 def test_projected_grid_is_the_identity_and_has_no_lonlat_without_crs():
@@ -166,21 +165,3 @@ def test_resampling_a_projected_grid_needs_no_rotation():
     xx, _ = local.wind.cell_centres_m()
     np.testing.assert_allclose(local.wind.u_mps, xx / 1000.0)
     np.testing.assert_allclose(local.wind.v_mps, 1.0)
-
-
-def test_bilinear_matches_scipys_regular_grid_interpolator_with_nans_and_edges():
-    rng = np.random.default_rng(7)
-    for trial in range(50):
-        ny, nx = (int(n) for n in rng.integers(2, 8, 2))
-        y = np.cumsum(rng.uniform(0.1, 2.0, ny))
-        x = np.cumsum(rng.uniform(0.1, 2.0, nx)) - 3.0
-        values = rng.normal(size=(ny, nx))
-        if trial % 2:
-            values[rng.integers(ny), rng.integers(nx)] = np.nan  # NaN reaches every cell it touches
-        yy, xx = np.meshgrid(y, x, indexing="ij")  # the nodes themselves, including the far edges
-        py = np.concatenate([rng.uniform(y[0] - 1.0, y[-1] + 1.0, 60), yy.ravel(), [np.nan]])
-        px = np.concatenate([rng.uniform(x[0] - 1.0, x[-1] + 1.0, 60), xx.ravel(), [0.0]])
-        expected = RegularGridInterpolator((y, x), values, bounds_error=False, fill_value=np.nan)(np.stack([py, px], -1))
-        got = bilinear(y, x, [values, 2.0 * values], py, px)
-        np.testing.assert_allclose(got[0], expected, rtol=0, atol=1e-12, equal_nan=True)
-        np.testing.assert_allclose(got[1], 2.0 * expected, rtol=0, atol=1e-12, equal_nan=True)

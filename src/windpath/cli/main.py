@@ -31,8 +31,8 @@ COMMAND_NAMES: dict[str, tuple[str, str]] = {
 class _Group(click.Group):
     """Loads a command's module only when that command runs, and maps user errors to exit status 2.
 
-    ``windpath plan`` thus never imports the paper workflow's figures and solvers (about half a
-    second of start-up each), and ``windpath --help`` imports no command at all beyond click.
+    ``windpath plan`` thus never imports the paper workflow, its pyplot figures or Zermelo's
+    solver (scipy.integrate); ``windpath --help`` imports every command to list its help.
     """
 
     def list_commands(self, ctx) -> list[str]:

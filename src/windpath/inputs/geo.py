@@ -23,11 +23,10 @@ from windpath.errors import DataError, InvalidParameterError
 from windpath.inputs.windfile.winddata import WindData
 from windpath.wind.field import WindField
 
-__all__ = ["LocalGrid", "LocalWind", "bilinear", "mission_grid", "resample_wind", "MAX_CELLS"]
+__all__ = ["LocalGrid", "LocalWind", "mission_grid", "resample_wind", "MAX_CELLS"]
 
-#: Largest planning grid built from a file; beyond it ask for a larger cell.  A 4096 x 4096
-#: plan (about 6 GB of MDP) fits, with room for its margin.
-MAX_CELLS = 4200 * 4200
+#: Largest planning grid built from a file; beyond it ask for a larger cell.
+MAX_CELLS = 4_000_000
 
 
 @dataclass(frozen=True)
@@ -250,8 +249,8 @@ def bilinear(y_axis: np.ndarray, x_axis: np.ndarray, fields, py: np.ndarray, px:
     Returns one array of the points' shape per field: NaN at a point outside the axes' range,
     and NaN where any of the four surrounding nodes is NaN (even one of zero weight), as
     scipy's ``RegularGridInterpolator(method="linear", bounds_error=False, fill_value=nan)``
-    gives.  The cell and weights of each point are found once for all fields, a block of rows
-    at a time, so a 4096 x 4096 grid needs no full-size temporaries beyond the results.
+    gives.  The cell and weights of each point are found once for all fields, a block of
+    points at a time, so a 4096 x 4096 grid needs no full-size temporaries beyond the results.
     """
     py, px = np.asarray(py, dtype=np.float64), np.asarray(px, dtype=np.float64)
     out = [np.empty(py.shape) for _ in fields]
