@@ -110,27 +110,33 @@ def _region_indices(x, y, region, geographic):
     return keep_x, keep_y
 
 
-def _as_slice(index: np.ndarray):
-    """An evenly spaced index array as the equal slice, else the array itself.
+def _as_slice(index: np.ndarray) -> tuple[slice | np.ndarray, bool]:
+    """(indexer, reversed): an evenly spaced index array as the ascending slice over the same
+    points, and whether they must then be reversed; any other array as itself.
 
     xarray reads a slice by basic indexing; an integer array takes outer indexing, which
     imports dask (a tenth of a second) to ask whether the indexer is a dask array, and reads
-    the file point by point rather than in blocks.
+    the file point by point rather than in blocks.  Only ascending slices are used: some
+    xarray releases read negative-step slices of a file wrongly.
     """
     index = np.asarray(index)
     if index.size == 0:
-        return index
+        return index, False
     step = int(index[1] - index[0]) if index.size > 1 else 1
     if step == 0 or not np.all(np.diff(index) == step):
-        return index
-    stop = int(index[-1]) + step
-    return slice(int(index[0]), stop if stop >= 0 else None, step)
+        return index, False
+    first, last = int(index.min()), int(index.max())
+    return slice(first, last + 1, abs(step)), step < 0
 
 
 def _extract(ds, var, by_kind, time_index, level_index, member, where):
     """The variable at one time and level as (ny, nx), or (members, ny, nx) when members are kept;
     ``where`` maps the y and x dimensions to the indices to read, in output order."""
-    sel = {dim: _as_slice(index) for dim, index in where.items()}
+    sel, flip = {}, []
+    for dim, index in where.items():
+        sel[dim], backwards = _as_slice(index)
+        if backwards:
+            flip.append(dim)
     if time_index is not None:
         sel[by_kind["time"]] = time_index
     if level_index is not None:
@@ -145,7 +151,11 @@ def _extract(ds, var, by_kind, time_index, level_index, member, where):
     squeeze = [d for d in out.dims if d not in (ykey, xkey, *lead)]
     if squeeze:
         out = out.squeeze(squeeze, drop=True)
-    return np.asarray(out.transpose(*lead, ykey, xkey).values, dtype=np.float64)
+    order = [*lead, ykey, xkey]
+    values = np.asarray(out.transpose(*order).values, dtype=np.float64)
+    if flip:
+        values = np.ascontiguousarray(np.flip(values, axis=[order.index(d) for d in flip]))
+    return values
 
 
 def _speed_values(ds, var, by_kind, t, lev, member, units_override, where):
