@@ -13,7 +13,6 @@ import windpath.outputs.paper_report as report_module
 import windpath.workflows.distributed as distributed
 import windpath.workflows.paper as experiments
 from windpath.cli import main as cli_main_module
-from windpath.cli.options import BYTES_PER_CELL_ACTION, grid_memory_bytes, machine_memory_bytes
 from windpath.errors import InvalidParameterError
 from windpath.workflows.distributed import check_scheduler_address
 
@@ -150,7 +149,7 @@ def test_debug_lets_warnings_and_log_records_through(monkeypatch, small_run, cap
         (["run", "paper-case1", "--start", f"{10**30},1"], "is not a cell index of any grid"),
         (["export-mdp", "paper-case1", ""], "'OUT_NPZ': the output file name is empty"),
         (["export-mdp", "paper-case1", "{tmp}"], "is an existing folder, not a file"),
-        (["export-mdp", "paper-case1", "x.npz", "--grid", "100000x100000"], "GiB of memory and this machine has"),
+        (["export-mdp", "paper-case1", "x.npz", "--grid", "100000x100000"], "more than the"),
         (["validate", "--quick", "--airspeed", "1e308"], "'--airspeed': 1e+308 m/s is out of range"),
         (["validate", "--quick", "--airspeed", "nan"], "'--airspeed': nan is not a finite number"),
         (["validate", "--cell-sizes", "1e308"], "each cell size must lie in [50, 1000] m, got 1e+308 m"),
@@ -210,10 +209,10 @@ def test_malformed_scheduler_addresses_are_refused(address):
         check_scheduler_address(address)
 
 
-def test_grid_memory_estimate_counts_eight_actions_of_float64_arrays():
-    assert grid_memory_bytes(10, 20) == 10 * 20 * 8 * BYTES_PER_CELL_ACTION == 10 * 20 * 8 * 8 * 4
-    have = machine_memory_bytes()
-    assert have is None or have > 2**20
+def test_a_grid_beyond_this_machines_memory_is_refused_with_the_estimate(run_cli, tmp_path):
+    code, _, err = run_cli("run", "paper-case1", "--grid", "40000x40000", "--out", tmp_path / "out")
+    assert code == 2 and err.count("\n") == 1 and "40000x40000" in err and "GB" in err and "coarser grid" in err
+    assert not (tmp_path / "out").exists()
 
 
 def test_slow_airspeed_writes_a_report_with_dashes_not_a_crash(run_cli, tmp_path):

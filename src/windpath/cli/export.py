@@ -6,7 +6,8 @@ from pathlib import Path
 
 import click
 
-from windpath.cli.options import OutputFileType, scenario_options
+from windpath.cli.options import OutputFileType
+from windpath.cli.scenario import scenario_options
 from windpath.errors import InvalidParameterError
 from windpath.inputs.mission import load_mission
 from windpath.outputs.mdp_export import write_mdp_npz

@@ -17,13 +17,16 @@ the terminal (``--debug`` shows them); they go into the traceback file of a cras
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import datetime as _dt
 import importlib
 import logging
+import os
 import platform
 import sys
 import tempfile
+import threading
 import traceback
 import warnings
 from importlib import metadata
@@ -32,17 +35,17 @@ import click
 
 from windpath.errors import WindpathError
 
-__all__ = ["cli", "main", "activity_of", "one_line"]
+__all__ = ["cli", "main", "run", "activity_of", "one_line"]
 
-COMMANDS: list[tuple[str, str]] = [
-    # (module under windpath.cli, attribute)
-    ("paper", "paper"),
-    ("run", "run"),
-    ("export", "export_mdp"),
-    ("validate", "validate"),
-    ("wind_info", "wind"),
-    ("plan", "plan"),
-]
+#: command name -> (module under windpath.cli, attribute)
+COMMAND_NAMES: dict[str, tuple[str, str]] = {
+    "paper": ("paper", "paper"),
+    "run": ("run", "run"),
+    "export-mdp": ("export", "export_mdp"),
+    "validate": ("validate", "validate"),
+    "wind": ("wind_info", "wind"),
+    "plan": ("plan", "plan"),
+}
 
 #: what a command is doing while a frame of windpath.<first part> runs (the deepest such frame
 #: of a traceback names it); old flat modules and the stage folders alike
@@ -206,6 +209,17 @@ class _Group(click.Group):
         ctx.meta["windpath.command"] = name
         return name, command, rest
 
+    def list_commands(self, ctx) -> list[str]:
+        return sorted(COMMAND_NAMES)
+
+    def get_command(self, ctx, cmd_name):
+        # a command's module loads only when that command runs: ``windpath plan`` never imports the
+        # paper workflow, its figures or Zermelo's solver
+        if cmd_name not in COMMAND_NAMES:
+            return None
+        module, attr = COMMAND_NAMES[cmd_name]
+        return getattr(importlib.import_module(f"windpath.cli.{module}"), attr)
+
     def invoke(self, ctx):
         debug = bool(ctx.params.get("debug"))
         with _quiet_libraries(debug) as captured:
@@ -260,15 +274,7 @@ def cli(debug: bool) -> None:
     """Plan energy- and time-optimal routes through uncertain wind with MDPs."""
 
 
-def _register() -> None:
-    for module, attr in COMMANDS:
-        cli.add_command(getattr(importlib.import_module(f"windpath.cli.{module}"), attr))
-
-
-_register()
-
-
-def main(argv: list[str] | None = None) -> int:
+def run(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     try:
         # without standalone mode click returns the status of ctx.exit() instead of raising
@@ -289,6 +295,36 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         click.echo(f"windpath: error: {one_line(exc.format_message())}", err=True)
         return 2
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status.
+
+    Without ``argv`` — the ``windpath`` command itself — the process ends here once the command
+    is done (:func:`exit_without_teardown`); with ``argv`` it returns, for callers in Python.
+    """
+    status = run(argv)
+    if argv is None:
+        exit_without_teardown(status)
+    return status
+
+
+def exit_without_teardown(status: int) -> None:
+    """End the process after the atexit handlers and a flush of stdout / stderr, but skip the
+    interpreter's teardown of every module, which only frees memory the system frees anyway:
+    with numpy, numba, scipy, xarray, matplotlib and folium loaded it takes 0.3–0.4 s of CPU,
+    a quarter of a small plan.  Returns (and lets Python exit normally) while another Python
+    thread still runs, since a normal exit would wait for it.
+    """
+    if threading.active_count() > 1:
+        return
+    atexit._run_exitfuncs()  # logging, multiprocessing, weakref.finalize: everything registered
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed or broken pipe: nothing more can be said
+            pass
+    os._exit(status)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,4 +1,4 @@
-"""Option types of the commands and the options shared by ``run`` and ``export-mdp``.
+"""Option types of the commands, and the solver options (the scenario options: :mod:`windpath.cli.scenario`).
 
 Every number a user types is checked here, at the edge: finite, in range, and refused with one
 line that names the option, the allowed range and its unit (exit status 2), before any work starts.
@@ -6,19 +6,16 @@ line that names the option, the allowed range and its unit (exit status 2), befo
 
 from __future__ import annotations
 
-import functools
 import math
 import os
 from pathlib import Path
 
 import click
 
-from windpath.angles import N_DIRECTIONS
-from windpath.errors import InvalidParameterError
+from windpath.errors import DataError, InvalidParameterError
+from windpath.inputs.geo import check_plan_size
 from windpath.solvers import SOLVER_BACKENDS, SOLVER_METHODS
-from windpath.wind.scenarios import get_scenario
 from windpath.workflows.distributed import check_scheduler_address, ensure_scheduler_reachable
-from windpath.workflows.paper import configure
 
 __all__ = [
     "Number",
@@ -26,9 +23,6 @@ __all__ = [
     "GridType",
     "SchedulerType",
     "OutputFileType",
-    "grid_memory_bytes",
-    "machine_memory_bytes",
-    "scenario_options",
     "MAX_SPEED_MPS",
     "MAX_GRID_SIDE",
 ]
@@ -43,11 +37,6 @@ MAX_REWARD = 1e9
 MAX_GRID_SIDE = 100_000
 #: largest |row| or |col| of a cell (the scenario then says whether it lies on its grid)
 MAX_CELL_INDEX = 10**9
-#: bytes per (cell, action) of a grid MDP: float64 (8 bytes) times the ~4 arrays of that size
-#: the build holds at once (stencil probabilities, rewards, values, the solver's scratch)
-BYTES_PER_CELL_ACTION = 8 * 4
-
-
 def _format_number(value) -> str:
     return str(value) if isinstance(value, int) else f"{value:g}"
 
@@ -118,19 +107,6 @@ class CellType(click.ParamType):
         return row, col
 
 
-def machine_memory_bytes() -> int | None:
-    """Physical memory of this machine in bytes (None where the platform does not say)."""
-    try:
-        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
-    except (AttributeError, ValueError, OSError):
-        return None
-
-
-def grid_memory_bytes(rows: int, cols: int, n_actions: int = N_DIRECTIONS) -> int:
-    """A rough lower bound of the bytes a grid MDP of rows × cols cells needs while it is built and solved."""
-    return int(rows) * int(cols) * int(n_actions) * BYTES_PER_CELL_ACTION
-
-
 class GridType(click.ParamType):
     """A grid size written ROWSxCOLS, refused when its MDP cannot fit in this machine's memory."""
 
@@ -147,14 +123,10 @@ class GridType(click.ParamType):
             self.fail(f"{rows}x{cols}: the grid must be at least 4 x 4 cells", param, ctx)
         if rows > MAX_GRID_SIDE or cols > MAX_GRID_SIDE:
             self.fail(f"{rows}x{cols}: at most {MAX_GRID_SIDE} cells along a side", param, ctx)
-        need, have = grid_memory_bytes(rows, cols), machine_memory_bytes()
-        if have is not None and need > have:
-            self.fail(
-                f"{rows}x{cols}: the MDP needs at least {need / 2**30:.3g} GiB of memory and this machine has "
-                f"{have / 2**30:.3g} GiB; choose a coarser grid",
-                param,
-                ctx,
-            )
+        try:
+            check_plan_size((rows, cols), what="choose a coarser grid")
+        except DataError as err:
+            self.fail(f"{rows}x{cols}: {err}", param, ctx)
         return rows, cols
 
 
@@ -204,51 +176,6 @@ SIGMA_OMEGA_DEG = Number("°", low=0.0, high=180.0, low_open=True)
 GOAL_REWARD = Number(low=0.0, high=MAX_REWARD, low_open=True)
 REWARD_WEIGHT = Number(low=0.0, high=MAX_REWARD, low_open=True)
 SPEED_MPS = Number("m/s", low=0.0, high=MAX_SPEED_MPS, low_open=True)
-
-
-def scenario_options(func=None, *, resolve=None):
-    """Add the options a researcher varies; the command receives one ``case`` argument instead.
-
-    ``resolve(scenario, **options)`` turns the arguments into that case (default: a scenario name
-    through :func:`windpath.workflows.paper.configure`).
-    """
-    if func is None:
-        return functools.partial(scenario_options, resolve=resolve)
-    options = [
-        click.option("--start", type=CellType(), help="Start cell (default: the scenario's)."),
-        click.option("--goal", type=CellType(), help="Goal cell (default: the scenario's)."),
-        click.option("--grid", type=GridType(), help="Rebuild the scenario's field on this grid; start and goal scale with it."),
-        click.option("--gamma", type=GAMMA, help="Discount factor γ, in (0, 1). [default: 0.95]"),
-        click.option("--sigma-omega-deg", type=SIGMA_OMEGA_DEG, help="σ_ω of the ground-track bearing, degrees, in (0, 180]. [default: 20]"),
-        click.option("--goal-reward", type=GOAL_REWARD, help="Value of reaching the goal, in (0, 1e9]. [default: 1000]"),
-        click.option("--reward-weight", "reward_weight", type=REWARD_WEIGHT, help="C of Eq. 13, in (0, 1e9]. [default: 30]"),
-        click.option("--max-wind", "max_wind_mps", type=SPEED_MPS, help="W_max of Eq. 13, m/s, in (0, 343]. [default: 15]"),
-        click.option("--airspeed", "airspeed_mps", type=SPEED_MPS, help="Airspeed V_min, m/s, in (0, 343]. [default: 20]"),
-    ]
-
-    @functools.wraps(func)
-    def wrapper(scenario, start, goal, grid, gamma, sigma_omega_deg, goal_reward, reward_weight, max_wind_mps, airspeed_mps, **kwargs):
-        case = (resolve or _configure_scenario)(
-            scenario,
-            start=start,
-            goal=goal,
-            grid=grid,
-            airspeed_mps=airspeed_mps,
-            discount=gamma,
-            sigma_omega_deg=sigma_omega_deg,
-            goal_reward=goal_reward,
-            reward_weight=reward_weight,
-            max_wind_mps=max_wind_mps,
-        )
-        return func(case=case, **kwargs)
-
-    for option in reversed(options):
-        wrapper = option(wrapper)
-    return click.argument("scenario")(wrapper)
-
-
-def _configure_scenario(scenario: str, **options):
-    return configure(get_scenario(scenario), **options)
 
 
 def method_options(fn):

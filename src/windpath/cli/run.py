@@ -6,7 +6,8 @@ from pathlib import Path
 
 import click
 
-from windpath.cli.options import method_options, scenario_options
+from windpath.cli.options import method_options
+from windpath.cli.scenario import scenario_options
 from windpath.outputs.outdir import exit_on_signal, output_folder
 from windpath.outputs.paper_report import (
     case_markdown,

@@ -8,6 +8,7 @@ longitudes into one continuous increasing range, and returns a :class:`WindData`
 from __future__ import annotations
 
 import contextlib
+import inspect
 import logging
 import warnings
 from pathlib import Path
@@ -108,11 +109,20 @@ def open_wind_dataset(path):
             ) from exc
         engines = ["cfgrib"]
     else:
-        engines = [None, "h5netcdf", "netcdf4", "scipy"]
+        # Naming the engine skips xarray's guessing, which imports every installed backend
+        # (cfgrib and its ecCodes bindings among them: a quarter of a second) to ask each one;
+        # netCDF4 reads NetCDF 3 and 4 alike, the others are fallbacks, xarray's guess last.
+        engines = ["netcdf4", "h5netcdf", "scipy", None]
+    # Without default (pandas) indexes on the coordinates, which the loader never uses, xarray
+    # does not import dask to ask whether each coordinate is a dask array: 0.1 s of the first
+    # load.  (The option is newer than the oldest xarray supported.)
+    can_skip_indexes = "create_default_indexes" in inspect.signature(xr.open_dataset).parameters
     errors = []
     for engine in engines:
         try:
-            kwargs = {"engine": engine} if engine else {}
+            kwargs = {"create_default_indexes": False} if can_skip_indexes else {}
+            if engine:
+                kwargs["engine"] = engine
             if engine == "cfgrib":
                 kwargs["backend_kwargs"] = {"indexpath": ""}
             with _captured_grib_logs() as logged:
@@ -159,10 +169,33 @@ def _region_indices(x, y, region, geographic):
     return keep_x, keep_y
 
 
+def _as_slice(index: np.ndarray) -> tuple[slice | np.ndarray, bool]:
+    """(indexer, reversed): an evenly spaced index array as the ascending slice over the same
+    points, and whether they must then be reversed; any other array as itself.
+
+    xarray reads a slice by basic indexing; an integer array takes outer indexing, which
+    imports dask (a tenth of a second) to ask whether the indexer is a dask array, and reads
+    the file point by point rather than in blocks.  Only ascending slices are used: some
+    xarray releases read negative-step slices of a file wrongly.
+    """
+    index = np.asarray(index)
+    if index.size == 0:
+        return index, False
+    step = int(index[1] - index[0]) if index.size > 1 else 1
+    if step == 0 or not np.all(np.diff(index) == step):
+        return index, False
+    first, last = int(index.min()), int(index.max())
+    return slice(first, last + 1, abs(step)), step < 0
+
+
 def _extract(ds, var, by_kind, time_index, level_index, member, where):
     """The variable at one time and level as (ny, nx), or (members, ny, nx) when members are kept;
     ``where`` maps the y and x dimensions to the indices to read, in output order."""
-    sel = dict(where)
+    sel, flip = {}, []
+    for dim, index in where.items():
+        sel[dim], backwards = _as_slice(index)
+        if backwards:
+            flip.append(dim)
     if time_index is not None:
         sel[by_kind["time"]] = time_index
     if level_index is not None:
@@ -177,9 +210,10 @@ def _extract(ds, var, by_kind, time_index, level_index, member, where):
     squeeze = [d for d in out.dims if d not in (ykey, xkey, *lead)]
     if squeeze:
         out = out.squeeze(squeeze, drop=True)
+    order = [*lead, ykey, xkey]
     try:
         with _captured_grib_logs() as logged:
-            values = np.asarray(out.transpose(*lead, ykey, xkey).values, dtype=np.float64)
+            values = np.asarray(out.transpose(*order).values, dtype=np.float64)
     except MemoryError:
         raise DataError(f"reading {var.name!r} ran out of memory; select a region or a coarser file") from None
     except Exception as exc:  # the backends raise many types for a file that is cut short or damaged
@@ -187,6 +221,8 @@ def _extract(ds, var, by_kind, time_index, level_index, member, where):
         raise DataError(f"cannot read the values of {var.name!r}: {first}") from None
     if logged:
         raise DataError(f"the values of {var.name!r} are truncated or corrupt: {logged[0]}")
+    if flip:
+        values = np.ascontiguousarray(np.flip(values, axis=[order.index(d) for d in flip]))
     return values
 
 
