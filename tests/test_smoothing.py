@@ -83,3 +83,25 @@ def test_ends_are_kept():
     wind = WindField.uniform((4, 4), 5.0, 45.0)
     points = smooth_path(wind, Vehicle(), [(0, 0), (1, 1)])
     np.testing.assert_allclose(points, [[0, 0], [1000, 1000]])
+
+
+def test_compiled_leg_time_equals_the_cell_by_cell_evaluation_on_random_legs():
+    from windpath.paths.smoothing import _leg_ok
+
+    rng = np.random.default_rng(7)
+    wind = WindField(rng.normal(0, 8, (15, 20)), rng.normal(0, 8, (15, 20)), cell_size_m=500.0)
+    blocked = np.zeros(wind.shape, bool)
+    blocked[5:8, 9] = True
+    vehicle = Vehicle(airspeed_mps=15.0)
+    seen_inf = seen_finite = 0
+    for _ in range(300):
+        p0, p1 = rng.uniform([-300, -300], [10_000, 7_300], (2, 2))
+        timing = time_along_polyline(wind, vehicle, np.array([p0, p1]))
+        expected = timing.time_s if timing.feasible else np.inf
+        if timing.feasible and blocked[timing.cells[:, 0], timing.cells[:, 1]].any():
+            expected = np.inf
+        got = _leg_ok(wind, vehicle, blocked, p0, p1)
+        assert got == pytest.approx(expected, rel=1e-12) if np.isfinite(expected) else got == np.inf
+        seen_inf += not np.isfinite(expected)
+        seen_finite += bool(np.isfinite(expected))
+    assert seen_inf > 20 and seen_finite > 20  # both kinds of leg were tried

@@ -371,12 +371,23 @@ def route_time_and_gradient(wind: WindField, airspeed_mps: float, points_m) -> t
     return float(time_s), grad
 
 
+@njit(cache=True)
+def _leg_times_kernel(points, u, v, clearance, ox, oy, h, airspeed, nodes, weights):
+    n = points.shape[0] - 1
+    out = np.empty(n)
+    leg = np.empty((2, 2))
+    for k in range(n):
+        leg[0, 0], leg[0, 1], leg[1, 0], leg[1, 1] = points[k, 0], points[k, 1], points[k + 1, 0], points[k + 1, 1]
+        time_s, _, _, n_bad = _route_kernel(leg, u, v, clearance, 0.0, 0.0, ox, oy, h, airspeed, nodes, weights)
+        out[k] = math.inf if n_bad > 0 else time_s
+    return out
+
+
 def leg_times_s(wind: WindField, airspeed_mps: float, points_m) -> np.ndarray:
     """(n − 1,) flight time (s) of each leg of ``points_m`` in the interpolated wind; inf where a
     leg cannot be flown."""
     airspeed, points = check_airspeed(airspeed_mps), check_points(points_m)
-    out = np.empty(len(points) - 1)
-    for k in range(len(points) - 1):
-        time_s, _, _, n_bad = evaluate_route(wind, airspeed, points[k : k + 2])
-        out[k] = math.inf if n_bad else time_s
-    return out
+    return _leg_times_kernel(
+        points, wind.u_mps, wind.v_mps, NO_CLEARANCE, wind.origin_x_m, wind.origin_y_m, wind.cell_size_m,
+        airspeed, _NODES01, _WEIGHTS01,
+    )

@@ -8,6 +8,7 @@ from scipy.sparse.csgraph import breadth_first_order
 
 from windpath.angles import N_DIRECTIONS, NEIGHBOUR_OFFSETS
 from windpath.errors import UnreachableGoalError
+from windpath.mdp import kernels
 from windpath.mdp.grid import GridMDP
 
 __all__ = ["goal_reachable", "reachable_mask", "require_reachable"]
@@ -37,8 +38,21 @@ def goal_reachable(transitions: np.ndarray, rewards: np.ndarray, goal, blocked: 
 
 
 def reachable_mask(mdp: GridMDP) -> np.ndarray:
-    """(rows, cols) bool: cells from which some sequence of available actions reaches the goal."""
-    mask = goal_reachable(mdp.transitions, mdp.rewards, mdp.goal, mdp.blocked)
+    """(rows, cols) bool: cells from which some sequence of available actions reaches the goal.
+
+    A compiled breadth-first search over the stencil (:func:`windpath.mdp.kernels.reachable_from_goal`);
+    :func:`goal_reachable` is the same search by scipy's sparse graphs, the reference the tests
+    compare it with.
+    """
+    mask = kernels.reachable_from_goal(
+        mdp.transitions,
+        np.ascontiguousarray(mdp.rewards),
+        int(mdp.goal[0]),
+        int(mdp.goal[1]),
+        np.ascontiguousarray(mdp.blocked),
+        np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0]),
+        np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1]),
+    )
     mask[mdp.goal] = True
     return mask
 

@@ -5,7 +5,8 @@ between its ends.  Smoothing replaces runs of legs by one straight leg wherever 
 
     * stays on the grid and crosses no obstacle cell, and
     * is no slower, in the mean wind, than the run of legs it replaces
-      (both timed by :func:`~windpath.evaluation.timing.time_along_polyline`).
+      (both timed cell by cell, as :func:`~windpath.evaluation.timing.time_along_polyline`
+      with ``wind_model="cells"``, by a compiled kernel).
 
 From an anchor vertex the leg is stretched forward one vertex at a time while both hold; at the
 first vertex where one fails, the previous vertex becomes the next anchor.  Every replacement is
@@ -15,10 +16,12 @@ greedy rule, not the optimal any-angle path).  The vertices kept are cell centre
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from windpath.errors import InvalidParameterError
-from windpath.evaluation.timing import time_along_polyline
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 
@@ -28,14 +31,57 @@ __all__ = ["smooth_path"]
 _REL_TOL = 1e-12
 
 
+@njit(cache=True)
+def _leg_time(x0, y0, x1, y1, u, v, blocked, ox, oy, h, airspeed):
+    """Time of the straight leg (x0, y0) → (x1, y1) holding its track, each piece at its cell's
+    wind (as :func:`~windpath.evaluation.timing.time_along_polyline` with ``wind_model="cells"``);
+    ``inf`` when it leaves the grid, crosses a blocked cell or cannot be flown."""
+    rows, cols = u.shape
+    dx, dy = x1 - x0, y1 - y0
+    length = math.hypot(dx, dy)
+    if length == 0.0:
+        return 0.0
+    te, tn = dx / length, dy / length
+    # parameters of the crossings of cell boundaries (x = ox + (k + ½)h, y = oy + (k + ½)h)
+    cuts = [0.0, 1.0]
+    for a, b, origin in ((x0, x1, ox), (y0, y1, oy)):
+        if a != b:
+            lo, hi = min(a, b), max(a, b)
+            k = math.ceil((lo - origin) / h - 0.5)
+            while origin + (k + 0.5) * h <= hi:
+                s = (origin + (k + 0.5) * h - a) / (b - a)
+                if 0.0 < s < 1.0:
+                    cuts.append(s)
+                k += 1
+    cuts.sort()
+    total = 0.0
+    for i in range(len(cuts) - 1):
+        s0, s1 = cuts[i], cuts[i + 1]
+        if s1 <= s0:
+            continue
+        sm = 0.5 * (s0 + s1)
+        col = int(math.floor((x0 + sm * dx - ox) / h + 0.5))
+        row = int(math.floor((y0 + sm * dy - oy) / h + 0.5))
+        if row < 0 or row >= rows or col < 0 or col >= cols or blocked[row, col]:
+            return math.inf
+        along = u[row, col] * te + v[row, col] * tn
+        cross = u[row, col] * tn - v[row, col] * te
+        root = airspeed * airspeed - cross * cross
+        if root < 0.0:
+            return math.inf
+        g = along + math.sqrt(root)
+        if not g > 0.0:
+            return math.inf
+        total += (s1 - s0) * length / g
+    return total
+
+
 def _leg_ok(wind: WindField, vehicle: Vehicle, blocked: np.ndarray, p0, p1) -> float:
     """Time of the straight leg p0 → p1, or ``inf`` when it leaves the grid or crosses an obstacle."""
-    timing = time_along_polyline(wind, vehicle, np.array([p0, p1]))
-    if not timing.feasible:  # off the grid, or the wind triangle has no solution
-        return float("inf")
-    if blocked[timing.cells[:, 0], timing.cells[:, 1]].any():
-        return float("inf")
-    return timing.time_s
+    return _leg_time(
+        float(p0[0]), float(p0[1]), float(p1[0]), float(p1[1]), wind.u_mps, wind.v_mps, blocked,
+        wind.origin_x_m, wind.origin_y_m, wind.cell_size_m, float(vehicle.airspeed_mps),
+    )
 
 
 def smooth_path(wind: WindField, vehicle: Vehicle, cells, blocked: np.ndarray | None = None) -> np.ndarray:
