@@ -259,11 +259,10 @@ def test_start_and_goal_in_one_cell_is_a_clear_error():
 
 def test_projected_mission_map_draws_zones_given_in_metres():
     from windpath.outputs.figures.maps import MapLayers, map_figure
-    from windpath.outputs.plan_files import no_fly_in_metres
 
     mission = standin_mission(geographic=False)
     plan = plan_mission(mission)
-    zones = no_fly_in_metres(mission)
+    zones = mission.no_fly_m()
     assert zones and zones[0].bounds == pytest.approx((4500.0, 4500.0, 7500.0, 7500.0), abs=1e-6)
     layers = MapLayers(mission.wind, plan.path_m, plan.route_m, mission.blocked, no_fly_m=zones)
     labels = {t.get_text() for t in map_figure(layers).legends[0].get_texts()}

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import shapely
 
 from windpath.angles import N_DIRECTIONS
 from windpath.errors import DataError, InvalidParameterError
@@ -41,6 +42,7 @@ from windpath.inputs.nofly import (
     no_fly_mask,
     wrapped_to_180,
     zone_containing,
+    zones_in_local,
 )
 from windpath.inputs.schema import (
     ALLOWED_KEYS,
@@ -146,6 +148,20 @@ class Mission:
     @property
     def shape(self) -> tuple[int, int]:
         return self.wind.shape
+
+    def no_fly_m(self) -> tuple:
+        """The no-fly zones as shapely polygons in the local frame's metres (edges densified before
+        projection on a geographic frame; the file's own x / y on a projected grid without a CRS)."""
+        if not self.no_fly:
+            return ()
+        if self.grid.is_geographic or self.grid.has_lonlat:
+            return tuple(zones_in_local(self.no_fly, self.grid))
+
+        def to_local(xy: np.ndarray) -> np.ndarray:
+            x, y = self.grid.from_source(xy[:, 0], xy[:, 1])
+            return np.stack([np.asarray(x, float), np.asarray(y, float)], axis=1)
+
+        return tuple(shapely.transform(zone, to_local) for zone in self.no_fly)
 
     def cell_lonlat(self, cells):
         """(lon, lat) degrees of cell centres given as (n, 2) (row, col) (geographic or CRS grids)."""

@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from windpath.errors import DataError, InvalidParameterError
+from windpath.objectives import OBJECTIVES as OBJECTIVE_SETTINGS
 from windpath.objectives.paper import PaperObjective
 from windpath.solvers import SOLVER_BACKENDS, SOLVER_METHODS
 from windpath.vehicle.model import Vehicle
@@ -227,6 +228,13 @@ class PlannerSettings:
         if self.gamma is not None:
             return self.gamma
         return 0.95 if self.objective == "paper" else 1.0
+
+    def objective_settings(self):
+        """The objective's settings object (:data:`windpath.objectives.OBJECTIVES`) these settings name."""
+        if self.objective == "paper":
+            return self.paper_objective()
+        model = {} if self.action_model is None else {"action_model": self.action_model}
+        return OBJECTIVE_SETTINGS[self.objective](discount=self.discount, **model)
 
     def paper_objective(self):
         """The settings as a :class:`windpath.objectives.paper.PaperObjective` (γ = 0.95 unless set)."""

@@ -32,13 +32,16 @@ from windpath.objectives.time import TimeObjective, build_time_mdp
 
 class Objective(Protocol):
     """What every objective's settings offer (:class:`PaperObjective`, :class:`TimeObjective`,
-    :class:`EnergyObjective`): a name, whether it is a cost, and the MDP it builds."""
+    :class:`EnergyObjective`): a name, whether it is a cost, the MDP it builds, and the check of a
+    solved MDP against the vehicle (the energy objective's battery)."""
 
     name: ClassVar[str]
     is_cost: ClassVar[bool]
     discount: float
 
     def build(self, wind, vehicle, goal, blocked=None) -> GridMDP: ...
+
+    def check_solution(self, mdp, solution, start, vehicle) -> None: ...
 
 
 #: name → settings class of every objective

@@ -66,6 +66,11 @@ class EnergyObjective:
         """The MDP of these settings (:func:`build_energy_mdp`)."""
         return build_energy_mdp(wind, vehicle, goal, self, blocked)
 
+    def check_solution(self, mdp, solution, start, vehicle) -> None:
+        """Raise :class:`~windpath.errors.UnreachableGoalError` when no route from ``start`` fits the
+        battery: the least expected energy is more than it holds (:func:`require_battery`)."""
+        require_battery(mdp, solution, start, vehicle)
+
     def __post_init__(self) -> None:
         object.__setattr__(self, "sigma_omega_deg", float(self.sigma_omega_deg))
         check_action_model(self.action_model, self.sigma_source, self.sigma_omega_deg)

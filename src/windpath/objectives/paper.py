@@ -55,6 +55,11 @@ class PaperObjective:
         """The MDP of these settings (:func:`build_paper_mdp`)."""
         return build_paper_mdp(wind, vehicle, goal, self, blocked)
 
+    def check_solution(self, mdp, solution, start, vehicle) -> None:
+        """Raise :class:`~windpath.errors.UnreachableGoalError` when the solved MDP shows that no route from
+        ``start`` fits the vehicle (the battery; nothing to check for this objective)."""
+        return None
+
     def __post_init__(self) -> None:
         for name in ("reward_weight", "max_wind_mps", "goal_reward", "sigma_omega_deg"):
             value = float(getattr(self, name))

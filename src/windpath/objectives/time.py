@@ -66,6 +66,11 @@ class TimeObjective:
         """The MDP of these settings (:func:`build_time_mdp`)."""
         return build_time_mdp(wind, vehicle, goal, self, blocked)
 
+    def check_solution(self, mdp, solution, start, vehicle) -> None:
+        """Raise :class:`~windpath.errors.UnreachableGoalError` when the solved MDP shows that no route from
+        ``start`` fits the vehicle (the battery; nothing to check for this objective)."""
+        return None
+
     def __post_init__(self) -> None:
         object.__setattr__(self, "sigma_omega_deg", float(self.sigma_omega_deg))
         check_action_model(self.action_model, self.sigma_source, self.sigma_omega_deg)

@@ -9,8 +9,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-
 from windpath.outputs.figures.maps import MapLayers, map_html, map_png_bytes
 from windpath.outputs.geojson import write_geojson
 from windpath.outputs.gpx import write_gpx
@@ -31,7 +29,7 @@ from windpath.outputs.report import (
 from windpath.outputs.route import Route, route_lonlat
 from windpath.progress import NullProgress
 
-__all__ = ["write_plan_outputs", "write_plan_files", "no_fly_in_metres", "OUTPUT_FILES"]
+__all__ = ["write_plan_outputs", "write_plan_files", "OUTPUT_FILES"]
 
 #: every file :func:`write_plan_outputs` writes (the lon/lat ones only when the grid has lon/lat)
 OUTPUT_FILES = (
@@ -39,22 +37,6 @@ OUTPUT_FILES = (
     "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx",
 )
 _LONLAT_FILES = ("map.html", "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx")
-
-
-def no_fly_in_metres(mission) -> tuple:
-    """No-fly zones in local metres on a grid without lon / lat (there they are in file x / y)."""
-    import shapely
-
-    zones = tuple(getattr(mission, "no_fly", ()) or ())
-    convert = getattr(getattr(mission, "grid", None), "from_source", None)
-    if not callable(convert):
-        return zones
-
-    def to_local(xy: np.ndarray) -> np.ndarray:
-        x, y = convert(xy[:, 0], xy[:, 1])
-        return np.stack([np.asarray(x, float), np.asarray(y, float)], axis=1)
-
-    return tuple(shapely.transform(zone, to_local) for zone in zones)
 
 
 def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
@@ -97,7 +79,7 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
         waypoints_m=plan.route_m,
         blocked=mission.blocked,
         no_fly=tuple(mission.no_fly) if geo else (),
-        no_fly_m=() if geo else no_fly_in_metres(mission),
+        no_fly_m=() if geo else mission.no_fly_m(),
         grid=mission.grid if geo else None,
         title=title,
     )

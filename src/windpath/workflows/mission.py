@@ -10,32 +10,12 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
 import shapely
 
 from windpath.inputs.mission import Mission
-from windpath.inputs.nofly import zones_in_local
-from windpath.objectives import EnergyObjective, TimeObjective
 from windpath.workflows.plan import Plan, PlanSettings, Problem, plan
 
 __all__ = ["mission_problem", "mission_settings", "plan_mission"]
-
-
-def no_fly_local(mission: Mission):
-    """The mission's no-fly zones as one shapely geometry in local metres (None without zones)."""
-    if not mission.no_fly:
-        return None
-    grid = mission.grid
-    if grid.is_geographic or grid.has_lonlat:
-        zones = zones_in_local(mission.no_fly, grid)
-    else:  # a projected grid without a CRS: the zones are in the file's own x / y
-
-        def to_local(xy: np.ndarray) -> np.ndarray:
-            x, y = grid.from_source(xy[:, 0], xy[:, 1])
-            return np.stack([np.asarray(x, float), np.asarray(y, float)], axis=1)
-
-        zones = tuple(shapely.transform(zone, to_local) for zone in mission.no_fly)
-    return shapely.union_all(zones)
 
 
 def mission_problem(mission: Mission) -> Problem:
@@ -46,7 +26,7 @@ def mission_problem(mission: Mission) -> Problem:
         start_m=mission.start_xy_m,
         goal_m=mission.goal_xy_m,
         blocked=mission.blocked,
-        no_fly=no_fly_local(mission),
+        no_fly=shapely.union_all(mission.no_fly_m()) if mission.no_fly else None,
     )
 
 
@@ -54,15 +34,8 @@ def mission_settings(mission: Mission, **overrides) -> PlanSettings:
     """The plan settings of the mission's [planner] table; ``overrides`` (method, backend, smooth,
     refine — from the command line) win over it."""
     p = mission.planner
-    if p.objective == "paper":
-        objective = p.paper_objective()
-    else:
-        cls = TimeObjective if p.objective == "time" else EnergyObjective
-        objective = cls(
-            **({} if p.action_model is None else {"action_model": p.action_model}), discount=p.discount
-        )
     settings = PlanSettings(
-        objective=objective,
+        objective=p.objective_settings(),
         method=p.method,
         backend=p.backend,
         tolerance=p.tolerance,

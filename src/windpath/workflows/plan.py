@@ -34,7 +34,6 @@ from windpath.evaluation.timing import WIND_MODELS, PathTiming, efficiency_pct, 
 from windpath.mdp.grid import GridMDP
 from windpath.mdp.reachability import require_reachable
 from windpath.objectives import Objective, TimeObjective, as_objective
-from windpath.objectives.energy import require_battery
 from windpath.paths.route import FlownRoute, flown_route, timing_at_airspeeds
 from windpath.paths.walk import GridPath, most_likely_path
 from windpath.progress import NullProgress
@@ -277,8 +276,7 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
         )
     timings["solve"] = solution.solve_s
     t0 = time.perf_counter()
-    if objective.name == "energy":
-        require_battery(mdp, solution, start, vehicle)  # no route at all fits the battery
+    objective.check_solution(mdp, solution, start, vehicle)  # e.g. no route at all fits the battery
     path = most_likely_path(mdp, solution, start)
     timings["walk"] = time.perf_counter() - t0
     model = settings.wind_model
