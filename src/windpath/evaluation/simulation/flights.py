@@ -18,32 +18,48 @@ A flight ends, and is counted, as exactly one of
     * ``hit_obstacle``: it enters a blocked cell;
     * ``timeout``: it is still flying after ``max_time_s``.
 
-All flights of a batch advance together as numpy arrays of shape (n_active,); flights that have
-ended are dropped from the arrays.  The per-cell wind processes take memory per flight and per
-cell, so flights run in batches that keep them under ``max_state_mb``.  Everything random comes
-from the ``rng`` passed in: the same generator state gives the same flights.
+All flights of a batch advance together, step by step; flights that have ended drop out.  The
+per-cell wind processes take memory per flight and per cell, so flights run in batches that keep
+them under ``max_state_mb``.  Everything random comes from the ``rng`` passed in: the same
+generator state gives the same flights, and leaves the generator in the same state.
+
+Two engines fly the same model on the same random numbers: ``"compiled"`` (the default), the
+numba kernel of :mod:`~windpath.evaluation.simulation.kernels` fed with normals drawn by numpy in
+blocks, and ``"numpy"``, the reference, a Python loop over the steps vectorised over the flights
+(:func:`_fly_reference`).  They agree to rounding (numpy's vectorised ``exp``, ``arcsin`` and
+``arctan2`` may differ from the C library's in the last place).
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
 from windpath.angles import NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError, UnreachableGoalError
-from windpath.evaluation.simulation.gusts import CellGusts
+from windpath.evaluation.simulation.gusts import CellGusts, gust_tables
+from windpath.evaluation.simulation.kernels import PILOT_KINDS, fly_steps, initial_commands
 from windpath.evaluation.simulation.kinematics import step_kinematics, turn_command
 from windpath.evaluation.simulation.pilots import PathPilot, PolicyPilot, crab_heading
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 
-__all__ = ["OUTCOMES", "SimulationSettings", "FlightResults", "simulate_flights"]
+__all__ = ["ENGINES", "OUTCOMES", "SimulationSettings", "FlightResults", "simulate_flights"]
 
 OUTCOMES = ("arrived", "out_of_battery", "out_of_domain", "hit_obstacle", "timeout")
 _ARRIVED, _BATTERY, _DOMAIN, _OBSTACLE, _TIMEOUT = range(len(OUTCOMES))
+
+#: the simulation engines: the compiled kernel and the numpy reference (module doc)
+ENGINES = ("compiled", "numpy")
+
+#: normals drawn per block for the compiled engine (2 MB): few draws, little waste at the end
+_NOISE_BLOCK = 1 << 18
+#: bounds on the steps of one kernel call (the trajectory log holds n_keep rows per step)
+_MIN_STEPS, _MAX_STEPS = 16, 8192
 
 
 @dataclass(frozen=True)
@@ -290,8 +306,12 @@ class _Simulation:
         return self.power_table[batch.action if isinstance(self.pilot, PolicyPilot) else batch.leg]
 
 
-def _fly(sim: _Simulation, n: int, rng: np.random.Generator, n_keep: int):
-    """Fly one batch of ``n`` flights; returns (outcome, time, energy, trajectories)."""
+def _fly_reference(sim: _Simulation, n: int, rng: np.random.Generator, n_keep: int):
+    """Fly one batch of ``n`` flights with numpy; returns (outcome, time, energy, trajectories).
+
+    The reference engine: the model as array operations over the active flights, one Python
+    iteration per step.
+    """
     dt, radius, battery = sim.settings.dt_s, sim.vehicle.min_turn_radius_m, sim.vehicle.battery_wh
     outcome = np.full(n, -1, np.int8)
     t_end, e_end = np.zeros(n), np.zeros(n)
@@ -370,12 +390,117 @@ def _fly(sim: _Simulation, n: int, rng: np.random.Generator, n_keep: int):
         if done.any():
             b.keep(~done)
 
-    trajectories = []
-    if log:
-        ids = np.concatenate([entry[0] for entry in log])
-        rows = np.stack([np.concatenate([entry[k] for entry in log]) for k in (1, 2, 3)], axis=1)
-        trajectories = [rows[ids == i] for i in range(min(n_keep, n))]
-    return outcome, t_end, e_end, trajectories
+    return outcome, t_end, e_end, _trajectories(log, n, n_keep)
+
+
+def _trajectories(log: list, n: int, n_keep: int) -> list[np.ndarray]:
+    """(k, 3) t, x, y of each of the first ``n_keep`` flights from log entries (ids, t, x, y)."""
+    ids = np.concatenate([entry[0] for entry in log])
+    rows = np.stack([np.concatenate([entry[k] for entry in log]) for k in (1, 2, 3)], axis=1)
+    return [rows[ids == i] for i in range(min(n_keep, n))]
+
+
+def _kernel_tables(sim: _Simulation) -> dict:
+    """The fixed inputs of :func:`~windpath.evaluation.simulation.kernels.fly_steps` for ``sim``."""
+
+    def flat(a):
+        return np.ascontiguousarray(a, dtype=np.float64)
+
+    empty = np.zeros(1)
+    if isinstance(sim.pilot, PolicyPilot):
+        kind = PILOT_KINDS.index(sim.pilot.action_model)
+        aims = sim.pilot.aim_points_m
+        aim_x, aim_y = (flat(aims[:, 0]), flat(aims[:, 1])) if aims is not None else (empty, empty)
+        action_speed, policy = flat(sim.action_speed), np.ascontiguousarray(sim.policy, dtype=np.int64)
+        legs = (empty,) * 8
+        lookahead, n_legs = 0.0, 1
+    else:
+        kind = PILOT_KINDS.index("path")
+        aim_x = aim_y = action_speed = empty
+        policy = np.zeros(1, np.int64)
+        legs = (
+            flat(sim.leg_start[:, 0]), flat(sim.leg_start[:, 1]), flat(sim.leg_ux), flat(sim.leg_uy),
+            flat(sim.leg_len), flat(sim.leg_speed), flat(sim.leg_end[:, 0]), flat(sim.leg_end[:, 1]),
+        )
+        lookahead, n_legs = float(sim.lookahead_m), sim.n_legs
+    tables = (
+        flat(sim.mean_u), flat(sim.mean_v), action_speed, aim_x, aim_y, flat(sim.centre_x), flat(sim.centre_y),
+        *legs, flat(sim.power_table),
+    )
+    scalars = np.array([
+        sim.settings.dt_s, sim.vehicle.min_turn_radius_m, sim.vehicle.battery_wh, sim.max_time_s,
+        sim.goal_x, sim.goal_y, sim.settings.correlation_time_s, sim.h, lookahead,
+        sim.wind.origin_x_m, sim.wind.origin_y_m,
+    ], dtype=np.float64)
+    return {
+        "kind": kind,
+        "scalars": scalars,
+        "ints": np.array([sim.rows, sim.cols, sim.goal_flat, n_legs], dtype=np.int64),
+        "tables": tables,
+        "offsets": np.ascontiguousarray(NEIGHBOUR_OFFSETS, dtype=np.int64),
+        "gust_tables": gust_tables(sim.wind),
+        "blocked": np.ascontiguousarray(sim.blocked, dtype=np.bool_),
+        "policy": policy,
+    }
+
+
+def _fly_compiled(sim: _Simulation, n: int, rng: np.random.Generator, n_keep: int):
+    """Fly one batch of ``n`` flights with the compiled kernel; returns what :func:`_fly_reference` does.
+
+    The kernel takes the standard normals the reference would draw, in its order; they are drawn
+    here in blocks.  The generator is left where the reference leaves it: normals drawn past the
+    last step are given back by restoring the generator's state before their block and drawing
+    only the ones used (numpy's normals are a plain sequence: drawing a + b of them in one call or
+    in two gives the same numbers and the same final state).
+    """
+    fixed = _kernel_tables(sim)
+    x0, y0 = sim.wind.cell_centre_m(sim.start)
+    x, y = np.full(n, float(x0)), np.full(n, float(y0))
+    flights = (x, y, *(np.zeros(n) for _ in range(7)))  # x, y, psi, t, e, approach x, y, end t, e
+    cell = np.full(n, sim.flat(sim.start), np.int64)
+    first_action = int(sim.policy[cell[0]]) if isinstance(sim.pilot, PolicyPilot) else 0
+    flight_ints = (cell, np.full(n, first_action, np.int64), cell.copy(), np.zeros(n, np.int64))
+    in_goal = cell == sim.goal_flat
+    outcome = np.full(n, -1, np.int8)
+    n_cells = sim.rows * sim.cols
+    gusts = (np.zeros(n * n_cells), np.zeros(n * n_cells), np.full(n * n_cells, -np.inf))
+    n_keep = min(max(n_keep, 0), n)
+    log = [(np.arange(n_keep), np.zeros(n_keep), x[:n_keep].copy(), y[:n_keep].copy())]
+    t_end, e_end = flights[7], flights[8]
+    if sim.flat(sim.start) == sim.goal_flat:
+        outcome[:] = _ARRIVED
+        return outcome, t_end, e_end, _trajectories(log, n, n_keep)
+    kind, scalars, tables, offsets = fixed["kind"], fixed["scalars"], fixed["tables"], fixed["offsets"]
+    initial_commands(kind, scalars, tables, offsets, flights, flight_ints, in_goal)
+    active, n_active, codes = np.arange(n, dtype=np.int64), n, np.zeros(n, np.int64)
+    noise = np.zeros(0)
+    draws: deque = deque()  # (generator state before, index of its first normal, count) of blocks not used up
+    drawn = consumed = 0
+    while n_active:
+        steps = min(max(_NOISE_BLOCK // (2 * n_active), _MIN_STEPS), _MAX_STEPS)
+        need = 2 * n_active * steps
+        if len(noise) < need:
+            draws.append((rng.bit_generator.state, drawn, need - len(noise)))
+            noise = np.concatenate([noise, rng.standard_normal(need - len(noise))])
+            drawn += draws[-1][2]
+        rows = n_keep * steps
+        log_id, log_rows = np.empty(rows, np.int64), (np.empty(rows), np.empty(rows), np.empty(rows))
+        n_active, _, used, n_log = fly_steps(
+            kind, scalars, fixed["ints"], tables, offsets, fixed["gust_tables"], fixed["blocked"], fixed["policy"],
+            flights, flight_ints, in_goal, outcome, gusts, active, n_active, codes, noise, steps, n_keep,
+            log_id, log_rows,
+        )
+        if n_log:
+            log.append((log_id[:n_log], *(column[:n_log] for column in log_rows)))
+        noise = noise[used:]
+        consumed += used
+        while draws and draws[0][1] + draws[0][2] <= consumed:
+            draws.popleft()
+    if draws:  # normals drawn that no step used: draw only the used ones of their first block instead
+        before, first, _ = draws[0]
+        rng.bit_generator.state = before
+        rng.standard_normal(consumed - first)
+    return outcome, t_end, e_end, _trajectories(log, n, n_keep)
 
 
 def simulate_flights(
@@ -389,6 +514,7 @@ def simulate_flights(
     rng: np.random.Generator,
     blocked: np.ndarray | None = None,
     settings: SimulationSettings = SimulationSettings(),
+    engine: str = "compiled",
 ) -> FlightResults:
     """Fly ``n_flights`` closed-loop flights from ``start`` to ``goal`` (module doc).
 
@@ -402,7 +528,10 @@ def simulate_flights(
         rng: the source of every random number (e.g. ``np.random.default_rng(seed)``).
         blocked: (rows, cols) obstacle cells (default: the MDP's, or none).
         settings: step, wind correlation time, time limit, trajectories kept.
+        engine: "compiled" (numba) or "numpy" (the reference); the same flights to rounding.
     """
+    if engine not in ENGINES:
+        raise InvalidParameterError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     if not isinstance(rng, np.random.Generator):
         raise InvalidParameterError("rng must be a numpy.random.Generator, e.g. numpy.random.default_rng(seed)")
     if int(n_flights) != n_flights or n_flights < 1:
@@ -436,7 +565,10 @@ def simulate_flights(
     n_keep = int(settings.keep_trajectories)
     for first in range(0, n_flights, batch):
         n = min(batch, n_flights - first)
-        o, t, e, tr = _fly(sim, n, rng, max(0, n_keep - first))
+        if engine == "compiled":
+            o, t, e, tr = _fly_compiled(sim, n, rng, max(0, n_keep - first))
+        else:
+            o, t, e, tr = _fly_reference(sim, n, rng, max(0, n_keep - first))
         outcome.append(o), t_end.append(t), e_end.append(e), trajectories.extend(tr)
     return FlightResults(
         outcome=np.concatenate(outcome),

@@ -19,7 +19,17 @@ import numpy as np
 
 from windpath.wind.field import WindField
 
-__all__ = ["CellGusts"]
+__all__ = ["CellGusts", "gust_tables"]
+
+
+def gust_tables(wind: WindField) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per flat cell (rows·cols,): mean speed (m/s), mean direction (rad), σ speed (m/s), σ direction (rad)."""
+    return (
+        np.ascontiguousarray(wind.speed_mps.ravel(), dtype=np.float64),
+        np.ascontiguousarray(np.radians(wind.direction_deg.ravel()), dtype=np.float64),
+        np.ascontiguousarray(wind.sigma_speed_mps.ravel(), dtype=np.float64),
+        np.ascontiguousarray(np.radians(wind.sigma_direction_deg.ravel()), dtype=np.float64),
+    )
 
 
 class CellGusts:
@@ -27,10 +37,7 @@ class CellGusts:
 
     def __init__(self, wind: WindField, n_flights: int, correlation_time_s: float, rng: np.random.Generator):
         self.n_cells = wind.u_mps.size
-        self._speed = wind.speed_mps.ravel()
-        self._direction = np.radians(wind.direction_deg.ravel())
-        self._sigma_speed = wind.sigma_speed_mps.ravel()
-        self._sigma_direction = np.radians(wind.sigma_direction_deg.ravel())
+        self._speed, self._direction, self._sigma_speed, self._sigma_direction = gust_tables(wind)
         self._tau = float(correlation_time_s)
         self._rng = rng
         self._z_speed = np.zeros(n_flights * self.n_cells)
