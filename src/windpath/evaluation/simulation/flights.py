@@ -471,7 +471,10 @@ def _fly_compiled(sim: _Simulation, n: int, rng: np.random.Generator, n_keep: in
         outcome[:] = _ARRIVED
         return outcome, t_end, e_end, _trajectories(log, n, n_keep)
     kind, scalars, tables, offsets = fixed["kind"], fixed["scalars"], fixed["tables"], fixed["offsets"]
-    initial_commands(kind, scalars, tables, offsets, flights, flight_ints, in_goal)
+    initial_commands(
+        kind, scalars, fixed["ints"], tables, offsets, fixed["gust_tables"], fixed["blocked"], fixed["policy"],
+        flights, flight_ints, in_goal,
+    )
     active, n_active, codes = np.arange(n, dtype=np.int64), n, np.zeros(n, np.int64)
     noise = np.zeros(0)
     draws: deque = deque()  # (generator state before, index of its first normal, count) of blocks not used up

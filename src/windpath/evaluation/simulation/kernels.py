@@ -46,56 +46,16 @@ def _crab(u, v, track, airspeed):
     return track - math.asin(_clip(cross / airspeed, -1.0, 1.0))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _command(
-    i, kind, x, y, cell, in_goal, action, decided, leg, mean_u, mean_v, action_speed, aim_x, aim_y,
-    centre_x, centre_y, leg_start_x, leg_start_y, leg_ux, leg_uy, leg_len, leg_speed, offsets, h, lookahead,
-    goal_x, goal_y,
-):
-    """Commanded heading (rad) and airspeed (m/s) of flight ``i`` (``_Batch.command`` of one flight)."""
-    c = cell[i]
-    mu, mv = mean_u[c], mean_v[c]
-    xi, yi = x[i], y[i]
-    if kind == _PATH:
-        k = leg[i]
-        p0x, p0y, ux, uy = leg_start_x[k], leg_start_y[k], leg_ux[k], leg_uy[k]
-        along = (xi - p0x) * ux + (yi - p0y) * uy
-        s = _clip(along + lookahead, 0.0, leg_len[k])
-        speed = leg_speed[k]
-        psi_cmd = _crab(mu, mv, math.atan2(p0x + s * ux - xi, p0y + s * uy - yi), speed)
-    else:
-        a = action[i]
-        heading = a % 8
-        speed = action_speed[a]
-        if kind == _HEADING:
-            psi_cmd = heading * (math.pi / 4)
-        elif kind == _AIM:
-            d = decided[i]
-            psi_cmd = _crab(mu, mv, math.atan2(aim_x[d] - xi, aim_y[d] - yi), speed)
-        else:
-            d = decided[i]
-            tx = centre_x[d] + offsets[heading, 1] * h
-            ty = centre_y[d] + offsets[heading, 0] * h
-            psi_cmd = _crab(mu, mv, math.atan2(tx - xi, ty - yi), speed)
-    if in_goal[i]:
-        psi_cmd = _crab(mu, mv, math.atan2(goal_x - xi, goal_y - yi), speed)
-    return psi_cmd, speed
-
-
 @njit(cache=True, error_model="numpy")
-def initial_commands(kind, scalars, tables, offsets, flights, flight_ints, in_goal):
+def initial_commands(kind, scalars, ints, tables, offsets, gust_tables, blocked, policy, flights, flight_ints, in_goal):
     """Set every flight's heading ψ to its first commanded heading (the flights start trimmed on course)."""
-    x, y, psi = flights[0], flights[1], flights[2]
-    cell, action, decided, leg = flight_ints
-    (mean_u, mean_v, action_speed, aim_x, aim_y, centre_x, centre_y,
-     leg_start_x, leg_start_y, leg_ux, leg_uy, leg_len, leg_speed) = tables[:13]
-    h, lookahead, goal_x, goal_y = scalars[7], scalars[8], scalars[4], scalars[5]
-    for i in range(len(psi)):
-        psi[i] = _command(
-            i, kind, x, y, cell, in_goal, action, decided, leg, mean_u, mean_v, action_speed, aim_x, aim_y,
-            centre_x, centre_y, leg_start_x, leg_start_y, leg_ux, leg_uy, leg_len, leg_speed, offsets, h,
-            lookahead, goal_x, goal_y,
-        )[0]
+    n = len(in_goal)
+    nothing = np.zeros(0)
+    _step_flights(
+        0, n, n, 0, 0, 0, kind, scalars, ints, tables, offsets, gust_tables, blocked, policy, flights, flight_ints,
+        in_goal, np.zeros(n, np.int8), (nothing, nothing, nothing), np.arange(n), np.zeros(n, np.int64), nothing,
+        np.zeros(0, np.int64), (nothing, nothing, nothing), True,
+    )
 
 
 @njit(cache=True, inline="always")
@@ -109,12 +69,16 @@ def _wrap(angle):
 @njit(cache=True, error_model="numpy")
 def _step_flights(
     j0, j1, n_active, used, n_log, n_logged, kind, scalars, ints, tables, offsets, gust_tables, blocked, policy,
-    flights, flight_ints, in_goal, outcome, gusts, active, codes, noise, log_id, log,
+    flights, flight_ints, in_goal, outcome, gusts, active, codes, noise, log_id, log, command_only,
 ):
     """One step of the active flights ``j0 ≤ j < j1`` (``_fly_reference``'s loop body, flight by flight).
 
     Each flight writes only its own state, gust processes, outcome, ``codes[j]`` (its outcome
-    code, −1 while still flying) and its own row of the trajectory log.
+    code, −1 while still flying) and its own row of the trajectory log.  With ``command_only``
+    each flight's heading is set to the pilot's command and nothing else happens (the start).
+
+    The pilot's command is written out here rather than called: a function taking the arrays
+    would count references to each of them at every flight step, which cost as much as the rest.
     """
     dt, radius, battery, max_time = scalars[0], scalars[1], scalars[2], scalars[3]
     goal_x, goal_y, tau, h, lookahead = scalars[4], scalars[5], scalars[6], scalars[7], scalars[8]
@@ -130,12 +94,36 @@ def _step_flights(
     n_cells = rows * cols
     for j in range(j0, j1):
         i = active[j]
-        psi_cmd, speed = _command(
-            i, kind, x, y, cell, in_goal, action, decided, leg, mean_u, mean_v, action_speed, aim_x, aim_y,
-            centre_x, centre_y, leg_start_x, leg_start_y, leg_ux, leg_uy, leg_len, leg_speed, offsets, h,
-            lookahead, goal_x, goal_y,
-        )
         xi, yi, ti, ei, psi_i, c = x[i], y[i], t[i], e[i], psi[i], cell[i]
+
+        # the pilot's command (_Batch.command): heading and airspeed
+        mu, mv = mean_u[c], mean_v[c]
+        if kind == _PATH:
+            k = leg[i]
+            p0x, p0y, ux, uy = leg_start_x[k], leg_start_y[k], leg_ux[k], leg_uy[k]
+            along = (xi - p0x) * ux + (yi - p0y) * uy
+            s = _clip(along + lookahead, 0.0, leg_len[k])
+            speed = leg_speed[k]
+            psi_cmd = _crab(mu, mv, math.atan2(p0x + s * ux - xi, p0y + s * uy - yi), speed)
+        else:
+            a = action[i]
+            heading = a % 8
+            speed = action_speed[a]
+            if kind == _HEADING:
+                psi_cmd = heading * (math.pi / 4)
+            elif kind == _AIM:
+                d = decided[i]
+                psi_cmd = _crab(mu, mv, math.atan2(aim_x[d] - xi, aim_y[d] - yi), speed)
+            else:
+                d = decided[i]
+                tx = centre_x[d] + offsets[heading, 1] * h
+                ty = centre_y[d] + offsets[heading, 0] * h
+                psi_cmd = _crab(mu, mv, math.atan2(tx - xi, ty - yi), speed)
+        if in_goal[i]:
+            psi_cmd = _crab(mu, mv, math.atan2(goal_x - xi, goal_y - yi), speed)
+        if command_only:
+            psi[i] = psi_cmd
+            continue
 
         # gusts: the flight's processes in its cell, advanced exactly since they were last sampled
         k = i * n_cells + c
@@ -288,7 +276,7 @@ def fly_steps(
         n_logged = _logged_prefix(active, n_active, n_keep)
         _step_flights(
             0, n_active, n_active, used, n_log, n_logged, kind, scalars, ints, tables, offsets, gust_tables,
-            blocked, policy, flights, flight_ints, in_goal, outcome, gusts, active, codes, noise, log_id, log,
+            blocked, policy, flights, flight_ints, in_goal, outcome, gusts, active, codes, noise, log_id, log, False,
         )
         used += 2 * n_active
         n_log += n_logged
