@@ -8,6 +8,7 @@ from scipy.integrate import solve_ivp
 
 from windpath.errors import InvalidParameterError
 from windpath.evaluation.simulation import (
+    ENGINES,
     OUTCOMES,
     PathPilot,
     PolicyPilot,
@@ -84,11 +85,12 @@ def _still(shape=(6, 8)):
     return WindField.uniform(shape, 0.0, 0.0)
 
 
-def test_straight_path_in_still_air_takes_distance_over_airspeed():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_straight_path_in_still_air_takes_distance_over_airspeed(engine):
     wind, vehicle = _still(), Vehicle(airspeed_mps=20.0)
     points = wind.cell_centre_m(np.array([(0, 0), (4, 7)]))
     result = simulate_flights(
-        wind, vehicle, PathPilot(points), (0, 0), (4, 7), n_flights=3, rng=np.random.default_rng(0)
+        wind, vehicle, PathPilot(points), (0, 0), (4, 7), n_flights=3, rng=np.random.default_rng(0), engine=engine
     )
     assert result.counts["arrived"] == 3
     distance = math.hypot(7000.0, 4000.0)
@@ -150,22 +152,24 @@ def test_halving_the_step_changes_the_flight_time_by_little():
     assert times[2] == pytest.approx(planned, rel=0.01)
 
 
-def test_flight_blown_off_the_grid_is_out_of_domain():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_flight_blown_off_the_grid_is_out_of_domain(engine):
     wind = WindField.uniform((5, 5), 30.0, 90.0)  # east at 30 m/s, faster than the aircraft flies
     points = wind.cell_centre_m(np.array([(0, 2), (4, 2)]))
     result = simulate_flights(
-        wind, Vehicle(), PathPilot(points), (0, 2), (4, 2), n_flights=4, rng=np.random.default_rng(0)
+        wind, Vehicle(), PathPilot(points), (0, 2), (4, 2), n_flights=4, rng=np.random.default_rng(0), engine=engine
     )
     assert result.counts["out_of_domain"] == 4 and result.arrival_probability == 0.0
     assert math.isnan(result.mean_time_s)
 
 
-def test_too_small_battery_runs_out_at_the_right_time():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_too_small_battery_runs_out_at_the_right_time(engine):
     wind = _still()
     vehicle = Vehicle(airspeed_mps=20.0, cruise_power_w=200.0, battery_wh=5.0)  # 90 s of flight
     points = wind.cell_centre_m(np.array([(0, 0), (0, 7)]))  # 350 s
     result = simulate_flights(
-        wind, vehicle, PathPilot(points), (0, 0), (0, 7), n_flights=2, rng=np.random.default_rng(0)
+        wind, vehicle, PathPilot(points), (0, 0), (0, 7), n_flights=2, rng=np.random.default_rng(0), engine=engine
     )
     assert result.counts["out_of_battery"] == 2
     np.testing.assert_allclose(result.time_s, 90.0, atol=1e-9)
@@ -173,13 +177,15 @@ def test_too_small_battery_runs_out_at_the_right_time():
     np.testing.assert_allclose(result.trajectories[0][-1], [90.0, 1800.0, 0.0], atol=1e-6)  # where it ran out
 
 
-def test_obstacle_on_the_path_and_time_limit_are_counted_separately():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_obstacle_on_the_path_and_time_limit_are_counted_separately(engine):
     wind = _still()
     blocked = np.zeros(wind.shape, bool)
     blocked[0, 4] = True
     points = wind.cell_centre_m(np.array([(0, 0), (0, 7)]))
     hit = simulate_flights(
-        wind, Vehicle(), PathPilot(points), (0, 0), (0, 7), n_flights=2, rng=np.random.default_rng(0), blocked=blocked
+        wind, Vehicle(), PathPilot(points), (0, 0), (0, 7), n_flights=2, rng=np.random.default_rng(0), engine=engine,
+        blocked=blocked,
     )
     assert hit.counts["hit_obstacle"] == 2
     slow = simulate_flights(
@@ -189,7 +195,7 @@ def test_obstacle_on_the_path_and_time_limit_are_counted_separately():
         (0, 0),
         (0, 7),
         n_flights=2,
-        rng=np.random.default_rng(0),
+        rng=np.random.default_rng(0), engine=engine,
         settings=SimulationSettings(max_time_s=100.0),
     )
     assert slow.counts["timeout"] == 2
@@ -256,7 +262,8 @@ def test_flights_split_into_batches_keep_every_flight_and_trajectory():
         assert np.all(np.diff(traj[:, 0]) > 0)
 
 
-def test_energy_integrates_the_power_of_each_legs_airspeed():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_energy_integrates_the_power_of_each_legs_airspeed(engine):
     class SpeedPower(Vehicle):
         def power_w(self, airspeed_mps=None):
             v = self.airspeed_mps if airspeed_mps is None else airspeed_mps
@@ -265,7 +272,9 @@ def test_energy_integrates_the_power_of_each_legs_airspeed():
     wind, vehicle = _still(), SpeedPower(airspeed_mps=20.0)
     points = wind.cell_centre_m(np.array([(0, 0), (0, 3), (0, 7)]))  # collinear: no turn at the waypoint
     pilot = PathPilot(points, airspeeds_mps=[12.0, 25.0])
-    result = simulate_flights(wind, vehicle, pilot, (0, 0), (0, 7), n_flights=1, rng=np.random.default_rng(0))
+    result = simulate_flights(
+        wind, vehicle, pilot, (0, 0), (0, 7), n_flights=1, rng=np.random.default_rng(0), engine=engine
+    )
     t1, t2 = 3000.0 / 12.0, 4000.0 / 25.0
     energy = (vehicle.power_w(12.0) * t1 + vehicle.power_w(25.0) * t2) / 3600.0
     # the speed changes on the first step after the waypoint is passed: at most one step off
@@ -273,7 +282,8 @@ def test_energy_integrates_the_power_of_each_legs_airspeed():
     assert result.energy_wh[0] == pytest.approx(energy, rel=2e-3)
 
 
-def test_heading_model_drifts_with_the_crosswind_and_track_model_holds_the_track():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_heading_model_drifts_with_the_crosswind_and_track_model_holds_the_track(engine):
     rows, cols = 6, 4
     wind = WindField.uniform((rows, cols), 5.0, 90.0)  # 5 m/s toward the east
     transitions = np.zeros((rows, 8, 8, cols), np.float32)
@@ -283,7 +293,8 @@ def test_heading_model_drifts_with_the_crosswind_and_track_model_holds_the_track
     mdp = GridMDP(transitions, rewards, 1.0, (4, 1), 0.0, -100.0, None, "time", np.full(8, 20.0))
     solution = value_iteration(mdp)
     fly = lambda model: simulate_flights(  # noqa: E731
-        wind, Vehicle(), PolicyPilot(mdp, solution, model), (0, 1), n_flights=1, rng=np.random.default_rng(0)
+        wind, Vehicle(), PolicyPilot(mdp, solution, model), (0, 1), n_flights=1,
+        rng=np.random.default_rng(0), engine=engine,
     )
     track = fly("track")
     assert track.counts["arrived"] == 1

@@ -1,6 +1,7 @@
 """Closed-loop 3-DOF flight simulation through sampled wind (Monte Carlo)."""
 
 from windpath.evaluation.simulation.flights import (
+    ENGINES,
     OUTCOMES,
     FlightResults,
     SimulationSettings,
@@ -21,6 +22,7 @@ from windpath.evaluation.simulation.rehearsal import rehearsed_aim_pilot
 
 __all__ = [
     "ACTION_MODELS",
+    "ENGINES",
     "FlightResults",
     "OUTCOMES",
     "PathPilot",

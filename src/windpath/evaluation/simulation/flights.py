@@ -42,7 +42,11 @@ import numpy as np
 from windpath.angles import NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.evaluation.simulation.gusts import CellGusts, gust_tables
-from windpath.evaluation.simulation.kernels import PILOT_KINDS, fly_steps, initial_commands
+from windpath.evaluation.simulation.kernels import (
+    PILOT_KINDS,
+    fly_steps,
+    initial_commands,
+)
 from windpath.evaluation.simulation.kinematics import step_kinematics, turn_command
 from windpath.evaluation.simulation.pilots import PathPilot, PolicyPilot, crab_heading
 from windpath.vehicle.model import Vehicle

@@ -46,18 +46,6 @@ def _crab(u, v, track, airspeed):
     return track - math.asin(_clip(cross / airspeed, -1.0, 1.0))
 
 
-@njit(cache=True, error_model="numpy")
-def initial_commands(kind, scalars, ints, tables, offsets, gust_tables, blocked, policy, flights, flight_ints, in_goal):
-    """Set every flight's heading ψ to its first commanded heading (the flights start trimmed on course)."""
-    n = len(in_goal)
-    nothing = np.zeros(0)
-    _step_flights(
-        0, n, n, 0, 0, 0, kind, scalars, ints, tables, offsets, gust_tables, blocked, policy, flights, flight_ints,
-        in_goal, np.zeros(n, np.int8), (nothing, nothing, nothing), np.arange(n), np.zeros(n, np.int64), nothing,
-        np.zeros(0, np.int64), (nothing, nothing, nothing), True,
-    )
-
-
 @njit(cache=True, inline="always")
 def _wrap(angle):
     """``angle % 2π`` as numpy computes it; angles already in (0, 2π) (nearly all) skip the fmod."""
@@ -68,13 +56,14 @@ def _wrap(angle):
 
 @njit(cache=True, error_model="numpy")
 def _step_flights(
-    j0, j1, n_active, used, n_log, n_logged, kind, scalars, ints, tables, offsets, gust_tables, blocked, policy,
+    n_active, used, n_log, n_logged, kind, scalars, ints, tables, offsets, gust_tables, blocked, policy,
     flights, flight_ints, in_goal, outcome, gusts, active, codes, noise, log_id, log, command_only,
 ):
-    """One step of the active flights ``j0 ≤ j < j1`` (``_fly_reference``'s loop body, flight by flight).
+    """One step of the ``n_active`` active flights (``_fly_reference``'s loop body, flight by flight).
 
-    Each flight writes only its own state, gust processes, outcome, ``codes[j]`` (its outcome
-    code, −1 while still flying) and its own row of the trajectory log.  With ``command_only``
+    The j-th active flight reads normals ``used + j`` (speed) and ``used + n_active + j``
+    (direction), writes its outcome code (−1 while still flying) into ``codes[j]`` and, when
+    ``j < n_logged``, its log row ``n_log + j``.  With ``command_only``
     each flight's heading is set to the pilot's command and nothing else happens (the start).
 
     The pilot's command is written out here rather than called: a function taking the arrays
@@ -92,7 +81,7 @@ def _step_flights(
     z_speed, z_direction, last_s = gusts
     log_t, log_x, log_y = log
     n_cells = rows * cols
-    for j in range(j0, j1):
+    for j in range(n_active):
         i = active[j]
         xi, yi, ti, ei, psi_i, c = x[i], y[i], t[i], e[i], psi[i], cell[i]
 
@@ -133,9 +122,7 @@ def _step_flights(
         zs = phi * z_speed[k] + add * noise[used + j]
         zd = phi * z_direction[k] + add * noise[used + n_active + j]
         z_speed[k], z_direction[k], last_s[k] = zs, zd, ti
-        wind_speed = w_speed[c] + sigma_speed[c] * zs
-        if wind_speed < 0.0:
-            wind_speed = 0.0
+        wind_speed = max(w_speed[c] + sigma_speed[c] * zs, 0.0)
         wind_direction = w_direction[c] + sigma_direction[c] * zd
         u = wind_speed * math.sin(wind_direction)
         v = wind_speed * math.cos(wind_direction)
@@ -218,6 +205,18 @@ def _step_flights(
             action[i], decided[i] = policy[cell1], cell1
 
 
+@njit(cache=True, error_model="numpy")
+def initial_commands(kind, scalars, ints, tables, offsets, gust_tables, blocked, policy, flights, flight_ints, in_goal):
+    """Set every flight's heading ψ to its first commanded heading (the flights start trimmed on course)."""
+    n = len(in_goal)
+    nothing = np.zeros(0)
+    _step_flights(
+        n, 0, 0, 0, kind, scalars, ints, tables, offsets, gust_tables, blocked, policy, flights, flight_ints,
+        in_goal, np.zeros(n, np.int8), (nothing, nothing, nothing), np.arange(n), np.zeros(n, np.int64), nothing,
+        np.zeros(0, np.int64), (nothing, nothing, nothing), True,
+    )
+
+
 @njit(cache=True, inline="always")
 def _logged_prefix(active, n_active, n_keep):
     """How many active flights log this step: those with index < n_keep lead the ascending list."""
@@ -275,7 +274,7 @@ def fly_steps(
     while n_active > 0 and steps < max_steps and used + 2 * n_active <= len(noise):
         n_logged = _logged_prefix(active, n_active, n_keep)
         _step_flights(
-            0, n_active, n_active, used, n_log, n_logged, kind, scalars, ints, tables, offsets, gust_tables,
+            n_active, used, n_log, n_logged, kind, scalars, ints, tables, offsets, gust_tables,
             blocked, policy, flights, flight_ints, in_goal, outcome, gusts, active, codes, noise, log_id, log, False,
         )
         used += 2 * n_active
