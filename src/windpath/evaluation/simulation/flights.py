@@ -42,11 +42,7 @@ import numpy as np
 from windpath.angles import NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.evaluation.simulation.gusts import CellGusts, gust_tables
-from windpath.evaluation.simulation.kernels import (
-    PILOT_KINDS,
-    fly_steps,
-    initial_commands,
-)
+from windpath.evaluation.simulation.kernels import PILOT_KINDS, fly_steps
 from windpath.evaluation.simulation.kinematics import step_kinematics, turn_command
 from windpath.evaluation.simulation.pilots import PathPilot, PolicyPilot, crab_heading
 from windpath.vehicle.model import Vehicle
@@ -407,15 +403,15 @@ def _trajectories(log: list, n: int, n_keep: int) -> list[np.ndarray]:
 def _kernel_tables(sim: _Simulation) -> dict:
     """The fixed inputs of :func:`~windpath.evaluation.simulation.kernels.fly_steps` for ``sim``."""
 
-    def flat(a):
-        return np.ascontiguousarray(a, dtype=np.float64)
+    def flat(a):  # a writeable contiguous copy: one compiled signature whatever the inputs' flags
+        return np.array(a, dtype=np.float64, order="C")
 
     empty = np.zeros(1)
     if isinstance(sim.pilot, PolicyPilot):
         kind = PILOT_KINDS.index(sim.pilot.action_model)
         aims = sim.pilot.aim_points_m
         aim_x, aim_y = (flat(aims[:, 0]), flat(aims[:, 1])) if aims is not None else (empty, empty)
-        action_speed, policy = flat(sim.action_speed), np.ascontiguousarray(sim.policy, dtype=np.int64)
+        action_speed, policy = flat(sim.action_speed), np.array(sim.policy, dtype=np.int64, order="C")
         legs = (empty,) * 8
         lookahead, n_legs = 0.0, 1
     else:
@@ -441,9 +437,9 @@ def _kernel_tables(sim: _Simulation) -> dict:
         "scalars": scalars,
         "ints": np.array([sim.rows, sim.cols, sim.goal_flat, n_legs], dtype=np.int64),
         "tables": tables,
-        "offsets": np.ascontiguousarray(NEIGHBOUR_OFFSETS, dtype=np.int64),
-        "gust_tables": gust_tables(sim.wind),
-        "blocked": np.ascontiguousarray(sim.blocked, dtype=np.bool_),
+        "offsets": np.array(NEIGHBOUR_OFFSETS, dtype=np.int64, order="C"),
+        "gust_tables": tuple(flat(table) for table in gust_tables(sim.wind)),
+        "blocked": np.array(sim.blocked, dtype=np.bool_, order="C"),
         "policy": policy,
     }
 
@@ -475,10 +471,6 @@ def _fly_compiled(sim: _Simulation, n: int, rng: np.random.Generator, n_keep: in
         outcome[:] = _ARRIVED
         return outcome, t_end, e_end, _trajectories(log, n, n_keep)
     kind, scalars, tables, offsets = fixed["kind"], fixed["scalars"], fixed["tables"], fixed["offsets"]
-    initial_commands(
-        kind, scalars, fixed["ints"], tables, offsets, fixed["gust_tables"], fixed["blocked"], fixed["policy"],
-        flights, flight_ints, in_goal,
-    )
     active, n_active, codes = np.arange(n, dtype=np.int64), n, np.zeros(n, np.int64)
     noise = np.zeros(0)
     draws: deque = deque()  # (generator state before, index of its first normal, count) of blocks not used up

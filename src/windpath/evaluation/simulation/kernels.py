@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["PILOT_KINDS", "fly_steps", "initial_commands"]
+__all__ = ["PILOT_KINDS", "fly_steps"]
 
 #: pilot kinds understood by the kernel (policy action models, then the path pilot)
 PILOT_KINDS = ("heading", "track", "aim", "path")
@@ -54,17 +54,17 @@ def _wrap(angle):
     return angle % _TWO_PI
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _step_flights(
     n_active, used, n_log, n_logged, kind, scalars, ints, tables, offsets, gust_tables, blocked, policy,
-    flights, flight_ints, in_goal, outcome, gusts, active, codes, noise, log_id, log, command_only,
+    flights, flight_ints, in_goal, outcome, gusts, active, codes, noise, log_id, log,
 ):
     """One step of the ``n_active`` active flights (``_fly_reference``'s loop body, flight by flight).
 
     The j-th active flight reads normals ``used + j`` (speed) and ``used + n_active + j``
     (direction), writes its outcome code (−1 while still flying) into ``codes[j]`` and, when
-    ``j < n_logged``, its log row ``n_log + j``.  With ``command_only``
-    each flight's heading is set to the pilot's command and nothing else happens (the start).
+    ``j < n_logged``, its log row ``n_log + j``.  A flight starts (t = 0) heading as its pilot
+    commands, trimmed on course.
 
     The pilot's command is written out here rather than called: a function taking the arrays
     would count references to each of them at every flight step, which cost as much as the rest.
@@ -110,9 +110,8 @@ def _step_flights(
                 psi_cmd = _crab(mu, mv, math.atan2(tx - xi, ty - yi), speed)
         if in_goal[i]:
             psi_cmd = _crab(mu, mv, math.atan2(goal_x - xi, goal_y - yi), speed)
-        if command_only:
-            psi[i] = psi_cmd
-            continue
+        if ti == 0.0:  # the first step: the flight starts on the commanded heading (U = 0)
+            psi_i = psi_cmd
 
         # gusts: the flight's processes in its cell, advanced exactly since they were last sampled
         k = i * n_cells + c
@@ -205,18 +204,6 @@ def _step_flights(
             action[i], decided[i] = policy[cell1], cell1
 
 
-@njit(cache=True, error_model="numpy")
-def initial_commands(kind, scalars, ints, tables, offsets, gust_tables, blocked, policy, flights, flight_ints, in_goal):
-    """Set every flight's heading ψ to its first commanded heading (the flights start trimmed on course)."""
-    n = len(in_goal)
-    nothing = np.zeros(0)
-    _step_flights(
-        n, 0, 0, 0, kind, scalars, ints, tables, offsets, gust_tables, blocked, policy, flights, flight_ints,
-        in_goal, np.zeros(n, np.int8), (nothing, nothing, nothing), np.arange(n), np.zeros(n, np.int64), nothing,
-        np.zeros(0, np.int64), (nothing, nothing, nothing), True,
-    )
-
-
 @njit(cache=True, inline="always")
 def _logged_prefix(active, n_active, n_keep):
     """How many active flights log this step: those with index < n_keep lead the ascending list."""
@@ -275,7 +262,7 @@ def fly_steps(
         n_logged = _logged_prefix(active, n_active, n_keep)
         _step_flights(
             n_active, used, n_log, n_logged, kind, scalars, ints, tables, offsets, gust_tables,
-            blocked, policy, flights, flight_ints, in_goal, outcome, gusts, active, codes, noise, log_id, log, False,
+            blocked, policy, flights, flight_ints, in_goal, outcome, gusts, active, codes, noise, log_id, log,
         )
         used += 2 * n_active
         n_log += n_logged
