@@ -48,7 +48,7 @@ from windpath.evaluation.simulation.pilots import PathPilot, PolicyPilot, crab_h
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 
-__all__ = ["ENGINES", "OUTCOMES", "SimulationSettings", "FlightResults", "simulate_flights"]
+__all__ = ["ENGINES", "OUTCOMES", "FlightResults", "SimulationSettings", "simulate_flights"]
 
 OUTCOMES = ("arrived", "out_of_battery", "out_of_domain", "hit_obstacle", "timeout")
 _ARRIVED, _BATTERY, _DOMAIN, _OBSTACLE, _TIMEOUT = range(len(OUTCOMES))

@@ -16,9 +16,33 @@ import numpy as np  # noqa: E402
 from windpath.evaluation.timing import PathTiming  # noqa: E402
 from windpath.wind.field import WindField  # noqa: E402
 
-__all__ = ["plot_wind_and_path", "plot_visit_counts", "plot_displacement", "draw_wind"]
+__all__ = ["DPI", "draw_wind", "new_figure", "plot_displacement", "plot_visit_counts", "plot_wind_and_path", "save_png"]
 
 _KM = 1e-3
+#: resolution of the PNGs, dots per inch; figures are made at it, so that laying them out and
+#: rendering them measure the text once, at the same size
+DPI = 120
+#: zlib level of the PNGs: 1 encodes about twice as fast as PIL's default 6, for files ~10 % larger
+_PNG_OPTIONS = {"compress_level": 1}
+
+
+def new_figure(figsize: tuple[float, float], **kwargs):
+    """``plt.subplots`` at the PNGs' resolution (:data:`DPI`); returns (figure, axes)."""
+    return plt.subplots(figsize=figsize, dpi=DPI, **kwargs)
+
+
+def save_png(fig, out_png: Path, *, tight: bool = True) -> Path:
+    """Lay ``fig`` out (``tight``: once, with ``tight_layout``), write it as a PNG and close it."""
+    if tight:
+        fig.tight_layout()
+        # tight_layout leaves a placeholder layout engine behind, and savefig draws a figure that
+        # has one an extra time to lay it out again: the layout is done, drop the engine
+        fig.set_layout_engine(None)
+    try:
+        fig.savefig(out_png, dpi=DPI, pil_kwargs=_PNG_OPTIONS)
+    finally:
+        plt.close(fig)
+    return out_png
 
 
 def draw_wind(ax, wind: WindField, *, stride: int | None = None) -> None:
@@ -59,10 +83,7 @@ def _finish(fig, ax, wind: WindField, start, goal, title: str, out_png: Path) ->
     _endpoints(ax, wind, start, goal)
     _frame(ax, wind, title)
     ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=120)
-    plt.close(fig)
-    return out_png
+    return save_png(fig, out_png)
 
 
 def plot_wind_and_path(
@@ -75,7 +96,7 @@ def plot_wind_and_path(
     title: str = "",
 ) -> Path:
     """Figs. 6–9: the wind field as arrows, with labelled paths ((n, 2) [row, col] each)."""
-    fig, ax = plt.subplots(figsize=(7.5, 6.5))
+    fig, ax = new_figure((7.5, 6.5))
     draw_wind(ax, wind)
     styles = [("tab:orange", "-"), ("k", "--"), ("tab:red", "-"), ("tab:blue", ":")]
     for (label, cells), (colour, ls) in zip((paths or {}).items(), styles):
@@ -88,7 +109,7 @@ def plot_visit_counts(
     wind: WindField, counts: np.ndarray, robust_cells: np.ndarray, start, goal, out_png: Path, *, title: str = ""
 ) -> Path:
     """Fig. 10: how many perturbed plans visit each cell, with the robust path in red."""
-    fig, ax = plt.subplots(figsize=(7.5, 6.5))
+    fig, ax = new_figure((7.5, 6.5))
     rows, cols = counts.shape
     h = wind.cell_size_m * _KM
     x0, y0 = wind.origin_x_m * _KM - h / 2, wind.origin_y_m * _KM - h / 2
@@ -105,7 +126,7 @@ def plot_visit_counts(
 
 def plot_displacement(timings: dict[str, PathTiming], out_png: Path, *, title: str = "") -> Path:
     """Fig. 11: distance flown along each path (m) against time (minutes)."""
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = new_figure((7, 4.5))
     for (label, timing), ls in zip(timings.items(), ("--", "-", ":", "-.")):
         ax.plot(timing.cumulative_time_s / 60.0, timing.cumulative_distance_m, ls=ls, lw=2,
                 label=f"{label}: {timing.time_s:.1f} s, {timing.distance_m / 1000:.2f} km")
@@ -114,7 +135,4 @@ def plot_displacement(timings: dict[str, PathTiming], out_png: Path, *, title: s
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=120)
-    plt.close(fig)
-    return out_png
+    return save_png(fig, out_png)

@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from windpath.errors import InvalidParameterError  # noqa: E402
+from windpath.outputs.figures.paper import new_figure, save_png  # noqa: E402
 from windpath.wind.field import WindField  # noqa: E402
 
 __all__ = ["planners_figure", "save_planners_figure"]
@@ -43,7 +44,7 @@ def planners_figure(wind: WindField, results: dict, start, goal, *, blocked=None
     """
     km = 1e-3
     x, y = wind.cell_centres_m()
-    fig, ax = plt.subplots(figsize=(8, 7.5), constrained_layout=True)
+    fig, ax = new_figure((8, 7.5), constrained_layout=True)
     if blocked is not None and np.any(blocked):
         h = wind.cell_size_m * km
         ax.imshow(
@@ -95,8 +96,4 @@ def save_planners_figure(path, wind: WindField, results: dict, start, goal, *, b
     if not path.parent.exists():
         raise InvalidParameterError(f"the folder {path.parent} does not exist; create it first")
     fig = planners_figure(wind, results, start, goal, blocked=blocked, title=title)
-    try:
-        fig.savefig(path, dpi=120)
-    finally:
-        plt.close(fig)
-    return path
+    return save_png(fig, path, tight=False)  # laid out by its constrained layout as it is drawn
