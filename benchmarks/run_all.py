@@ -23,6 +23,7 @@ sys.path.insert(0, HERE)
 import bench_build  # noqa: E402
 import end_to_end  # noqa: E402
 import gpu_sweep  # noqa: E402
+import paper_command  # noqa: E402
 import sweep_bandwidth  # noqa: E402
 import sweeps_to_converge  # noqa: E402
 import vs_pymdptoolbox  # noqa: E402
@@ -127,6 +128,8 @@ def main(argv=None) -> str:
         ))
     else:
         parts.append("JAX is not installed; skipped.")
+    paper = paper_command.main(["--runs", "1" if args.quick else "3"])
+    parts += ["", "## `windpath paper` as a whole process", "", paper_command.markdown(paper)]
     report = "\n".join(parts) + "\n"
     with open(args.out, "w", encoding="utf-8") as fh:
         fh.write(report)
