@@ -81,10 +81,13 @@ def _fmt(x, digits: int = 3) -> str:
 def markdown(result: dict) -> str:
     """The result of :func:`main` as a Markdown section body."""
     walls = result["wall_s"]
-    lines = [
+    summary = (
         f"`windpath paper --quiet`, {result['flights']} Monte-Carlo flights per planner and case, as a whole "
         f"process after one untimed warm-up: best {min(walls):.2f} s, median {statistics.median(walls):.2f} s "
-        f"of {len(walls)} runs ({', '.join(f'{w:.2f}' for w in walls)} s).",
+        f"of {len(walls)} runs ({', '.join(f'{w:.2f}' for w in walls)} s)."
+    )
+    lines = [
+        summary,
         "",
         "| case | efficiency (Eq. 17) % | MDP path s | straight line s | solve s | MC flights | best MC mean time s |",
         "|---|---:|---:|---:|---:|---:|---|",
