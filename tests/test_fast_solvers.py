@@ -10,7 +10,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from windpath.angles import NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError
-from windpath.mdp.grid import to_sparse
+from windpath.mdp.grid import GridMDP, to_sparse
 from windpath.mdp.time_slices import slice_mdp, track_slice
 from windpath.objectives import PaperObjective, build_paper_mdp
 from windpath.solvers import (
@@ -91,7 +91,7 @@ def test_parallel_and_single_thread_sweeps_agree_bit_for_bit(rng):
     outs = []
     for kernel in (_bellman_sweep_parallel, _bellman_sweep_serial):
         out, policy = vpad.copy(), np.zeros(mdp.shape, np.int64)
-        res = kernel(mdp.transitions, mdp.rewards, vpad, mdp.discount, mdp.terminal_mask(), mdp.fail_value, out, policy)
+        res = kernel(mdp.transitions, mdp.rewards, vpad, mdp.discount, mdp.terminal_mask(), mdp.fail_value, mdp.value_floor, out, policy)
         outs.append((out, policy, res))
     assert np.array_equal(outs[0][0], outs[1][0]) and np.array_equal(outs[0][1], outs[1][1])
     assert outs[0][2] == outs[1][2]
@@ -338,3 +338,35 @@ def test_block_sweeps_give_the_same_answer_on_any_number_of_threads_and_value_it
     for sol in (one, gs):
         assert sol.converged
         np.testing.assert_allclose(sol.values, ref.values, atol=1e-4)
+
+
+def _bouncing_mdp(escape: float, floor: float) -> GridMDP:
+    """1 x 3 cells: the goal in the east, two cells bouncing between each other (cost 1 s a leg)
+    and reaching the goal with probability ``escape`` per leg from the middle one."""
+    t = np.zeros((1, 8, 8, 3), np.float32)
+    r = np.full((1, 8, 3), -np.inf)
+    t[0, 2, 2, 0], r[0, 2, 0] = 1.0, -1.0  # west cell: east, into the middle
+    t[0, 6, 2, 1], t[0, 6, 6, 1], r[0, 6, 1] = escape, 1.0 - escape, -1.0  # middle: mostly back west
+    for a in range(8):
+        if not np.isfinite(r[0, a, 0]):
+            t[0, a, a, 0] = 1.0
+        if not np.isfinite(r[0, a, 1]):
+            t[0, a, a, 1] = 1.0
+        t[0, a, a, 2] = 1.0
+    return GridMDP(t, r, 1.0, (0, 2), 0.0, floor, objective="time", value_floor=floor if np.isfinite(floor) else -np.inf)
+
+
+def test_value_floor_bounds_a_cost_that_only_a_rare_escape_ends():
+    # the exact expected cost from the middle is 1 + (1 − ε)(1 + V) → V = (2 − ε)/ε ≈ 2e6 s: more than
+    # failing (1000 s) is worth, so both cells are worth the floor; without it no stopping rule is met
+    escape = float(np.float32(1e-6))
+    unbounded = dataclasses.replace(_bouncing_mdp(escape, -1000.0), value_floor=-np.inf)
+    assert not solve(unbounded, "value_iteration", tolerance=1e-6, max_iter=5000).converged
+    mdp = _bouncing_mdp(escape, -1000.0)
+    for method in ("value_iteration", "gauss_seidel", "policy_iteration"):
+        solution = solve(mdp, method, tolerance=1e-6, max_iter=5000)
+        assert solution.converged and solution.values[0, :2].tolist() == [-1000.0, -1000.0]
+    # with a high floor the exact answer comes back: the floor only bounds, it never moves a cost above it
+    easy = _bouncing_mdp(0.5, -1e6)
+    exact = (2 - 0.5) / 0.5
+    assert solve(easy, "value_iteration", tolerance=1e-9).values[0, 1] == pytest.approx(-exact, abs=1e-6)

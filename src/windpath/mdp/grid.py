@@ -61,6 +61,11 @@ class GridMDP:
         blocked: (rows, cols) bool, obstacle cells (no-fly zones, land for an AUV).
         objective: name of the objective that built it ("paper", "time", "energy").
         action_speeds_mps: the airspeed flown by each action, shape (A,) — for reports.
+        value_floor: no cell's value falls below this: −inf (the paper's MDP: no option but to fly
+            on), or the fail value for a cost objective — a plan is never worth less than giving up.
+            Without it, a cell whose only way out is a transition of tiny probability (a glider
+            against a current that outruns it) has an expected cost of 10¹¹ s or more, which
+            value iteration approaches by ever-smaller steps and no stopping rule reaches.
     """
 
     transitions: np.ndarray
@@ -72,6 +77,7 @@ class GridMDP:
     blocked: np.ndarray = field(default=None)  # type: ignore[assignment]
     objective: str = "paper"
     action_speeds_mps: np.ndarray = field(default=None)  # type: ignore[assignment]
+    value_floor: float = -np.inf
 
     def __post_init__(self) -> None:
         t = self.transitions
@@ -100,6 +106,8 @@ class GridMDP:
         for name in ("goal_value", "fail_value"):
             if not np.isfinite(getattr(self, name)):
                 raise InvalidParameterError(f"{name} must be finite")
+        if not (self.value_floor == -np.inf or self.value_floor <= self.fail_value):
+            raise InvalidParameterError("value_floor must be -inf or at most the fail value")
 
     @property
     def shape(self) -> tuple[int, int]:

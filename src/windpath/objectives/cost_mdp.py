@@ -212,6 +212,7 @@ def _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps,
         blocked=blocked_arr,
         objective=objective,
         action_speeds_mps=np.repeat(np.asarray(airspeeds_mps, float), N_DIRECTIONS),
+        value_floor=-float(fail_cost),  # a cost is never worth more than failing
     )
 
 

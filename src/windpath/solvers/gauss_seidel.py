@@ -67,7 +67,8 @@ def _gauss_seidel(mdp, tolerance, max_iter, initial, start, threads, start_name)
     while iterations < max_iter:
         row_step, col_step = SWEEP_ORDERS[iterations % len(SWEEP_ORDERS)]
         residual = gauss_seidel_sweep(
-            mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, policy
+            mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, policy,
+            floor=mdp.value_floor,
         )
         iterations += 1
         if residual <= tolerance:

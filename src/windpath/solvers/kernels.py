@@ -78,7 +78,7 @@ def _without_east(t, vN, vC, vS, tc, vc):
 
 
 @njit(inline="always", fastmath=FASTMATH)
-def _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy):
+def _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, floor, vpad_out, policy):
     """Update row r into vpad_out and policy; returns the row's max |ΔV|."""
     _, n_actions, _, cols = transitions.shape
     best = np.empty(cols)
@@ -107,7 +107,7 @@ def _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, vpa
             new = fail_value
             policy[r, c] = -1
         else:
-            new = best[c]
+            new = best[c] if best[c] > floor else floor  # never worth less than giving up
             policy[r, c] = best_a[c]
         vpad_out[r + 1, c + 1] = new
         res = max(res, abs(new - old))
@@ -119,35 +119,36 @@ PARALLEL_MIN_CELLS = 128 * 128
 
 
 @njit(parallel=True, cache=True, fastmath=FASTMATH)
-def _bellman_sweep_parallel(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy):
+def _bellman_sweep_parallel(transitions, rewards, vpad, discount, fixed, fail_value, floor, vpad_out, policy):
     rows = transitions.shape[0]
     row_residual = np.zeros(rows)
     for r in prange(rows):
-        row_residual[r] = _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy)
+        row_residual[r] = _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, floor, vpad_out, policy)
     return row_residual.max()
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def _bellman_sweep_serial(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy):
+def _bellman_sweep_serial(transitions, rewards, vpad, discount, fixed, fail_value, floor, vpad_out, policy):
     residual = 0.0
     for r in range(transitions.shape[0]):
         residual = max(
-            residual, _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy)
+            residual, _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, floor, vpad_out, policy)
         )
     return residual
 
 
-def bellman_sweep(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy):
+def bellman_sweep(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy, floor=-np.inf):
     """One Jacobi sweep: vpad_out ← max_a [r + γ Σ_k P_k V(neighbour k)]; returns max |ΔV|.
 
     transitions (rows, A, 8, cols) float32; rewards (rows, A, cols) float64; vpad, vpad_out
     (rows+2, cols+2) float64; fixed (rows, cols) bool — cells whose value is held (goal,
     obstacles); policy (rows, cols) int64 is written.  Rows are independent and run in parallel
     (on one thread for small grids), so the result does not depend on the number of threads.
+    ``floor``: no value falls below it (:attr:`windpath.mdp.grid.GridMDP.value_floor`).
     """
     rows, _, _, cols = transitions.shape
     kernel = _bellman_sweep_parallel if rows * cols >= PARALLEL_MIN_CELLS else _bellman_sweep_serial
-    return kernel(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy)
+    return kernel(transitions, rewards, vpad, discount, fixed, fail_value, float(floor), vpad_out, policy)
 
 
 #: rows of the grid are split into this many blocks for the in-place sweeps (on grids of at least
@@ -174,7 +175,7 @@ def _block_edges(v, bounds):
 
 
 @njit(inline="always", fastmath=FASTMATH)
-def _gauss_seidel_block(transitions, rewards, v, discount, fixed, fail_value, row_step, col_step, policy,
+def _gauss_seidel_block(transitions, rewards, v, discount, fixed, fail_value, floor, row_step, col_step, policy,
                         gather, p_out, r_out, lo, hi, south, north):
     """Rows lo..hi−1 of :func:`gauss_seidel_sweep`; the rows beyond the block are read from the
     copies ``south``, ``north`` taken before the sweep.  Returns the block's max |ΔV|."""
@@ -213,7 +214,7 @@ def _gauss_seidel_block(transitions, rewards, v, discount, fixed, fail_value, ro
                 if q > best:
                     best = q
                     best_a = a
-            new = best if best_a >= 0 else fail_value
+            new = (best if best > floor else floor) if best_a >= 0 else fail_value
             policy[r, c] = best_a
             vC[c + 1] = new
             residual = max(residual, abs(new - old))
@@ -230,21 +231,21 @@ def _gauss_seidel_block(transitions, rewards, v, discount, fixed, fail_value, ro
 
 
 @njit(parallel=True, cache=True, fastmath=FASTMATH)
-def _gauss_seidel_blocks(transitions, rewards, v, discount, fixed, fail_value, row_step, col_step, policy,
+def _gauss_seidel_blocks(transitions, rewards, v, discount, fixed, fail_value, floor, row_step, col_step, policy,
                          gather, p_out, r_out, bounds):
     south, north = _block_edges(v, bounds)
     n_blocks = bounds.size - 1
     residual = np.zeros(n_blocks)
     for b in prange(n_blocks):
         residual[b] = _gauss_seidel_block(
-            transitions, rewards, v, discount, fixed, fail_value, row_step, col_step, policy, gather, p_out, r_out,
-            bounds[b], bounds[b + 1], south[b], north[b],
+            transitions, rewards, v, discount, fixed, fail_value, floor, row_step, col_step, policy, gather, p_out,
+            r_out, bounds[b], bounds[b + 1], south[b], north[b],
         )
     return residual.max()
 
 
 def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step, policy,
-                       p_out=None, r_out=None):
+                       p_out=None, r_out=None, floor=-np.inf):
     """One in-place (Gauss-Seidel) sweep in the order given by ``row_step``, ``col_step`` = ±1.
 
     Each cell's update already sees the new values of the cells visited before it in this sweep,
@@ -266,14 +267,15 @@ def gauss_seidel_sweep(transitions, rewards, vpad, discount, fixed, fail_value, 
     rows, _, n_nb, cols = transitions.shape
     bounds = sweep_blocks(rows, cols)
     if p_out is None:
-        return _gauss_seidel_blocks(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step,
-                                    policy, False, np.empty((1, 1, n_nb, 1), np.float32), np.empty((1, 1, 1)), bounds)
-    return _gauss_seidel_blocks(transitions, rewards, vpad, discount, fixed, fail_value, row_step, col_step,
-                                policy, True, p_out, r_out, bounds)
+        return _gauss_seidel_blocks(transitions, rewards, vpad, discount, fixed, fail_value, float(floor), row_step,
+                                    col_step, policy, False, np.empty((1, 1, n_nb, 1), np.float32),
+                                    np.empty((1, 1, 1)), bounds)
+    return _gauss_seidel_blocks(transitions, rewards, vpad, discount, fixed, fail_value, float(floor), row_step,
+                                col_step, policy, True, p_out, r_out, bounds)
 
 
 @njit(inline="always", fastmath=FASTMATH)
-def _evaluation_block(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step, lo, hi,
+def _evaluation_block(p_policy, r_policy, vpad, discount, fixed, fail_value, floor, row_step, col_step, lo, hi,
                       south, north):
     """Rows lo..hi−1 of :func:`evaluation_sweep` (edge rows beyond the block from ``south``, ``north``)."""
     cols = p_policy.shape[3]
@@ -299,7 +301,7 @@ def _evaluation_block(p_policy, r_policy, vpad, discount, fixed, fail_value, row
             c = j if col_step > 0 else cols - 1 - j
             old = vC[c + 1]
             new = partial[c] + discount * t_prev[c] * vC[c + 1 - col_step]
-            new = fail_value if new == -np.inf else new
+            new = fail_value if new == -np.inf else (new if new > floor else floor)
             new = old if held[c] else new
             vC[c + 1] = new
             change = abs(new - old)
@@ -308,17 +310,17 @@ def _evaluation_block(p_policy, r_policy, vpad, discount, fixed, fail_value, row
 
 
 @njit(parallel=True, cache=True, fastmath=FASTMATH)
-def _evaluation_blocks(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step, bounds):
+def _evaluation_blocks(p_policy, r_policy, vpad, discount, fixed, fail_value, floor, row_step, col_step, bounds):
     south, north = _block_edges(vpad, bounds)
     n_blocks = bounds.size - 1
     residual = np.zeros(n_blocks)
     for b in prange(n_blocks):
-        residual[b] = _evaluation_block(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step,
-                                        bounds[b], bounds[b + 1], south[b], north[b])
+        residual[b] = _evaluation_block(p_policy, r_policy, vpad, discount, fixed, fail_value, floor, row_step,
+                                        col_step, bounds[b], bounds[b + 1], south[b], north[b])
     return residual.max()
 
 
-def evaluation_sweep(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step):
+def evaluation_sweep(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step, floor=-np.inf):
     """One in-place sweep of a fixed policy's values, in the order ``row_step``, ``col_step`` = ±1.
 
     ``p_policy`` (rows, 1, 8, cols) float32 and ``r_policy`` (rows, 1, cols) hold the policy's
@@ -329,7 +331,8 @@ def evaluation_sweep(p_policy, r_policy, vpad, discount, fixed, fail_value, row_
     with no branch.  Returns max |ΔV|.
     """
     bounds = sweep_blocks(p_policy.shape[0], p_policy.shape[3])
-    return _evaluation_blocks(p_policy, r_policy, vpad, discount, fixed, fail_value, row_step, col_step, bounds)
+    return _evaluation_blocks(p_policy, r_policy, vpad, discount, fixed, fail_value, float(floor), row_step, col_step,
+                              bounds)
 
 
 @njit(parallel=True, cache=True)
@@ -391,8 +394,8 @@ def load_kernels() -> None:
     v = np.zeros((3, 3))
     fixed = np.zeros((1, 1), np.bool_)
     policy = np.zeros((1, 1), np.int64)
-    _bellman_sweep_parallel(t, r, v, 0.5, fixed, 0.0, v.copy(), policy)
-    _bellman_sweep_serial(t, r, v, 0.5, fixed, 0.0, v.copy(), policy)
+    _bellman_sweep_parallel(t, r, v, 0.5, fixed, 0.0, -np.inf, v.copy(), policy)
+    _bellman_sweep_serial(t, r, v, 0.5, fixed, 0.0, -np.inf, v.copy(), policy)
     gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy)
     gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy, t.copy(), r.copy())
     policy_stencil(t, r, policy, t.copy(), r.copy())

@@ -91,14 +91,15 @@ def _policy_iteration(
     while iterations < max_iter:
         if improvement == "jacobi":
             residual = bellman_sweep(
-                mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy
+                mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy,
+                floor=mdp.value_floor,
             )
             vpad, vpad_next = vpad_next, vpad
         else:
             row_step, col_step = SWEEP_ORDERS[iterations % len(SWEEP_ORDERS)]
             residual = gauss_seidel_sweep(
                 mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, policy,
-                p_policy, r_policy,
+                p_policy, r_policy, floor=mdp.value_floor,
             )
         iterations += 1
         if residual <= tolerance:
@@ -109,7 +110,9 @@ def _policy_iteration(
             # start each evaluation where the improvement sweep left off in the cycle of orders
             row_step, col_step = SWEEP_ORDERS[(iterations + i) % len(SWEEP_ORDERS)]
             n_eval += 1
-            change = evaluation_sweep(p_policy, r_policy, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step)
+            change = evaluation_sweep(
+                p_policy, r_policy, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step, mdp.value_floor
+            )
             if change <= tolerance:
                 break
     return greedy_solution(

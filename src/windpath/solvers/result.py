@@ -58,7 +58,8 @@ def greedy_solution(
     ``started`` is the ``time.perf_counter()`` reading when the solve began.
     """
     bellman_sweep(
-        mdp.transitions, rewards, vpad, mdp.discount, mdp.terminal_mask(), mdp.fail_value, vpad.copy(), policy
+        mdp.transitions, rewards, vpad, mdp.discount, mdp.terminal_mask(), mdp.fail_value, vpad.copy(), policy,
+        floor=mdp.value_floor,
     )
     return Solution(
         values=vpad[1:-1, 1:-1].copy(),

@@ -276,6 +276,12 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
         )
     timings["solve"] = solution.solve_s
     t0 = time.perf_counter()
+    if solution.values[start] <= mdp.value_floor:
+        raise UnreachableGoalError(
+            f"from the start {list(start)} no route to the goal {list(mdp.goal)} is worth flying: its expected "
+            f"{objective.name} is at least the cost of failing ({-mdp.fail_value:.3g}); the wind or current is "
+            "stronger than the vehicle on every way there — move the start or goal, or fly faster"
+        )
     objective.check_solution(mdp, solution, start, vehicle)  # e.g. no route at all fits the battery
     path = most_likely_path(mdp, solution, start)
     timings["walk"] = time.perf_counter() - t0

@@ -37,7 +37,7 @@ def device_name() -> str:
     return f"{dev.platform}:{dev.id}"
 
 
-def _sweep(transitions, rewards, vpad, discount, fixed, fail_value):
+def _sweep(transitions, rewards, vpad, discount, fixed, fail_value, floor):
     rows, _, n_nb, cols = transitions.shape
     expected = jnp.zeros(rewards.shape, dtype=jnp.float64)
     for k in range(n_nb):
@@ -49,24 +49,24 @@ def _sweep(transitions, rewards, vpad, discount, fixed, fail_value):
     policy = jnp.argmax(q, axis=1)
     none_available = ~jnp.isfinite(best)
     old = vpad[1:-1, 1:-1]
-    new = jnp.where(fixed, old, jnp.where(none_available, fail_value, best))
+    new = jnp.where(fixed, old, jnp.where(none_available, fail_value, jnp.maximum(best, floor)))
     policy = jnp.where(fixed | none_available, -1, policy)
     return vpad.at[1:-1, 1:-1].set(new), policy, jnp.max(jnp.abs(new - old))
 
 
 @partial(jax.jit, static_argnames=("max_iter",))
-def _loop(transitions, rewards, vpad, discount, fixed, fail_value, tolerance, max_iter):
+def _loop(transitions, rewards, vpad, discount, fixed, fail_value, floor, tolerance, max_iter):
     def cond(state):
         _, residual, it = state
         return (it < max_iter) & (residual > tolerance)
 
     def body(state):
         v, _, it = state
-        v_new, _, residual = _sweep(transitions, rewards, v, discount, fixed, fail_value)
+        v_new, _, residual = _sweep(transitions, rewards, v, discount, fixed, fail_value, floor)
         return v_new, residual, it + 1
 
     vpad, residual, iterations = jax.lax.while_loop(cond, body, (vpad, jnp.inf, 0))
-    _, policy, _ = _sweep(transitions, rewards, vpad, discount, fixed, fail_value)
+    _, policy, _ = _sweep(transitions, rewards, vpad, discount, fixed, fail_value, floor)
     return vpad, policy, iterations, residual
 
 
@@ -86,6 +86,7 @@ def value_iteration_loop(
             float(mdp.discount),
             jnp.asarray(mdp.terminal_mask()),
             float(mdp.fail_value),
+            float(mdp.value_floor),
             float(tolerance),
             int(max_iter),
         )

@@ -23,11 +23,15 @@ def value_iteration_loop(
     residual = np.inf
     iterations = 0
     while iterations < max_iter:
-        residual = bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy)
+        residual = bellman_sweep(
+            mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy, floor=mdp.value_floor
+        )
         vpad, vpad_next = vpad_next, vpad
         iterations += 1
         if residual <= tolerance:
             break
     # one more evaluation of Eq. 16 makes the policy greedy with respect to the values returned
-    bellman_sweep(mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy)
+    bellman_sweep(
+        mdp.transitions, rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad_next, policy, floor=mdp.value_floor
+    )
     return vpad[1:-1, 1:-1].copy(), policy, iterations, float(residual)

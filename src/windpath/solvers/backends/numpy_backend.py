@@ -33,7 +33,7 @@ def jacobi_sweep(mdp: GridMDP, vpad: np.ndarray, fixed: np.ndarray) -> tuple[np.
     best = q.max(axis=1)
     policy = np.argmax(q, axis=1).astype(np.int64)
     none_available = ~np.isfinite(best)
-    new = np.where(none_available, mdp.fail_value, best)
+    new = np.where(none_available, mdp.fail_value, np.maximum(best, mdp.value_floor))
     old = vpad[1:-1, 1:-1]
     new = np.where(fixed, old, new)
     policy[fixed | none_available] = -1
