@@ -27,6 +27,7 @@ import paper_command  # noqa: E402
 import plan_process  # noqa: E402
 import sweep_bandwidth  # noqa: E402
 import sweeps_to_converge  # noqa: E402
+import vs_hj_reachability  # noqa: E402
 import vs_pymdptoolbox  # noqa: E402
 
 
@@ -140,6 +141,15 @@ def main(argv=None) -> str:
         ))
     else:
         parts.append("JAX is not installed; skipped.")
+    parts += ["", "## Against hj_reachability on its own ground (linear shear, 60 km, 20 m/s)", "",
+              "`windpath plan` as a whole process, next to hj_reachability's warm solve-and-extract, both routes",
+              "flown in the exact continuous field against Zermelo's optimum.", ""]
+    hj_rows = vs_hj_reachability.main(["--sizes", *(["121"] if args.quick else ["121", "241"]), "--library"])
+    optimum_s = vs_hj_reachability.zermelo_shear(
+        vs_hj_reachability.START_M, vs_hj_reachability.GOAL_M, vs_hj_reachability.SHEAR_PER_S,
+        vs_hj_reachability.AIRSPEED_MPS,
+    ).time_s
+    parts.append(vs_hj_reachability.markdown(hj_rows, optimum_s))
     paper = paper_command.main(["--runs", "1" if args.quick else "3"])
     parts += ["", "## `windpath paper` as a whole process", "", paper_command.markdown(paper)]
     report = "\n".join(parts) + "\n"

@@ -287,3 +287,24 @@ def test_each_route_stage_is_never_slower_and_clears_the_no_fly_zone(objective):
     assert stages["refined"].time_s <= stages["shortcut"].time_s * (1 + 1e-12)
     assert stages["shortcut"].time_s <= stages["grid"].time_s * (1 + 1e-12)
     assert len(stages["shortcut"].route_m) <= len(stages["grid"].route_m)
+
+
+def test_large_plans_show_their_expected_duration_and_small_ones_do_not(monkeypatch):
+    import contextlib
+
+    from windpath.workflows import plan as plan_module
+
+    seen = []
+
+    class Recorder:
+        def stage(self, description, total=None):
+            seen.append(description)
+            return contextlib.nullcontext(type("H", (), {"advance": lambda self, n=1: None})())
+
+    mission = standin_mission(objective="time")
+    plan_mission(mission, progress=Recorder())
+    assert not any("about" in s for s in seen)
+    monkeypatch.setattr(plan_module, "ESTIMATE_MIN_CELLS", 1)
+    seen.clear()
+    plan_mission(mission, progress=Recorder())
+    assert sum("s on a 2-core machine" in s for s in seen) == 2  # building and solving

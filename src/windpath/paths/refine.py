@@ -131,6 +131,17 @@ def blocked_geometry(blocked, cell_size_m: float, origin_x_m: float = 0.0, origi
     return shapely.union_all(boxes)
 
 
+def _prepared_union(parts: list, obstacles):
+    """The prepared union of ``parts`` and the ``obstacles`` geometry (either may be empty), or None."""
+    if obstacles is not None and not shapely.is_empty(obstacles):
+        parts = [*parts, obstacles]
+    if not parts:
+        return None
+    geometry = parts[0] if len(parts) == 1 else shapely.union_all(parts)
+    shapely.prepare(geometry)
+    return geometry
+
+
 def obstacle_geometry(wind: WindField, blocked=None, obstacles=None):
     """Prepared shapely geometry of the blocked cells of ``wind``'s grid and the ``obstacles`` polygons, or None."""
     parts = []
@@ -138,13 +149,7 @@ def obstacle_geometry(wind: WindField, blocked=None, obstacles=None):
         mask = _check_mask(blocked, wind.shape)
         if mask.any():
             parts.append(blocked_geometry(mask, wind.cell_size_m, wind.origin_x_m, wind.origin_y_m))
-    if obstacles is not None and not shapely.is_empty(obstacles):
-        parts.append(obstacles)
-    if not parts:
-        return None
-    geometry = parts[0] if len(parts) == 1 else shapely.union_all(parts)
-    shapely.prepare(geometry)
-    return geometry
+    return _prepared_union(parts, obstacles)
 
 
 def route_clear(points_m, blocked_geometry) -> bool:
@@ -301,13 +306,7 @@ def _window_geometry(wind: WindField, blocked, obstacles, window: _Window):
             parts.append(
                 blocked_geometry(sub, h, wind.origin_x_m + window.c0 * h, wind.origin_y_m + window.r0 * h)
             )
-    if obstacles is not None and not shapely.is_empty(obstacles):
-        parts.append(obstacles)
-    if not parts:
-        return None
-    geometry = parts[0] if len(parts) == 1 else shapely.union_all(parts)
-    shapely.prepare(geometry)
-    return geometry
+    return _prepared_union(parts, obstacles)
 
 
 # ---- refinement ----------------------------------------------------------------------------------

@@ -252,6 +252,22 @@ def _leg_airspeeds(mdp: GridMDP, path: GridPath, vehicle: Vehicle) -> np.ndarray
     return np.where(np.isfinite(speeds), speeds, vehicle.airspeed_mps)
 
 
+#: seconds per cell and per 8 actions of building and of solving a grid MDP with the default
+#: method, measured on the 2-core development machine at 1024² (benchmarks/plan_process.py);
+#: a rough guide shown beside large plans' progress, never used to decide anything
+BUILD_S_PER_CELL = 2.0e-6
+SOLVE_S_PER_CELL = 0.7e-6
+#: grids from this many cells on show their expected duration in the progress bar
+ESTIMATE_MIN_CELLS = 1 << 20
+
+
+def _about(cells: int, n_actions: int, per_cell_s: float) -> str:
+    """"; about N s …" for a large grid, "" for a small one."""
+    if cells < ESTIMATE_MIN_CELLS:
+        return ""
+    return f"; about {max(1, round(cells * n_actions / 8 * per_cell_s))} s on a 2-core machine"
+
+
 def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=None) -> Plan:
     """Plan ``problem`` with ``settings`` (module docstring).
 
@@ -264,13 +280,20 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
     objective, wind, vehicle = settings.objective, problem.wind, problem.vehicle
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    with progress.stage(f"Building the {objective.name} MDP ({wind.shape[0]} x {wind.shape[1]} cells)"):
+    cells = wind.shape[0] * wind.shape[1]
+    with progress.stage(
+        f"Building the {objective.name} MDP ({wind.shape[0]} x {wind.shape[1]} cells"
+        f"{_about(cells, 8, BUILD_S_PER_CELL)})"  # per airspeed: the energy objective builds several
+    ):
         mdp = objective.build(wind, vehicle, problem.goal_cell, problem.blocked)
     start = mdp.check_cell("start", problem.start_cell)
     if objective.is_cost:
         require_reachable(mdp, start)
     timings["build"] = time.perf_counter() - t0
-    with progress.stage(f"Solving ({objective.name} objective, {mdp.shape[0]} x {mdp.shape[1]} cells)"):
+    with progress.stage(
+        f"Solving ({objective.name} objective, {mdp.shape[0]} x {mdp.shape[1]} cells"
+        f"{_about(cells, mdp.transitions.shape[1], SOLVE_S_PER_CELL)})"
+    ):
         solution = solve(
             mdp, settings.method, settings.backend, tolerance=settings.tolerance, max_iter=settings.max_iter
         )
