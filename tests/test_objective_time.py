@@ -12,6 +12,7 @@ from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.mdp.legs import neighbour_leg_times
 from windpath.mdp.transitions import heading_transitions
 from windpath.objectives import TimeObjective, build_time_mdp, require_reachable
+from windpath.objectives.cost_mdp import FAIL_COST_FACTOR
 from windpath.paths.walk import most_likely_path
 from windpath.solvers import value_iteration
 from windpath.vehicle.model import Vehicle
@@ -206,3 +207,15 @@ def test_a_policy_that_circles_forever_is_refused():
     policy[0, 0], policy[0, 1] = 2, 6  # east then west: a loop with no way out
     with pytest.raises(InvalidParameterError, match="never ends"):
         evaluate_policy(mdp, policy)
+
+
+def test_default_fail_cost_follows_the_still_air_leg_not_the_slowest_leg_in_the_wind():
+    # a current that almost outruns the vehicle makes some legs last for days; the fail cost must
+    # not grow with them (it bounds every value: see GridMDP.value_floor)
+    calm = WindField.uniform((9, 11), 0.0, 90.0, sigma_speed_mps=0.1, sigma_direction_deg=5.0)
+    strong = WindField.uniform((9, 11), 19.99, 90.0, sigma_speed_mps=0.1, sigma_direction_deg=5.0)
+    vehicle = Vehicle(airspeed_mps=20.0)
+    fails = [build_time_mdp(w, vehicle, (4, 5)).fail_value for w in (calm, strong)]
+    expected = -FAIL_COST_FACTOR * 9 * 11 * math.sqrt(2.0) * calm.cell_size_m / 20.0
+    assert fails == [pytest.approx(expected), pytest.approx(expected)]
+    assert build_time_mdp(strong, vehicle, (4, 5)).value_floor == pytest.approx(expected)

@@ -71,9 +71,22 @@ SIGMA_SOURCES = ("wind", "fixed")
 #: an action whose flyable mass is below this is not offered: mass that far out in the spread's
 #: tail (≳ 7σ) is rounding noise, and renormalising it to 1 would send the aircraft where it cannot go
 MIN_FLYABLE_MASS = 1e-12
-#: default fail cost = FAIL_COST_FACTOR × (number of cells) × (dearest single leg): more than any
-#: route that visits every cell once at the worst leg, so reaching the goal by any route beats failing
+#: default fail cost = FAIL_COST_FACTOR × (number of cells) × (the dearest diagonal leg in still air
+#: over the offered airspeeds): more than a route that visits every cell once, each leg at its
+#: still-air cost.  Not the dearest leg in the wind: a leg whose ground speed is near zero (a glider
+#: against a current that almost outruns it) costs 10⁶ s and more, and a fail cost scaled by it
+#: leaves values that no solver brings below any tolerance.  With the value floor
+#: (:attr:`~windpath.mdp.grid.GridMDP.value_floor`) a plan whose expected cost exceeds the fail
+#: cost is worth no more than failing.
 FAIL_COST_FACTOR = 2.0
+
+
+def still_air_leg_cost(leg_cost, airspeeds_mps, cell_size_m: float) -> float:
+    """The cost of the dearest diagonal leg (√2 cells) in still air over ``airspeeds_mps``."""
+    return max(
+        float(np.max(leg_cost(float(v), np.full((1, N_DIRECTIONS, 1), math.sqrt(2.0) * cell_size_m / float(v)))))
+        for v in airspeeds_mps
+    )
 
 
 def check_action_model(action_model: str, sigma_source: str, sigma_omega_deg: float) -> None:
@@ -193,7 +206,7 @@ def _require_reach(reach: np.ndarray, goal, wind: WindField, airspeeds_mps: np.n
         )
 
 
-def _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, worst_leg, fail_cost, discount,
+def _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, still_leg, fail_cost, discount,
             objective) -> GridMDP:
     _require_reach(reach, goal, wind, airspeeds_mps)
     reach[goal] = True
@@ -201,7 +214,7 @@ def _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps,
         rewards[:, a, :][~reach] = -np.inf
     if fail_cost is None:
         rows, cols = wind.shape
-        fail_cost = FAIL_COST_FACTOR * rows * cols * max(worst_leg, 1e-9)
+        fail_cost = FAIL_COST_FACTOR * rows * cols * max(still_leg, 1e-9)
     return GridMDP(
         transitions=transitions,
         rewards=rewards,
@@ -261,16 +274,12 @@ def build_cost_mdp(
     d_row = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0])
     d_col = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1])
     times = np.empty((block_rows, N_DIRECTIONS, cols))
-    worst_leg = 0.0
     for r0 in range(0, rows, block_rows):
         r1 = min(rows, r0 + block_rows)
         block_times = times[: r1 - r0]
         for i, speed_i in enumerate(airspeeds_mps):
             kernels.leg_times(wind, float(speed_i), r0, r1, block_times)
             cost = np.asarray(leg_cost(float(speed_i), block_times), dtype=np.float64)
-            finite = cost[np.isfinite(cost)]
-            if finite.size:
-                worst_leg = max(worst_leg, float(finite.max()))
             actions = slice(i * N_DIRECTIONS, (i + 1) * N_DIRECTIONS)
             kernels.fill_cost_rows(
                 action_model == "heading",
@@ -284,7 +293,8 @@ def build_cost_mdp(
                 transitions[r0:r1, actions], rewards[r0:r1, actions],
             )
     reach = kernels.reachable_from_goal(transitions, rewards, goal[0], goal[1], blocked_arr, d_row, d_col)
-    return _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, worst_leg, fail_cost,
+    still_leg = still_air_leg_cost(leg_cost, airspeeds_mps, wind.cell_size_m)
+    return _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, still_leg, fail_cost,
                    discount, objective)
 
 
@@ -312,14 +322,12 @@ def build_cost_mdp_reference(
     n_speeds = len(airspeeds_mps)
     transitions = np.empty((rows, N_DIRECTIONS * n_speeds, N_DIRECTIONS, cols), np.float32)
     rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols))
-    worst_leg = 0.0
     for i, speed in enumerate(airspeeds_mps):
         masses, offered = action_masses(wind, float(speed), action_model, sigma_source, sigma_omega_deg, vehicle)
         cost = leg_cost(float(speed), neighbour_leg_times(wind, float(speed)))
-        finite = cost[np.isfinite(cost)]
-        worst_leg = max(worst_leg, float(finite.max()) if finite.size else 0.0)
         block = slice(i * N_DIRECTIONS, (i + 1) * N_DIRECTIONS)
         transitions[:, block], rewards[:, block] = expected_leg_cost(masses, offered, cost)
     reach = goal_reachable(transitions, rewards, goal, blocked_arr)
-    return _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, worst_leg, fail_cost,
+    still_leg = still_air_leg_cost(leg_cost, airspeeds_mps, wind.cell_size_m)
+    return _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, still_leg, fail_cost,
                    discount, objective)

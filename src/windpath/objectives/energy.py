@@ -9,7 +9,7 @@ is P(V) / g(V), which a headwind pushes toward higher V.
 
 For the paper's constant-throttle vehicle P does not depend on V and the energy objective is the
 time objective scaled by P / 3600.  The action models, the rule for unflyable legs and the default
-fail cost (``FAIL_COST_FACTOR × rows × cols × the dearest leg``, here in Wh) are those of
+fail cost (``FAIL_COST_FACTOR × rows × cols × the dearest still-air diagonal leg``, here in Wh) are those of
 :mod:`windpath.objectives.cost_mdp`.  Turning costs need the heading in the state
 (:mod:`windpath.objectives.heading`).
 """

@@ -7,10 +7,11 @@ entering an obstacle is worth ``−fail_cost_s``.  With the default γ = 1 the v
 minus the expected time to the goal.  The action models and the rule for unflyable legs are
 described in :mod:`windpath.objectives.cost_mdp`.
 
-Default ``fail_cost_s``: ``FAIL_COST_FACTOR (2) × rows × cols × the slowest flyable leg`` — more
-than any route that visits every cell once at the slowest leg, so any route to the goal beats
-failing.  Like the paper's goal reward it is a modelling choice; it matters only where the
-spread of the arrival cell can push the aircraft off the grid.
+Default ``fail_cost_s``: ``FAIL_COST_FACTOR (2) × rows × cols × the time of a diagonal leg in
+still air`` — more than a route that visits every cell once at its still-air time, so any sensible
+route to the goal beats failing, and a cell whose expected time exceeds it (only a rare escape
+ends the flight there) is worth no more than failing (the MDP's value floor).  Like the paper's
+goal reward it is a modelling choice (see :data:`~windpath.objectives.cost_mdp.FAIL_COST_FACTOR`).
 """
 
 from __future__ import annotations
