@@ -278,12 +278,11 @@ def table(rows: list[dict]) -> str:
 
 
 # ---- the breakdown ----------------------------------------------------------------------------
-#: (stage, modules that may define it, function names it may have): the steps ``windpath plan``
-#: calls, under the names of this tree and of the later layout
+#: (stage, modules that define it, function names): the steps ``windpath plan`` calls
 STAGES = (
     ("load", ("windpath.inputs.mission",), ("load_mission",)),
-    ("plan", ("windpath.workflows.mission", "windpath.workflows.mission_plan"), ("plan_mission",)),
-    ("write", ("windpath.outputs.plan_files",), ("write_plan_files", "write_plan_outputs")),
+    ("plan", ("windpath.workflows.mission",), ("plan_mission",)),
+    ("write", ("windpath.outputs.plan_files",), ("write_plan_files",)),
 )
 
 
