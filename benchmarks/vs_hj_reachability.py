@@ -125,6 +125,21 @@ def _gap_m(point, target) -> float:
     return float(math.hypot(point[0] - target[0], point[1] - target[1]))
 
 
+def _route_row(n: int, method: str, seconds: float, points, optimum_s: float) -> dict:
+    """A table row for a route: its time in the exact field, its error and how far its ends are off."""
+    route_s = shear_polyline_time_s(points, SHEAR_PER_S, AIRSPEED_MPS)
+    return {
+        "grid": n,
+        "method": method,
+        "seconds": seconds,
+        "route_s": route_s,
+        "error_pct": (route_s / optimum_s - 1.0) * 100.0,
+        "start_gap_m": _gap_m(points[0], START_M),
+        "goal_gap_m": _gap_m(points[-1], GOAL_M),
+        "waypoints": len(points),
+    }
+
+
 def run_windpath_plan(n: int, work: Path, optimum_s: float, repeats: int = 1) -> dict:
     """``windpath plan`` as a whole process, best of ``repeats`` after one untimed run."""
     work.mkdir(parents=True, exist_ok=True)
@@ -143,16 +158,8 @@ def run_windpath_plan(n: int, work: Path, optimum_s: float, repeats: int = 1) ->
             best = min(best, elapsed)
     report = json.loads((out / "report.json").read_text())
     points = np.array([[wp["x_m"], wp["y_m"]] for wp in report["waypoints"]], dtype=np.float64)
-    route_s = shear_polyline_time_s(points, SHEAR_PER_S, AIRSPEED_MPS)
     return {
-        "grid": n,
-        "method": "windpath plan (whole process)",
-        "seconds": best,
-        "route_s": route_s,
-        "error_pct": (route_s / optimum_s - 1.0) * 100.0,
-        "start_gap_m": _gap_m(points[0], START_M),
-        "goal_gap_m": _gap_m(points[-1], GOAL_M),
-        "waypoints": len(points),
+        **_route_row(n, "windpath plan (whole process)", best, points, optimum_s),
         "own_estimate_s": report.get("path_time_s"),
         "files": len(report.get("files", [])),
         "build_s": report["timings_s"]["build"],
@@ -207,17 +214,7 @@ def run_library(n: int, optimum_s: float) -> dict:
     t0 = time.perf_counter()
     relaxed = planner_route(wind, vehicle, START_M, GOAL_M).route_m
     elapsed = time.perf_counter() - t0
-    route_s = shear_polyline_time_s(relaxed, SHEAR_PER_S, AIRSPEED_MPS)
-    return {
-        "grid": n,
-        "method": "windpath library (the plan step, in process)",
-        "seconds": elapsed,
-        "route_s": route_s,
-        "error_pct": (route_s / optimum_s - 1.0) * 100.0,
-        "start_gap_m": _gap_m(relaxed[0], START_M),
-        "goal_gap_m": _gap_m(relaxed[-1], GOAL_M),
-        "waypoints": len(relaxed),
-    }
+    return _route_row(n, "windpath library (the plan step, in process)", elapsed, relaxed, optimum_s)
 
 
 def _fmt(x, digits=4) -> str:

@@ -14,7 +14,7 @@ import click
 
 from windpath.errors import DataError, InvalidParameterError
 from windpath.inputs.geo import check_plan_size
-from windpath.solvers import SOLVER_BACKENDS, SOLVER_METHODS
+from windpath.solvers import BACKEND_CHOICES, METHOD_CHOICES
 from windpath.workflows.distributed import check_scheduler_address, ensure_scheduler_reachable
 
 __all__ = [
@@ -181,10 +181,10 @@ SPEED_MPS = Number("m/s", low=0.0, high=MAX_SPEED_MPS, low_open=True)
 def method_options(fn):
     """--method and --backend: the solver the plan step runs (default: chosen by the MDP)."""
     fn = click.option(
-        "--backend", type=click.Choice(SOLVER_BACKENDS), default=None,
+        "--backend", type=click.Choice(BACKEND_CHOICES), default=None,
         help="Array backend of the solver (default: the mission's, else chosen by the MDP).",
     )(fn)
     return click.option(
-        "--method", type=click.Choice(SOLVER_METHODS), default=None,
+        "--method", type=click.Choice(METHOD_CHOICES), default=None,
         help="Solver (default: the mission's [planner] method, else the fastest verified for the objective).",
     )(fn)

@@ -15,7 +15,7 @@ from pathlib import Path
 from windpath.errors import DataError, InvalidParameterError
 from windpath.objectives import OBJECTIVES as OBJECTIVE_SETTINGS
 from windpath.objectives.paper import PaperObjective
-from windpath.solvers import SOLVER_BACKENDS, SOLVER_METHODS
+from windpath.solvers import BACKEND_CHOICES, METHOD_CHOICES
 from windpath.vehicle.model import Vehicle
 from windpath.vehicle.presets import get_preset
 
@@ -214,7 +214,7 @@ class PlannerSettings:
         if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int):
             raise InvalidParameterError(f"max_iter must be a positive integer, got {_short(self.max_iter)}")
         check_range("max_iter", self.max_iter, "[planner] max_iter", InvalidParameterError)
-        for name, choices in (("method", SOLVER_METHODS), ("backend", SOLVER_BACKENDS)):
+        for name, choices in (("method", METHOD_CHOICES), ("backend", BACKEND_CHOICES)):
             if getattr(self, name) not in choices:
                 raise InvalidParameterError(f"{name} must be one of {', '.join(choices)}, got {_short(getattr(self, name))}")
         if self.action_model is not None and self.action_model not in ("track", "heading"):

@@ -32,8 +32,6 @@ __all__ = [
     "BACKEND_CHOICES",
     "METHODS",
     "METHOD_CHOICES",
-    "SOLVER_BACKENDS",
-    "SOLVER_METHODS",
     "Solution",
     "SolverChoice",
     "choose_method",
@@ -51,11 +49,6 @@ METHODS = {
     "gauss_seidel": gauss_seidel,
     "policy_iteration": policy_iteration,
 }
-
-#: what ``method`` and ``backend`` accept ("auto": chosen by the MDP), under the names the
-#: plan step reads
-SOLVER_METHODS = METHOD_CHOICES
-SOLVER_BACKENDS = BACKEND_CHOICES
 
 
 def resolve_choice(mdp: GridMDP, method: str = "auto", backend: str = "auto", **kwargs) -> SolverChoice:

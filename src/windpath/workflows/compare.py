@@ -25,7 +25,6 @@ A planner that cannot run (no route for the shortest path) is skipped with a not
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,8 +38,9 @@ from windpath.evaluation.simulation import (
     rehearsed_aim_pilot,
     simulate_flights,
 )
-from windpath.evaluation.timing import time_along_cells, time_along_polyline
+from windpath.evaluation.timing import PathTiming, time_along_polyline
 from windpath.paths.baselines import shortest_path
+from windpath.paths.route import timing_at_airspeeds
 from windpath.paths.smoothing import smooth_path
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
@@ -117,34 +117,13 @@ def _skipped(name: str, start, note: str) -> PlannerResult:
     )
 
 
-def _grid_evaluation(wind, vehicle, cells, leg_speeds) -> tuple[float, float]:
-    """(time_s, energy_wh) along the grid path, each leg at its own airspeed."""
-    if len(cells) < 2:
-        return 0.0, 0.0
-    speeds = np.full(len(cells) - 1, vehicle.airspeed_mps) if leg_speeds is None else np.asarray(leg_speeds, float)
-    if np.allclose(speeds, vehicle.airspeed_mps):
-        t = time_along_cells(wind, vehicle, cells).time_s
-        return t, vehicle.energy_wh(t, vehicle.airspeed_mps)
-    total_t, total_e = 0.0, 0.0
-    for (a, b), v in zip(zip(cells[:-1], cells[1:]), speeds):
-        t = time_along_cells(wind, dataclasses.replace(vehicle, airspeed_mps=float(v)), [a, b]).time_s
-        total_t += t
-        total_e += vehicle.energy_wh(t, float(v))
-    return total_t, total_e
-
-
-def _result(
-    name, wind, vehicle, cells, reached, leg_speeds, blocked, mc, note="", *, route=None, route_time_s=None
-) -> PlannerResult:
-    """The planner's result; ``route`` (and its time) when the plan step already flew it, else
-    the grid path shortcut here (the baselines)."""
-    path_t, energy = _grid_evaluation(wind, vehicle, cells, leg_speeds) if reached else (float("inf"), float("inf"))
-    if route is not None:
-        points, smoothed_t = route, route_time_s
-    else:
-        points = smooth_path(wind, vehicle, cells, blocked) if reached else wind.cell_centre_m(cells)
-        smoothed_t = time_along_polyline(wind, vehicle, points).time_s if reached else float("inf")
-    return PlannerResult(name, cells, points, bool(reached), path_t, energy, smoothed_t, mc, False, note)
+def _result(name, cells, grid: PathTiming | None, points, route_time_s: float, mc, note="") -> PlannerResult:
+    """The planner's result from the flight along its grid path (None: it does not reach the goal)
+    and its route's ``points`` and time."""
+    reached = grid is not None
+    path_t, energy = (grid.time_s, grid.energy_wh) if reached else (float("inf"), float("inf"))
+    return PlannerResult(name, cells, points, reached, path_t, energy, route_time_s if reached else float("inf"),
+                         mc, False, note)
 
 
 def compare_planners(
@@ -237,8 +216,14 @@ def compare_planners(
             except UnreachableGoalError as error:
                 results[name] = _skipped(name, start, str(error))
                 continue
-            base = _result(name, wind, vehicle, best.cells, True, best.leg_airspeeds_mps, blocked, None)
-            results[name] = dataclasses.replace(base, mc=fly(PathPilot(base.points_m), child))
+            centres = wind.cell_centre_m(best.cells)
+            speeds = np.full(len(centres) - 1, vehicle.airspeed_mps) if best.leg_airspeeds_mps is None \
+                else np.asarray(best.leg_airspeeds_mps, float)
+            points = smooth_path(wind, vehicle, best.cells, blocked)
+            results[name] = _result(
+                name, best.cells, timing_at_airspeeds(wind, vehicle, centres, speeds), points,
+                time_along_polyline(wind, vehicle, points).time_s, fly(PathPilot(points), child),
+            )
         else:
             # the comparison's evaluation (and the simulated flights' gusts) takes the wind cell by cell
             plan_settings = PlanSettings(
@@ -251,9 +236,6 @@ def compare_planners(
                 results[name] = _skipped(name, start, str(error))
                 continue
             mdp, solution, path = result.mdp, result.solution, result.path
-            speeds = mdp.action_speeds_mps[path.actions] if len(path.actions) else None
-            if speeds is not None and not np.all(np.isfinite(speeds)):
-                speeds = None
             note = "" if solution.converged else f"{solution.method} did not converge (residual {solution.residual:.3g})"
             if not path.reached:
                 note = f"most-likely path: {path.reason}" + (f"; {note}" if note else "")
@@ -269,8 +251,6 @@ def compare_planners(
                 mc = fly(pilot, child)
             else:
                 note = "the policy has no action at the start; no flights" + (f"; {note}" if note else "")
-            results[name] = _result(
-                name, wind, vehicle, path.cells, path.reached, speeds, blocked, mc, note,
-                route=result.route_m, route_time_s=result.time_s,
-            )
+            points = result.route_m if path.reached else wind.cell_centre_m(path.cells)
+            results[name] = _result(name, path.cells, result.grid_timing, points, result.time_s, mc, note)
     return results
