@@ -207,11 +207,12 @@ def _require_reach(reach: np.ndarray, goal, wind: WindField, airspeeds_mps: np.n
 
 
 def _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, still_leg, fail_cost, discount,
-            objective) -> GridMDP:
-    _require_reach(reach, goal, wind, airspeeds_mps)
-    reach[goal] = True
-    for a in range(rewards.shape[1]):  # one action at a time: no full-size mask
-        rewards[:, a, :][~reach] = -np.inf
+            objective, mask_unreachable=True) -> GridMDP:
+    if mask_unreachable:
+        _require_reach(reach, goal, wind, airspeeds_mps)
+        reach[goal] = True
+        for a in range(rewards.shape[1]):  # one action at a time: no full-size mask
+            rewards[:, a, :][~reach] = -np.inf
     if fail_cost is None:
         rows, cols = wind.shape
         fail_cost = FAIL_COST_FACTOR * rows * cols * max(still_leg, 1e-9)
@@ -248,6 +249,7 @@ def build_cost_mdp(
     blocked: np.ndarray | None,
     objective: str,
     block_cells: int = BLOCK_CELLS,
+    mask_unreachable: bool = True,
 ) -> GridMDP:
     """A :class:`GridMDP` with A = 8·len(airspeeds) actions whose rewards are −expected leg cost.
 
@@ -255,7 +257,9 @@ def build_cost_mdp(
     rows into leg costs.  Built a block of about ``block_cells`` cells at a time by the compiled
     kernels of :mod:`windpath.mdp.kernels`, straight into the final float32 transitions and
     float64 rewards; the same model as :func:`build_cost_mdp_reference` (to float32 rounding).
-    Raises :class:`UnreachableGoalError` when no cell can reach the goal.
+    Raises :class:`UnreachableGoalError` when no cell can reach the goal.  ``mask_unreachable``
+    False keeps the actions of cells that cannot reach the goal on this grid (and raises nothing):
+    one level of a stack, whose cells may reach the goal through another level.
     """
 
     rows, cols = wind.shape
@@ -292,10 +296,13 @@ def build_cost_mdp(
                 MIN_FLYABLE_MASS, block_times, np.ascontiguousarray(cost),
                 transitions[r0:r1, actions], rewards[r0:r1, actions],
             )
-    reach = kernels.reachable_from_goal(transitions, rewards, goal[0], goal[1], blocked_arr, d_row, d_col)
+    reach = (
+        kernels.reachable_from_goal(transitions, rewards, goal[0], goal[1], blocked_arr, d_row, d_col)
+        if mask_unreachable else None
+    )
     still_leg = still_air_leg_cost(leg_cost, airspeeds_mps, wind.cell_size_m)
     return _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, still_leg, fail_cost,
-                   discount, objective)
+                   discount, objective, mask_unreachable)
 
 
 def build_cost_mdp_reference(

@@ -21,8 +21,11 @@ import numpy as np
 from windpath.errors import InvalidParameterError, require_positive
 from windpath.vehicle.power import STANDARD_GRAVITY_MPS2, FixedWingPowerModel
 
-__all__ = ["Vehicle", "PAPER_VEHICLE"]
+__all__ = ["Vehicle", "PAPER_VEHICLE", "DEFAULT_PROPULSIVE_EFFICIENCY"]
 
+#: η of a vehicle without a power model (motor × controller × propeller; typical of small electric
+#: airframes, 0.35–0.65 in practice)
+DEFAULT_PROPULSIVE_EFFICIENCY = 0.5
 
 
 @dataclass(frozen=True)
@@ -38,6 +41,13 @@ class Vehicle:
         power_model: optional level-flight power model; None → constant ``cruise_power_w``.
         min_airspeed_mps, max_airspeed_mps: optional bounds of the airspeeds a planner may
             choose (both or neither; ``min ≤ airspeed_mps ≤ max``).
+        mass_kg: flying mass, kg, for the energy of a climb m·g·Δh / η (None: the power model's
+            mass, or no potential-energy term — a neutrally buoyant underwater vehicle).
+        climb_rate_mps, sink_rate_mps: vertical speed through the air (water) when climbing and
+            descending between levels, m/s (a dive for an underwater vehicle is a descent); None:
+            the vehicle cannot change level.
+        propulsive_efficiency: η, battery power to thrust power (None: the power model's, else
+            :data:`DEFAULT_PROPULSIVE_EFFICIENCY`).
     """
 
     airspeed_mps: float = 20.0
@@ -48,6 +58,10 @@ class Vehicle:
     power_model: FixedWingPowerModel | None = None
     min_airspeed_mps: float | None = None
     max_airspeed_mps: float | None = None
+    mass_kg: float | None = None
+    climb_rate_mps: float | None = None
+    sink_rate_mps: float | None = None
+    propulsive_efficiency: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "airspeed_mps", require_positive("airspeed_mps", self.airspeed_mps))
@@ -72,6 +86,27 @@ class Vehicle:
                 )
             object.__setattr__(self, "min_airspeed_mps", low)
             object.__setattr__(self, "max_airspeed_mps", high)
+        for name in ("mass_kg", "climb_rate_mps", "sink_rate_mps", "propulsive_efficiency"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, require_positive(name, getattr(self, name)))
+        if self.propulsive_efficiency is not None and self.propulsive_efficiency > 1.0:
+            raise InvalidParameterError(f"propulsive_efficiency must lie in (0, 1], got {self.propulsive_efficiency}")
+
+    @property
+    def flying_mass_kg(self) -> float | None:
+        """The mass a climb lifts, kg (``mass_kg``, else the power model's, else None)."""
+        if self.mass_kg is not None:
+            return self.mass_kg
+        return None if self.power_model is None else float(self.power_model.mass_kg)
+
+    @property
+    def efficiency(self) -> float:
+        """η of a climb's potential energy (``propulsive_efficiency``, the power model's, or the default)."""
+        if self.propulsive_efficiency is not None:
+            return self.propulsive_efficiency
+        if self.power_model is not None:
+            return float(self.power_model.propulsive_efficiency)
+        return DEFAULT_PROPULSIVE_EFFICIENCY
 
     @property
     def max_turn_rate_rad_s(self) -> float:
@@ -103,4 +138,7 @@ class Vehicle:
         return self.power_w(airspeed_mps) * time_s / 3600.0
 
 
-PAPER_VEHICLE = Vehicle()
+#: The paper's aircraft.  The paper gives neither mass nor vertical rates: 5 kg is an assumption of
+#: its class; climb 5 m/s and sink 2 m/s are ArduPlane's default TECS_CLMB_MAX and TECS_SINK_MIN,
+#: the rates an untuned autopilot flies.
+PAPER_VEHICLE = Vehicle(mass_kg=5.0, climb_rate_mps=5.0, sink_rate_mps=2.0)

@@ -39,8 +39,16 @@ def _turn_radius_m(airspeed_mps: float, bank_deg: float = 30.0) -> float:
     return airspeed_mps**2 / (STANDARD_GRAVITY_MPS2 * math.tan(math.radians(bank_deg)))
 
 
+#: vertical rates of the fixed-wing presets, m/s: ArduPlane's defaults TECS_CLMB_MAX (5 m/s) and
+#: TECS_SINK_MIN (2 m/s), the rates its autopilot flies unless tuned (the airframe sources give none)
+FIXED_WING_CLIMB_MPS = 5.0
+FIXED_WING_SINK_MPS = 2.0
+
+
 def _fixed_wing(name, model: FixedWingPowerModel, cruise, low, high, battery_wh) -> Vehicle:
     return Vehicle(
+        climb_rate_mps=FIXED_WING_CLIMB_MPS,
+        sink_rate_mps=FIXED_WING_SINK_MPS,
         airspeed_mps=cruise,
         min_turn_radius_m=_turn_radius_m(cruise),
         battery_wh=battery_wh,
@@ -55,7 +63,12 @@ def _fixed_wing(name, model: FixedWingPowerModel, cruise, low, high, battery_wh)
 #: 0.25-0.4 m/s reported in service).  Mean power ~1 W (buoyancy pump + hotel, sensors light) and a
 #: ~4 kWh lithium primary pack are estimates consistent with the published 600-6000 km range
 #: (4000 Wh / 1 W × 0.35 m/s ≈ 5000 km): uncertain.  Turn radius: uncertain, order of 10 m.
+#: Vertical speed ~0.17 m/s both ways: 0.35 m/s along a 26° glide path (Webb et al. 2001, IEEE J.
+#: Oceanic Eng. 26(4): glide angles of about 25–35°, vertical speeds of 0.1–0.25 m/s); uncertain.
+#: No mass: buoyancy changes, not lift, move it (the pump's energy is in the mean power).
 SLOCUM_GLIDER = Vehicle(
+    climb_rate_mps=0.17,
+    sink_rate_mps=0.17,
     airspeed_mps=0.35,
     min_turn_radius_m=10.0,
     cruise_power_w=1.0,
@@ -65,8 +78,11 @@ SLOCUM_GLIDER = Vehicle(
 
 #: A small propeller AUV of the REMUS 100 class: 1.5 m/s (3 kn) cruise, ~1 kWh Li-ion battery; about
 #: 10 h at cruise gives ~100 W mean power (endurance figures vary with payload: uncertain).
-#: Turn radius: uncertain, order of 10 m.
+#: Turn radius: uncertain, order of 10 m.  Dive and climb 0.5 m/s: 1.5 m/s at a ~20° pitch, an
+#: assumption of the class (its makers publish no rate).  No mass: neutrally buoyant.
 SMALL_AUV = Vehicle(
+    climb_rate_mps=0.5,
+    sink_rate_mps=0.5,
     airspeed_mps=1.5,
     min_turn_radius_m=10.0,
     cruise_power_w=100.0,

@@ -1,0 +1,110 @@
+"""The most-likely path of a policy over levels: (level, row, col) states from the start to the goal.
+
+As :func:`windpath.paths.walk.most_likely_path`, one state at a time: a horizontal action moves
+to its most likely neighbour on the same level; the level-change action climbs or descends one
+level in place, or, on the goal cell of any level, arrives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from windpath.angles import NEIGHBOUR_OFFSETS
+from windpath.errors import InvalidParameterError
+from windpath.mdp.levels import ARRIVE, CLIMB, DESCEND, LevelMDP
+from windpath.solvers.levels import LevelSolution
+
+__all__ = ["LevelPath", "most_likely_level_path"]
+
+
+@dataclass(frozen=True)
+class LevelPath:
+    """States of a walk over levels.
+
+    Attributes:
+        states: (n, 3) int64 [level, row, col], start first.
+        reached: True when the walk ends on the goal cell (of any level).
+        reason: "goal", "left the grid", "entered an obstacle", "no available action" or "policy cycles".
+        actions: (n − 1,) the action taken in each state but the last (``A − 1``: level change).
+    """
+
+    states: np.ndarray
+    reached: bool
+    reason: str
+    actions: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.states)
+
+    @property
+    def levels(self) -> np.ndarray:
+        return self.states[:, 0]
+
+    @property
+    def cells(self) -> np.ndarray:
+        return self.states[:, 1:]
+
+    @property
+    def level_changes(self) -> int:
+        return int(np.count_nonzero(np.diff(self.levels)))
+
+
+def most_likely_level_path(level_mdp: LevelMDP, solution: LevelSolution, start_level: int, start_cell) -> LevelPath:
+    """Follow ``solution``'s policy from (start_level, start_cell) (module docstring)."""
+    L = level_mdp.n_levels
+    rows, cols = level_mdp.level_shape
+    if not (0 <= int(start_level) < L):
+        raise InvalidParameterError(f"start level {start_level} is not one of the {L} levels 0..{L - 1}")
+    level, (row, col) = int(start_level), (int(start_cell[0]), int(start_cell[1]))
+    if not (0 <= row < rows and 0 <= col < cols):
+        raise InvalidParameterError(f"start [row, col] = [{row}, {col}] is outside the {rows} x {cols} grid")
+    if level_mdp.mdp.blocked[level_mdp.stacked_row(level, row), col]:
+        raise InvalidParameterError(f"the start [{row}, {col}] lies in an obstacle cell of level {level}")
+    vertical = level_mdp.vertical_action
+    goal = level_mdp.goal_cell
+    states = [(level, row, col)]
+    actions: list[int] = []
+    seen = {states[0]}
+    reason = "goal" if (row, col) == goal else ""
+    while not reason:
+        a = int(solution.policy[level, row, col])
+        if a < 0:
+            reason = "no available action"
+            break
+        actions.append(a)
+        if a == vertical:
+            move = int(solution.vertical_choice[level, row, col])
+            if move == ARRIVE:
+                reason = "goal"
+                actions.pop()
+                break
+            if move not in (CLIMB, DESCEND):
+                reason = "no available action"
+                break
+            nxt = (level + move, row, col)
+        else:
+            srow = level_mdp.stacked_row(level, row)
+            k = int(np.argmax(level_mdp.mdp.transitions[srow, a, :, col]))
+            nxt = (level, row + int(NEIGHBOUR_OFFSETS[k, 0]), col + int(NEIGHBOUR_OFFSETS[k, 1]))
+            if not (0 <= nxt[1] < rows and 0 <= nxt[2] < cols):
+                reason = "left the grid"
+                break
+        if level_mdp.mdp.blocked[level_mdp.stacked_row(nxt[0], nxt[1]), nxt[2]]:
+            reason = "entered an obstacle"
+            break
+        if nxt in seen or len(states) > L * rows * cols:
+            reason = "policy cycles"
+            break
+        states.append(nxt)
+        seen.add(nxt)
+        level, row, col = nxt
+        if (row, col) == goal:
+            reason = "goal"
+    return LevelPath(
+        states=np.array(states, dtype=np.int64).reshape(-1, 3),
+        reached=reason == "goal",
+        reason=reason,
+        actions=np.array(actions, dtype=np.int64),
+    )
