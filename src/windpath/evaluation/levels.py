@@ -112,7 +112,7 @@ def simulate_level_policy(
         failed = np.zeros(n, bool)
         failed[live[stuck]] = True
         failed |= ~done & (out | blocked)
-        cost[failed] = fail
+        cost[failed] += fail
         done |= failed
-    cost[~done] = fail
+    cost[~done] += fail
     return LevelFlights(costs=cost, reached=reached)
