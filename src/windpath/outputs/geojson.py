@@ -23,7 +23,7 @@ def _point(route: Route, i: int, role: str) -> dict:
         "type": "Feature",
         "geometry": {
             "type": "Point",
-            "coordinates": [float(route.lon_deg[i]), float(route.lat_deg[i]), route.altitude_m],
+            "coordinates": [float(route.lon_deg[i]), float(route.lat_deg[i]), float(route.waypoint_altitudes_m()[i])],
         },
         "properties": {"role": role, "name": f"{role} of {route.name}"},
     }
@@ -35,13 +35,17 @@ def geojson_document(route: Route) -> dict:
         "type": "Feature",
         "geometry": {
             "type": "LineString",
-            "coordinates": [[float(lon), float(lat), route.altitude_m] for lon, lat in route.lonlat_deg],
+            "coordinates": [
+                [float(lon), float(lat), float(alt)]
+                for (lon, lat), alt in zip(route.lonlat_deg, route.waypoint_altitudes_m())
+            ],
         },
         "properties": {
             **route.properties,
             "role": "route",
             "name": route.name,
             "altitude_above_home_m": route.altitude_m,
+            **({"altitude_reference": route.altitude_reference} if route.altitudes_m is not None else {}),
             "cruise_speed_mps": route.cruise_speed_mps,
             "leg_airspeeds_mps": route.leg_speeds_mps().tolist(),
         },

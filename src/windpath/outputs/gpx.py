@@ -34,11 +34,14 @@ def gpx_tree(route: Route) -> ET.ElementTree:
     _sub(rte, "name", route.name)
     _sub(rte, "desc", f"altitude {route.altitude_m:g} m above home, cruise {route.cruise_speed_mps:g} m/s")
     n = len(route)
+    alts = route.waypoint_altitudes_m()
     for i, (lat, lon) in enumerate(zip(route.lat_deg, route.lon_deg)):
         pt = _sub(rte, "rtept", lat=repr(float(lat)), lon=repr(float(lon)))
+        if route.above_msl:  # <ele> is above mean sea level: written only when that is what is known
+            _sub(pt, "ele", repr(float(alts[i])))
         label = "start" if i == 0 else "goal" if i == n - 1 else f"WP{i}"
         _sub(pt, "name", label)
-        _sub(pt, "desc", f"{route.altitude_m:g} m above home")
+        _sub(pt, "desc", f"{alts[i]:g} m above {'mean sea level' if route.above_msl else 'home'}")
     ET.indent(root)
     return ET.ElementTree(clean_xml_tree(root))
 

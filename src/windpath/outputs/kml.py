@@ -51,11 +51,11 @@ def _sub(parent, tag: str, text: str | None = None) -> ET.Element:
     return el
 
 
-def _point_placemark(doc, name: str, lon: float, lat: float, alt: float) -> None:
+def _point_placemark(doc, name: str, lon: float, lat: float, alt: float, mode: str = "relativeToGround") -> None:
     pm = _sub(doc, "Placemark")
     _sub(pm, "name", name)
     point = _sub(pm, "Point")
-    _sub(point, "altitudeMode", "relativeToGround")
+    _sub(point, "altitudeMode", mode)
     _sub(point, "coordinates", _coords([(lon, lat, alt)]))
 
 
@@ -66,17 +66,23 @@ def kml_tree(route: Route) -> ET.ElementTree:
     doc = _sub(root, "Document")
     _sub(doc, "name", route.name)
     details = ", ".join(f"{k} = {v}" for k, v in route.properties.items() if not isinstance(v, (dict, list)))
-    summary = f"altitude {route.altitude_m:g} m above home, cruise {route.cruise_speed_mps:g} m/s"
+    alts = route.waypoint_altitudes_m()
+    # altitudes above mean sea level are KML's "absolute"; above home (the ground at the start), relativeToGround
+    mode = "absolute" if route.above_msl else "relativeToGround"
+    if route.altitudes_m is None:
+        summary = f"altitude {route.altitude_m:g} m above home, cruise {route.cruise_speed_mps:g} m/s"
+    else:
+        where = "above mean sea level (absolute)" if route.above_msl else "above the ground (relativeToGround)"
+        summary = (f"altitude {alts.min():g} to {alts.max():g} m {where}, cruise {route.cruise_speed_mps:g} m/s")
     _sub(doc, "description", f"{summary}; {details}" if details else summary)
     pm = _sub(doc, "Placemark")
     _sub(pm, "name", "route")
     line = _sub(pm, "LineString")
     _sub(line, "tessellate", "1")
-    _sub(line, "altitudeMode", "relativeToGround")
-    alt = route.altitude_m
-    _sub(line, "coordinates", _coords((float(lon), float(lat), alt) for lon, lat in route.lonlat_deg))
-    _point_placemark(doc, "start", float(route.lon_deg[0]), float(route.lat_deg[0]), alt)
-    _point_placemark(doc, "goal", float(route.lon_deg[-1]), float(route.lat_deg[-1]), alt)
+    _sub(line, "altitudeMode", mode)
+    _sub(line, "coordinates", _coords((float(lon), float(lat), float(a)) for (lon, lat), a in zip(route.lonlat_deg, alts)))
+    _point_placemark(doc, "start", float(route.lon_deg[0]), float(route.lat_deg[0]), float(alts[0]), mode)
+    _point_placemark(doc, "goal", float(route.lon_deg[-1]), float(route.lat_deg[-1]), float(alts[-1]), mode)
     for k, polygon in enumerate(route.no_fly_polygons()):
         zone = _sub(doc, "Placemark")
         _sub(zone, "name", f"no-fly zone {k + 1}")

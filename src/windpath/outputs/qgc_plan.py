@@ -38,20 +38,23 @@ MAV_CMD_DO_CHANGE_SPEED = 178
 SPEED_TYPE_AIRSPEED = 0
 MAV_FRAME_MISSION = 2
 MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
+MAV_FRAME_GLOBAL = 0  # altitude above mean sea level (a plan over pressure levels)
 ALTITUDE_MODE_RELATIVE = 1
+ALTITUDE_MODE_ABSOLUTE = 2
 
 
-def _waypoint_item(seq: int, lat: float, lon: float, route: Route) -> dict:
+def _waypoint_item(seq: int, lat: float, lon: float, route: Route, alt: float | None = None) -> dict:
+    alt = route.altitude_m if alt is None else float(alt)
     return {
         "AMSLAltAboveTerrain": None,
-        "Altitude": route.altitude_m,
-        "AltitudeMode": ALTITUDE_MODE_RELATIVE,
+        "Altitude": alt,
+        "AltitudeMode": ALTITUDE_MODE_ABSOLUTE if route.above_msl else ALTITUDE_MODE_RELATIVE,
         "autoContinue": True,
         "command": MAV_CMD_NAV_WAYPOINT,
         "doJumpId": seq,
-        "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        "frame": MAV_FRAME_GLOBAL if route.above_msl else MAV_FRAME_GLOBAL_RELATIVE_ALT,
         # hold s, acceptance radius m, pass radius m (0 = through the waypoint), yaw deg, lat, lon, alt
-        "params": [0, route.acceptance_radius_m, 0, 0, lat, lon, route.altitude_m],
+        "params": [0, route.acceptance_radius_m, 0, 0, lat, lon, alt],
         "type": "SimpleItem",
     }
 
@@ -72,8 +75,9 @@ def mission_items(route: Route) -> list[dict]:
     """The mission's SimpleItems in order: waypoints, with speed changes where needed."""
     items: list[dict] = []
     changes = route.speed_changes()
+    alts = route.waypoint_altitudes_m()
     for k, (lat, lon) in enumerate(zip(route.lat_deg, route.lon_deg)):
-        items.append(_waypoint_item(len(items) + 1, float(lat), float(lon), route))
+        items.append(_waypoint_item(len(items) + 1, float(lat), float(lon), route, alts[k]))
         if k in changes:
             items.append(_speed_item(len(items) + 1, changes[k]))
     return items

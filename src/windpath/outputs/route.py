@@ -57,6 +57,10 @@ def route_lonlat(grid, points_m: np.ndarray) -> tuple[np.ndarray | None, str]:
     return np.stack([lon, lat], axis=1), ""
 
 
+#: what per-waypoint altitudes are measured from (:attr:`Route.altitude_reference`)
+ALTITUDE_REFERENCES = ("home", "msl")
+
+
 @dataclass(frozen=True)
 class Route:
     """Waypoints of one flight, start first and goal last.
@@ -74,6 +78,10 @@ class Route:
             geofences where the format has them).
         properties: JSON-serialisable facts about the route (times, energy, settings) that the
             formats with free-form properties carry along.
+        altitudes_m: (n,) altitude of each waypoint, metres, or None for ``altitude_m`` at every
+            one (a plan over levels; negative: a depth).
+        altitude_reference: what ``altitudes_m`` are measured from: "home" (above the start, as
+            ``altitude_m``) or "msl" (above mean sea level: pressure levels, depths).
     """
 
     lat_deg: np.ndarray
@@ -85,6 +93,8 @@ class Route:
     name: str = "windpath route"
     no_fly: tuple = ()
     properties: Mapping[str, Any] = field(default_factory=dict)
+    altitudes_m: np.ndarray | None = None
+    altitude_reference: str = "home"
 
     def __post_init__(self) -> None:
         lat = np.asarray(self.lat_deg, dtype=np.float64).reshape(-1)
@@ -124,6 +134,26 @@ class Route:
             object.__setattr__(self, "leg_airspeeds_mps", legs)
         object.__setattr__(self, "no_fly", tuple(self.no_fly))
         object.__setattr__(self, "properties", dict(self.properties))
+        if self.altitude_reference not in ALTITUDE_REFERENCES:
+            raise InvalidParameterError(
+                f"altitude_reference must be one of {', '.join(ALTITUDE_REFERENCES)}, got {self.altitude_reference!r}"
+            )
+        if self.altitudes_m is not None:
+            alts = np.asarray(self.altitudes_m, dtype=np.float64).reshape(-1)
+            if alts.size != lat.size or not np.all(np.isfinite(alts)):
+                raise InvalidParameterError(f"altitudes_m needs one finite altitude per waypoint ({lat.size}), got {alts.size}")
+            alts.flags.writeable = False
+            object.__setattr__(self, "altitudes_m", alts)
+
+    def waypoint_altitudes_m(self) -> np.ndarray:
+        """(n,) altitude of each waypoint, metres (``altitude_m`` everywhere without ``altitudes_m``)."""
+        if self.altitudes_m is None:
+            return np.full(len(self), self.altitude_m)
+        return self.altitudes_m
+
+    @property
+    def above_msl(self) -> bool:
+        return self.altitudes_m is not None and self.altitude_reference == "msl"
 
     @classmethod
     def from_lonlat(cls, lonlat_deg, **kwargs) -> "Route":
