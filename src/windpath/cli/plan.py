@@ -8,9 +8,11 @@ import click
 
 from windpath.cli.options import method_options
 from windpath.inputs.mission import load_mission
+from windpath.outputs.level_files import write_level_plan_files
 from windpath.outputs.outdir import exit_on_signal, output_folder
 from windpath.outputs.plan_files import write_plan_files
 from windpath.progress import progress_for
+from windpath.workflows.levels import depth_averaged_mission, level_mission_settings, plan_level_mission
 from windpath.workflows.mission import mission_settings, plan_mission
 
 
@@ -42,9 +44,23 @@ def plan(mission_file: Path, out_dir: str, smooth: bool, refine: bool, method, b
         with progress.stage(f"Loading {mission_file.name}"):
             mission = load_mission(mission_file)
         settings = mission_settings(mission, smooth=smooth, refine=refine, method=method, backend=backend)
-        result = plan_mission(mission, settings, progress=progress)
-        written = write_plan_files(result, mission, stage, progress=progress)
-    if not quiet:
+        levels = level_mission_settings(mission)  # [mission] altitude_min_m / altitude_max_m / dive_depth_m
+        if levels.over_levels:
+            result = plan_level_mission(mission, settings, progress=progress)
+            written = write_level_plan_files(result, mission, stage, progress=progress)
+        else:
+            if levels.dive_depth_m is not None:
+                mission = depth_averaged_mission(mission, levels.dive_depth_m)
+            result = plan_mission(mission, settings, progress=progress)
+            written = write_plan_files(result, mission, stage, progress=progress)
+    if not quiet and levels.over_levels:
+        alts = result.route.altitudes_m
+        click.echo(
+            f"{result.objective} over {len(result.problem.levels.altitudes_m)} levels: {result.time_s:.0f} s, "
+            f"{result.energy_wh:.1f} Wh, {result.route.level_changes} level changes ({alts.min():.0f} to "
+            f"{alts.max():.0f} m); wrote {len(written)} files to {out_dir}"
+        )
+    elif not quiet:
         eff = result.efficiency_pct
         eff_text = f"{eff:+.1f} % vs straight line" if eff == eff else "straight line not flyable"
         click.echo(

@@ -77,6 +77,8 @@ class WindSource:
         sigma_speed, sigma_direction: where σ came from: "ensemble", a variable name,
             "mission" (a value in the mission file) or "none".
         projection: a description of the local frame.
+        depth_average_m: (shallowest, deepest) depth, m, the current was averaged over (a glider's
+            ``[mission] dive_depth_m``), or None.
     """
 
     file: str
@@ -92,6 +94,7 @@ class WindSource:
     sigma_speed: str
     sigma_direction: str
     projection: str
+    depth_average_m: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
