@@ -21,6 +21,7 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import shapely
@@ -401,7 +402,7 @@ class LevelMissionSettings:
 
 def level_mission_settings(mission) -> LevelMissionSettings:
     """The mission's altitude keys, range-checked (DataError naming the key otherwise)."""
-    table = read_mission_toml(mission.path)["mission"]
+    table = read_mission_toml(Path(mission.path))["mission"]
     values = {}
     for key in ("altitude_min_m", "altitude_max_m", "start_altitude_m", "dive_depth_m"):
         if key in table:
