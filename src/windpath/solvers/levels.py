@@ -12,8 +12,11 @@ level-change rewards refreshed from the last values, each solve starting from th
   its first full sweep: one Bellman sweep of the three-dimensional problem changed no value by
   more than the tolerance — the same stopping rule as value iteration.
 
-Each refresh carries a route one more level change, so the number of solves is about the number
-of level changes of the optimal routes, plus two.
+The solves after the first need not converge: from values below the optimum, modified policy
+iteration's sweeps only raise them and never past it, so each refresh runs at most
+``refresh_sweeps`` full sweeps (with their evaluation sweeps) before the level-change rewards are
+refreshed again — modified policy iteration over the whole three-dimensional problem, whose
+level-change action is brought up to date every few sweeps.  The stopping rule is unchanged.
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ class LevelSolution:
             ``ARRIVE``; :mod:`windpath.mdp.levels`).
         solution: the last two-dimensional Solution of the stack.
         solves: how many stacked solves ran; sweeps: full sweeps over all of them.
+        held_values: (L, R, C) the first solve's values: each level on its own, no level change.
         converged: whether a three-dimensional sweep changed nothing beyond the tolerance.
         solve_s: wall-clock seconds.
         stacked_values, stacked_policy: (rows, C) the same on the stack.
@@ -54,6 +58,7 @@ class LevelSolution:
     sweeps: int
     converged: bool
     solve_s: float
+    held_values: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
     stacked_values: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
     stacked_policy: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
 
@@ -66,19 +71,23 @@ def solve_levels(
     tolerance: float = 1e-6,
     max_iter: int = 10_000,
     max_solves: int | None = None,
+    refresh_sweeps: int = 2,
 ) -> LevelSolution:
-    """Solve ``level_mdp`` (module docstring); ``max_solves`` defaults to 2·L + 4."""
+    """Solve ``level_mdp`` (module docstring); ``max_solves`` defaults to ``max_iter``."""
     started = time.perf_counter()
-    max_solves = 2 * level_mdp.n_levels + 4 if max_solves is None else int(max_solves)
+    max_solves = int(max_iter) if max_solves is None else int(max_solves)
+    if int(refresh_sweeps) != refresh_sweeps or refresh_sweeps < 1:
+        raise InvalidParameterError(f"refresh_sweeps must be a positive integer, got {refresh_sweeps}")
     if max_solves < 1:
         raise InvalidParameterError(f"max_solves must be a positive integer, got {max_solves}")
     values = None
     solves = sweeps = 0
     converged = False
     initial = level_mdp.initial
-    while solves < max_solves:
+    held = None
+    while solves < max_solves and sweeps < max_iter:
         mdp, choice = level_mdp.with_vertical(values)
-        kwargs = {"tolerance": tolerance, "max_iter": max_iter}
+        kwargs = {"tolerance": tolerance, "max_iter": max_iter if values is None else int(refresh_sweeps)}
         start = values if values is not None else initial
         if start is not None:
             kwargs["initial"] = start
@@ -88,6 +97,8 @@ def solve_levels(
         if values is not None and solution.converged and solution.iterations == 1:
             converged = True
         values = solution.values
+        if held is None:
+            held = level_mdp.level_values(values).copy()
         if converged or level_mdp.n_levels == 1:
             converged = converged or solution.converged
             break
@@ -101,6 +112,7 @@ def solve_levels(
         sweeps=sweeps,
         converged=converged,
         solve_s=time.perf_counter() - started,
+        held_values=held,
         stacked_values=values,
         stacked_policy=solution.policy,
     )

@@ -34,7 +34,6 @@ from windpath.mdp.levels import LevelMDP
 from windpath.objectives.levels import build_level_mdp, level_vehicle, vertical_costs
 from windpath.paths.levels import LevelPath, most_likely_level_path
 from windpath.paths.route import timing_at_airspeeds
-from windpath.solvers import solve
 from windpath.solvers.levels import LevelSolution, solve_levels
 from windpath.vehicle.model import Vehicle
 from windpath.workflows.plan import PlanSettings, _point
@@ -352,7 +351,7 @@ def plan_levels(problem: LevelProblem, settings: PlanSettings = PlanSettings(), 
     if path.reached:
         route = _fly(problem, level_mdp, path, level_mdp.mdp.action_speeds_mps, settings.wind_model)
     timings["route"] = time.perf_counter() - t0
-    held = _held_values(level_mdp, settings)
+    held = solution.held_values
     single = {lev: _held_level_cost(level_mdp, held, lev, problem) for lev in range(level_mdp.n_levels)}
     timings["single_levels"] = time.perf_counter() - t0 - timings["route"]
     start_wind = levels.winds[problem.start_level]
@@ -374,15 +373,6 @@ def _held_level_cost(level_mdp: LevelMDP, held: np.ndarray, level: int, problem:
     if not np.isfinite(change) or value <= level_mdp.mdp.value_floor:
         return math.inf
     return change - float(value)
-
-
-def _held_values(level_mdp: LevelMDP, settings: PlanSettings) -> np.ndarray:
-    """(L, R, C) values with no level change: each level planned on its own (the goal on it)."""
-    mdp, _ = level_mdp.with_vertical(None)
-    kwargs = {"tolerance": settings.tolerance, "max_iter": settings.max_iter}
-    if level_mdp.initial is not None:
-        kwargs["initial"] = level_mdp.initial
-    return level_mdp.level_values(solve(mdp, settings.method, settings.backend, **kwargs).values)
 
 
 # ---- missions ------------------------------------------------------------------------------------
