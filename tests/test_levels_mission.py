@@ -10,7 +10,7 @@ import xarray as xr
 
 from windpath.cli.main import main
 from windpath.errors import DataError
-from windpath.inputs.levels import depth_averaged_current, isa_altitude_m, load_level_winds
+from windpath.inputs.levels import depth_averaged_current, isa_altitude_m, level_altitudes, load_level_winds
 from windpath.inputs.mission import load_mission
 from windpath.vehicle.power import STANDARD_GRAVITY_MPS2
 from windpath.workflows.levels import level_mission_settings, mission_level_problem
@@ -146,7 +146,6 @@ def _current_file(tmp_path, depths, u_by_depth, floor_lon=None):
 def test_depth_average_is_trapezoidal_and_stops_at_the_sea_floor(tmp_path):
     current = _current_file(tmp_path, [0.0, 50.0, 100.0, 200.0], [0.4, 0.2, 0.1, -0.3], floor_lon=152.6)
     mission = load_mission(_mission(tmp_path, current, "dive_depth_m = 100.0\n"))
-    from windpath.inputs.levels import load_level_winds
     levels = load_level_winds(mission, None, None)
     field, land, depth_range = depth_averaged_current(levels, 100.0)
     # ∫0..100 u dz / 100 = (50·(0.4 + 0.2)/2 + 50·(0.2 + 0.1)/2) / 100 = 0.225
@@ -176,3 +175,26 @@ def test_a_glider_mission_with_dive_depth_plans_on_the_depth_mean_and_reports_th
     # 0.35 m/s through the water + 0.225 m/s mean current eastward
     distance = report["straight_line_distance_m"]
     assert report["straight_line_time_s"] == pytest.approx(distance / (0.35 + 0.225), rel=2e-3)
+
+
+def _level_dataset(level_name, values, attrs):
+    shape = (len(values), LAT.size, LON.size)
+    return xr.Dataset(
+        {"u": (("lev", "lat", "lon"), np.zeros(shape), {"units": "m s-1"}),
+         "v": (("lev", "lat", "lon"), np.zeros(shape), {"units": "m s-1"})},
+        coords={"lev": ("lev", np.asarray(values, float), attrs),
+                "lat": ("lat", LAT, {"units": "degrees_north"}), "lon": ("lon", LON, {"units": "degrees_east"})},
+    ).rename({"lev": level_name})
+
+
+@pytest.mark.parametrize(
+    "name, values, attrs, kind, altitudes",
+    [
+        ("height", [0.1, 0.5, 1.0], {"units": "km", "positive": "up"}, "height", [100.0, 500.0, 1000.0]),
+        ("depth", [0.0, 50.0, 200.0], {"units": "m", "positive": "down"}, "depth", [0.0, -50.0, -200.0]),
+        ("plev", [100000.0, 85000.0], {"units": "Pa", "axis": "Z"}, "pressure", isa_altitude_m([100000.0, 85000.0]).tolist()),
+    ],
+)
+def test_levels_become_altitudes_by_their_units(name, values, attrs, kind, altitudes):
+    _, _, found_kind, _, found, _ = level_altitudes(_level_dataset(name, values, attrs), "u")
+    assert found_kind == kind and found == pytest.approx(altitudes)

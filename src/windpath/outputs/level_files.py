@@ -147,6 +147,16 @@ def level_report_markdown(report: dict, files: list[str], skipped: dict[str, str
     return "\n".join(lines) + "\n"
 
 
+def _level_change_marks(route) -> tuple:
+    """((x, y, "↑ 1457 m"), ...) at each level change of ``route``."""
+    marks = []
+    for k, kind in enumerate(route.leg_kinds):
+        if kind != "level":
+            x, y = route.points_m[k + 1]
+            marks.append((float(x), float(y), f"{'↑' if kind == 'climb' else '↓'} {route.altitudes_m[k + 1]:.0f} m"))
+    return tuple(marks)
+
+
 def write_level_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
     """Write every file of the plan over levels into ``folder`` (a stage); returns their names."""
     progress = progress or NullProgress()
@@ -171,6 +181,7 @@ def write_level_plan_files(plan, mission, folder, *, progress=None) -> list[str]
         no_fly_m=() if geo else mission.no_fly_m(),
         grid=mission.grid if geo else None,
         title=title + " (arrows: wind at the start level)",
+        level_changes=_level_change_marks(route),
     )
     dist = np.concatenate([[0.0], np.cumsum(route.leg_distance_m)])
     writers = {

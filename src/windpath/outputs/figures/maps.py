@@ -60,6 +60,8 @@ class MapLayers:
         grid: the mission's projection — an object with ``to_lonlat(x_m, y_m) -> (lon, lat)``
             and ``from_lonlat(lon, lat) -> (x_m, y_m)`` — or None for a purely local grid.
         title: one line drawn above the map.
+        level_changes: ((x_m, y_m, label), ...) where a plan over levels climbs or descends,
+            marked with the label (e.g. "↑ 1457 m").
     """
 
     wind: WindField
@@ -70,6 +72,7 @@ class MapLayers:
     no_fly_m: tuple = ()
     grid: object | None = None
     title: str = ""
+    level_changes: tuple = ()
 
     def __post_init__(self) -> None:
         for name in ("path_m", "waypoints_m"):
@@ -207,6 +210,10 @@ def map_figure(layers: MapLayers):
     wx, wy = xy(layers.waypoints_m[:, 0], layers.waypoints_m[:, 1])
     ax.plot(wx, wy, "-", color="tab:orange", lw=2.5, zorder=4, label="route flown")
     ax.plot(wx, wy, "o", color="black", ms=4, zorder=5, label="waypoints")
+    for k, (x_m, y_m, label) in enumerate(layers.level_changes):
+        lx, ly = xy(x_m, y_m)
+        ax.plot(lx, ly, "D", color="tab:purple", ms=8, mec="black", zorder=6, label="level change" if k == 0 else None)
+        ax.annotate(label, (float(lx), float(ly)), textcoords="offset points", xytext=(6, 6), fontsize=8, zorder=7)
     ax.plot(px[0], py[0], "^", color="tab:green", ms=12, mec="black", zorder=6, label="start")
     ax.plot(px[-1], py[-1], "*", color="tab:red", ms=16, mec="black", zorder=6, label="goal")
     if geo:
