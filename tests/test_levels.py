@@ -158,3 +158,15 @@ def test_levels_need_increasing_altitudes_and_one_grid():
         build_level_mdp([_wind(0.0)] * 2, (300.0, 100.0), _vehicle(), (1, 5))
     with pytest.raises(InvalidParameterError, match="same grid"):
         build_level_mdp([_wind(0.0), _wind(0.0, cols=20)], (100.0, 300.0), _vehicle(), (1, 5))
+
+
+def test_a_goal_blocked_at_the_start_level_is_reached_at_another_level():
+    blocked = np.zeros((2, ROWS, COLS), bool)
+    blocked[0, 1, COLS - 1] = True  # e.g. the sea floor above the goal at the deepest level
+    lm = build_level_mdp([_wind(0.0)] * 2, (100.0, 100.0 + DH_M), _vehicle(), (1, COLS - 1),
+                         TimeObjective(**SHARP), blocked=blocked)
+    sol = solve_levels(lm)
+    path = most_likely_level_path(lm, sol, 0, (1, 10))
+    assert path.reached and path.levels[-1] == 1 and path.level_changes == 1
+    distance = (COLS - 1 - 10) * CELL_M
+    assert -sol.values[0, 1, 10] == pytest.approx(distance / AIRSPEED + DH_M / CLIMB_MPS, rel=1e-6)

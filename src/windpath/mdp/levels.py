@@ -10,7 +10,7 @@ reward alone, ``max(−c_up + V(l + 1), −c_down + V(l − 1))`` for the values
 above and below (:meth:`LevelMDP.with_vertical`).  The solvers hold it fixed;
 :func:`windpath.solvers.levels.solve_levels` refreshes it from the values and solves again until
 a full Bellman sweep of the three-dimensional problem changes nothing.  The goal is reached at any
-level: on every level but level 0 (the stack's goal) the goal cell's only action is "arrive",
+level: on every level but one (the stack's goal) the goal cell's only action is "arrive",
 worth the goal value.
 """
 
@@ -42,6 +42,7 @@ class LevelMDP:
             below, in the objective's units (inf where not possible, e.g. at the top level).
         up_time_s, down_time_s: (L, R, C) seconds of the same moves.
         goal_cell: (row, col) of the goal within a level.
+        goal_level: the level whose goal cell is the stack's goal (the others arrive).
         initial: (rows, C) start values for the first solve (each level's own shortest paths).
     """
 
@@ -55,6 +56,7 @@ class LevelMDP:
     down_time_s: np.ndarray
     goal_cell: tuple[int, int]
     initial: np.ndarray | None = None
+    goal_level: int = 0
 
     def __post_init__(self) -> None:
         rows, cols = self.level_shape
@@ -112,8 +114,9 @@ class LevelMDP:
         choice = np.where(up >= down, CLIMB, DESCEND).astype(np.int8)
         choice[~np.isfinite(best)] = NONE
         gr, gc = self.goal_cell
-        best[1:, gr, gc] = self.mdp.goal_value
-        choice[1:, gr, gc] = ARRIVE
+        others = np.arange(L) != self.goal_level
+        best[others, gr, gc] = self.mdp.goal_value
+        choice[others, gr, gc] = ARRIVE
         return best, choice
 
     def with_vertical(self, values: np.ndarray | None) -> tuple[GridMDP, np.ndarray]:
@@ -125,11 +128,11 @@ class LevelMDP:
         return dataclasses.replace(self.mdp, rewards=rewards), choice
 
 
-def stack_levels(levels, n_levels: int, goal_cell) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
+def stack_levels(levels, n_levels: int, goal_cell, goal_level: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
     """(transitions, rewards, blocked, fail values) of the stack of one GridMDP per level (same
     shape and actions; ``levels`` may be a generator, so that one level at a time is held besides
     the stack), with the level-change action appended (no mass, reward −inf) and the goal cell of
-    every level above the first left with no horizontal action (it only arrives)."""
+    every level but ``goal_level`` left with no horizontal action (it only arrives)."""
     transitions = rewards = blocked = None
     fails = []
     for level, mdp in enumerate(levels):
@@ -147,7 +150,7 @@ def stack_levels(levels, n_levels: int, goal_cell) -> tuple[np.ndarray, np.ndarr
         rewards[r0:r0 + rows, :n_actions] = mdp.rewards
         blocked[r0:r0 + rows] = mdp.blocked
         fails.append(mdp.fail_value)
-        if level > 0:
+        if level != goal_level:
             rewards[r0 + goal_cell[0], :n_actions, goal_cell[1]] = -np.inf
     if len(fails) != n_levels:
         raise InvalidParameterError(f"expected {n_levels} levels, got {len(fails)}")

@@ -164,8 +164,10 @@ def build_level_mdp(
     goal = (int(goal[0]), int(goal[1]))
     if not (0 <= goal[0] < rows and 0 <= goal[1] < cols):
         raise InvalidParameterError(f"goal [row, col] = {list(goal)} is outside the {rows} x {cols} grid")
-    if blocked3[0][goal]:
-        raise InvalidParameterError(f"the goal {list(goal)} lies in an obstacle cell of the lowest level")
+    free = np.flatnonzero(~blocked3[:, goal[0], goal[1]])
+    if free.size == 0:
+        raise InvalidParameterError(f"the goal {list(goal)} lies in an obstacle cell at every level")
+    goal_level = int(free[0])
     vehicles = [level_vehicle(vehicle, a) for a in altitudes]
     name = objective.name
     if name == "time":
@@ -204,10 +206,10 @@ def build_level_mdp(
 
     if objective.discount != 1.0:
         raise InvalidParameterError("planning over levels takes an undiscounted cost (discount = 1)")
-    transitions, rewards, stacked_blocked, fails = stack_levels((one_level(lev) for lev in range(L)), L, goal)
+    transitions, rewards, stacked_blocked, fails = stack_levels((one_level(lev) for lev in range(L)), L, goal, goal_level)
     # the fail cost of a level, times the levels: more than any route that visits every state once
     fail_value = float(min(fails)) * L
-    for lev in range(1, L):
+    for lev in range(L):
         if blocked3[lev][goal]:
             stacked_blocked[lev * (rows + 1) + goal[0], goal[1]] = True
     initial = np.full(stacked_blocked.shape, fail_value)
@@ -219,7 +221,7 @@ def build_level_mdp(
         transitions=transitions,
         rewards=rewards,
         discount=1.0,
-        goal=goal,
+        goal=(goal_level * (rows + 1) + goal[0], goal[1]),
         goal_value=0.0,
         fail_value=fail_value,
         blocked=stacked_blocked,
@@ -230,4 +232,5 @@ def build_level_mdp(
     return LevelMDP(
         mdp=mdp, n_levels=L, level_shape=(rows, cols), altitudes_m=altitudes,
         up_cost=up_c, down_cost=down_c, up_time_s=up_t, down_time_s=down_t, goal_cell=goal, initial=initial,
+        goal_level=goal_level,
     )
