@@ -13,6 +13,7 @@ import pytest
 
 from windpath.errors import InvalidParameterError
 from windpath.evaluation.levels import simulate_level_policy
+from windpath.inputs.levels import LevelWinds
 from windpath.mdp.levels import CLIMB
 from windpath.objectives import EnergyObjective, TimeObjective, build_time_mdp
 from windpath.objectives.levels import build_level_mdp, vertical_costs
@@ -22,6 +23,8 @@ from windpath.solvers.levels import solve_levels
 from windpath.vehicle.model import Vehicle
 from windpath.vehicle.power import STANDARD_GRAVITY_MPS2
 from windpath.wind.field import WindField
+from windpath.workflows.levels import LevelProblem, plan_levels
+from windpath.workflows.plan import PlanSettings
 
 CELL_M = 100.0
 ROWS, COLS = 3, 50
@@ -170,3 +173,37 @@ def test_a_goal_blocked_at_the_start_level_is_reached_at_another_level():
     assert path.reached and path.levels[-1] == 1 and path.level_changes == 1
     distance = (COLS - 1 - 10) * CELL_M
     assert -sol.values[0, 1, 10] == pytest.approx(distance / AIRSPEED + DH_M / CLIMB_MPS, rel=1e-6)
+
+
+def _level_problem(winds, vertical=None, start_col=0):
+    L = len(winds)
+    levels = LevelWinds(
+        winds=tuple(winds), altitudes_m=np.array([100.0, 100.0 + DH_M][:L]), level_values=np.arange(L, dtype=float),
+        level_name="height", level_units="m", kind="height", altitude_source="height",
+        no_data=np.zeros((L, ROWS, COLS), bool), vertical_mps=vertical,
+    )
+    start = tuple(winds[0].cell_centre_m((1, start_col)))
+    goal = tuple(winds[0].cell_centre_m((1, COLS - 1)))
+    return LevelProblem(levels=levels, vehicle=_vehicle(), start_m=start, goal_m=goal)
+
+
+def test_the_route_over_levels_climbs_once_and_is_timed_leg_by_leg_as_computed_by_hand():
+    plan = plan_levels(_level_problem([_wind(0.0), _wind(TAILWIND)]), PlanSettings(objective=TimeObjective(**SHARP)))
+    route = plan.route
+    distance = (COLS - 1) * CELL_M
+    assert route.leg_kinds == ("climb", "level")
+    assert route.altitudes_m.tolist() == [100.0, 100.0 + DH_M, 100.0 + DH_M]
+    assert route.time_s == pytest.approx(DH_M / CLIMB_MPS + distance / (AIRSPEED + TAILWIND), rel=1e-9)
+    assert route.leg_along_track_wind_mps[1] == pytest.approx(TAILWIND)
+    # the plan beats holding the lower level, which is its own single-level cost
+    assert plan.expected_cost < plan.single_level[0] == pytest.approx(distance / AIRSPEED, rel=1e-6)
+
+
+def test_an_updraught_lowers_the_route_energy_by_m_g_w_over_eta():
+    w = np.full((1, ROWS, COLS), 1.0)
+    settings = PlanSettings(objective=EnergyObjective(**SHARP))
+    still = plan_levels(_level_problem([_wind(0.0)]), settings).route
+    lift = plan_levels(_level_problem([_wind(0.0)], vertical=w), settings).route
+    ratio = (POWER_W - MASS_KG * STANDARD_GRAVITY_MPS2 * 1.0 / ETA) / POWER_W
+    assert lift.energy_wh == pytest.approx(still.energy_wh * ratio, rel=1e-9)
+    assert lift.time_s == pytest.approx(still.time_s)

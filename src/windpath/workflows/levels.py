@@ -31,11 +31,12 @@ from windpath.evaluation.timing import PathTiming, time_along_polyline
 from windpath.inputs.levels import LevelWinds, depth_averaged_current, load_level_winds
 from windpath.inputs.schema import check_range, read_mission_toml
 from windpath.mdp.levels import LevelMDP
-from windpath.objectives.levels import build_level_mdp, level_vehicle, vertical_costs
+from windpath.objectives.levels import build_level_mdp, level_vehicle, power_floor_w, vertical_costs
 from windpath.paths.levels import LevelPath, most_likely_level_path
 from windpath.paths.route import timing_at_airspeeds
 from windpath.solvers.levels import LevelSolution, solve_levels
 from windpath.vehicle.model import Vehicle
+from windpath.vehicle.power import STANDARD_GRAVITY_MPS2
 from windpath.workflows.plan import PlanSettings, _point
 
 __all__ = [
@@ -227,6 +228,20 @@ class LevelPlan:
         return self
 
 
+def _leg_energy_wh(timing: PathTiming, vehicle: Vehicle, airspeed_mps: float, vertical_mps: np.ndarray) -> float:
+    """Energy of one level leg, piece by piece: P(V) − m·g·w / η in each piece's cell, floored
+    (:mod:`windpath.objectives.levels`); the timing's own energy in still air."""
+    mg_eta = 0.0 if vehicle.flying_mass_kg is None else vehicle.flying_mass_kg * STANDARD_GRAVITY_MPS2 / vehicle.efficiency
+    if not timing.feasible or mg_eta == 0.0 or not np.any(vertical_mps):
+        return timing.energy_wh
+    level_power = float(vehicle.power_w(airspeed_mps))
+    rows, cols = vertical_mps.shape
+    r = np.clip(timing.cells[:, 0], 0, rows - 1)
+    c = np.clip(timing.cells[:, 1], 0, cols - 1)
+    power = np.maximum(level_power - mg_eta * vertical_mps[r, c], power_floor_w(vehicle, airspeed_mps))
+    return float(np.sum(power * np.diff(timing.cumulative_time_s)) / 3600.0)
+
+
 def _merge_collinear(cells: np.ndarray) -> np.ndarray:
     """Indices of the cells to keep: the ends and every cell where the step changes direction."""
     if len(cells) <= 2:
@@ -288,7 +303,7 @@ def _fly(problem: LevelProblem, level_mdp: LevelMDP, path: LevelPath, speeds_of_
                                          wind_model=wind_model)
             feasible &= timing.feasible
             times.append(timing.time_s)
-            energies.append(timing.energy_wh)
+            energies.append(_leg_energy_wh(timing, vehicles[lev], leg_speeds[k], w[lev]))
             dists.append(timing.distance_m)
             d = seg[1] - seg[0]
             unit = d / max(np.hypot(*d), 1e-12)
