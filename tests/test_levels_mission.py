@@ -122,9 +122,19 @@ def test_plan_over_an_empty_altitude_range_exits_2_with_one_line(tmp_path, capsy
 
 def test_dive_depth_and_an_altitude_range_together_are_refused(tmp_path):
     wind = _pressure_file(tmp_path, [0.0, 0.0, 0.0])
-    mission = load_mission(_mission(tmp_path, wind, "altitude_max_m = 2000.0\ndive_depth_m = 100.0\n"))
     with pytest.raises(DataError, match="exclude each other"):
-        level_mission_settings(mission)
+        load_mission(_mission(tmp_path, wind, "altitude_max_m = 2000.0\ndive_depth_m = 100.0\n"))
+
+
+def test_an_altitude_range_upside_down_is_refused_when_the_mission_loads(tmp_path):
+    wind = _pressure_file(tmp_path, [0.0, 0.0, 0.0])
+    with pytest.raises(DataError, match="altitude_min_m .* is above altitude_max_m"):
+        load_mission(_mission(tmp_path, wind, "altitude_min_m = 3000.0\naltitude_max_m = 2000.0\n"))
+
+
+def test_a_mission_without_altitude_keys_plans_at_one_level(tmp_path):
+    wind = _pressure_file(tmp_path, [0.0, 0.0, 0.0])
+    assert not level_mission_settings(load_mission(_mission(tmp_path, wind, ""))).over_levels
 
 
 def _current_file(tmp_path, depths, u_by_depth, floor_lon=None):

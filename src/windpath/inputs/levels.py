@@ -28,13 +28,13 @@ import numpy as np
 
 from windpath.errors import DataError
 from windpath.inputs.geo import lonlat_box, resample_wind
-from windpath.inputs.schema import read_mission_toml, wind_options
+from windpath.inputs.schema import check_range, read_mission_toml, wind_options
 from windpath.inputs.windfile.axes import attr, classify, coord_of
 from windpath.inputs.windfile.loader import load_wind, open_wind_dataset, wind_from_dataset
 from windpath.vehicle.power import STANDARD_GRAVITY_MPS2, isa_density_kgpm3
 from windpath.wind.field import WindField
 
-__all__ = ["LevelWinds", "isa_altitude_m", "level_altitudes", "load_level_winds", "depth_averaged_current"]
+__all__ = ["LevelMissionSettings", "LevelWinds", "level_mission_keys", "isa_altitude_m", "level_altitudes", "load_level_winds", "depth_averaged_current"]
 
 _PRESSURE_UNITS = {"pa": 1.0, "hpa": 100.0, "mbar": 100.0, "millibar": 100.0, "mb": 100.0, "kpa": 1000.0}
 _LENGTH_UNITS = {"m": 1.0, "meter": 1.0, "meters": 1.0, "metre": 1.0, "metres": 1.0, "km": 1000.0}
@@ -53,6 +53,36 @@ def isa_altitude_m(pressure_pa) -> np.ndarray:
     p11 = p0 * (1.0 - lapse * 11_000.0 / t0) ** (1.0 / exponent)
     strato = 11_000.0 + r * (t0 - lapse * 11_000.0) / STANDARD_GRAVITY_MPS2 * np.log(p11 / p)
     return np.where(p >= p11, tropo, strato)
+
+
+@dataclass(frozen=True)
+class LevelMissionSettings:
+    """The [mission] keys of a plan over levels (None where not given)."""
+
+    altitude_min_m: float | None = None
+    altitude_max_m: float | None = None
+    start_altitude_m: float | None = None
+    dive_depth_m: float | None = None
+
+    @property
+    def over_levels(self) -> bool:
+        return self.altitude_min_m is not None or self.altitude_max_m is not None
+
+
+def level_mission_keys(mission_table: dict) -> LevelMissionSettings:
+    """The altitude keys of a [mission] table, range-checked (DataError naming the key otherwise)."""
+    values = {}
+    for key in ("altitude_min_m", "altitude_max_m", "start_altitude_m", "dive_depth_m"):
+        if key in mission_table:
+            values[key] = check_range(f"[mission] {key}", mission_table[key])
+    settings = LevelMissionSettings(**values)
+    if settings.dive_depth_m is not None and settings.over_levels:
+        raise DataError("[mission] dive_depth_m (a glider's depth-averaged current) and altitude_min_m / "
+                        "altitude_max_m (planning over levels) exclude each other; give one")
+    low, high = settings.altitude_min_m, settings.altitude_max_m
+    if low is not None and high is not None and low > high:
+        raise DataError(f"[mission] altitude_min_m ({low:g}) is above altitude_max_m ({high:g})")
+    return settings
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,7 @@ import shapely
 from windpath.angles import N_DIRECTIONS
 from windpath.errors import DataError, InvalidParameterError
 from windpath.inputs.geo import LocalGrid, lonlat_box, mission_grid, resample_wind
+from windpath.inputs.levels import LevelMissionSettings, level_mission_keys
 from windpath.inputs.nofly import (
     NoFlyZone,
     load_no_fly_zones,
@@ -121,6 +122,7 @@ class Mission:
         wind_time_used: ISO UTC time of the wind step used, or None.
         wind_source: a WindSource.
         wind_data: the field as read, on the file's own grid (for maps).
+        levels: the [mission] altitude keys of a plan over levels (:mod:`windpath.inputs.levels`).
     """
 
     path: str
@@ -147,6 +149,7 @@ class Mission:
     wind_time_used: str | None = None
     wind_source: WindSource | None = None
     wind_data: WindData | None = field(default=None, repr=False)
+    levels: LevelMissionSettings = field(default_factory=LevelMissionSettings)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -237,6 +240,7 @@ def load_mission(path) -> Mission:
     vehicle = vehicle_settings(vehicle_t)
     planner = planner_settings(planner_t)
     name = mission_name(mission_t, path.stem)
+    levels = level_mission_keys(mission_t)
     no_fly_paths = _no_fly_paths(mission_t, base)
     start_kind, start_raw = point_setting(mission_t, "start")
     goal_kind, goal_raw = point_setting(mission_t, "goal")
@@ -390,4 +394,5 @@ def load_mission(path) -> Mission:
         wind_time_used=data.time_used,
         wind_source=source,
         wind_data=data,
+        levels=levels,
     )

@@ -21,15 +21,13 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import shapely
 
 from windpath.errors import DataError, InvalidParameterError, UnreachableGoalError
 from windpath.evaluation.timing import PathTiming, time_along_polyline
-from windpath.inputs.levels import LevelWinds, depth_averaged_current, load_level_winds
-from windpath.inputs.schema import check_range, read_mission_toml
+from windpath.inputs.levels import LevelMissionSettings, LevelWinds, depth_averaged_current, load_level_winds
 from windpath.mdp.levels import LevelMDP
 from windpath.objectives.levels import build_level_mdp, level_vehicle, power_floor_w, vertical_costs
 from windpath.paths.levels import LevelPath, most_likely_level_path
@@ -391,32 +389,9 @@ def _held_level_cost(level_mdp: LevelMDP, held: np.ndarray, level: int, problem:
 
 
 # ---- missions ------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class LevelMissionSettings:
-    """The [mission] keys of a plan over levels (None where not given)."""
-
-    altitude_min_m: float | None = None
-    altitude_max_m: float | None = None
-    start_altitude_m: float | None = None
-    dive_depth_m: float | None = None
-
-    @property
-    def over_levels(self) -> bool:
-        return self.altitude_min_m is not None or self.altitude_max_m is not None
-
-
 def level_mission_settings(mission) -> LevelMissionSettings:
-    """The mission's altitude keys, range-checked (DataError naming the key otherwise)."""
-    table = read_mission_toml(Path(mission.path))["mission"]
-    values = {}
-    for key in ("altitude_min_m", "altitude_max_m", "start_altitude_m", "dive_depth_m"):
-        if key in table:
-            values[key] = check_range(f"[mission] {key}", table[key])
-    settings = LevelMissionSettings(**values)
-    if settings.dive_depth_m is not None and settings.over_levels:
-        raise DataError("[mission] dive_depth_m (a glider's depth-averaged current) and altitude_min_m / "
-                        "altitude_max_m (planning over levels) exclude each other; give one")
-    return settings
+    """The mission's [mission] altitude keys (none for a mission built without them)."""
+    return getattr(mission, "levels", None) or LevelMissionSettings()
 
 
 def mission_level_problem(mission, settings: LevelMissionSettings | None = None) -> LevelProblem:
