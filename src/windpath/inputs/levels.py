@@ -172,7 +172,7 @@ def level_altitudes(ds, u_name: str) -> tuple[str, str, str, np.ndarray, np.ndar
             return dim, units, kind, values, geo, "geopotential"
         return dim, units, kind, values, isa_altitude_m(values * scale), "ISA"
     if kind == "depth":
-        return dim, units, kind, values, -np.abs(values) * scale, "depth"
+        return dim, units, kind, values, 0.0 - np.abs(values) * scale, "depth"
     return dim, units, kind, values, values * scale, "height"
 
 

@@ -171,16 +171,20 @@ def write_level_plan_files(plan, mission, folder, *, progress=None) -> list[str]
     report["skipped"] = skipped
     title = (f"{plan.objective} over levels: {format_value(plan.time_s, 's', 0)}, "
              f"{route.level_changes} level changes")
-    start_wind = plan.problem.levels.winds[plan.problem.start_level]
+    # the arrows show the level the route flies farthest at
+    flown = np.zeros(len(plan.problem.levels.winds))
+    np.add.at(flown, route.levels[:-1], route.leg_distance_m)
+    main_level = int(np.argmax(flown))
+    main_wind = plan.problem.levels.winds[main_level]
     layers = MapLayers(
-        wind=start_wind,
-        path_m=start_wind.cell_centre_m(plan.path.cells),
+        wind=main_wind,
+        path_m=main_wind.cell_centre_m(plan.path.cells),
         waypoints_m=route.points_m,
         blocked=mission.blocked,
         no_fly=tuple(mission.no_fly) if geo else (),
         no_fly_m=() if geo else mission.no_fly_m(),
         grid=mission.grid if geo else None,
-        title=title + " (arrows: wind at the start level)",
+        title=title + f" (arrows: wind at {plan.problem.levels.altitudes_m[main_level]:.0f} m)",
         level_changes=_level_change_marks(route),
     )
     dist = np.concatenate([[0.0], np.cumsum(route.leg_distance_m)])

@@ -218,10 +218,10 @@ class LevelPlan:
         if not self.route.feasible:
             raise UnreachableGoalError(f"the {self.objective} route over levels cannot be flown in the mean wind")
         if self.energy_wh > self.problem.vehicle.battery_wh:
+            hint = "a larger battery_wh" if self.objective == "energy" else 'objective = "energy", a larger battery_wh'
             raise UnreachableGoalError(
                 f"the {self.objective} route over levels needs {self.energy_wh:.4g} Wh but the battery holds "
-                f"{self.problem.vehicle.battery_wh:.4g} Wh; plan with objective = \"energy\", a larger battery_wh "
-                "or a nearer goal"
+                f"{self.problem.vehicle.battery_wh:.4g} Wh; plan with {hint} or a nearer goal"
             )
         return self
 

@@ -25,11 +25,14 @@ def profile_figure(distance_m, altitude_m, along_track_wind_mps, level_altitudes
     for level in level_altitudes_m:
         ax.axhline(float(level), color="0.85", lw=0.8, zorder=0)
     segments = np.stack([np.column_stack([d[:-1], z[:-1]]), np.column_stack([d[1:], z[1:]])], axis=1)
-    limit = max(float(np.max(np.abs(wind))) if wind.size else 0.0, 0.1)
-    lines = LineCollection(segments, cmap="coolwarm_r", norm=TwoSlopeNorm(0.0, -limit, limit), linewidths=3)
-    lines.set_array(wind)
-    ax.add_collection(lines)
     changes = np.flatnonzero(np.diff(z) != 0)
+    level = np.diff(z) == 0
+    limit = max(float(np.max(np.abs(wind[level]))) if np.any(level) else 0.0, 0.1)
+    lines = LineCollection(segments[level], cmap="coolwarm_r", norm=TwoSlopeNorm(0.0, -limit, limit), linewidths=3)
+    lines.set_array(wind[level])
+    ax.add_collection(lines)
+    for i in changes:  # climbs and descents over a cell: black, whatever the wind
+        ax.plot(d[i:i + 2], z[i:i + 2], color="k", lw=1.5, zorder=2)
     ax.scatter(d[changes + 1], z[changes + 1], marker="^", color="k", s=25, zorder=3, label="level change")
     ax.plot(d[[0, -1]], z[[0, -1]], "o", color="k", ms=5, zorder=3)
     span = float(np.ptp(np.concatenate([z, np.asarray(level_altitudes_m, float)]))) or 100.0
