@@ -119,6 +119,26 @@ class LevelMDP:
         choice[others, gr, gc] = ARRIVE
         return best, choice
 
+    def vertical_closure(self, values: np.ndarray) -> np.ndarray:
+        """Stacked ``values`` raised by level changes alone, to their fixed point: each state worth at
+        least a climb or descent (of any number of levels, over its cell) to a state's value.
+
+        From values below the optimum whose Bellman update does not lower them (the solves' values),
+        the result is again such values, so the solves' monotone rise is kept; it carries a climb of
+        several levels over one cell at once, where each refresh of the level changes carries one.
+        """
+        v = self.level_values(values).copy()
+        free = ~self.level_values(self.mdp.blocked)
+        for _ in range(self.n_levels):
+            before = v.copy()
+            for lev in range(1, self.n_levels):  # arrive from below: descend from lev to lev − 1
+                v[lev] = np.where(free[lev], np.maximum(v[lev], v[lev - 1] - self.down_cost[lev]), v[lev])
+            for lev in range(self.n_levels - 2, -1, -1):  # climb from lev to lev + 1
+                v[lev] = np.where(free[lev], np.maximum(v[lev], v[lev + 1] - self.up_cost[lev]), v[lev])
+            if np.array_equal(v, before):
+                break
+        return self.stacked(v, self.mdp.fail_value)
+
     def with_vertical(self, values: np.ndarray | None) -> tuple[GridMDP, np.ndarray]:
         """The stacked GridMDP whose level-change rewards come from ``values`` (module docstring),
         and the (L, R, C) choices; the transition masses are shared, not copied."""

@@ -12,7 +12,10 @@ level-change rewards refreshed from the last values, each solve starting from th
   its first full sweep: one Bellman sweep of the three-dimensional problem changed no value by
   more than the tolerance — the same stopping rule as value iteration.
 
-The solves after the first need not converge: from values below the optimum, modified policy
+Before each refresh the values are raised by the level changes alone to their fixed point
+(:meth:`~windpath.mdp.levels.LevelMDP.vertical_closure`, cheap array operations), so a climb of
+several levels over one cell costs one refresh, not one per level.  The solves after the first
+need not converge: from values below the optimum, modified policy
 iteration's sweeps only raise them and never past it, so each refresh runs at most
 ``refresh_sweeps`` full sweeps (with their evaluation sweeps) before the level-change rewards are
 refreshed again — modified policy iteration over the whole three-dimensional problem, whose
@@ -86,6 +89,8 @@ def solve_levels(
     initial = level_mdp.initial
     held = None
     while solves < max_solves and sweeps < max_iter:
+        if values is not None:
+            values = level_mdp.vertical_closure(values)
         mdp, choice = level_mdp.with_vertical(values)
         kwargs = {"tolerance": tolerance, "max_iter": max_iter if values is None else int(refresh_sweeps)}
         start = values if values is not None else initial
