@@ -23,7 +23,7 @@ from windpath.mdp.grid import GridMDP
 
 __all__ = [
     "load_kernels",
-    "neighbour_costs",
+    "likely_neighbours",
     "relaxation_values",
     "shortest_path_costs",
     "shortest_path_values",
@@ -35,14 +35,13 @@ _D_COL = NEIGHBOUR_OFFSETS[:, 1].copy()
 
 
 @njit(parallel=True, cache=True)
-def _neighbour_costs(transitions, rewards):
+def _likely_neighbours(transitions, rewards):
     rows, n_actions, n_nb, cols = transitions.shape
-    out = np.full((rows, n_nb, cols), np.inf)
+    out = np.full((rows, n_actions, cols), -1, np.int8)
     for r in prange(rows):
         for a in range(n_actions):
             for c in range(cols):
-                cost = -rewards[r, a, c]
-                if not np.isfinite(cost):
+                if not np.isfinite(rewards[r, a, c]):
                     continue
                 k_best = 0
                 p_best = transitions[r, a, 0, c]
@@ -50,14 +49,17 @@ def _neighbour_costs(transitions, rewards):
                     if transitions[r, a, k, c] > p_best:
                         p_best = transitions[r, a, k, c]
                         k_best = k
-                if cost < out[r, k_best, c]:
-                    out[r, k_best, c] = cost
+                out[r, a, c] = k_best
     return out
 
 
-def neighbour_costs(mdp: GridMDP) -> np.ndarray:
-    """(rows, 8, cols) cheapest expected cost of an action whose most likely neighbour is k (inf: none)."""
-    return _neighbour_costs(mdp.transitions, np.ascontiguousarray(mdp.rewards))
+def likely_neighbours(mdp: GridMDP) -> np.ndarray:
+    """(rows, A, cols) int8: the most likely neighbour (0..7) of each action; −1 where it is unavailable.
+
+    One byte per action where a table of the cheapest cost per neighbour would take eight bytes
+    per neighbour (1 GB on a 4096² grid): the relaxation reads each action's reward beside it.
+    """
+    return _likely_neighbours(mdp.transitions, np.ascontiguousarray(mdp.rewards))
 
 
 @njit(cache=True)
@@ -100,8 +102,9 @@ def _heap_pop(keys, items, size):
 
 
 @njit(cache=True)
-def _dijkstra_to_goal(costs, blocked, goal_row, goal_col):
-    rows, n_nb, cols = costs.shape
+def _dijkstra_to_goal(likely, rewards, blocked, goal_row, goal_col):
+    rows, n_actions, cols = likely.shape
+    n_nb = _D_ROW.size
     dist = np.full((rows, cols), np.inf)
     done = np.zeros((rows, cols), np.bool_)
     dist[goal_row, goal_col] = 0.0
@@ -124,7 +127,11 @@ def _dijkstra_to_goal(costs, blocked, goal_row, goal_col):
             pc = c - _D_COL[k]
             if pr < 0 or pr >= rows or pc < 0 or pc >= cols or blocked[pr, pc] or done[pr, pc]:
                 continue
-            nd = d + costs[pr, k, pc]
+            cost = np.inf  # the cheapest action of p whose most likely neighbour is (r, c)
+            for a in range(n_actions):
+                if likely[pr, a, pc] == k and -rewards[pr, a, pc] < cost:
+                    cost = -rewards[pr, a, pc]
+            nd = d + cost
             if nd < dist[pr, pc]:
                 dist[pr, pc] = nd
                 if size == keys.size:
@@ -150,7 +157,8 @@ def shortest_path_costs(mdp: GridMDP) -> np.ndarray:
             "a shortest-path solve needs a cost objective (discount 1 and rewards <= 0, e.g. the time "
             f"objective); this MDP ({mdp.objective!r}) has discount {mdp.discount} or positive rewards"
         )
-    return _dijkstra_to_goal(neighbour_costs(mdp), mdp.blocked, mdp.goal[0], mdp.goal[1])
+    rewards = np.ascontiguousarray(mdp.rewards)
+    return _dijkstra_to_goal(likely_neighbours(mdp), rewards, mdp.blocked, mdp.goal[0], mdp.goal[1])
 
 
 def shortest_path_values(mdp: GridMDP, *, max_sweeps: int = 200) -> np.ndarray:
@@ -174,9 +182,9 @@ def shortest_path_values(mdp: GridMDP, *, max_sweeps: int = 200) -> np.ndarray:
 
 
 @njit(cache=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
-def _relaxation_sweep(gain, vpad, discount, fixed, fail_value, row_step, col_step):
-    """One in-place sweep of V(s) = max(fail, max_k gain[s, k] + γ V(neighbour k)); returns max |ΔV|."""
-    rows, n_nb, cols = gain.shape
+def _relaxation_sweep(likely, rewards, vpad, discount, fixed, fail_value, row_step, col_step):
+    """One in-place sweep of V(s) = max(fail, max_a r(s, a) + γ V(likely neighbour of a)); returns max |ΔV|."""
+    rows, n_actions, cols = likely.shape
     residual = 0.0
     for i in range(rows):
         r = i if row_step > 0 else rows - 1 - i
@@ -185,8 +193,11 @@ def _relaxation_sweep(gain, vpad, discount, fixed, fail_value, row_step, col_ste
             if fixed[r, c]:
                 continue
             best = fail_value
-            for k in range(n_nb):
-                q = gain[r, k, c] + discount * vpad[r + 1 + _D_ROW[k], c + 1 + _D_COL[k]]
+            for a in range(n_actions):
+                k = likely[r, a, c]
+                if k < 0:
+                    continue
+                q = rewards[r, a, c] + discount * vpad[r + 1 + _D_ROW[k], c + 1 + _D_COL[k]]
                 best = q if q > best else best
             old = vpad[r + 1, c + 1]
             vpad[r + 1, c + 1] = best
@@ -207,7 +218,8 @@ def relaxation_values(mdp: GridMDP, *, max_sweeps: int = 200, tolerance: float =
     that changes no value by more than ``tolerance`` (0: none changes) or after ``max_sweeps``.
     Returns ((rows, cols) values, whether it stopped by the tolerance).  Works for any γ.
     """
-    gain = -neighbour_costs(mdp)
+    likely = likely_neighbours(mdp)
+    rewards = np.ascontiguousarray(mdp.rewards)
     values = np.full(mdp.shape, mdp.fail_value)
     values[mdp.goal] = mdp.goal_value
     rows, cols = mdp.shape
@@ -217,7 +229,7 @@ def relaxation_values(mdp: GridMDP, *, max_sweeps: int = 200, tolerance: float =
     orders = ((1, 1), (-1, -1), (1, -1), (-1, 1))  # as windpath.solvers.gauss_seidel.SWEEP_ORDERS
     for sweep in range(int(max_sweeps)):
         row_step, col_step = orders[sweep % len(orders)]
-        if _relaxation_sweep(gain, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step) <= tolerance:
+        if _relaxation_sweep(likely, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step) <= tolerance:
             return vpad[1:-1, 1:-1].copy(), True
     return vpad[1:-1, 1:-1].copy(), False
 
@@ -225,6 +237,7 @@ def relaxation_values(mdp: GridMDP, *, max_sweeps: int = 200, tolerance: float =
 @functools.cache
 def load_kernels() -> None:
     """Compile the Dijkstra kernels (or load them from numba's cache) once per process."""
-    costs = _neighbour_costs(np.zeros((1, 1, 8, 1), np.float32), np.zeros((1, 1, 1)))
-    _dijkstra_to_goal(costs, np.zeros((1, 1), np.bool_), 0, 0)
-    _relaxation_sweep(-costs, np.zeros((3, 3)), 1.0, np.zeros((1, 1), np.bool_), 0.0, 1, 1)
+    rewards = np.zeros((1, 1, 1))
+    likely = _likely_neighbours(np.zeros((1, 1, 8, 1), np.float32), rewards)
+    _dijkstra_to_goal(likely, rewards, np.zeros((1, 1), np.bool_), 0, 0)
+    _relaxation_sweep(likely, rewards, np.zeros((3, 3)), 1.0, np.zeros((1, 1), np.bool_), 0.0, 1, 1)
