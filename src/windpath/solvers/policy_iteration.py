@@ -77,7 +77,7 @@ def _policy_iteration(
 ) -> Solution:
     started = time.perf_counter()
     vpad = padded_values(mdp, start_values(mdp, initial, start))
-    vpad_next = vpad.copy()
+    vpad_next = vpad.copy() if improvement == "jacobi" else None  # in-place sweeps need no second frame
     fixed = mdp.terminal_mask()
     rewards = np.ascontiguousarray(mdp.rewards)
     rows, _, n_nb, cols = mdp.transitions.shape
@@ -115,6 +115,7 @@ def _policy_iteration(
             )
             if change <= tolerance:
                 break
+    del p_policy, r_policy, vpad_next  # before the greedy sweep's copy of the values: a lower peak
     return greedy_solution(
         mdp, rewards, vpad, policy, iterations=iterations, residual=residual, tolerance=tolerance,
         started=started, method="policy_iteration", evaluation_sweeps=n_eval, threads=threads, start=start_name,
