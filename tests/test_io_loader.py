@@ -194,7 +194,8 @@ def test_a_named_level_is_picked_by_value(tmp_path, level_name):
     ds["u"] = ds["u"] + xr.DataArray([0.0, 5.0, 9.0], dims=level_name)
     path = write(ds, tmp_path / "w.nc")
     first = load_wind(path)
-    assert first.level == 1000.0 and first.level_name == level_name
+    # the near-surface default: the highest pressure, the shallowest depth, else the first
+    assert first.level == (500.0 if level_name == "depth" else 1000.0) and first.level_name == level_name
     data = load_wind(path, level=850)
     la, lo = np.meshgrid(data.y, data.x, indexing="ij")
     np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 5.0)
@@ -363,21 +364,6 @@ def test_a_region_given_in_the_other_longitude_convention_is_found(tmp_path):
     path = write(geographic(lon=lon, lon_values=lon), tmp_path / "w.nc")
     part = load_wind(path, region_lonlat=(-178.5, -176.5, -28.0, -27.0))  # 181.5 .. 183.5
     np.testing.assert_allclose(part.x, [181.0, 182.0, 183.0, 184.0])
-
-
-def test_a_curvilinear_grid_is_refused_with_a_clear_message(tmp_path):
-    y, x = np.arange(4.0), np.arange(5.0)
-    lat2d = -27.0 + 0.1 * np.add.outer(y, 0.2 * x)
-    lon2d = 153.0 + 0.1 * np.add.outer(0.2 * y, x)
-    ds = xr.Dataset(
-        {"u": (("y", "x"), np.ones((4, 5)), {"units": "m/s"}), "v": (("y", "x"), np.ones((4, 5)), {"units": "m/s"})},
-        coords={
-            "nav_lat": (("y", "x"), lat2d, {"standard_name": "latitude"}),
-            "nav_lon": (("y", "x"), lon2d, {"standard_name": "longitude"}),
-        },
-    )
-    with pytest.raises(DataError, match="curvilinear"):
-        load_wind(write(ds, tmp_path / "c.nc"))
 
 
 def test_packed_int16_values_with_scale_and_offset_are_decoded(tmp_path):

@@ -6,8 +6,21 @@ import numpy as np
 
 from windpath.errors import DataError
 from windpath.inputs.windfile import names as N
+from windpath.inputs.windfile.cf import auxiliary_latlon, cf_roles, grid_crs, grid_mapping_name
+from windpath.inputs.windfile.levels import Level, default_level_index, level_axis, match_level
 
-__all__ = ["arrange_longitude", "attr", "axis_kind", "classify", "coord_of", "crs_wkt", "metre_axis", "select_level"]
+__all__ = [
+    "apply_select",
+    "arrange_longitude",
+    "attr",
+    "axis_kind",
+    "classify",
+    "coord_of",
+    "crs_wkt",
+    "levels_of",
+    "metre_axis",
+    "select_level",
+]
 
 
 def attr(var, key) -> str:
@@ -24,10 +37,19 @@ def coord_of(ds, var, dim):
     return None
 
 
-def axis_kind(ds, var, dim) -> str:
-    """One of 'lat', 'lon', 'y', 'x', 'time', 'level', 'member' or 'other' for a dimension."""
+def axis_kind(ds, var, dim, roles: dict[str, str] | None = None) -> str:
+    """One of 'lat', 'lon', 'y', 'x', 'time', 'level', 'member' or 'other' for a dimension.
+
+    ``roles`` are cf-xarray's (:func:`windpath.inputs.windfile.cf.cf_roles`), asked first for a
+    1-D coordinate along the dimension; the attribute and name tables decide the rest.
+    """
     name = dim.lower()
     coord = coord_of(ds, var, dim)
+    if name in N.ENSEMBLE_NAMES:
+        return "member"
+    role = (roles or {}).get(str(dim))
+    if role is not None and coord is not None and coord.ndim == 1:
+        return role
     std = attr(coord, "standard_name") if coord is not None else ""
     units = attr(coord, "units") if coord is not None else ""
     axis = attr(coord, "axis") if coord is not None else ""
@@ -52,53 +74,126 @@ def axis_kind(ds, var, dim) -> str:
     return "other"
 
 
+def _values_text(ds, var, dim) -> str:
+    coord = coord_of(ds, var, dim)
+    values = coord.values if coord is not None else np.arange(var.sizes[dim])
+    return ", ".join(str(v) for v in np.asarray(values).reshape(-1))
+
+
 def classify(ds, var):
-    """({kind: dimension name}, is_geographic) for a variable; DataError for a grid windpath cannot use."""
+    """({kind: dimension name}, layout) for a variable; DataError for a grid windpath cannot use.
+
+    ``layout`` is "geographic" (1-D latitude and longitude), "projected" (1-D x / y in metres,
+    maybe with auxiliary 2-D latitude / longitude) or "curvilinear" (2-D latitude / longitude
+    on two dimensions windpath resamples: by_kind's "y" and "x" then name them).
+    """
+    roles = cf_roles(ds)
     kinds: dict[str, str] = {}
     for dim in var.dims:
-        kind = axis_kind(ds, var, dim)
+        kind = axis_kind(ds, var, dim, roles)
         if kind != "other" and kind in kinds.values():
             raise DataError(f"variable {var.name!r} has two {kind} dimensions: {list(var.dims)}")
         kinds[dim] = kind
-    by_kind = {kind: dim for dim, kind in kinds.items()}
+    by_kind = {kind: dim for dim, kind in kinds.items() if kind != "other"}
     geographic = "lat" in by_kind and "lon" in by_kind
-    projected = "y" in by_kind and "x" in by_kind
-    if projected and not geographic:
-        for name in var.coords:
-            c = var.coords[name]
-            if c.ndim == 2 and (attr(c, "standard_name") == "latitude" or attr(c, "units") in N.LATITUDE_UNITS):
-                raise DataError(
-                    f"variable {var.name!r} is on a curvilinear grid (2-D {name!r}); windpath reads regular "
-                    "latitude/longitude grids or projected x/y grids: regrid the file first"
-                )
-    if not (geographic or projected):
+    projected = "y" in by_kind and "x" in by_kind and not geographic
+    layout = "geographic" if geographic else "projected" if projected else None
+    if layout is None and var.ndim >= 2:
+        ydim, xdim = var.dims[-2], var.dims[-1]
+        if auxiliary_latlon(ds, var, ydim, xdim) is not None:
+            layout = "curvilinear"
+            for dim in (ydim, xdim):
+                kinds[dim] = "y" if dim == ydim else "x"
+            by_kind = {kind: dim for dim, kind in kinds.items() if kind not in ("other", "lat", "lon")}
+            by_kind["y"], by_kind["x"] = ydim, xdim
+    if layout is None:
         raise DataError(
             f"variable {var.name!r} has dimensions {list(var.dims)}; windpath needs a latitude/longitude grid "
-            "(1-D lat and lon coordinates) or a projected grid with x/y in metres"
+            "(1-D lat and lon coordinates), a projected grid with x/y in metres, or 2-D latitude/longitude "
+            "coordinates (a curvilinear grid)"
         )
     for dim, kind in kinds.items():
         if kind == "other" and var.sizes[dim] > 1:
             raise DataError(
-                f"variable {var.name!r} has a dimension {dim!r} of size {var.sizes[dim]} that windpath does not know"
+                f"variable {var.name!r} has a dimension {dim!r} of size {var.sizes[dim]} that windpath does not "
+                f"know; pick one of its values with [wind] select = {{ {dim} = ... }}: {_values_text(ds, var, dim)}"
             )
-    return by_kind, geographic
+    return by_kind, layout
+
+
+def apply_select(ds, names, select: dict | None):
+    """``ds`` with one value picked along each dimension of ``select`` ({dim: value}).
+
+    A value matches a coordinate number (to 1e-6), a coordinate text, a date (ISO text, for a
+    datetime coordinate) or, along a dimension without coordinate values, an index.  DataError
+    naming the dimensions of ``names`` (the variables read) or the values that exist.
+    """
+    if not select:
+        return ds
+    if not isinstance(select, dict):
+        raise DataError(f"select must be a table {{ dim = value, ... }}, got {select!r}")
+    dims: dict[str, None] = {}
+    for name in names:
+        dims.update(dict.fromkeys(str(d) for d in ds[name].dims))
+    indexers = {}
+    for dim, wanted in select.items():
+        if dim not in dims:
+            raise DataError(
+                f"select names the dimension {dim!r}, which {' / '.join(names)} do not have; their dimensions are: "
+                + ", ".join(dims)
+            )
+        coord = ds[dim] if dim in ds.variables else None
+        values = np.asarray(coord.values).reshape(-1) if coord is not None else np.arange(ds.sizes[dim])
+        index = _value_index(values, wanted)
+        if index is None:
+            shown = ", ".join(str(v) for v in values)
+            raise DataError(f"select {dim} = {wanted!r} is not among the {values.size} values of {dim!r}: {shown}")
+        indexers[dim] = index
+    return ds.isel(indexers)
+
+
+def _value_index(values: np.ndarray, wanted) -> int | None:
+    if np.issubdtype(values.dtype, np.datetime64):
+        try:
+            target = np.datetime64(str(wanted).rstrip("Zz"))
+        except ValueError:
+            return None
+        hits = np.flatnonzero(values.astype("datetime64[s]") == target.astype("datetime64[s]"))
+    elif np.issubdtype(values.dtype, np.number) and not isinstance(wanted, (str, bool)):
+        try:
+            hits = np.flatnonzero(np.isclose(values.astype(np.float64), float(wanted), rtol=1e-6, atol=1e-6))
+        except (TypeError, ValueError):
+            return None
+    else:
+        hits = np.flatnonzero(np.array([str(v).strip() == str(wanted).strip() for v in values]))
+    return int(hits[0]) if hits.size else None
+
+
+def levels_of(ds, var, dim) -> tuple[Level, ...]:
+    """Every level of ``var`` along its level dimension ``dim`` (none when ``dim`` is None),
+    with kind (pressure, height, depth, model) and units: see :mod:`windpath.inputs.windfile.levels`."""
+    if dim is None:
+        return ()
+    coord = coord_of(ds, var, dim)
+    values = coord.values if coord is not None else np.arange(var.sizes[dim])
+    attrs = dict(coord.attrs) if coord is not None else {}
+    return level_axis(str(dim).split("__")[0], values, attrs)
 
 
 def select_level(ds, var, dim, level):
-    """(index or None, level value or None, every level value)."""
+    """(index or None, the Level used or None, every Level): ``level`` in hPa / m (see
+    :func:`windpath.inputs.windfile.levels.match_level`), by default the near-surface one."""
     if dim is None:
         if level is not None:
             raise DataError(f"level = {level} was asked for but variable {var.name!r} has no vertical level axis")
-        return None, None, np.array([])
-    coord = coord_of(ds, var, dim)
-    values = np.asarray(coord.values if coord is not None else np.arange(var.sizes[dim]), dtype=np.float64)
+        return None, None, ()
+    levels = levels_of(ds, var, dim)
     if level is None:
-        return 0, float(values[0]), values
-    matches = np.flatnonzero(np.isclose(values, float(level), rtol=1e-6, atol=1e-6))
-    if matches.size == 0:
-        listing = ", ".join(f"{x:g}" for x in values[:20])
-        raise DataError(f"level {level} is not in the file's {dim!r} axis; it has: {listing}")
-    return int(matches[0]), float(values[matches[0]]), values
+        coord = coord_of(ds, var, dim)
+        index = default_level_index(levels, attr(coord, "positive") if coord is not None else "")
+    else:
+        index = match_level(levels, level, f"{var.name!r} ({dim!r})")
+    return index, levels[index], levels
 
 
 def arrange_longitude(lon: np.ndarray, centre_lon: float | None):
@@ -147,16 +242,13 @@ def metre_axis(ds, var, dim) -> np.ndarray:
 
 
 def crs_wkt(ds, var) -> str | None:
-    mapping = var.attrs.get("grid_mapping")
-    if not mapping or str(mapping) not in ds.variables:
-        return None
-    attrs = dict(ds[str(mapping)].attrs)
-    for key in ("crs_wkt", "spatial_ref"):
-        if key in attrs:
-            return str(attrs[key])
-    try:
-        import pyproj
+    """The WKT of a projected variable's CRS (see :func:`windpath.inputs.windfile.cf.grid_crs`), or None.
 
-        return pyproj.CRS.from_cf(attrs).to_wkt()
-    except Exception as exc:  # pyproj rejects incomplete grid_mapping attributes in several ways
-        raise DataError(f"cannot read the grid mapping {mapping!r}: {exc}") from exc
+    A ``crs_wkt`` / ``spatial_ref`` attribute is returned as written."""
+    name = grid_mapping_name(ds, var)
+    if name is not None:
+        for key in ("crs_wkt", "spatial_ref"):
+            if key in ds[name].attrs:
+                return str(ds[name].attrs[key])
+    crs, _ = grid_crs(ds, var)
+    return None if crs is None else crs.to_wkt()

@@ -11,6 +11,7 @@ import contextlib
 import inspect
 import logging
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -19,15 +20,20 @@ import xarray as xr
 from windpath.errors import DataError
 from windpath.inputs.windfile import names as N
 from windpath.inputs.windfile.axes import (
+    apply_select,
     arrange_longitude,
     attr,
     classify,
     coord_of,
     crs_wkt,
+    levels_of,
     metre_axis,
     select_level,
 )
-from windpath.inputs.windfile.components import pick_components
+from windpath.inputs.windfile.cf import auxiliary_latlon, grid_crs, latlon_disagreement_m
+from windpath.inputs.windfile.components import is_grid_relative, pick_components
+from windpath.inputs.windfile.levels import match_level
+from windpath.inputs.windfile.regrid import grid_angle_rad, nearest_onto, regular_target
 from windpath.inputs.windfile.ensemble import ensemble_mean_and_spread
 from windpath.inputs.windfile.memory import check_fits
 from windpath.inputs.windfile.times import iso, parse_time, select_time
@@ -96,10 +102,91 @@ def _check_path(path: Path) -> None:
 
 
 # ---- opening ------------------------------------------------------------------------------
-def open_wind_dataset(path):
-    """Open a NetCDF or GRIB file as an xarray Dataset; DataError naming the path on failure."""
+def _grib_filter(grib_filter) -> dict:
+    if grib_filter is None:
+        return {}
+    if not isinstance(grib_filter, dict) or not all(isinstance(k, str) for k in grib_filter):
+        raise DataError(f'grib_filter must be a table of ecCodes keys, e.g. {{ typeOfLevel = "isobaricInhPa" }}, got {grib_filter!r}')
+    for key, value in grib_filter.items():
+        if not isinstance(value, (str, int, float)) or isinstance(value, bool):
+            raise DataError(f"grib_filter {key} = {value!r}: a value must be a text or a number")
+    return dict(grib_filter)
+
+
+def _merge_grib(parts) -> xr.Dataset:
+    """One Dataset of cfgrib's per-hypercube datasets: a level (or other) coordinate that two
+    parts hold with different values is renamed ``NAME__2``, ``NAME__3`` ... in the later part
+    (u and v on different level sets keep their own axes), and a variable name that comes again
+    (u on isobaric and on height levels) gets its level type appended (``u_isobaricInhPa``)."""
+    merged: xr.Dataset | None = None
+    for k, part in enumerate(parts):
+        if merged is None:
+            merged = part
+            continue
+        renames = {}
+        for name in part.coords:
+            if name in merged.coords and name not in part.dims and name in ("latitude", "longitude"):
+                continue
+            if name in merged.coords:
+                a, b = merged[name], part[name]
+                if a.shape != b.shape or a.dims != b.dims or not np.array_equal(np.asarray(a.values), np.asarray(b.values)):
+                    renames[name] = f"{name}__{k + 1}"
+        part = part.rename(renames) if renames else part
+        var_renames = {}
+        for name in part.data_vars:
+            if name in merged.data_vars:
+                level_type = str(part[name].attrs.get("GRIB_typeOfLevel", k + 1))
+                var_renames[name] = f"{name}_{level_type}"
+        part = part.rename(var_renames) if var_renames else part
+        merged = xr.merge([merged, part], compat="override", join="outer", combine_attrs="drop_conflicts")
+    return merged
+
+
+def _open_grib(path: Path, grib_filter: dict) -> xr.Dataset:
+    """A GRIB file as one Dataset: cfgrib's one hypercube when the file is one, else its
+    datasets per level type and level set (``cfgrib.open_datasets``) merged; ``grib_filter`` is
+    cfgrib's ``filter_by_keys``.  Log records and errors of the GRIB stack become one line."""
+    import cfgrib
+
+    backend = {"indexpath": ""}
+    if grib_filter:
+        backend["filter_by_keys"] = grib_filter
+    try:
+        with _captured_grib_logs() as logged:
+            ds = xr.open_dataset(path, engine="cfgrib", decode_timedelta=True, backend_kwargs=backend)
+    except Exception as exc:  # a file cfgrib cannot build one hypercube of: read it per variable
+        ds, logged = None, [str(exc)]
+    split = [m for m in logged if "skipping variable" in m or "DatasetBuildError" in m or "key present and new value" in m]
+    if ds is not None and not logged:
+        if grib_filter and not ds.data_vars:
+            ds.close()
+            raise DataError(f"the GRIB file {path} has no messages matching grib_filter {grib_filter}")
+        return ds
+    if ds is not None and not split:
+        ds.close()
+        raise DataError(f"the GRIB file {path} is truncated or corrupt: {logged[0]}")
+    if ds is not None:
+        ds.close()
+    try:
+        with _captured_grib_logs() as logged:
+            parts = cfgrib.open_datasets(str(path), backend_kwargs=backend, decode_timedelta=True)
+    except Exception as exc:  # ecCodes and cfgrib raise many types for a damaged file
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise DataError(f"cannot read the GRIB file {path}: {text}") from None
+    if not parts:
+        raise DataError(f"the GRIB file {path} holds no field cfgrib can read" + (f": {logged[0]}" if logged else ""))
+    return _merge_grib(parts)
+
+
+def open_wind_dataset(path, grib_filter: dict | None = None):
+    """Open a NetCDF or GRIB file as an xarray Dataset; DataError naming the path on failure.
+
+    ``grib_filter`` ({ecCodes key: value}, e.g. ``{"typeOfLevel": "isobaricInhPa"}``) keeps only
+    the GRIB messages that match (cfgrib's ``filter_by_keys``); it is refused for NetCDF.
+    """
     path = Path(path)
     _check_path(path)
+    grib_filter = _grib_filter(grib_filter)
     if path.suffix.lower() in GRIB_SUFFIXES:
         try:
             import cfgrib  # noqa: F401  (an optional extra; only GRIB files need it)
@@ -107,12 +194,13 @@ def open_wind_dataset(path):
             raise DataError(
                 f"{path} is a GRIB file; reading GRIB needs the optional extra: pip install 'windpath[grib]'"
             ) from exc
-        engines = ["cfgrib"]
-    else:
-        # Naming the engine skips xarray's guessing, which imports every installed backend
-        # (cfgrib and its ecCodes bindings among them: a quarter of a second) to ask each one;
-        # netCDF4 reads NetCDF 3 and 4 alike, the others are fallbacks, xarray's guess last.
-        engines = ["netcdf4", "h5netcdf", "scipy", None]
+        return _open_grib(path, grib_filter)
+    if grib_filter:
+        raise DataError(f"grib_filter is for GRIB files; {path} is not one (its suffix is not .grib/.grb/.grib2)")
+    # Naming the engine skips xarray's guessing, which imports every installed backend
+    # (cfgrib and its ecCodes bindings among them: a quarter of a second) to ask each one;
+    # netCDF4 reads NetCDF 3 and 4 alike, the others are fallbacks, xarray's guess last.
+    engines = ["netcdf4", "h5netcdf", "scipy", None]
     # Without default (pandas) indexes on the coordinates, which the loader never uses, xarray
     # does not import dask to ask whether each coordinate is a dask array: 0.1 s of the first
     # load.  (The option is newer than the oldest xarray supported.)
@@ -123,16 +211,7 @@ def open_wind_dataset(path):
             kwargs = {"create_default_indexes": False} if can_skip_indexes else {}
             if engine:
                 kwargs["engine"] = engine
-            if engine == "cfgrib":
-                kwargs["backend_kwargs"] = {"indexpath": ""}
-            with _captured_grib_logs() as logged:
-                ds = xr.open_dataset(path, decode_timedelta=True, **kwargs)
-            if logged:
-                ds.close()
-                raise DataError(f"the GRIB file {path} is truncated or corrupt: {logged[0]}")
-            return ds
-        except DataError:
-            raise
+            return xr.open_dataset(path, decode_timedelta=True, **kwargs)
         except Exception as exc:  # each backend fails in its own way on a file it cannot read
             errors.append(f"{engine or 'auto'}: {str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__}")
     raise DataError(f"cannot read wind file {path}: " + "; ".join(errors[:2]).replace("\n", " "))
@@ -246,9 +325,10 @@ def load_wind(path, **options) -> WindData:
     """Read one wind (or current) field from a NetCDF or GRIB file.
 
     ``options`` are those of :func:`wind_from_dataset` (u, v, sigma_speed, sigma_direction,
-    level, departure, ensemble, units, centre_lon, region_lonlat, region_xy).
+    level, departure, ensemble, units, centre_lon, region_lonlat, region_xy, select,
+    grib_filter); ``grib_filter`` also chooses the GRIB messages read (:func:`open_wind_dataset`).
     """
-    ds = open_wind_dataset(path)
+    ds = open_wind_dataset(path, grib_filter=options.get("grib_filter"))
     with ds:
         return wind_from_dataset(ds, source=str(path), **options)
 
@@ -276,6 +356,84 @@ def _check_axes(y, x, geographic, ykey, xkey) -> None:
         raise DataError(f"the latitude axis {ykey!r} runs {float(np.min(y)):g} .. {float(np.max(y)):g}, beyond -90 .. 90")
 
 
+def _pair_rank(ds, pair, level) -> int:
+    """How well a (u, v) pair fits a default choice: 0 near-surface or no level, 1 pressure
+    levels (or, with ``level``, any pair whose levels hold it), 2 a pair without ``level``,
+    3 a level no default should pick (tropopause, maximum wind, layer means)."""
+    u_var = ds[pair[0]]
+    try:
+        by_kind, _ = classify(ds, u_var)
+    except DataError:
+        return 4
+    dim = by_kind.get("level")
+    words = f"{pair[0]} {dim or ''}".lower()
+    if any(word in words for word in N.ALOFT_WORDS):
+        return 3
+    levels = levels_of(ds, u_var, dim)
+    if level is not None:
+        if not levels:
+            return 2
+        try:
+            match_level(levels, level, pair[0])
+        except DataError:
+            return 2
+        return 0
+    if levels and levels[0].kind == "pressure":
+        return 1
+    return 0
+
+
+def choose_pair(ds, pairs, level):
+    """The pairs in the order a default takes them: near-surface winds (10 m above ground) and
+    surface currents before pressure levels, the tropopause and maximum-wind levels last; with
+    ``level``, the pairs whose level axis holds it first.  Ties keep the recognition order."""
+    return sorted(pairs, key=lambda pair: _pair_rank(ds, pair, level))
+
+
+@dataclass(frozen=True)
+class _Reading:
+    """Where one variable is read: its dimensions by kind, time and level indices."""
+
+    by_kind: dict
+    time_index: int | None
+    level_index: int | None
+
+
+def _readings(ds, u_var, v_var, departure, level):
+    """(u reading, v reading, layout, time used, all times, Level used, all Levels)."""
+    by_u, layout = classify(ds, u_var)
+    by_v, layout_v = classify(ds, v_var)
+    for kind in ("lat", "lon", "y", "x"):
+        du, dv = by_u.get(kind), by_v.get(kind)
+        if (du is None) != (dv is None) or (du is not None and (du != dv or u_var.sizes[du] != v_var.sizes[dv])):
+            raise DataError(
+                f"u ({u_var.name!r}, dims {list(u_var.dims)} shape {u_var.shape}) and v ({v_var.name!r}, dims "
+                f"{list(v_var.dims)} shape {v_var.shape}) do not have the same grid"
+            )
+    if ("member" in by_u) != ("member" in by_v) or (
+        "member" in by_u and u_var.sizes[by_u["member"]] != v_var.sizes[by_v["member"]]
+    ):
+        raise DataError(f"u ({u_var.name!r}) and v ({v_var.name!r}) do not have the same ensemble members")
+    tu, t_used, all_times = select_time(ds, u_var, by_u.get("time"), departure)
+    tv, tv_used, _ = select_time(ds, v_var, by_v.get("time"), departure if departure is not None else t_used)
+    if (t_used is None) != (tv_used is None) or (t_used is not None and t_used != tv_used):
+        raise DataError(f"u ({u_var.name!r}) and v ({v_var.name!r}) hold different times; name a departure both have")
+    lu, lev, all_levels = select_level(ds, u_var, by_u.get("level"), level)
+    if by_v.get("level") == by_u.get("level"):
+        lv = lu
+    elif lev is None:
+        raise DataError(f"u ({u_var.name!r}) has no level axis but v ({v_var.name!r}) has {by_v.get('level')!r}")
+    else:
+        lv, _, _ = select_level(ds, v_var, by_v.get("level"), lev.canonical)
+    return _Reading(by_u, tu, lu), _Reading(by_v, tv, lv), layout, t_used, all_times, lev, all_levels
+
+
+def _rotate(u, v, angle_rad):
+    """Components along axes turned ``angle_rad`` counter-clockwise from east / north, as east / north."""
+    c, s = np.cos(angle_rad), np.sin(angle_rad)
+    return u * c - v * s, u * s + v * c
+
+
 def wind_from_dataset(
     ds,
     *,
@@ -291,17 +449,22 @@ def wind_from_dataset(
     centre_lon: float | None = None,
     region_lonlat: tuple[float, float, float, float] | None = None,
     region_xy: tuple[float, float, float, float] | None = None,
+    select: dict | None = None,
+    grib_filter: dict | None = None,
 ) -> WindData:
     """One wind (or current) field from an open xarray Dataset.
 
     Args:
         ds: the dataset (as opened by :func:`open_wind_dataset`, or built in memory).
         source: a label for reports (the file's path).
-        u, v: names of the eastward / northward variables (default: found by standard_name or
-            common names; naming u alone finds its partner).
+        u, v: names of the eastward / northward variables (default: found by standard_name,
+            common names, GRIB abbreviations or NCEP names; naming u alone finds its partner).
+            Of several pairs the default is the near-surface one (see :func:`choose_pair`).
         sigma_speed, sigma_direction: variables holding the standard deviation of speed (a
             speed unit) and of direction (degrees or radians), used instead of ensemble spread.
-        level: value of the vertical level to use (default: the first).
+        level: the vertical level, in hPa for pressure levels and metres for heights and
+            depths, whatever units the axis is stored in (default: the near-surface level, see
+            :mod:`windpath.inputs.windfile.levels`).
         departure: a time (ISO string or datetime); the nearest time step is used; one outside
             the file's times is a DataError.  Default: the first step.
         ensemble: "spread" (mean vector, σ from the members), "mean" (mean vector, no σ) or a
@@ -309,25 +472,33 @@ def wind_from_dataset(
         units: units of u and v when the file's attribute is missing or wrong.
         centre_lon: longitude the mission is near, so a global grid is cut far from it.
         region_lonlat, region_xy: (x_min, x_max, y_min, y_max) to read, in degrees (lon, lat)
-            on a geographic grid or in metres on a projected grid (the one that does not match
-            the file is ignored), so that only the part a mission needs leaves the disk; one
-            point beyond each side is kept for interpolation.  Default: the whole file.
+            on a geographic (or curvilinear) grid or in metres on a projected grid (the one that
+            does not match the file is ignored), so that only the part a mission needs leaves
+            the disk; one point beyond each side is kept for interpolation.  Default: the whole file.
+        select: {dimension: value} picking one value along dimensions windpath does not know
+            (``{"month": 7}``) or any other.
+        grib_filter: recorded in the result (the file was opened with it).
+
+    Vectors: on a geographic grid u / v are true east / north; grid-relative components of a
+    curvilinear grid (``x_wind``, ROMS u / v with its ``angle``) are turned to east / north
+    before resampling.  On a projected grid they stay as the file gives them
+    (``WindData.vector_frame``): the planner works in the grid's own x / y, and
+    :func:`windpath.inputs.geo.resample_wind` turns east / north components into it.
     """
     if not (ensemble in ("spread", "mean") or (isinstance(ensemble, int) and not isinstance(ensemble, bool))):
         raise DataError(f'ensemble must be "spread", "mean" or a member number, got {ensemble!r}')
     u_name, v_name, others = pick_components(ds, u, v)
+    if u is None and others:
+        ranked = choose_pair(ds, [(u_name, v_name), *others], level)
+        (u_name, v_name), others = ranked[0], ranked[1:]
+    named = [u_name, v_name] + [n for n in (sigma_speed, sigma_direction) if n is not None and n in ds.variables]
+    ds = apply_select(ds, named, select)
     u_var, v_var = ds[u_name], ds[v_name]
-    if u_var.dims != v_var.dims or u_var.shape != v_var.shape:
-        raise DataError(
-            f"u ({u_name!r}, dims {list(u_var.dims)} shape {u_var.shape}) and v ({v_name!r}, dims "
-            f"{list(v_var.dims)} shape {v_var.shape}) do not have the same grid"
-        )
     for dim, size in u_var.sizes.items():
         if size == 0:
             raise DataError(f"variable {u_name!r} has no points along {dim!r} (a zero-length axis): the file holds no field")
-    by_kind, geographic = classify(ds, u_var)
-    t_index, t_used, all_times = select_time(ds, u_var, by_kind.get("time"), departure)
-    lev_index, lev_value, all_levels = select_level(ds, u_var, by_kind.get("level"), level)
+    read_u, read_v, layout, t_used, all_times, lev, all_levels = _readings(ds, u_var, v_var, departure, level)
+    by_kind = read_u.by_kind
     n_members = int(u_var.sizes[by_kind["member"]]) if "member" in by_kind else 1
     if isinstance(ensemble, int):
         if "member" not in by_kind:
@@ -342,8 +513,26 @@ def wind_from_dataset(
 
     ykey = by_kind.get("lat", by_kind.get("y"))
     xkey = by_kind.get("lon", by_kind.get("x"))
+    notes: list[str] = []
     crs = None
+    crs_from = None
     is_global = False
+    geographic = layout == "geographic"
+    grid_relative = is_grid_relative(ds, u_name)
+    latlon2d = None
+    if layout == "projected":
+        crs_obj, crs_from = grid_crs(ds, u_var)
+        latlon2d = auxiliary_latlon(ds, u_var, ykey, xkey)
+        if crs_obj is None and latlon2d is not None:
+            layout = "curvilinear"  # x / y without a projection: the 2-D latitude / longitude place it
+            notes.append("the grid names no projection: resampled from its 2-D latitude/longitude")
+    if layout == "curvilinear":
+        return _curvilinear(
+            ds, u_var, v_var, read_u, read_v, member, units, region_lonlat, source=source,
+            notes=notes, t_used=t_used, all_times=all_times, lev=lev, all_levels=all_levels,
+            n_members=n_members, ensemble=ensemble, others=others, select=select, grib_filter=grib_filter,
+            sigma_names=(sigma_speed, sigma_direction), grid_relative=grid_relative,
+        )
     if geographic:
         for key in (ykey, xkey):
             if coord_of(ds, u_var, key) is None:
@@ -352,13 +541,26 @@ def wind_from_dataset(
         x_raw = np.asarray(coord_of(ds, u_var, xkey).values, dtype=np.float64)
         _check_axes(y, x_raw, geographic, ykey, xkey)
         x_index, x, is_global = arrange_longitude(x_raw, centre_lon)
+        frame = "east_north"
     else:
         y = metre_axis(ds, u_var, ykey)
         x = metre_axis(ds, u_var, xkey)
         _check_axes(y, x, geographic, ykey, xkey)
+        crs = crs_wkt(ds, u_var)
+        if crs_obj is not None and latlon2d is not None:
+            miss = latlon_disagreement_m(crs_obj, x, y, *latlon2d)
+            spacing = float(min(np.median(np.abs(np.diff(x))), np.median(np.abs(np.diff(y)))))
+            if miss > 0.5 * spacing:
+                notes.append(
+                    f"the file's 2-D latitude/longitude disagree with its grid mapping ({crs_from}) by up to "
+                    f"{miss / 1000.0:.3g} km, more than half a cell ({spacing / 2000.0:.3g} km): positions follow "
+                    "the grid mapping; check its earth shape (earth_radius) or proj4 string"
+                )
         x_index = np.argsort(x)
         x = x[x_index]
-        crs = crs_wkt(ds, u_var)
+        # east / north components on a projected grid are turned into the grid's x / y when
+        # the grid is resampled; without a CRS x / y are taken as east / north
+        frame = "east_north" if grid_relative is False and crs is not None else "grid"
     y_index = np.argsort(y)
     y = y[y_index]
     if np.any(np.diff(y) <= 0) or np.any(np.diff(x) <= 0):
@@ -369,48 +571,9 @@ def wind_from_dataset(
         keep_x, keep_y = _region_indices(x, y, region, geographic)
         x, x_index, y, y_index = x[keep_x], x_index[keep_x], y[keep_y], y_index[keep_y]
     where = {ykey: y_index, xkey: x_index}
-    kept_members = n_members if member is None else 1
-    n_sigma = sum(name is not None for name in (sigma_speed, sigma_direction))
-    check_fits(
-        read_memory_bytes(y.size * x.size, kept_members, u_var.dtype.itemsize, n_sigma),
-        f"reading u and v of {y.size} x {x.size} points"
-        + (f" x {kept_members} members" if kept_members > 1 else ""),
-        "select a region or a coarser file",
-    )
-
-    u_vals, u_units = _speed_values(ds, u_var, by_kind, t_index, lev_index, member, units, where)
-    v_vals, _ = _speed_values(ds, v_var, by_kind, t_index, lev_index, member, units, where)
-    sigma = {"speed": None, "direction": None}
-    sources = {"speed": None, "direction": None}
-    if u_vals.ndim == 3:
-        u_vals, v_vals, s_s, s_d = ensemble_mean_and_spread(u_vals, v_vals)
-        if ensemble == "spread" and n_members > 1:
-            sigma = {"speed": s_s, "direction": s_d}
-            sources = {"speed": "ensemble", "direction": "ensemble"}
-    for name, kind in ((sigma_speed, "speed"), (sigma_direction, "direction")):
-        if name is None:
-            continue
-        if name not in ds.variables:
-            raise DataError(f"sigma variable {name!r} ({kind}) is not in the file")
-        var = ds[name]
-        if var.dims != u_var.dims:
-            raise DataError(f"sigma variable {name!r} has dims {list(var.dims)}, not those of u {list(u_var.dims)}")
-        if kind == "speed":
-            values, _ = _speed_values(ds, var, by_kind, t_index, lev_index, member, None, where)
-        else:
-            values = _direction_values(ds, var, by_kind, t_index, lev_index, member, where)
-        sigma[kind] = values.mean(axis=0) if values.ndim == 3 else values
-        sources[kind] = name
-
-    with np.errstate(invalid="ignore"):
-        too_fast = np.hypot(u_vals, v_vals) > MAX_PLAUSIBLE_SPEED_MPS
-    if too_fast.any():
-        peak = float(np.nanmax(np.hypot(u_vals, v_vals)))
-        raise DataError(
-            f"{u_name}/{v_name} reach {peak:.3g} m/s at {int(too_fast.sum())} points, more than any wind "
-            f"({MAX_PLAUSIBLE_SPEED_MPS:g} m/s): check the units ({u_units!r}) or an undeclared fill value"
-        )
-
+    values = _read_fields(ds, u_var, v_var, read_u, read_v, member, units, where, y.size * x.size, n_members, ensemble,
+                          (sigma_speed, sigma_direction))
+    u_vals, v_vals, u_units, sigma, sources = values
     return WindData(
         u_mps=u_vals,
         v_mps=v_vals,
@@ -426,10 +589,10 @@ def wind_from_dataset(
         time_used=None if t_used is None else iso(t_used),
         n_times=int(all_times.size),
         times=tuple(iso(t) for t in all_times),
-        levels=tuple(float(x) for x in all_levels),
+        levels=tuple(lev_.value for lev_ in all_levels),
         members=n_members,
         member_used=member,
-        level=lev_value,
+        level=None if lev is None else lev.value,
         level_name=by_kind.get("level"),
         sigma_speed_source=sources["speed"],
         sigma_direction_source=sources["direction"],
@@ -437,4 +600,129 @@ def wind_from_dataset(
         alternatives=tuple(others),
         global_longitude=is_global,
         file_extent=file_extent,
+        level_info=lev,
+        level_axis=tuple(all_levels),
+        vector_frame=frame,
+        grid_layout=layout,
+        crs_source=crs_from,
+        selected=tuple((str(k), _plain(val)) for k, val in (select or {}).items()),
+        grib_filter=tuple((str(k), _plain(val)) for k, val in (grib_filter or {}).items()),
+        notes=tuple(notes),
+    )
+
+
+def _plain(value):
+    return value if isinstance(value, (str, int, float)) else str(value)
+
+
+def _read_fields(ds, u_var, v_var, read_u, read_v, member, units, where, points, n_members, ensemble, sigma_names):
+    """(u, v, u's units, {σ kind: values}, {σ kind: source}) read at ``where``, in m/s."""
+    sigma_speed, sigma_direction = sigma_names
+    kept_members = n_members if member is None else 1
+    n_sigma = sum(name is not None for name in (sigma_speed, sigma_direction))
+    check_fits(
+        read_memory_bytes(points, kept_members, u_var.dtype.itemsize, n_sigma),
+        f"reading u and v of {points} points" + (f" x {kept_members} members" if kept_members > 1 else ""),
+        "select a region or a coarser file",
+    )
+    u_vals, u_units = _speed_values(ds, u_var, read_u.by_kind, read_u.time_index, read_u.level_index, member, units, where)
+    v_vals, _ = _speed_values(ds, v_var, read_v.by_kind, read_v.time_index, read_v.level_index, member, units, where)
+    sigma = {"speed": None, "direction": None}
+    sources = {"speed": None, "direction": None}
+    if u_vals.ndim == 3:
+        u_vals, v_vals, s_s, s_d = ensemble_mean_and_spread(u_vals, v_vals)
+        if ensemble == "spread" and n_members > 1:
+            sigma = {"speed": s_s, "direction": s_d}
+            sources = {"speed": "ensemble", "direction": "ensemble"}
+    for name, kind in ((sigma_speed, "speed"), (sigma_direction, "direction")):
+        if name is None:
+            continue
+        if name not in ds.variables:
+            raise DataError(f"sigma variable {name!r} ({kind}) is not in the file")
+        var = ds[name]
+        if var.dims != u_var.dims:
+            raise DataError(f"sigma variable {name!r} has dims {list(var.dims)}, not those of u {list(u_var.dims)}")
+        t, lev = read_u.time_index, read_u.level_index
+        if kind == "speed":
+            values, _ = _speed_values(ds, var, read_u.by_kind, t, lev, member, None, where)
+        else:
+            values = _direction_values(ds, var, read_u.by_kind, t, lev, member, where)
+        sigma[kind] = values.mean(axis=0) if values.ndim == 3 else values
+        sources[kind] = name
+
+    with np.errstate(invalid="ignore"):
+        too_fast = np.hypot(u_vals, v_vals) > MAX_PLAUSIBLE_SPEED_MPS
+    if too_fast.any():
+        peak = float(np.nanmax(np.hypot(u_vals, v_vals)))
+        raise DataError(
+            f"{u_var.name}/{v_var.name} reach {peak:.3g} m/s at {int(too_fast.sum())} points, more than any wind "
+            f"({MAX_PLAUSIBLE_SPEED_MPS:g} m/s): check the units ({u_units!r}) or an undeclared fill value"
+        )
+    return u_vals, v_vals, u_units, sigma, sources
+
+
+def _grid_angle(ds, var, ydim, xdim, lat2d, lon2d):
+    """(eta, xi) angle of the grid's x axis from east, radians: the file's ROMS-style ``angle``
+    variable when it has one, else from the 2-D latitude / longitude."""
+    for name in ("angle", "grid_angle", "ANGLE"):
+        if name in ds.variables and set(ds[name].dims) == {ydim, xdim}:
+            angle = np.asarray(ds[name].transpose(ydim, xdim).values, dtype=np.float64)
+            if attr(ds[name], "units").startswith("deg"):
+                angle = np.radians(angle)
+            return angle, name
+    return grid_angle_rad(lat2d, lon2d), None
+
+
+def _curvilinear(ds, u_var, v_var, read_u, read_v, member, units, region_lonlat, *, source, notes, t_used, all_times,
+                 lev, all_levels, n_members, ensemble, others, select, grib_filter, sigma_names, grid_relative):
+    """A field on 2-D latitude / longitude, resampled onto a regular grid (see
+    :mod:`windpath.inputs.windfile.regrid`) with its vectors turned to true east / north."""
+    by_kind = read_u.by_kind
+    ydim, xdim = by_kind["y"], by_kind["x"]
+    lat2d, lon2d = auxiliary_latlon(ds, u_var, ydim, xdim)
+    where = {ydim: np.arange(u_var.sizes[ydim]), xdim: np.arange(u_var.sizes[xdim])}
+    u_vals, v_vals, u_units, sigma, sources = _read_fields(
+        ds, u_var, v_var, read_u, read_v, member, units, where, lat2d.size, n_members, ensemble, sigma_names
+    )
+    angle, angle_name = _grid_angle(ds, u_var, ydim, xdim, lat2d, lon2d)
+    if grid_relative or (grid_relative is None and angle_name is not None):
+        u_vals, v_vals = _rotate(u_vals, v_vals, angle)
+        how = f"the file's {angle_name!r}" if angle_name else "the grid's latitude/longitude"
+        notes.append(f"grid-relative {u_var.name}/{v_var.name} turned to true east/north by {how}")
+    target = regular_target(lat2d, lon2d, region_lonlat)
+    fields = [nearest_onto(a, target) if a is not None else None for a in (u_vals, v_vals, sigma["speed"], sigma["direction"])]
+    notes.append(
+        f"curvilinear {lat2d.shape[0]} x {lat2d.shape[1]} grid resampled (nearest point) onto a regular "
+        f"{target.lat.size} x {target.lon.size} latitude/longitude grid at its {target.spacing_m / 1000.0:.3g} km spacing"
+    )
+    return WindData(
+        u_mps=fields[0],
+        v_mps=fields[1],
+        sigma_speed_mps=fields[2],
+        sigma_direction_deg=fields[3],
+        y=target.lat,
+        x=target.lon,
+        is_geographic=True,
+        path=source,
+        u_name=str(u_var.name),
+        v_name=str(v_var.name),
+        units=str(u_units),
+        time_used=None if t_used is None else iso(t_used),
+        n_times=int(all_times.size),
+        times=tuple(iso(t) for t in all_times),
+        levels=tuple(lev_.value for lev_ in all_levels),
+        members=n_members,
+        member_used=member,
+        level=None if lev is None else lev.value,
+        level_name=by_kind.get("level"),
+        sigma_speed_source=sources["speed"],
+        sigma_direction_source=sources["direction"],
+        alternatives=tuple(others),
+        level_info=lev,
+        level_axis=tuple(all_levels),
+        vector_frame="east_north",
+        grid_layout="curvilinear",
+        selected=tuple((str(k), _plain(val)) for k, val in (select or {}).items()),
+        grib_filter=tuple((str(k), _plain(val)) for k, val in (grib_filter or {}).items()),
+        notes=tuple(notes),
     )

@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from windpath.errors import DataError
+from windpath.inputs.windfile.cf import grid_axes
+from windpath.inputs.windfile.levels import Level
 
 __all__ = ["WindData"]
 
@@ -46,6 +48,16 @@ class WindData:
         alternatives: other (u, v) pairs found in the file and not used.
         global_longitude: True when the longitudes wrap around the whole earth.
         file_extent: (x_min, x_max, y_min, y_max) of the whole file when only a region was read.
+        level_info: the Level used (value, units, kind, hPa / m), or None; level_axis: every
+            Level of the axis (see :func:`windpath.inputs.windfile.levels.level_axis`).
+        vector_frame: "east_north" when u / v are true east / north (always on a geographic
+            grid), "grid" when they run along a projected grid's x / y (see :meth:`east_north`).
+        grid_layout: "geographic", "projected" or "curvilinear" (2-D latitude / longitude in
+            the file, resampled onto the regular grid held here).
+        crs_source: what the projected grid's CRS was read from (crs_wkt, CF attributes, proj4).
+        selected: the (dimension, value) pairs picked by ``select``; grib_filter: the GRIB
+            filter keys the file was opened with.
+        notes: what the loader did or doubted that a reader should know (one sentence each).
     """
 
     u_mps: np.ndarray
@@ -73,6 +85,14 @@ class WindData:
     alternatives: tuple[tuple[str, str], ...] = field(default=())
     global_longitude: bool = False
     file_extent: tuple[float, float, float, float] | None = None
+    level_info: Level | None = None
+    level_axis: tuple[Level, ...] = field(default=())
+    vector_frame: str = "east_north"
+    grid_layout: str = ""
+    crs_source: str | None = None
+    selected: tuple[tuple[str, object], ...] = field(default=())
+    grib_filter: tuple[tuple[str, object], ...] = field(default=())
+    notes: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
         u, v = _frozen(self.u_mps), _frozen(self.v_mps)
@@ -115,6 +135,24 @@ class WindData:
         object.__setattr__(self, "levels", tuple(float(x) for x in self.levels))
         if self.file_extent is None:
             object.__setattr__(self, "file_extent", self.extent)
+        if self.vector_frame not in ("east_north", "grid"):
+            raise DataError(f'vector_frame must be "east_north" or "grid", got {self.vector_frame!r}')
+        if not self.grid_layout:
+            object.__setattr__(self, "grid_layout", "geographic" if self.is_geographic else "projected")
+        object.__setattr__(self, "level_axis", tuple(self.level_axis))
+        object.__setattr__(self, "notes", tuple(str(n) for n in self.notes))
+
+    def east_north(self) -> tuple[np.ndarray, np.ndarray]:
+        """(u_east, v_north) m/s on this grid: the components as stored when they are east /
+        north, else turned from the projected grid's x / y by the CRS's meridian convergence
+        (as stored when no CRS is named)."""
+        if self.vector_frame == "east_north" or self.crs_wkt is None:
+            return self.u_mps, self.v_mps
+        import pyproj
+
+        xx, yy = np.meshgrid(self.x, self.y)
+        ex, ey, nx, ny = grid_axes(pyproj.CRS.from_user_input(self.crs_wkt), xx, yy)
+        return self.u_mps * ex + self.v_mps * ey, self.u_mps * nx + self.v_mps * ny
 
     @property
     def shape(self) -> tuple[int, int]:
