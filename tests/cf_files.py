@@ -103,3 +103,62 @@ def write_grib(path, lat, lon, fields: dict, *, date=20261214, steps_h=(0, 6)) -
                 eccodes.codes_write(gid, fh)
                 eccodes.codes_release(gid)
     return str(path)
+
+
+def write_grib_levels(path, lat, lon, messages) -> str:
+    """A GRIB2 file (ecCodes) of one message per (shortName, typeOfLevel, level, value): a
+    constant field each, on a lat/lon grid written north to south."""
+    import eccodes
+
+    lat = np.sort(np.asarray(lat, dtype=float))[::-1]
+    lon = np.asarray(lon, dtype=float)
+    with open(path, "wb") as fh:
+        for short_name, type_of_level, level, value in messages:
+            gid = eccodes.codes_grib_new_from_samples("regular_ll_pl_grib2")
+            settings = {
+                "Ni": lon.size,
+                "Nj": lat.size,
+                "latitudeOfFirstGridPointInDegrees": lat[0],
+                "longitudeOfFirstGridPointInDegrees": lon[0],
+                "latitudeOfLastGridPointInDegrees": lat[-1],
+                "longitudeOfLastGridPointInDegrees": lon[-1],
+                "iDirectionIncrementInDegrees": float(lon[1] - lon[0]),
+                "jDirectionIncrementInDegrees": float(lat[0] - lat[1]),
+                "dataDate": 20261214,
+                "dataTime": 0,
+            }
+            for key, val in settings.items():
+                eccodes.codes_set(gid, key, val)
+            eccodes.codes_set_string(gid, "typeOfLevel", type_of_level)
+            eccodes.codes_set(gid, "level", level)
+            eccodes.codes_set_string(gid, "shortName", short_name)
+            eccodes.codes_set_values(gid, np.full(lat.size * lon.size, float(value)))
+            eccodes.codes_write(gid, fh)
+            eccodes.codes_release(gid)
+    return str(path)
+
+
+def projected(crs_proj4: str, x, y, *, u, v, u_name="x_wind", v_name="y_wind", u_std="x_wind", v_std="y_wind",
+              mapping_attrs=None, latlon_proj4=None) -> xr.Dataset:
+    """A projected x/y (metres) dataset with auxiliary 2-D lat/lon (``coordinates``) computed
+    with pyproj from ``latlon_proj4`` (default: the grid's own CRS), and a grid mapping
+    variable holding ``mapping_attrs``.  ``u`` and ``v`` are (ny, nx) arrays."""
+    import pyproj
+
+    xx, yy = np.meshgrid(x, y)
+    proj = pyproj.Proj(latlon_proj4 or crs_proj4)
+    lon2d, lat2d = proj(xx, yy, inverse=True)
+    common = {"units": "m s-1", "grid_mapping": "crs", "coordinates": "lat lon"}
+    return xr.Dataset(
+        {
+            u_name: (("y", "x"), np.asarray(u, float), {**common, "standard_name": u_std}),
+            v_name: (("y", "x"), np.asarray(v, float), {**common, "standard_name": v_std}),
+            "crs": ((), 0, dict(mapping_attrs or {})),
+        },
+        coords={
+            "x": ("x", np.asarray(x, float), {"standard_name": "projection_x_coordinate", "units": "m"}),
+            "y": ("y", np.asarray(y, float), {"standard_name": "projection_y_coordinate", "units": "m"}),
+            "lat": (("y", "x"), lat2d, {"standard_name": "latitude", "units": "degrees_north"}),
+            "lon": (("y", "x"), lon2d, {"standard_name": "longitude", "units": "degrees_east"}),
+        },
+    )

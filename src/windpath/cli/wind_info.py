@@ -81,13 +81,28 @@ def wind_summary(data) -> dict:
         "sigma_direction_source": data.sigma_direction_source,
         "nan_share": float(data.nan_mask.mean()),
         "plan_at_file_resolution": _plan_at_file_resolution(data),
+        "level": None if data.level_info is None else {
+            "value": data.level_info.value,
+            "units": data.level_info.units,
+            "kind": data.level_info.kind,
+            "label": data.level_info.label,
+        },
+        "vector_frame": data.vector_frame,
+        "grid_layout": data.grid_layout,
+        "crs_source": data.crs_source,
+        "select": dict(data.selected),
+        "grib_filter": dict(data.grib_filter),
+        "notes": list(data.notes),
     }
 
 
 def describe_wind(data) -> list[str]:
     """Lines describing a :class:`windpath.inputs.windfile.WindData` for people."""
     lines = [f"file: {data.path}"]
-    lines.append(f"variables: u = {data.u_name}, v = {data.v_name} (units {data.units!r}, converted to m/s)")
+    frame = "grid-relative (along the grid's x/y)" if data.vector_frame == "grid" else "true east/north"
+    lines.append(
+        f"variables: u = {data.u_name}, v = {data.v_name} (units {data.units!r}, converted to m/s; {frame})"
+    )
     if data.alternatives:
         lines.append("other vector pairs: " + ", ".join(f"{u}/{v}" for u, v in data.alternatives))
     ny, nx = data.shape
@@ -99,7 +114,7 @@ def describe_wind(data) -> list[str]:
         lines.append(f"grid: latitude/longitude, {ny} x {nx} points, spacing {dy:g}° lat x {dx:g}° lon{wrap}")
         lines.append(f"extent: lat {y0:g} .. {y1:g}, lon {x0:g} .. {x1:g}")
     else:
-        crs = "CRS named in the file" if data.crs_wkt else "no CRS named"
+        crs = f"CRS from {data.crs_source}" if data.crs_source else "CRS named in the file" if data.crs_wkt else "no CRS named"
         lines.append(f"grid: projected x/y, {ny} x {nx} points, spacing {dy:g} m x {dx:g} m ({crs})")
         lines.append(f"extent: x {x0:g} .. {x1:g} m, y {y0:g} .. {y1:g} m")
     if data.n_times == 0:
@@ -109,12 +124,18 @@ def describe_wind(data) -> list[str]:
     if data.level_name is None:
         lines.append("level: none")
     else:
+        label = data.level_info.label if data.level_info is not None else f"{data.level:g}"
+        kind = f"{data.level_info.kind}, " if data.level_info is not None else ""
         lines.append(
-            f"level: {data.level_name} = {data.level:g} ({len(data.levels)} levels: "
+            f"level: {data.level_name} = {label} ({kind}{len(data.levels)} levels: "
             + ", ".join(f"{x:g}" for x in data.levels[:8])
             + (" ..." if len(data.levels) > 8 else "")
             + ")"
         )
+    if data.selected:
+        lines.append("selected: " + ", ".join(f"{k} = {v}" for k, v in data.selected))
+    if data.grib_filter:
+        lines.append("GRIB filter: " + ", ".join(f"{k} = {v}" for k, v in data.grib_filter))
     if data.members > 1:
         how = f"member {data.member_used} used" if data.member_used is not None else "reduced to mean vector"
         lines.append(f"ensemble: {data.members} members, {how}")
@@ -127,6 +148,8 @@ def describe_wind(data) -> list[str]:
         lines.append(f"sigma direction ({data.sigma_direction_source}): " + _range(data.sigma_direction_deg, "deg"))
     if data.sigma_speed_mps is None and data.sigma_direction_deg is None:
         lines.append("uncertainty: none in the file (give sigma_speed_mps / sigma_direction_deg in the mission)")
+    for note in data.notes:
+        lines.append(f"note: {note}")
     nan_share = float(data.nan_mask.mean())
     lines.append(f"missing values (NaN, land): {100.0 * nan_share:.1f} % of points")
     plan = _plan_at_file_resolution(data)
@@ -147,12 +170,17 @@ def wind() -> None:
 @click.argument("file", type=click.Path(dir_okay=False, path_type=str))
 @click.option("--u", "u_name", default=None, help="eastward variable (default: found by name)")
 @click.option("--v", "v_name", default=None, help="northward variable (default: u's partner)")
-@click.option("--level", type=float, default=None, help="vertical level value (default: the first)")
+@click.option("--level", type=float, default=None,
+              help="vertical level in hPa (pressure) or m (height, depth) (default: near the surface)")
 @click.option("--time", "departure", default=None, help="ISO time; the nearest step is shown (default: the first)")
 @click.option("--member", type=int, default=None, help="one ensemble member instead of mean and spread")
 @click.option("--units", default=None, help="units of u and v when the file's are missing or wrong")
+@click.option("--select", "select", multiple=True, metavar="DIM=VALUE",
+              help="one value along a dimension windpath does not know, e.g. month=7 (repeatable)")
+@click.option("--grib-filter", "grib_filter", multiple=True, metavar="KEY=VALUE",
+              help="read only the GRIB messages with this ecCodes key, e.g. typeOfLevel=isobaricInhPa (repeatable)")
 @click.option("--json", "as_json", is_flag=True, help="print a JSON object instead of text")
-def info(file, u_name, v_name, level, departure, member, units, as_json) -> None:
+def info(file, u_name, v_name, level, departure, member, units, select, grib_filter, as_json) -> None:
     """Print the variables, grid, extent, times, ensemble, speed range and NaN share of FILE."""
     try:
         data = load_wind(
@@ -163,6 +191,8 @@ def info(file, u_name, v_name, level, departure, member, units, as_json) -> None
             departure=departure,
             ensemble="spread" if member is None else member,
             units=units,
+            select=_pairs("--select", select),
+            grib_filter=_pairs("--grib-filter", grib_filter),
         )
     except WindpathError as err:
         raise _UserError(str(err).replace("\n", " ")) from err
@@ -171,3 +201,24 @@ def info(file, u_name, v_name, level, departure, member, units, as_json) -> None
         return
     for line in describe_wind(data):
         click.echo(line)
+
+
+def _number_or_text(text: str):
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _pairs(option: str, items) -> dict | None:
+    """{KEY: VALUE} of repeated KEY=VALUE options (numbers as numbers), None when none."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise _UserError(f"{option} takes KEY=VALUE, got {item!r}")
+        out[key.strip()] = _number_or_text(value.strip())
+    return out or None
+

@@ -9,7 +9,12 @@ projected file grid (x/y in metres) is planned in the file's own coordinates.
 
 Wind is resampled bilinearly to the planning cells (u, v and the σ of speed and direction),
 then each vector is turned from true east/north into the local x/y (the meridian convergence,
-a degree or two at a few hundred kilometres), keeping its speed.  A cell that touches a missing
+a degree or two at a few hundred kilometres), keeping its speed.  On a projected frame the
+planner's x / y are the grid's own axes, not east / north away from the central meridian:
+grid-relative components (``x_wind`` / ``y_wind``, the usual case on a projected product) are
+used as they are, east / north components are turned into the grid's x / y by the meridian
+convergence, and :meth:`LocalGrid.to_east_north` turns local vectors back to true east / north
+for maps and reports.  A cell that touches a missing
 value (land in a current file) becomes an obstacle, and so does one outside the data.
 """
 
@@ -21,6 +26,7 @@ import numpy as np
 
 from windpath.angles import N_DIRECTIONS
 from windpath.errors import DataError, InvalidParameterError
+from windpath.inputs.windfile.cf import grid_axes
 from windpath.inputs.windfile.memory import MachineMemory, check_fits
 from windpath.inputs.windfile.winddata import WindData
 from windpath.wind.field import WindField
@@ -219,6 +225,9 @@ class LocalGrid:
         """
         x_m, y_m = np.broadcast_arrays(np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64))
         if not self.is_geographic:
+            if self.source_crs_wkt is not None:
+                # a projected frame: east and north turn by the meridian convergence
+                return grid_axes(self.crs, x_m, y_m)
             one, zero = np.ones(x_m.shape), np.zeros(x_m.shape)
             return one, zero, zero.copy(), one.copy()
         lon, lat = self.to_lonlat(x_m, y_m)
@@ -230,6 +239,14 @@ class LocalGrid:
         ex, ey = xe - x_m, ye - y_m
         n_len, e_len = np.hypot(nx, ny), np.hypot(ex, ey)
         return ex / e_len, ey / e_len, nx / n_len, ny / n_len
+
+    def to_east_north(self, u, v, x_m, y_m):
+        """(east, north) components of local-frame vectors (u along x, v along y) at local points:
+        what a map in longitude / latitude or a report in compass terms shows.  The identity on
+        a projected frame without a CRS."""
+        ex, ey, nx, ny = self.east_north_axes(x_m, y_m)
+        u, v = np.asarray(u, dtype=np.float64), np.asarray(v, dtype=np.float64)
+        return u * ex + v * ey, u * nx + v * ny
 
     def north_bearing_rad(self, x_m, y_m):
         """Bearing of true north in the local frame, radians, at local points (0 on a projected grid)."""
@@ -393,8 +410,9 @@ def resample_wind(
     sigma_dir = sigmas.pop(0) if data.sigma_direction_deg is not None else np.zeros(shape)
     no_data = ~(np.isfinite(u) & np.isfinite(v) & np.isfinite(sigma_speed) & np.isfinite(sigma_dir)) & ~outside
     bad = no_data | outside
-    if grid.is_geographic:
-        # Carry the vector on the local images of true east and north, keeping its speed.
+    if grid.is_geographic or (data.vector_frame == "east_north" and grid.source_crs_wkt is not None):
+        # Carry the vector on the local images of true east and north, keeping its speed (on a
+        # projected frame, east / north components turn into the grid's x / y).
         ex, ey, nx, ny = grid.east_north_axes(xx, yy)
         u_local = u * ex + v * nx
         v_local = u * ey + v * ny
@@ -403,8 +421,8 @@ def resample_wind(
         u_local *= scale
         v_local *= scale
     else:
-        # a projected file's x / y are the local frame (east_north_axes is the identity there):
-        # the vectors are already in it, and a 4096 x 4096 grid skips seconds of arithmetic
+        # grid-relative components of a projected file are already in the local frame (its
+        # x / y), and a 4096 x 4096 grid skips seconds of arithmetic
         u_local, v_local = u, v
     for arr in (u_local, v_local, sigma_speed, sigma_dir):
         arr[bad] = 0.0

@@ -77,6 +77,14 @@ class WindSource:
         sigma_speed, sigma_direction: where σ came from: "ensemble", a variable name,
             "mission" (a value in the mission file) or "none".
         projection: a description of the local frame.
+        level_units, level_kind, level_label: the level used as the file stores it (its axis's
+            units), its kind (pressure, height, depth, model) and in words ("850 hPa",
+            "10 m above ground"), or None without a level.
+        vector_frame: "east_north" or "grid" (components along the projected grid's x / y);
+            grid_layout: "geographic", "projected" or "curvilinear" (resampled).
+        select, grib_filter: the [wind] select and grib_filter tables used (empty when none).
+        notes: what the loader did or doubted (a resampled grid, 2-D latitude / longitude that
+            disagree with the grid mapping ...).
     """
 
     file: str
@@ -92,6 +100,14 @@ class WindSource:
     sigma_speed: str
     sigma_direction: str
     projection: str
+    level_units: str | None = None
+    level_kind: str | None = None
+    level_label: str | None = None
+    vector_frame: str = "east_north"
+    grid_layout: str = "geographic"
+    select: dict = field(default_factory=dict)
+    grib_filter: dict = field(default_factory=dict)
+    notes: tuple[str, ...] = field(default=())
 
 
 @dataclass(frozen=True)
@@ -361,6 +377,14 @@ def load_mission(path) -> Mission:
         sigma_speed=sources["speed"],
         sigma_direction=sources["direction"],
         projection=grid.description,
+        level_units=None if data.level_info is None else data.level_info.units,
+        level_kind=None if data.level_info is None else data.level_info.kind,
+        level_label=None if data.level_info is None else data.level_info.label,
+        vector_frame=data.vector_frame,
+        grid_layout=data.grid_layout,
+        select=dict(data.selected),
+        grib_filter=dict(data.grib_filter),
+        notes=data.notes,
     )
     return Mission(
         path=str(path),

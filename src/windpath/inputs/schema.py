@@ -6,6 +6,7 @@ shape (which tables, which keys, what each must be) and nothing of wind grids.
 
 from __future__ import annotations
 
+import datetime as _dt
 import math
 import os
 import tomllib
@@ -49,6 +50,8 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
         "sigma_direction",
         "sigma_speed_mps",
         "sigma_direction_deg",
+        "select",
+        "grib_filter",
     ),
     "vehicle": ("preset", "name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh"),
     "mission": ("name", "start", "goal", "no_fly", "departure"),
@@ -402,7 +405,28 @@ def wind_options(wind_t: dict, base: Path):
         "ensemble": ensemble,
         "units": wind_t.get("units"),
     }
+    for key, example in (("select", "{ month = 7 }"), ("grib_filter", '{ typeOfLevel = "isobaricInhPa" }')):
+        if key not in wind_t:
+            continue
+        table = wind_t[key]
+        if not isinstance(table, dict) or not table:
+            raise DataError(f"[wind] {key} must be a table such as {key} = {example}, got {_short(table)}")
+        for name, value in table.items():
+            if isinstance(value, bool) or not isinstance(value, (str, int, float, _dt.datetime, _dt.date)):
+                raise DataError(f"[wind] {key}.{name} must be a number, a text or a date, got {_short(value)}")
+        options[key] = {name: _naive_iso(value) for name, value in table.items()}
     return wind_file, options, sigma_values
+
+
+def _naive_iso(value):
+    """A TOML date-time as naive UTC ISO text (other values as they are)."""
+    if isinstance(value, _dt.datetime):
+        if value.tzinfo is not None:
+            value = value.astimezone(_dt.timezone.utc).replace(tzinfo=None)
+        return value.isoformat()
+    if isinstance(value, _dt.date):
+        return value.isoformat()
+    return value
 
 
 def read_mission_toml(path: Path) -> dict:

@@ -67,7 +67,9 @@ def axis_kind(ds, var, dim, roles: dict[str, str] | None = None) -> str:
         return "time"
     if axis == "z" or (coord is not None and attr(coord, "positive") in ("up", "down")):
         return "level"
-    if name in N.LEVEL_NAMES or std in ("air_pressure", "depth", "height", "altitude"):
+    if name.rstrip("0123456789") in N.LEVEL_NAMES or std in ("air_pressure", "depth", "height", "altitude"):
+        return "level"
+    if units in N.PRESSURE_UNITS:
         return "level"
     if coord is not None and np.issubdtype(coord.dtype, np.datetime64):
         return "time"

@@ -32,10 +32,10 @@ from windpath.inputs.windfile.axes import (
 )
 from windpath.inputs.windfile.cf import auxiliary_latlon, grid_crs, latlon_disagreement_m
 from windpath.inputs.windfile.components import is_grid_relative, pick_components
-from windpath.inputs.windfile.levels import match_level
-from windpath.inputs.windfile.regrid import grid_angle_rad, nearest_onto, regular_target
 from windpath.inputs.windfile.ensemble import ensemble_mean_and_spread
+from windpath.inputs.windfile.levels import match_level
 from windpath.inputs.windfile.memory import check_fits
+from windpath.inputs.windfile.regrid import grid_angle_rad, nearest_onto, regular_target
 from windpath.inputs.windfile.times import iso, parse_time, select_time
 from windpath.inputs.windfile.units import speed_factor_to_mps
 from windpath.inputs.windfile.winddata import WindData
@@ -415,7 +415,7 @@ def _readings(ds, u_var, v_var, departure, level):
     ):
         raise DataError(f"u ({u_var.name!r}) and v ({v_var.name!r}) do not have the same ensemble members")
     tu, t_used, all_times = select_time(ds, u_var, by_u.get("time"), departure)
-    tv, tv_used, _ = select_time(ds, v_var, by_v.get("time"), departure if departure is not None else t_used)
+    tv, tv_used, _ = select_time(ds, v_var, by_v.get("time"), departure)
     if (t_used is None) != (tv_used is None) or (t_used is not None and t_used != tv_used):
         raise DataError(f"u ({u_var.name!r}) and v ({v_var.name!r}) hold different times; name a departure both have")
     lu, lev, all_levels = select_level(ds, u_var, by_u.get("level"), level)
@@ -571,7 +571,7 @@ def wind_from_dataset(
         keep_x, keep_y = _region_indices(x, y, region, geographic)
         x, x_index, y, y_index = x[keep_x], x_index[keep_x], y[keep_y], y_index[keep_y]
     where = {ykey: y_index, xkey: x_index}
-    values = _read_fields(ds, u_var, v_var, read_u, read_v, member, units, where, y.size * x.size, n_members, ensemble,
+    values = _read_fields(ds, u_var, v_var, read_u, read_v, member, units, where, (y.size, x.size), n_members, ensemble,
                           (sigma_speed, sigma_direction))
     u_vals, v_vals, u_units, sigma, sources = values
     return WindData(
@@ -615,14 +615,14 @@ def _plain(value):
     return value if isinstance(value, (str, int, float)) else str(value)
 
 
-def _read_fields(ds, u_var, v_var, read_u, read_v, member, units, where, points, n_members, ensemble, sigma_names):
+def _read_fields(ds, u_var, v_var, read_u, read_v, member, units, where, shape, n_members, ensemble, sigma_names):
     """(u, v, u's units, {σ kind: values}, {σ kind: source}) read at ``where``, in m/s."""
     sigma_speed, sigma_direction = sigma_names
     kept_members = n_members if member is None else 1
     n_sigma = sum(name is not None for name in (sigma_speed, sigma_direction))
     check_fits(
-        read_memory_bytes(points, kept_members, u_var.dtype.itemsize, n_sigma),
-        f"reading u and v of {points} points" + (f" x {kept_members} members" if kept_members > 1 else ""),
+        read_memory_bytes(shape[0] * shape[1], kept_members, u_var.dtype.itemsize, n_sigma),
+        f"reading u and v of {shape[0]} x {shape[1]} points" + (f" x {kept_members} members" if kept_members > 1 else ""),
         "select a region or a coarser file",
     )
     u_vals, u_units = _speed_values(ds, u_var, read_u.by_kind, read_u.time_index, read_u.level_index, member, units, where)
@@ -682,7 +682,7 @@ def _curvilinear(ds, u_var, v_var, read_u, read_v, member, units, region_lonlat,
     lat2d, lon2d = auxiliary_latlon(ds, u_var, ydim, xdim)
     where = {ydim: np.arange(u_var.sizes[ydim]), xdim: np.arange(u_var.sizes[xdim])}
     u_vals, v_vals, u_units, sigma, sources = _read_fields(
-        ds, u_var, v_var, read_u, read_v, member, units, where, lat2d.size, n_members, ensemble, sigma_names
+        ds, u_var, v_var, read_u, read_v, member, units, where, lat2d.shape, n_members, ensemble, sigma_names
     )
     angle, angle_name = _grid_angle(ds, u_var, ydim, xdim, lat2d, lon2d)
     if grid_relative or (grid_relative is None and angle_name is not None):

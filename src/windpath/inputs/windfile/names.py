@@ -114,7 +114,14 @@ LEVEL_NAMES = (
     "altitude",
     "z",
     "deptht",
+    "isobaric",
+    "height_above_ground",
+    "altitude_above_msl",
+    "sigma",
+    "s_rho",
+    "s_w",
 )
+PRESSURE_UNITS = ("pa", "hpa", "mbar", "mb", "millibar", "kpa")
 ENSEMBLE_NAMES = ("number", "member", "realization", "ensemble", "ens", "member_id", "ensemble_member")
 
 LATITUDE_UNITS = ("degrees_north", "degree_north", "degree_n", "degrees_n", "degreen", "degreesn")

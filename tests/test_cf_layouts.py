@@ -1,0 +1,376 @@
+"""Wind and current files laid out as real products publish them: THREDDS/NCEP names and Pa
+levels, projected grids with auxiliary lat/lon and a spherical earth, curvilinear ocean grids,
+climatologies with a month dimension, GRIB with u and v on different levels."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import textwrap
+
+import numpy as np
+import pyproj
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+
+from cf_files import geographic, linear_u, linear_v, projected, times, write, write_grib_levels
+from windpath.cli.main import cli
+from windpath.errors import DataError
+from windpath.inputs.geo import LocalGrid, resample_wind
+from windpath.inputs.mission import load_mission
+from windpath.inputs.windfile import load_wind
+from windpath.inputs.windfile.levels import level_axis
+
+needs_grib = pytest.mark.skipif(importlib.util.find_spec("cfgrib") is None, reason="cfgrib not installed")
+
+LAT = np.arange(-29.0, -25.99, 0.5)
+LON = np.arange(151.0, 155.01, 0.5)
+
+
+def _thredds(tmp_path, pressure_pa=(1000.0, 5000.0, 85000.0, 100000.0)):
+    """A GFS subset as a THREDDS server writes it: winds on isobaric levels (Pa), at heights
+    above ground and at the tropopause, named u-/v-component_of_wind_*, with GRIB abbreviations."""
+    la, lo = np.meshgrid(LAT, LON, indexing="ij")
+    p = np.asarray(pressure_pa)
+    h = np.array([10.0, 80.0, 100.0])
+    base_u, base_v = linear_u(la, lo), linear_v(la, lo)
+    coords = {
+        "time": ("time", times(2), {}),
+        "isobaric": ("isobaric", p, {"units": "Pa", "positive": "down", "long_name": "Isobaric surface"}),
+        "height_above_ground1": ("height_above_ground1", h, {"units": "m", "positive": "up"}),
+        "lat": ("lat", LAT, {"units": "degrees_north"}),
+        "lon": ("lon", LON, {"units": "degrees_east"}),
+    }
+
+    def var(base, offsets, dim, abbreviation):
+        values = base[None, None] + np.asarray(offsets)[None, :, None, None] + np.zeros((2, 1, 1, 1))
+        return (("time", dim, "lat", "lon"), values, {"units": "m/s", "abbreviation": abbreviation})
+
+    ds = xr.Dataset(
+        {
+            "u-component_of_wind_isobaric": var(base_u, p / 1000.0, "isobaric", "UGRD"),
+            "v-component_of_wind_isobaric": var(base_v, -p / 1000.0, "isobaric", "VGRD"),
+            "u-component_of_wind_height_above_ground": var(base_u, h / 100.0, "height_above_ground1", "UGRD"),
+            "v-component_of_wind_height_above_ground": var(base_v, -h / 100.0, "height_above_ground1", "VGRD"),
+            "u-component_of_wind_tropopause": (("time", "lat", "lon"), 30.0 + np.zeros((2, *la.shape)),
+                                               {"units": "m/s", "abbreviation": "UGRD"}),
+            "v-component_of_wind_tropopause": (("time", "lat", "lon"), np.zeros((2, *la.shape)),
+                                               {"units": "m/s", "abbreviation": "VGRD"}),
+        },
+        coords=coords,
+    )
+    return write(ds, tmp_path / "gfs.nc"), la, lo
+
+
+# ---- names and levels ----------------------------------------------------------------------
+def test_thredds_names_default_to_the_10_m_wind_above_ground(tmp_path):
+    path, la, lo = _thredds(tmp_path)
+    data = load_wind(path)
+    assert (data.u_name, data.v_name) == (
+        "u-component_of_wind_height_above_ground",
+        "v-component_of_wind_height_above_ground",
+    )
+    assert data.level == 10.0 and data.level_info.kind == "height" and data.level_info.label == "10 m above ground"
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 0.1)
+    np.testing.assert_allclose(data.v_mps, linear_v(la, lo) - 0.1)
+    assert ("u-component_of_wind_tropopause", "v-component_of_wind_tropopause") in data.alternatives
+
+
+def test_level_850_finds_850_hpa_on_an_axis_stored_in_pa(tmp_path):
+    path, la, lo = _thredds(tmp_path)
+    data = load_wind(path, level=850)
+    assert data.u_name == "u-component_of_wind_isobaric"
+    assert data.level == 85000.0 and data.level_info.units == "Pa" and data.level_info.label == "850 hPa"
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 85.0)
+
+
+def test_an_isobaric_file_defaults_to_its_highest_pressure_not_the_stratosphere(tmp_path):
+    ds = geographic(extra_dims=[("isobaric", np.array([1000.0, 5000.0, 85000.0, 100000.0]), {"units": "Pa"})])
+    ds["u"] = ds["u"] + xr.DataArray([40.0, 30.0, 5.0, 0.0], dims="isobaric")
+    data = load_wind(write(ds, tmp_path / "p.nc"))
+    assert data.level == 100000.0 and data.level_info.canonical == 1000.0
+    la, lo = np.meshgrid(data.y, data.x, indexing="ij")
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo))
+
+
+def test_a_missing_level_lists_every_level_in_the_users_units(tmp_path):
+    pressures = np.arange(100.0, 1001.0, 36.0) * 100.0  # 26 levels in Pa
+    path, _, _ = _thredds(tmp_path, pressure_pa=pressures)
+    with pytest.raises(DataError) as err:
+        load_wind(path, u="u-component_of_wind_isobaric", level=333)
+    text = str(err.value)
+    assert "26 pressure levels" in text
+    assert all(f"{p / 100.0:g}" in text for p in pressures) and text.endswith("hPa")
+
+
+def test_heights_and_depths_are_matched_in_metres_whatever_their_units():
+    km = level_axis("height", [0.01, 0.1], {"units": "km"})
+    assert [lev.canonical for lev in km] == pytest.approx([10.0, 100.0])
+    cm = level_axis("depth", [50.0, 500.0], {"units": "cm", "positive": "down"})
+    assert [lev.kind for lev in cm] == ["depth", "depth"] and cm[1].canonical == pytest.approx(5.0)
+
+
+def test_x_sea_water_velocity_and_barotropic_names_are_recognised(tmp_path):
+    for std, name in (("x_sea_water_velocity", "u"), ("barotropic_eastward_sea_water_velocity", "ubar")):
+        north = std.replace("x_", "y_").replace("eastward", "northward")
+        ds = geographic(u_name=name, v_name=name.replace("u", "v"), u_attrs={"standard_name": std},
+                        v_attrs={"standard_name": north})
+        data = load_wind(write(ds, tmp_path / f"{name}.nc"))
+        assert data.u_name == name
+
+
+# ---- select along unknown dimensions --------------------------------------------------------
+def _climatology(tmp_path):
+    ds = geographic(extra_dims=[("month", np.arange(1, 13), {"long_name": "month of the year"})])
+    ds["u"] = ds["u"] + xr.DataArray(np.arange(12.0), dims="month")
+    return write(ds, tmp_path / "clim.nc")
+
+
+def test_a_month_dimension_is_chosen_with_select(tmp_path):
+    path = _climatology(tmp_path)
+    data = load_wind(path, select={"month": 7})
+    la, lo = np.meshgrid(data.y, data.x, indexing="ij")
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 6.0)
+    assert data.selected == (("month", 7),)
+
+
+def test_a_month_dimension_without_select_says_how_to_choose(tmp_path):
+    with pytest.raises(DataError, match=r"select = \{ month = \.\.\. \}: 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12"):
+        load_wind(_climatology(tmp_path))
+
+
+def test_a_bad_select_value_or_dimension_lists_what_exists(tmp_path):
+    path = _climatology(tmp_path)
+    with pytest.raises(DataError, match=r"month = 13 is not among the 12 values of 'month': 1, 2, .*, 12"):
+        load_wind(path, select={"month": 13})
+    with pytest.raises(DataError, match=r"'season'.*dimensions are: month, lat, lon"):
+        load_wind(path, select={"season": 1})
+
+
+# ---- projected grids with auxiliary lat/lon --------------------------------------------------
+STERE_SPHERE = "+proj=stere +lat_0=90 +lat_ts=60 +lon_0=-45 +x_0=0 +y_0=0 +R=6371000 +units=m +no_defs"
+STERE_CF = {
+    "grid_mapping_name": "polar_stereographic",
+    "straight_vertical_longitude_from_pole": -45.0,
+    "latitude_of_projection_origin": 90.0,
+    "standard_parallel": 60.0,
+    "false_easting": 0.0,
+    "false_northing": 0.0,
+}
+LCC_SPHERE = "+proj=lcc +lat_1=25 +lat_2=25 +lat_0=25 +lon_0=-95 +x_0=0 +y_0=0 +R=6371229 +units=m +no_defs"
+LCC_CF = {
+    "grid_mapping_name": "lambert_conformal_conic",
+    "standard_parallel": 25.0,
+    "longitude_of_central_meridian": -95.0,
+    "latitude_of_projection_origin": 25.0,
+    "earth_radius": 6371229.0,
+}
+X_STERE = np.arange(-400e3, 400.1e3, 20e3)
+Y_STERE = np.arange(-2600e3, -1799e3, 20e3)
+
+
+def _stere_file(tmp_path, *, latlon_proj4=None, name="polar.nc"):
+    shape = (Y_STERE.size, X_STERE.size)
+    attrs = {**STERE_CF, "proj4_string": STERE_SPHERE}
+    ds = projected(STERE_SPHERE, X_STERE, Y_STERE, u=np.full(shape, 10.0), v=np.zeros(shape),
+                   mapping_attrs=attrs, latlon_proj4=latlon_proj4)
+    return write(ds, tmp_path / name), ds
+
+
+def test_a_polar_stereographic_grid_with_auxiliary_latlon_is_read_as_projected_on_its_sphere(tmp_path):
+    path, ds = _stere_file(tmp_path)
+    data = load_wind(path)
+    assert not data.is_geographic and data.grid_layout == "projected" and not data.notes
+    assert "proj4" in data.crs_source
+    grid = LocalGrid.projected(data.crs_wkt)
+    lon, lat = -30.0, 70.0
+    expected = pyproj.Proj(STERE_SPHERE)(lon, lat)
+    np.testing.assert_allclose(grid.from_lonlat(lon, lat), expected, atol=0.01)
+    wgs84 = pyproj.Proj(STERE_SPHERE.replace("+R=6371000", "+ellps=WGS84"))(lon, lat)
+    assert np.hypot(*(np.subtract(expected, wgs84))) > 5e3  # the sphere matters by kilometres
+
+
+def test_a_mission_on_a_spherical_polar_grid_puts_lat_lon_where_the_sphere_does(tmp_path):
+    _stere_file(tmp_path)
+    path = tmp_path / "m.toml"
+    path.write_text(textwrap.dedent("""\
+        [wind]
+        file = "polar.nc"
+        [vehicle]
+        preset = "paper"
+        [mission]
+        start = { lat = 70.0, lon = -40.0 }
+        goal = { lat = 71.0, lon = -50.0 }
+        [planner]
+        objective = "time"
+        cell_size_m = 20000.0
+        """))
+    m = load_mission(path)
+    np.testing.assert_allclose(m.start_xy_m, pyproj.Proj(STERE_SPHERE)(-40.0, 70.0), atol=0.01)
+    assert m.wind_source.vector_frame == "grid" and m.wind_source.grid_layout == "projected"
+
+
+def test_auxiliary_latlon_that_disagree_with_the_grid_mapping_give_a_note(tmp_path):
+    path, _ = _stere_file(tmp_path, latlon_proj4=STERE_SPHERE.replace("+R=6371000", "+ellps=WGS84"), name="bad.nc")
+    data = load_wind(path)
+    assert len(data.notes) == 1 and "disagree with its grid mapping" in data.notes[0]
+
+
+def test_grid_relative_winds_on_a_polar_grid_turn_to_true_east_by_the_longitude(tmp_path):
+    path, ds = _stere_file(tmp_path)
+    data = load_wind(path)
+    assert data.vector_frame == "grid"
+    east, north = data.east_north()
+    # north polar stereographic: the grid's x axis points (cos γ, -sin γ) east/north, γ = λ - λ0
+    gamma = np.radians(ds["lon"].values + 45.0)
+    np.testing.assert_allclose(east, 10.0 * np.cos(gamma), atol=1e-3)
+    np.testing.assert_allclose(north, -10.0 * np.sin(gamma), atol=1e-3)
+
+
+def test_eastward_winds_on_a_lambert_grid_are_turned_into_the_grid_for_planning(tmp_path):
+    x = np.arange(-1000e3, 1000.1e3, 50e3)
+    y = np.arange(0.0, 1000.1e3, 50e3)
+    shape = (y.size, x.size)
+    ds = projected(LCC_SPHERE, x, y, u=np.full(shape, 10.0), v=np.zeros(shape), u_name="u", v_name="v",
+                   u_std="eastward_wind", v_std="northward_wind", mapping_attrs=LCC_CF)
+    data = load_wind(write(ds, tmp_path / "lcc.nc"))
+    assert data.vector_frame == "east_north" and "CF attributes" in data.crs_source
+    grid = LocalGrid.projected(data.crs_wkt)
+    local = resample_wind(data, grid, origin_x_m=-900e3, origin_y_m=100e3, shape=(3, 4), cell_size_m=400e3)
+    xx, yy = np.meshgrid(-900e3 + 400e3 * np.arange(4), 100e3 + 400e3 * np.arange(3))
+    lon, _ = pyproj.Proj(LCC_SPHERE)(xx, yy, inverse=True)
+    gamma = np.sin(np.radians(25.0)) * np.radians(lon + 95.0)  # convergence of a tangent cone
+    np.testing.assert_allclose(local.wind.u_mps, 10.0 * np.cos(gamma), atol=1e-3)
+    np.testing.assert_allclose(local.wind.v_mps, 10.0 * np.sin(gamma), atol=1e-3)
+    assert abs(np.degrees(gamma)).max() > 3.0  # the turn is degrees, not rounding
+    back_e, back_n = grid.to_east_north(local.wind.u_mps, local.wind.v_mps, xx, yy)
+    np.testing.assert_allclose(back_e, 10.0, atol=1e-3)
+    np.testing.assert_allclose(back_n, 0.0, atol=1e-3)
+
+
+# ---- curvilinear grids -------------------------------------------------------------------------
+def _roms(tmp_path, angle_deg=30.0):
+    """A ROMS-like grid: (s_rho, eta_rho, xi_rho) turned ``angle_deg`` from east, 2-D lat_rho /
+    lon_rho, grid-relative u / v of a 1 m/s eastward surface current, an ``angle`` variable and
+    a block of land (NaN)."""
+    a = np.radians(angle_deg)
+    eta, xi = np.meshgrid(np.arange(30.0), np.arange(40.0), indexing="ij")
+    step = 0.02  # degrees
+    lon = 10.0 + step * (xi * np.cos(a) - eta * np.sin(a)) / np.cos(np.radians(60.0))
+    lat = 60.0 + step * (xi * np.sin(a) + eta * np.cos(a))
+    u = np.where(True, np.cos(a), 0.0) * np.ones_like(lat)
+    v = -np.sin(a) * np.ones_like(lat)
+    land = (eta >= 10) & (eta < 16) & (xi >= 15) & (xi < 25)
+    u[land] = np.nan
+    v[land] = np.nan
+    s_rho = np.array([-0.9, -0.5, 0.0])
+    deep = np.array([0.1, 0.5, 1.0])[:, None, None]  # the surface (s_rho = 0) carries the full current
+    attrs = {"units": "meter second-1", "coordinates": "lat_rho lon_rho"}
+    ds = xr.Dataset(
+        {
+            "u": (("s_rho", "eta_rho", "xi_rho"), deep * u, attrs),
+            "v": (("s_rho", "eta_rho", "xi_rho"), deep * v, attrs),
+            "angle": (("eta_rho", "xi_rho"), np.full(lat.shape, a), {"units": "radians"}),
+        },
+        coords={
+            "s_rho": ("s_rho", s_rho, {"standard_name": "ocean_s_coordinate_g2", "positive": "up"}),
+            "lat_rho": (("eta_rho", "xi_rho"), lat, {"units": "degree_north"}),
+            "lon_rho": (("eta_rho", "xi_rho"), lon, {"units": "degree_east"}),
+        },
+    )
+    return write(ds, tmp_path / "roms.nc"), lat, lon, land
+
+
+def test_a_curvilinear_roms_grid_is_resampled_with_land_kept_and_vectors_turned_east(tmp_path):
+    path, lat, lon, land = _roms(tmp_path)
+    data = load_wind(path)
+    assert data.is_geographic and data.grid_layout == "curvilinear"
+    assert data.level == 0.0 and data.level_info.kind == "model"  # the surface of an s-coordinate
+    ok = np.isfinite(data.u_mps)
+    np.testing.assert_allclose(data.u_mps[ok], 1.0, atol=1e-9)
+    np.testing.assert_allclose(data.v_mps[ok], 0.0, atol=1e-9)
+    # the middle of the land block is missing on the regular grid, the open sea is not
+    land_lat, land_lon = lat[13, 20], lon[13, 20]
+    sea_lat, sea_lon = lat[25, 5], lon[25, 5]
+    iy, ix = np.argmin(abs(data.y - land_lat)), np.argmin(abs(data.x - land_lon))
+    assert np.isnan(data.u_mps[iy, ix])
+    iy, ix = np.argmin(abs(data.y - sea_lat)), np.argmin(abs(data.x - sea_lon))
+    assert np.isfinite(data.u_mps[iy, ix])
+    assert any("resampled" in note for note in data.notes) and any("'angle'" in note for note in data.notes)
+
+
+# ---- GRIB as published -------------------------------------------------------------------------
+def _grib(tmp_path):
+    messages = [("u", "isobaricInhPa", p, p / 100.0) for p in (1000, 850, 500)]
+    messages += [("v", "isobaricInhPa", p, -p / 100.0) for p in (1000, 850)]
+    messages += [("10u", "heightAboveGround", 10, 3.0), ("10v", "heightAboveGround", 10, 4.0)]
+    return write_grib_levels(tmp_path / "mixed.grib2", np.arange(-28.0, -25.9, 1.0), np.arange(151.0, 154.1, 1.0),
+                             messages)
+
+
+@needs_grib
+def test_grib_with_several_level_types_defaults_to_the_10_m_wind(tmp_path):
+    data = load_wind(_grib(tmp_path))
+    assert (data.u_name, data.v_name) == ("u10", "v10")
+    np.testing.assert_allclose(data.u_mps, 3.0)
+    np.testing.assert_allclose(data.v_mps, 4.0)
+
+
+@needs_grib
+def test_grib_u_and_v_on_different_level_sets_are_both_read(tmp_path):
+    data = load_wind(_grib(tmp_path), level=850)
+    assert (data.u_name, data.v_name) == ("u", "v") and data.level_info.label == "850 hPa"
+    np.testing.assert_allclose(data.u_mps, 8.5)
+    np.testing.assert_allclose(data.v_mps, -8.5)
+    with pytest.raises(DataError, match=r"level 500 is not among the 2 pressure levels of 'v'.*1000, 850 hPa"):
+        load_wind(_grib(tmp_path), level=500)
+
+
+@needs_grib
+def test_grib_filter_passes_ecCodes_keys_to_cfgrib(tmp_path):
+    data = load_wind(_grib(tmp_path), grib_filter={"typeOfLevel": "isobaricInhPa"})
+    assert (data.u_name, data.v_name) == ("u", "v") and data.level == 1000.0
+    assert data.grib_filter == (("typeOfLevel", "isobaricInhPa"),)
+    with pytest.raises(DataError, match="no messages matching grib_filter"):
+        load_wind(_grib(tmp_path), grib_filter={"typeOfLevel": "surface"})
+
+
+def test_grib_filter_on_a_netcdf_file_is_refused(tmp_path):
+    with pytest.raises(DataError, match="grib_filter is for GRIB files"):
+        load_wind(write(geographic(), tmp_path / "w.nc"), grib_filter={"typeOfLevel": "surface"})
+
+
+# ---- what the user sees -----------------------------------------------------------------------
+def test_wind_info_shows_the_pair_and_level_the_loader_chose(tmp_path):
+    path, _, _ = _thredds(tmp_path)
+    result = CliRunner().invoke(cli, ["wind", "info", path])
+    assert result.exit_code == 0, result.output
+    assert "u = u-component_of_wind_height_above_ground" in result.output
+    assert "10 m above ground" in result.output
+    result = CliRunner().invoke(cli, ["wind", "info", _climatology(tmp_path), "--select", "month=7", "--json"])
+    summary = json.loads(result.stdout)
+    assert summary["select"] == {"month": 7}
+
+
+def test_a_mission_with_select_reports_the_choice_and_a_bad_one_is_one_line(tmp_path):
+    _climatology(tmp_path)
+    body = textwrap.dedent("""\
+        [wind]
+        file = "clim.nc"
+        select = {{ month = {month} }}
+        [vehicle]
+        preset = "paper"
+        [mission]
+        start = {{ lat = -27.5, lon = 152.5 }}
+        goal = {{ lat = -27.9, lon = 153.3 }}
+        [planner]
+        objective = "time"
+        cell_size_m = 4000.0
+        """)
+    path = tmp_path / "m.toml"
+    path.write_text(body.format(month=7))
+    assert load_mission(path).wind_source.select == {"month": 7}
+    path.write_text(body.format(month=13))
+    result = CliRunner().invoke(cli, ["plan", str(path), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2 and result.stderr.count("\n") == 1 and "1, 2, 3" in result.stderr
