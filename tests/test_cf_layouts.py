@@ -374,3 +374,28 @@ def test_a_mission_with_select_reports_the_choice_and_a_bad_one_is_one_line(tmp_
     path.write_text(body.format(month=13))
     result = CliRunner().invoke(cli, ["plan", str(path), "--out", str(tmp_path / "out")])
     assert result.exit_code == 2 and result.stderr.count("\n") == 1 and "1, 2, 3" in result.stderr
+
+
+def test_abbreviation_attributes_pair_variables_with_any_names(tmp_path):
+    ds = geographic(u_name="wind_a", v_name="wind_b", u_attrs={"abbreviation": "UGRD"},
+                    v_attrs={"abbreviation": "VGRD"})
+    data = load_wind(write(ds, tmp_path / "abbr.nc"))
+    assert (data.u_name, data.v_name) == ("wind_a", "wind_b")
+
+
+def test_map_arrows_on_a_polar_grid_point_true_east_north(tmp_path):
+    from windpath.outputs.figures.maps import MapLayers, map_figure
+    from windpath.wind.field import WindField
+
+    path, _ = _stere_file(tmp_path)
+    grid = LocalGrid.projected(load_wind(path).crs_wkt)
+    shape = (6, 8)
+    zeros = np.zeros(shape)
+    wind = WindField(np.full(shape, 10.0), zeros, zeros, zeros, cell_size_m=50e3,
+                     origin_x_m=-200e3, origin_y_m=-2500e3)
+    ends = np.array([[-200e3, -2500e3], [150e3, -2250e3]])
+    fig = map_figure(MapLayers(wind=wind, path_m=ends, waypoints_m=ends, grid=grid))
+    quiver = next(c for c in fig.axes[0].collections if hasattr(c, "U"))
+    gamma = np.radians(np.asarray(quiver.X) + 45.0)  # the axes are lon / lat: X is each arrow's longitude
+    np.testing.assert_allclose(quiver.U, 10.0 * np.cos(gamma), atol=1e-3)
+    np.testing.assert_allclose(quiver.V, -10.0 * np.sin(gamma), atol=1e-3)

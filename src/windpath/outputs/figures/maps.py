@@ -187,9 +187,14 @@ def map_figure(layers: MapLayers):
     centres = wind.cell_centre_m(np.stack([r, c], axis=1))
     ax_x, ax_y = xy(centres[:, 0], centres[:, 1])
     speed = wind.speed_mps[r, c]
+    arrow_u, arrow_v = wind.u_mps[r, c], wind.v_mps[r, c]
+    if geo and hasattr(layers.grid, "to_east_north"):
+        # on longitude / latitude axes an arrow is drawn east / north: local-frame vectors (a
+        # projected grid's x / y, or the azimuthal frame away from its centre) are turned there
+        arrow_u, arrow_v = layers.grid.to_east_north(arrow_u, arrow_v, centres[:, 0], centres[:, 1])
     # angles="uv": each arrow points along (u, v) on the screen, i.e. its true compass direction,
     # whatever the axes' aspect
-    q = ax.quiver(ax_x, ax_y, wind.u_mps[r, c], wind.v_mps[r, c], speed, cmap="viridis",
+    q = ax.quiver(ax_x, ax_y, arrow_u, arrow_v, speed, cmap="viridis",
                   angles="uv", pivot="middle", zorder=2)
     fig.colorbar(q, ax=ax, shrink=0.9, fraction=0.04, label="wind (or current) speed (m/s)")
     if geo:
