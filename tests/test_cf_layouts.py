@@ -39,6 +39,8 @@ def _thredds(tmp_path, pressure_pa=(1000.0, 5000.0, 85000.0, 100000.0)):
         "time": ("time", times(2), {}),
         "isobaric": ("isobaric", p, {"units": "Pa", "positive": "down", "long_name": "Isobaric surface"}),
         "height_above_ground1": ("height_above_ground1", h, {"units": "m", "positive": "up"}),
+        "altitude_above_msl": ("altitude_above_msl", [1829.0, 2743.0], {"units": "m", "positive": "up"}),
+        "sigma": ("sigma", [0.995], {"positive": "down"}),
         "lat": ("lat", LAT, {"units": "degrees_north"}),
         "lon": ("lon", LON, {"units": "degrees_east"}),
     }
@@ -49,6 +51,11 @@ def _thredds(tmp_path, pressure_pa=(1000.0, 5000.0, 85000.0, 100000.0)):
 
     ds = xr.Dataset(
         {
+            # listed first, as a server may: none of these is the default
+            "u-component_of_wind_altitude_above_msl": var(base_u, [50.0, 60.0], "altitude_above_msl", "UGRD"),
+            "v-component_of_wind_altitude_above_msl": var(base_v, [50.0, 60.0], "altitude_above_msl", "VGRD"),
+            "u-component_of_wind_sigma": var(base_u, [70.0], "sigma", "UGRD"),
+            "v-component_of_wind_sigma": var(base_v, [70.0], "sigma", "VGRD"),
             "u-component_of_wind_isobaric": var(base_u, p / 1000.0, "isobaric", "UGRD"),
             "v-component_of_wind_isobaric": var(base_v, -p / 1000.0, "isobaric", "VGRD"),
             "u-component_of_wind_height_above_ground": var(base_u, h / 100.0, "height_above_ground1", "UGRD"),
@@ -399,3 +406,15 @@ def test_map_arrows_on_a_polar_grid_point_true_east_north(tmp_path):
     gamma = np.radians(np.asarray(quiver.X) + 45.0)  # the axes are lon / lat: X is each arrow's longitude
     np.testing.assert_allclose(quiver.U, 10.0 * np.cos(gamma), atol=1e-3)
     np.testing.assert_allclose(quiver.V, -10.0 * np.sin(gamma), atol=1e-3)
+
+
+def test_wind_levels_lists_the_chosen_pairs_levels_with_kind_and_units(tmp_path):
+    from windpath.inputs.windfile import open_wind_dataset, wind_levels
+
+    path, _, _ = _thredds(tmp_path)
+    with open_wind_dataset(path) as ds:
+        u, _, levels = wind_levels(ds, level=850)
+    assert u == "u-component_of_wind_isobaric"
+    assert [(lev.kind, lev.units, lev.canonical) for lev in levels] == [
+        ("pressure", "Pa", 10.0), ("pressure", "Pa", 50.0), ("pressure", "Pa", 850.0), ("pressure", "Pa", 1000.0)
+    ]

@@ -33,14 +33,22 @@ from windpath.inputs.windfile.axes import (
 from windpath.inputs.windfile.cf import auxiliary_latlon, grid_crs, latlon_disagreement_m
 from windpath.inputs.windfile.components import is_grid_relative, pick_components
 from windpath.inputs.windfile.ensemble import ensemble_mean_and_spread
-from windpath.inputs.windfile.levels import match_level
+from windpath.inputs.windfile.levels import NEAR_SURFACE_HEIGHT_M, match_level
 from windpath.inputs.windfile.memory import check_fits
 from windpath.inputs.windfile.regrid import grid_angle_rad, nearest_onto, regular_target
 from windpath.inputs.windfile.times import iso, parse_time, select_time
 from windpath.inputs.windfile.units import speed_factor_to_mps
 from windpath.inputs.windfile.winddata import WindData
 
-__all__ = ["load_wind", "open_wind_dataset", "parse_time", "read_memory_bytes", "wind_from_dataset"]
+__all__ = [
+    "choose_pair",
+    "load_wind",
+    "open_wind_dataset",
+    "parse_time",
+    "read_memory_bytes",
+    "wind_from_dataset",
+    "wind_levels",
+]
 
 GRIB_SUFFIXES = (".grib", ".grb", ".grib2", ".grb2", ".grib1", ".grb1")
 
@@ -357,9 +365,10 @@ def _check_axes(y, x, geographic, ykey, xkey) -> None:
 
 
 def _pair_rank(ds, pair, level) -> int:
-    """How well a (u, v) pair fits a default choice: 0 near-surface or no level, 1 pressure
-    levels (or, with ``level``, any pair whose levels hold it), 2 a pair without ``level``,
-    3 a level no default should pick (tropopause, maximum wind, layer means)."""
+    """How well a (u, v) pair fits a default choice: 0 no level, near-surface heights or depths
+    (or, with ``level``, a pair whose levels hold it), 1 pressure, model levels or heights far
+    above the ground, 2 a pair without ``level``, 3 a level no default should pick
+    (tropopause, maximum wind, layer means)."""
     u_var = ds[pair[0]]
     try:
         by_kind, _ = classify(ds, u_var)
@@ -378,9 +387,12 @@ def _pair_rank(ds, pair, level) -> int:
         except DataError:
             return 2
         return 0
-    if levels and levels[0].kind == "pressure":
-        return 1
-    return 0
+    if not levels or levels[0].kind == "depth":
+        return 0
+    if levels[0].kind == "height":
+        # near-surface heights (10 m above ground) before altitudes of kilometres
+        return 0 if min(abs(lev.canonical - NEAR_SURFACE_HEIGHT_M) for lev in levels) <= 10.0 else 1
+    return 1  # pressure and model levels
 
 
 def choose_pair(ds, pairs, level):
@@ -388,6 +400,23 @@ def choose_pair(ds, pairs, level):
     surface currents before pressure levels, the tropopause and maximum-wind levels last; with
     ``level``, the pairs whose level axis holds it first.  Ties keep the recognition order."""
     return sorted(pairs, key=lambda pair: _pair_rank(ds, pair, level))
+
+
+def wind_levels(ds, *, u: str | None = None, v: str | None = None, level: float | None = None,
+                select: dict | None = None):
+    """(u name, v name, every Level of the pair's level axis) of the pair a load would use.
+
+    For planning through levels: each :class:`~windpath.inputs.windfile.levels.Level` has its
+    index, stored value and units, kind (pressure, height, depth, model) and value in hPa or m.
+    Empty when the pair has no level axis.  The pair is chosen as :func:`wind_from_dataset`
+    chooses it (``level`` prefers the pairs that hold it).
+    """
+    u_name, v_name, others = pick_components(ds, u, v)
+    if u is None and others:
+        u_name, v_name = choose_pair(ds, [(u_name, v_name), *others], level)[0]
+    ds = apply_select(ds, [u_name, v_name], select)
+    by_kind, _ = classify(ds, ds[u_name])
+    return u_name, v_name, levels_of(ds, ds[u_name], by_kind.get("level"))
 
 
 @dataclass(frozen=True)
