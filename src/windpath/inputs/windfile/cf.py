@@ -41,21 +41,40 @@ _SHAPE_KEYS = (
 )
 
 
+#: cf-xarray's answers by the dataset's signature: one load asks several times (each pair,
+#: u and v), and cf-xarray scans every variable each time (tens of milliseconds).
+_ROLES_CACHE: dict[tuple, dict[str, str]] = {}
+
+
+def _signature(ds) -> tuple:
+    """What cf-xarray's answer depends on: each variable's name, dims, dtype, attributes and encoding's units."""
+    return tuple(
+        (str(name), var.dims, str(var.dtype), repr(sorted(var.attrs.items())), str(var.encoding.get("units", "")))
+        for name, var in ds.variables.items()
+    )
+
+
 def cf_roles(ds) -> dict[str, str]:
     """{coordinate name: "lat" | "lon" | "level" | "time" | "x" | "y"} as cf-xarray reads them."""
     import cf_xarray  # noqa: F401  (registers the .cf accessor; a tenth of a second, so only here)
 
+    key = _signature(ds)
+    if key in _ROLES_CACHE:
+        return dict(_ROLES_CACHE[key])
     roles: dict[str, str] = {}
     try:
         coords, axes = ds.cf.coordinates, ds.cf.axes
     except Exception:  # cf-xarray is strict about some malformed attributes; the name tables remain
         return roles
-    for key, role in (("latitude", "lat"), ("longitude", "lon"), ("vertical", "level"), ("time", "time")):
-        for name in coords.get(key, []):
+    for name_key, role in (("latitude", "lat"), ("longitude", "lon"), ("vertical", "level"), ("time", "time")):
+        for name in coords.get(name_key, []):
             roles.setdefault(str(name), role)
-    for key, role in (("X", "x"), ("Y", "y"), ("Z", "level"), ("T", "time")):
-        for name in axes.get(key, []):
+    for axis_key, role in (("X", "x"), ("Y", "y"), ("Z", "level"), ("T", "time")):
+        for name in axes.get(axis_key, []):
             roles.setdefault(str(name), role)
+    if len(_ROLES_CACHE) >= 16:
+        _ROLES_CACHE.pop(next(iter(_ROLES_CACHE)))
+    _ROLES_CACHE[key] = dict(roles)
     return roles
 
 
