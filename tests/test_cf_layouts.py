@@ -56,8 +56,8 @@ def _thredds(tmp_path, pressure_pa=(1000.0, 5000.0, 85000.0, 100000.0)):
             "v-component_of_wind_altitude_above_msl": var(base_v, [50.0, 60.0], "altitude_above_msl", "VGRD"),
             "u-component_of_wind_sigma": var(base_u, [70.0], "sigma", "UGRD"),
             "v-component_of_wind_sigma": var(base_v, [70.0], "sigma", "VGRD"),
-            "u-component_of_wind_isobaric": var(base_u, p / 1000.0, "isobaric", "UGRD"),
-            "v-component_of_wind_isobaric": var(base_v, -p / 1000.0, "isobaric", "VGRD"),
+            "u-component_of_wind_isobaric": var(base_u, p / 10000.0, "isobaric", "UGRD"),
+            "v-component_of_wind_isobaric": var(base_v, -p / 10000.0, "isobaric", "VGRD"),
             "u-component_of_wind_height_above_ground": var(base_u, h / 100.0, "height_above_ground1", "UGRD"),
             "v-component_of_wind_height_above_ground": var(base_v, -h / 100.0, "height_above_ground1", "VGRD"),
             "u-component_of_wind_tropopause": (("time", "lat", "lon"), 30.0 + np.zeros((2, *la.shape)),
@@ -89,7 +89,7 @@ def test_level_850_finds_850_hpa_on_an_axis_stored_in_pa(tmp_path):
     data = load_wind(path, level=850)
     assert data.u_name == "u-component_of_wind_isobaric"
     assert data.level == 85000.0 and data.level_info.units == "Pa" and data.level_info.label == "850 hPa"
-    np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 85.0)
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 8.5)
 
 
 def test_an_isobaric_file_defaults_to_its_highest_pressure_not_the_stratosphere(tmp_path):
@@ -418,3 +418,29 @@ def test_wind_levels_lists_the_chosen_pairs_levels_with_kind_and_units(tmp_path)
     assert [(lev.kind, lev.units, lev.canonical) for lev in levels] == [
         ("pressure", "Pa", 10.0), ("pressure", "Pa", 50.0), ("pressure", "Pa", 850.0), ("pressure", "Pa", 1000.0)
     ]
+
+
+def test_report_json_names_the_pair_level_and_units_used(tmp_path):
+    _thredds(tmp_path)
+    path = tmp_path / "m.toml"
+    path.write_text(textwrap.dedent("""\
+        [wind]
+        file = "gfs.nc"
+        level = 850
+        [vehicle]
+        preset = "paper"
+        [mission]
+        start = { lat = -27.5, lon = 152.5 }
+        goal = { lat = -27.9, lon = 153.3 }
+        [planner]
+        objective = "time"
+        cell_size_m = 8000.0
+        """))
+    result = CliRunner().invoke(cli, ["plan", str(path), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    source = json.loads((tmp_path / "out" / "report.json").read_text())["wind_source"]
+    assert source["u_name"] == "u-component_of_wind_isobaric" and source["v_name"] == "v-component_of_wind_isobaric"
+    assert (source["level"], source["level_units"], source["level_kind"], source["level_label"]) == (
+        85000.0, "Pa", "pressure", "850 hPa"
+    )
+    assert source["units"] == "m/s" and source["vector_frame"] == "east_north"

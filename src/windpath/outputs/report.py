@@ -148,7 +148,12 @@ def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: f
 def _wind_source_text(source) -> str:
     if source is None:
         return "an unknown source"
-    return str(getattr(source, "file", source))
+    text = str(getattr(source, "file", source))
+    u_name, v_name = getattr(source, "u_name", None), getattr(source, "v_name", None)
+    if u_name and v_name:
+        level = getattr(source, "level_label", None)
+        text += f" ({u_name}/{v_name}" + (f" at {level}" if level else "") + ")"
+    return text
 
 
 def format_value(value, unit: str = "", digits: int = 1) -> str:
