@@ -444,3 +444,25 @@ def test_report_json_names_the_pair_level_and_units_used(tmp_path):
         85000.0, "Pa", "pressure", "850 hPa"
     )
     assert source["units"] == "m/s" and source["vector_frame"] == "east_north"
+
+
+def test_a_mission_on_a_curvilinear_grid_blocks_its_land(tmp_path):
+    _, lat, lon, _ = _roms(tmp_path)
+    path = tmp_path / "m.toml"
+    path.write_text(textwrap.dedent(f"""\
+        [wind]
+        file = "roms.nc"
+        [vehicle]
+        preset = "slocum-glider"
+        [mission]
+        start = {{ lat = {lat[3, 3]:.5f}, lon = {lon[3, 3]:.5f} }}
+        goal = {{ lat = {lat[26, 30]:.5f}, lon = {lon[26, 30]:.5f} }}
+        [planner]
+        objective = "time"
+        cell_size_m = 1000.0
+        """))
+    m = load_mission(path)
+    assert m.is_geographic and m.wind_source.grid_layout == "curvilinear" and m.wind_source.level_kind == "model"
+    land_cell = tuple(int(c) for c in m.wind.cell_of(*m.grid.from_lonlat(lon[13, 20], lat[13, 20])))
+    sea_cell = tuple(int(c) for c in m.wind.cell_of(*m.grid.from_lonlat(lon[5, 8], lat[5, 8])))
+    assert m.blocked_no_data[land_cell] and not m.blocked[sea_cell]
