@@ -249,8 +249,12 @@ class LocalGrid:
         return u * ex + v * ey, u * nx + v * ny
 
     def north_bearing_rad(self, x_m, y_m):
-        """Bearing of true north in the local frame, radians, at local points (0 on a projected grid)."""
+        """Bearing of true north in the local frame, radians, at local points (on a projected
+        grid the meridian convergence; 0 without a CRS)."""
         if not self.is_geographic:
+            if self.source_crs_wkt is not None:
+                _, _, nx, ny = self.east_north_axes(x_m, y_m)
+                return np.arctan2(nx, ny)
             return np.zeros(np.broadcast(np.asarray(x_m), np.asarray(y_m)).shape)
         lon, lat = self.to_lonlat(x_m, y_m)
         step = 1e-4  # degrees of latitude, about 11 m: a local tangent, far from the poles' singularity

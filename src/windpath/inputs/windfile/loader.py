@@ -161,7 +161,9 @@ def _open_grib(path: Path, grib_filter: dict) -> xr.Dataset:
         backend["filter_by_keys"] = grib_filter
     try:
         with _captured_grib_logs() as logged:
-            ds = xr.open_dataset(path, engine="cfgrib", decode_timedelta=True, backend_kwargs=backend)
+            kwargs = {"create_default_indexes": False} if "create_default_indexes" in inspect.signature(
+                xr.open_dataset).parameters else {}
+            ds = xr.open_dataset(path, engine="cfgrib", decode_timedelta=True, backend_kwargs=backend, **kwargs)
     except Exception as exc:  # a file cfgrib cannot build one hypercube of: read it per variable
         ds, logged = None, [str(exc)]
     split = [m for m in logged if "skipping variable" in m or "DatasetBuildError" in m or "key present and new value" in m]
