@@ -466,3 +466,30 @@ def test_a_mission_on_a_curvilinear_grid_blocks_its_land(tmp_path):
     land_cell = tuple(int(c) for c in m.wind.cell_of(*m.grid.from_lonlat(lon[13, 20], lat[13, 20])))
     sea_cell = tuple(int(c) for c in m.wind.cell_of(*m.grid.from_lonlat(lon[5, 8], lat[5, 8])))
     assert m.blocked_no_data[land_cell] and not m.blocked[sea_cell]
+
+
+@pytest.mark.parametrize(
+    ("line", "fragment"),
+    [
+        ("select = 7", "[wind] select must be a table"),
+        ("select = {}", "[wind] select must be a table"),
+        ("select = { month = [1, 2] }", "[wind] select.month must be a number"),
+        ('grib_filter = "isobaricInhPa"', "[wind] grib_filter must be a table"),
+    ],
+)
+def test_malformed_select_and_grib_filter_tables_are_refused(tmp_path, line, fragment):
+    write(geographic(), tmp_path / "w.nc")
+    path = tmp_path / "m.toml"
+    path.write_text(textwrap.dedent(f"""\
+        [wind]
+        file = "w.nc"
+        {line}
+        [vehicle]
+        preset = "paper"
+        [mission]
+        start = {{ lat = -27.5, lon = 152.5 }}
+        goal = {{ lat = -27.9, lon = 153.3 }}
+        """))
+    with pytest.raises(DataError) as err:
+        load_mission(path)
+    assert fragment in str(err.value)
