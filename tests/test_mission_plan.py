@@ -136,7 +136,7 @@ def test_unreachable_goal_is_reported_not_returned():
     mission = standin_mission(no_fly_zone=False)
     blocked = np.zeros(mission.wind.shape, bool)
     blocked[6, :] = True
-    with pytest.raises(UnreachableGoalError, match="does not reach the goal"):
+    with pytest.raises(UnreachableGoalError, match=r"is cut off from the start \[1, 2\] by obstacles"):
         plan_mission(replace(mission, blocked=blocked))
 
 

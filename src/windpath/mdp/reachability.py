@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import scipy.ndimage as ndi
 import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order
 
@@ -11,7 +12,7 @@ from windpath.errors import UnreachableGoalError
 from windpath.mdp import kernels
 from windpath.mdp.grid import GridMDP
 
-__all__ = ["goal_reachable", "reachable_mask", "require_reachable"]
+__all__ = ["goal_reachable", "reachable_mask", "require_reachable", "unreachable_reason", "start_wind_reason", "cut_off_by_obstacles"]
 
 
 def goal_reachable(transitions: np.ndarray, rewards: np.ndarray, goal, blocked: np.ndarray) -> np.ndarray:
@@ -57,24 +58,74 @@ def reachable_mask(mdp: GridMDP) -> np.ndarray:
     return mask
 
 
-def require_reachable(mdp: GridMDP, start) -> tuple[int, int]:
-    """Validate ``start`` and raise :class:`UnreachableGoalError` when it cannot reach the goal.
+def cut_off_by_obstacles(blocked: np.ndarray, start, goal) -> bool:
+    """True when no chain of free 8-neighbours joins ``start`` to ``goal``, whatever the wind:
+    land, missing data or no-fly zones wall the goal off."""
+    labels, _ = ndi.label(~np.asarray(blocked, bool), structure=np.ones((3, 3), bool))
+    return labels[tuple(start)] == 0 or labels[tuple(start)] != labels[tuple(goal)]
 
-    The message names the start, the goal and the cells next to the start that the aircraft
-    cannot leave toward the goal (its reachable region's border), so the user can see where the
-    wind is too strong.
+
+def _offered_at(mdp: GridMDP, cell) -> np.ndarray:
+    """(A,) bool: the actions available in ``cell`` (some transition mass and a finite reward)."""
+    r, c = cell
+    return np.any(mdp.transitions[r, :, :, c] > 0, axis=1) & np.isfinite(mdp.rewards[r, :, c])
+
+
+def start_wind_reason(mdp: GridMDP, start, wind_speed_mps: float | None) -> str:
+    """"at the start the wind is … faster than the airspeed …" when the mean wind speed in the start
+    cell (``wind_speed_mps``) beats every airspeed the MDP offers; "" otherwise."""
+    speeds = np.unique(mdp.action_speeds_mps[np.isfinite(mdp.action_speeds_mps)])
+    if wind_speed_mps is None or not speeds.size or not wind_speed_mps > speeds.max():
+        return ""
+    which = "airspeed" if speeds.size == 1 else "highest airspeed"
+    legs = "no leg can be flown" if not _offered_at(mdp, start).any() else (
+        "the aircraft is carried downwind and cannot make its way to the goal"
+    )
+    return (
+        f"at the start the wind is {wind_speed_mps:.3g} m/s, faster than the {which} of {speeds.max():.3g} m/s: "
+        f"{legs}; fly faster, pick another level or time, or move the start"
+    )
+
+
+def unreachable_reason(mdp: GridMDP, start, wind_speed_mps: float | None = None) -> str:
+    """Why no sequence of flyable legs leads from ``start`` to the goal, in one line ("" when one does).
+
+    In order: the wind at the start is faster than every airspeed the MDP offers
+    (:func:`start_wind_reason`; ``wind_speed_mps`` is the mean wind speed in the start cell);
+    obstacles wall the goal off whatever the wind; the wind is too strong on every way there
+    (naming the cells at the border of the region that can reach the goal).  Nothing here
+    depends on the objective's rewards, so the reason holds for every objective.
     """
     start = mdp.check_cell("start", start)
     mask = reachable_mask(mdp)
     if mask[start]:
-        return start
+        return ""
+    reason = start_wind_reason(mdp, start, wind_speed_mps)
+    if reason:
+        return reason
     speeds = np.unique(mdp.action_speeds_mps[np.isfinite(mdp.action_speeds_mps)])
+    if cut_off_by_obstacles(mdp.blocked, start, mdp.goal):
+        return (
+            f"the goal {list(mdp.goal)} is cut off from the start {list(start)} by obstacles (land, cells "
+            "without data or no-fly zones) on the planning grid: no way around them; move the start or "
+            "goal, edit the no-fly zones, or widen [planner] margin_m"
+        )
     speed_text = f" at airspeed(s) {np.round(speeds, 2).tolist()} m/s" if speeds.size else ""
     stuck = np.argwhere(~mask & ~mdp.blocked)
     near = stuck[np.argsort(np.abs(stuck - np.array(start)).max(axis=1), kind="stable")][:6].tolist()
-    raise UnreachableGoalError(
+    return (
         f"the goal {list(mdp.goal)} cannot be reached from the start {list(start)}{speed_text}: "
         f"no flyable leg sequence leads there from cells such as {near} "
         f"({len(stuck)} cells in all); the wind is too strong for the aircraft there — fly faster, "
         f"move the start or goal, or use a weaker wind"
     )
+
+
+def require_reachable(mdp: GridMDP, start, wind_speed_mps: float | None = None) -> tuple[int, int]:
+    """Validate ``start`` and raise :class:`UnreachableGoalError` when it cannot reach the goal,
+    saying why (:func:`unreachable_reason`)."""
+    start = mdp.check_cell("start", start)
+    reason = unreachable_reason(mdp, start, wind_speed_mps)
+    if reason:
+        raise UnreachableGoalError(reason)
+    return start

@@ -3,13 +3,16 @@
 Positions are ``[longitude, latitude, altitude]`` in WGS 84 (RFC 7946 §3.1.1: longitude first);
 the altitude is the route's altitude above home.  Polygon rings follow the right-hand rule
 (exterior counter-clockwise, §3.1.6).  The route's properties ride on the LineString feature.
+A route across the antimeridian is cut there into a MultiLineString whose parts meet at ±180°
+(§3.1.9), by the ``antimeridian`` package, so no reader draws it the long way round the world.
 """
 
 from __future__ import annotations
 
 import json
 
-from shapely.geometry import mapping
+import antimeridian
+from shapely.geometry import LineString, mapping
 from shapely.geometry.polygon import orient
 
 from windpath.outputs.outdir import write_text_atomic
@@ -29,14 +32,22 @@ def _point(route: Route, i: int, role: str) -> dict:
     }
 
 
+def _route_geometry(route: Route) -> dict:
+    """The route's LineString, or the MultiLineString of its parts either side of the antimeridian."""
+    fixed = antimeridian.fix_line_string(LineString(route.lonlat_deg), great_circle=True)
+    parts = getattr(fixed, "geoms", None)
+    lines = [fixed] if parts is None else list(parts)
+    coords = [[[float(lon), float(lat), route.altitude_m] for lon, lat in line.coords] for line in lines]
+    if parts is None:
+        return {"type": "LineString", "coordinates": coords[0]}
+    return {"type": "MultiLineString", "coordinates": coords}
+
+
 def geojson_document(route: Route) -> dict:
     """The GeoJSON FeatureCollection of ``route`` as a dict."""
     line = {
         "type": "Feature",
-        "geometry": {
-            "type": "LineString",
-            "coordinates": [[float(lon), float(lat), route.altitude_m] for lon, lat in route.lonlat_deg],
-        },
+        "geometry": _route_geometry(route),
         "properties": {
             **route.properties,
             "role": "route",

@@ -26,7 +26,7 @@ from windpath.outputs.report import (
     plan_report,
     report_markdown,
 )
-from windpath.outputs.route import Route, route_lonlat
+from windpath.outputs.route import Route, reference_lon, route_lonlat, unwrap_geometry
 from windpath.progress import NullProgress
 
 __all__ = ["write_plan_outputs", "write_plan_files", "OUTPUT_FILES"]
@@ -78,7 +78,8 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
         path_m=plan.path_m,
         waypoints_m=plan.route_m,
         blocked=mission.blocked,
-        no_fly=tuple(mission.no_fly) if geo else (),
+        # the zones are cut at ±180°; on the map they join again about the region's longitude
+        no_fly=tuple(unwrap_geometry(z, reference_lon(mission.grid)) for z in mission.no_fly) if geo else (),
         no_fly_m=() if geo else mission.no_fly_m(),
         grid=mission.grid if geo else None,
         title=title,
@@ -97,7 +98,7 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
             acceptance_radius_m=round(float(mission.vehicle.min_turn_radius_m), 1),
             leg_airspeeds_mps=plan.route.leg_airspeeds_mps,
             name=mission.name or Path(mission.path).stem,
-            no_fly=layers.no_fly,
+            no_fly=tuple(mission.no_fly),
             properties={
                 k: report[k]
                 for k in ("objective", "reached", "path_time_s", "straight_line_time_s", "efficiency_pct",

@@ -12,10 +12,11 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
+import shapely
 
 from windpath.errors import InvalidParameterError, WindpathError
 
-__all__ = ["Route", "project_to_lonlat"]
+__all__ = ["Route", "project_to_lonlat", "reference_lon", "unwrap_lon", "wrap_lon", "unwrap_geometry"]
 
 
 def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
@@ -27,11 +28,49 @@ def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
     return value
 
 
+def wrap_lon(lon_deg) -> np.ndarray:
+    """Longitudes moved by whole turns into [-180, 180) degrees (what the file formats hold)."""
+    return np.mod(np.asarray(lon_deg, dtype=np.float64) + 180.0, 360.0) - 180.0
+
+
+def unwrap_lon(lon_deg, reference_deg: float) -> np.ndarray:
+    """Longitudes moved by whole turns to within 180° of ``reference_deg`` (continuous about it)."""
+    return reference_deg + wrap_lon(np.asarray(lon_deg, dtype=np.float64) - reference_deg)
+
+
+def reference_lon(grid) -> float | None:
+    """The longitude a mission's region is drawn about: its projection centre (``lon0_deg``), else
+    the longitude of the frame's origin; None when the grid gives neither."""
+    lon0 = getattr(grid, "lon0_deg", None)
+    if lon0 is not None:
+        return float(lon0)
+    try:
+        lon, _ = grid.to_lonlat(np.array(0.0), np.array(0.0))
+    except (WindpathError, NotImplementedError):
+        return None
+    lon = float(np.asarray(lon, dtype=np.float64).reshape(-1)[0])
+    return lon if math.isfinite(lon) else None
+
+
+def unwrap_geometry(geometry, reference_deg: float | None):
+    """A shapely geometry in lon / lat with every vertex's longitude continuous about ``reference_deg``
+    (pieces cut at ±180° join up again); as it is when the reference is None."""
+    if reference_deg is None:
+        return geometry
+    def move(xy: np.ndarray) -> np.ndarray:
+        return np.stack([unwrap_lon(xy[:, 0], reference_deg), xy[:, 1]], axis=1)
+
+    return shapely.transform(geometry, move)
+
+
 def project_to_lonlat(grid, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
     """(lon, lat) degrees of metric points through ``grid.to_lonlat`` (vectorised or not).
 
     ``grid`` is the mission's projection object; a projection that takes scalars only is called
-    point by point.
+    point by point.  Longitudes are continuous about the region's :func:`reference_lon`: a region
+    across the antimeridian gets longitudes past 180 (or below −180), so every map draws it at
+    its own scale and joins its points the short way.  The file formats wrap them again
+    (:func:`route_lonlat`).
     """
     x = np.asarray(x_m, dtype=np.float64)
     y = np.asarray(y_m, dtype=np.float64)
@@ -41,11 +80,19 @@ def project_to_lonlat(grid, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         pairs = [grid.to_lonlat(float(a), float(b)) for a, b in zip(x.ravel(), y.ravel())]
         lon = np.array([p[0] for p in pairs], dtype=np.float64).reshape(x.shape)
         lat = np.array([p[1] for p in pairs], dtype=np.float64).reshape(y.shape)
+    reference = reference_lon(grid)
+    if reference is not None:
+        lon = unwrap_lon(lon, reference)
     return lon, lat
 
 
 def route_lonlat(grid, points_m: np.ndarray) -> tuple[np.ndarray | None, str]:
-    """((n, 2) (lon, lat) degrees of the metric ``points_m``, "") or (None, why there are none)."""
+    """((n, 2) (lon, lat) degrees of the metric ``points_m``, "") or (None, why there are none).
+
+    Longitudes are wrapped into [-180, 180), the range every mission format holds; a route
+    across the antimeridian then steps from near 180 to near −180, which ground stations, GPX
+    and KML readers (``tessellate``) join the short way and GeoJSON splits (RFC 7946 §3.1.9).
+    """
     if grid is None or not grid.has_lonlat:
         return None, "the mission's grid has no projection to longitude / latitude"
     try:
@@ -54,7 +101,7 @@ def route_lonlat(grid, points_m: np.ndarray) -> tuple[np.ndarray | None, str]:
         return None, f"the mission's grid gives no longitude / latitude ({err})"
     if not (np.all(np.isfinite(lon)) and np.all(np.isfinite(lat))):
         return None, "the mission's projection gave non-finite longitude / latitude for the waypoints"
-    return np.stack([lon, lat], axis=1), ""
+    return np.stack([wrap_lon(lon), lat], axis=1), ""
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,7 @@ import numpy as np
 from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.evaluation.timing import WIND_MODELS, PathTiming, efficiency_pct, time_along_polyline
 from windpath.mdp.grid import GridMDP
-from windpath.mdp.reachability import require_reachable
+from windpath.mdp.reachability import require_reachable, start_wind_reason, unreachable_reason
 from windpath.objectives import Objective, TimeObjective, as_objective
 from windpath.paths.route import FlownRoute, flown_route, timing_at_airspeeds
 from windpath.paths.walk import GridPath, most_likely_path
@@ -92,6 +92,12 @@ class Problem:
                 f"the start and the goal fall in the same cell {list(self.start_cell)}; "
                 "move them apart or use a smaller cell size"
             )
+
+    @property
+    def start_wind_mps(self) -> float:
+        """The mean wind speed in the start cell, m/s."""
+        row, col = self.start_cell
+        return float(np.hypot(self.wind.u_mps[row, col], self.wind.v_mps[row, col]))
 
     @classmethod
     def from_cells(cls, wind: WindField, vehicle: Vehicle, start, goal, blocked=None) -> "Problem":
@@ -219,6 +225,10 @@ class Plan:
         """Why the policy gives no route, in the objective's own terms ("" when it reaches)."""
         if self.reached:
             return ""
+        start, wind = self.problem.start_cell, self.problem.start_wind_mps
+        reason = start_wind_reason(self.mdp, start, wind) or unreachable_reason(self.mdp, start, wind)
+        if reason:  # no flyable way at all: the objective's settings would not change that
+            return reason
         last = self.path.cells[-1].tolist()
         text = (
             f"the {self.objective} policy does not reach the goal {list(self.mdp.goal)} from the start "
@@ -237,6 +247,8 @@ class Plan:
             raise UnreachableGoalError(self.failure())
         if not self.route_timing.feasible:
             raise UnreachableGoalError(f"the {self.objective} route cannot be flown in the mean wind")
+        if not self.within_battery and self.objective != "energy":
+            raise UnreachableGoalError(_battery_text(self))
         if not self.within_battery:
             raise UnreachableGoalError(
                 f"the {self.objective} route needs {self.energy_wh:.4g} Wh but the battery holds "
@@ -244,6 +256,26 @@ class Plan:
                 "battery_wh or a nearer goal"
             )
         return self
+
+
+def _duration(seconds: float) -> str:
+    """"2 h 05 min", "12 min" or "40 s"."""
+    if seconds >= 3600:
+        hours, minutes = divmod(round(seconds / 60), 60)
+        return f"{hours} h {minutes:02d} min"
+    return f"{round(seconds / 60)} min" if seconds >= 60 else f"{seconds:.0f} s"
+
+
+def _battery_text(plan: "Plan") -> str:
+    """A route longer than the battery, in time: what the time and paper objectives minimise."""
+    vehicle = plan.problem.vehicle
+    endurance_s = vehicle.battery_wh / vehicle.power_w() * 3600.0
+    best = "fastest" if plan.objective == "time" else "planned"
+    return (
+        f"the {best} route takes {_duration(plan.time_s)}, longer than the battery lasts at cruise "
+        f"({_duration(endurance_s)}: {vehicle.battery_wh:.4g} Wh at {vehicle.power_w():.4g} W); "
+        "use a larger battery_wh, a nearer goal or a kinder wind"
+    )
 
 
 def _leg_airspeeds(mdp: GridMDP, path: GridPath, vehicle: Vehicle) -> np.ndarray:
@@ -288,7 +320,7 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
         mdp = objective.build(wind, vehicle, problem.goal_cell, problem.blocked)
     start = mdp.check_cell("start", problem.start_cell)
     if objective.is_cost:
-        require_reachable(mdp, start)
+        require_reachable(mdp, start, problem.start_wind_mps)
     timings["build"] = time.perf_counter() - t0
     with progress.stage(
         f"Solving ({objective.name} objective, {mdp.shape[0]} x {mdp.shape[1]} cells"
