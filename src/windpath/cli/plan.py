@@ -44,6 +44,8 @@ def plan(mission_file: Path, out_dir: str, smooth: bool, refine: bool, method, b
         settings = mission_settings(mission, smooth=smooth, refine=refine, method=method, backend=backend)
         result = plan_mission(mission, settings, progress=progress)
         written = write_plan_files(result, mission, stage, progress=progress)
+    for warning in getattr(result.time_axis, "warnings", ()):  # as in report.json, even with --quiet
+        click.echo(f"windpath plan: warning: {warning}", err=True)
     if not quiet:
         eff = result.efficiency_pct
         eff_text = f"{eff:+.1f} % vs straight line" if eff == eff else "straight line not flyable"

@@ -35,6 +35,12 @@ import shapely
 
 from windpath.angles import N_DIRECTIONS
 from windpath.errors import DataError, InvalidParameterError
+from windpath.inputs.forecast_steps import (
+    MissionForecast,
+    check_window_covered,
+    departure_window,
+    load_forecast_steps,
+)
 from windpath.inputs.geo import LocalGrid, lonlat_box, mission_grid, resample_wind
 from windpath.inputs.nofly import (
     NoFlyZone,
@@ -115,6 +121,10 @@ class Mission:
             -180 .. 180 (file x/y on a projected grid without CRS), for drawing; no_fly_files:
             the file of each; no_fly_names: how messages name each (``"name"`` or ``feature 3``).
         departure: ISO UTC departure time, or None.
+        departure_window: (earliest, latest) ISO UTC times to choose the departure from, or None.
+        forecast: the wind of every forecast step from the departure on, on the planning grid
+            (:class:`~windpath.inputs.forecast_steps.MissionForecast`), or None for a file with
+            one step.
         wind_time_used: ISO UTC time of the wind step used, or None.
         wind_source: a WindSource.
         wind_data: the field as read, on the file's own grid (for maps).
@@ -144,6 +154,8 @@ class Mission:
     wind_time_used: str | None = None
     wind_source: WindSource | None = None
     wind_data: WindData | None = field(default=None, repr=False)
+    departure_window: tuple[str, str] | None = None
+    forecast: MissionForecast | None = field(default=None, repr=False)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -242,8 +254,11 @@ def load_mission(path) -> Mission:
     departure = mission_t.get("departure")
     if departure is not None and not isinstance(departure, (str, _dt.datetime, _dt.date)):
         raise DataError(f"[mission] departure must be a date-time such as 2026-12-14T06:00:00Z, got {departure!r}")
+    window = departure_window(mission_t)
     departure_iso = None
-    if departure is not None:
+    if window is not None:
+        departure = window[0]  # the steps are read from the earliest departure on
+    elif departure is not None:
         departure_iso = str(np.datetime_as_string(parse_time(departure), unit="s")) + "Z"
 
     # The local frame and the grid's reach are known before the file is read, so only the
@@ -261,14 +276,14 @@ def load_mission(path) -> Mission:
     region_xy = (xy[:, 0].min() - reach, xy[:, 0].max() + reach, xy[:, 1].min() - reach, xy[:, 1].max() + reach)
     region_lonlat = lonlat_box(grid, region_xy, start_raw[0]) if start_kind == "lonlat" else None
 
-    data = load_wind(
-        wind_file,
-        **load_options,
-        departure=departure,
+    read_region = dict(
         centre_lon=start_raw[0] if start_kind == "lonlat" else None,
         region_lonlat=region_lonlat,
         region_xy=region_xy if start_kind == "xy" else None,
     )
+    data = load_wind(wind_file, **load_options, departure=departure, **read_region)
+    if window is not None:
+        check_window_covered(data, window)
 
     # ---- frame and positions
     x0, x1, y0, y1 = data.file_extent
@@ -321,6 +336,11 @@ def load_mission(path) -> Mission:
             sources["speed"] = "mission"
         if "sigma_direction_deg" in sigma_values:
             sources["direction"] = "mission"
+
+    forecast = load_forecast_steps(
+        data, wind, local.no_data, wind_file, load_options, read_region, grid,
+        departure=departure, sigma_values=sigma_values,
+    )
 
     # ---- no-fly zones
     zones = _no_fly_zones(no_fly_paths, lonlat=grid.is_geographic or grid.has_lonlat)
@@ -387,4 +407,6 @@ def load_mission(path) -> Mission:
         wind_time_used=data.time_used,
         wind_source=source,
         wind_data=data,
+        departure_window=window,
+        forecast=forecast,
     )

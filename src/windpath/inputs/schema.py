@@ -51,7 +51,7 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
         "sigma_direction_deg",
     ),
     "vehicle": ("preset", "name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh"),
-    "mission": ("name", "start", "goal", "no_fly", "departure"),
+    "mission": ("name", "start", "goal", "no_fly", "departure", "departure_window"),
     "planner": (
         "objective",
         "cell_size_m",

@@ -93,7 +93,8 @@ def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: f
         if k < len(route.leg_airspeeds_mps):
             wp["airspeed_to_next_mps"] = float(route.leg_airspeeds_mps[k])
         waypoints.append(wp)
-    return jsonable({
+    axis = getattr(plan, "time_axis", None)
+    report = jsonable({
         "windpath_version": _version(),
         "mission": mission.path,
         "mission_name": mission.name,
@@ -142,7 +143,23 @@ def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: f
         "objective_settings": plan.settings.objective,
         "vehicle": _vehicle_dict(mission.vehicle),
         "lonlat_note": lonlat_note or None,
+        **_time_axis_fields(axis, mission),
     })
+    if isinstance(report["wind_source"], dict):
+        report["wind_source"]["times_used"] = report["times_used"]
+    return report
+
+
+def _time_axis_fields(axis, mission) -> dict:
+    """The departure, arrival, forecast steps used and warnings of a plan (see
+    :class:`~windpath.workflows.time_axis.TimeAxisUse`)."""
+    if axis is None:
+        used = [] if mission.wind_time_used is None else [mission.wind_time_used]
+        return {"departure": mission.departure, "arrival": None, "time_planner": "one step",
+                "departure_window": None, "times_used": used, "warnings": []}
+    window = None if axis.departure_window is None else dict(zip(("earliest", "latest"), axis.departure_window))
+    return {"departure": axis.departure, "arrival": axis.arrival, "time_planner": axis.planner,
+            "departure_window": window, "times_used": list(axis.times_used), "warnings": list(axis.warnings)}
 
 
 def _wind_source_text(source) -> str:
@@ -192,6 +209,15 @@ def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> 
         f"{'converged' if report['solver']['converged'] else 'NOT converged'} |",
         "",
     ]
+    if report.get("time_planner") == "time-expanded":
+        chosen = " (chosen in the departure window)" if report.get("departure_window") else ""
+        lines += [
+            f"Planned through the forecast's time axis: leaving {report['departure']}{chosen}, arriving "
+            f"{report['arrival']}, in the wind of {', '.join(report['times_used'])}.",
+            "",
+        ]
+    for warning in report.get("warnings") or []:
+        lines += [f"**Warning:** {warning}.", ""]
     for note in report.get("route_notes") or []:
         lines += [f"Route: {note}.", ""]
     if not report["within_battery"]:

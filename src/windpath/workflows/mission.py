@@ -13,7 +13,9 @@ import dataclasses
 import shapely
 
 from windpath.inputs.mission import Mission
-from windpath.workflows.plan import Plan, PlanSettings, Problem, plan
+from windpath.progress import NullProgress
+from windpath.workflows.plan import Plan, PlanSettings, Problem
+from windpath.workflows.time_axis import plan_through_time
 
 __all__ = ["mission_problem", "mission_settings", "plan_mission"]
 
@@ -48,9 +50,13 @@ def mission_settings(mission: Mission, **overrides) -> PlanSettings:
 def plan_mission(mission: Mission, settings: PlanSettings | None = None, *, progress=None) -> Plan:
     """Plan ``mission`` (with its own settings unless ``settings`` is given); a route that flies.
 
+    A wind with several time steps is planned through them when the flight spans more than one
+    (:mod:`windpath.workflows.time_axis`); ``Plan.time_axis`` says how.
+
     Raises:
         InvalidParameterError: bad settings.
         UnreachableGoalError: no route reaches the goal, or the battery cannot hold it.
     """
-    return plan(mission_problem(mission), settings or mission_settings(mission), progress=progress).require_reached()
+    settings = settings or mission_settings(mission)
+    return plan_through_time(mission, mission_problem(mission), settings, progress=progress or NullProgress())
 

@@ -173,6 +173,8 @@ class Plan:
         straight_line_timing: the flight along the straight line from the exact start to the
             exact goal at the vehicle's airspeed.
         timings_s: wall-clock seconds of each step ("build", "solve", "walk", "route").
+        time_axis: how a mission's plan used the forecast's time axis
+            (:class:`~windpath.workflows.time_axis.TimeAxisUse`), or None outside missions.
     """
 
     problem: Problem
@@ -185,6 +187,7 @@ class Plan:
     grid_timing: PathTiming | None
     straight_line_timing: PathTiming
     timings_s: dict
+    time_axis: object = None
 
     @property
     def objective(self) -> str:

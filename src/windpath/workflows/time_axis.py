@@ -1,0 +1,278 @@
+"""A mission planned through its forecast's time axis.
+
+A wind file with several time steps is planned in one of two ways:
+
+* **one step** — the flight fits between the departure and the next step (or the file has a
+  single step): the plan step (:func:`~windpath.workflows.plan.plan`) in the wind of the step
+  nearest the departure, as for any steady wind;
+* **time-expanded** — the flight spans more than one step (judged by the one-step plan's
+  flight time), the one-step plan finds no route, or a departure window is given: the
+  time-expanded MDP (:func:`~windpath.solvers.time_expanded.solve_time_expanded`) is solved over
+  the steps from the departure on, and its policy walked from the departure
+  (:func:`~windpath.workflows.time_varying.timed_path`).  The walk's cells become the route
+  flown as for any plan (shortcut and refined in the wind each cell has when the aircraft is
+  near it, kept only when no slower through the forecast), and every flight of the plan is
+  timed through the forecast (:func:`~windpath.evaluation.forecast_timing.time_through_forecast`).
+
+The time-expanded MDP minimises flight time at the cruise airspeed: it serves the time
+objective; the paper and energy objectives plan in one step and say so when the flight spans
+more.  A flight that outlasts the forecast flies the last step's wind and says so.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from windpath.errors import InvalidParameterError, UnreachableGoalError
+from windpath.evaluation.forecast_timing import ForecastTiming, time_through_forecast
+from windpath.inputs.forecast_steps import MissionForecast, epoch_s, iso_of_epoch
+from windpath.inputs.mission import Mission
+from windpath.paths.route import flown_route
+from windpath.paths.walk import GridPath
+from windpath.solvers import Solution
+from windpath.solvers.time_expanded import min_leg_time_s, solve_time_expanded
+from windpath.wind.field import WindField
+from windpath.wind.forecast import WindForecast
+from windpath.workflows.plan import Plan, PlanSettings, Problem, plan
+from windpath.workflows.time_varying import best_departure, timed_path
+
+__all__ = ["TimeAxisUse", "plan_through_time", "MAX_LEVEL_BYTES"]
+
+#: most bytes the time-expanded values and policy may take (9 bytes a cell and level); a
+#: longer horizon is cut there and the wind of its end held
+MAX_LEVEL_BYTES = 2 << 30
+
+
+@dataclass(frozen=True)
+class TimeAxisUse:
+    """How a mission's plan used the forecast's time axis.
+
+    Attributes:
+        planner: "time-expanded" (through the steps) or "one step".
+        departure, arrival: ISO 8601 UTC times of leaving and arriving (None without times).
+        times_used: ISO 8601 UTC time of every forecast step whose wind the plan used.
+        departure_window: (earliest, latest) the departure was chosen from, or None.
+        warnings: what the user should know about the plan's wind (empty when all is well).
+    """
+
+    planner: str
+    departure: str | None
+    arrival: str | None
+    times_used: tuple[str, ...]
+    departure_window: tuple[str, str] | None = None
+    warnings: tuple[str, ...] = ()
+
+
+def _duration(seconds: float) -> str:
+    if seconds >= 3600:
+        hours, minutes = divmod(round(seconds / 60), 60)
+        return f"{hours} h {minutes:02d} min"
+    return f"{round(seconds / 60)} min" if seconds >= 60 else f"{seconds:.0f} s"
+
+
+def _held_warning(flight: ForecastTiming, times: tuple[str, ...]) -> list[str]:
+    if flight.held_s <= 0:
+        return []
+    return [
+        f"the flight ends at {iso_of_epoch(flight.arrival_s)}, after the forecast's last step {times[-1]}: "
+        f"the wind of {times[-1]} is held for its last {_duration(flight.held_s)}"
+    ]
+
+
+def _as_flown_wind(forecast: WindForecast, points_m: np.ndarray, times_s: np.ndarray) -> WindField:
+    """The wind each cell has when the aircraft is nearest it (the time of the nearest path vertex)."""
+    first = forecast.fields[0]
+    rows, cols = first.shape
+    rr, cc = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+    centres = first.cell_centre_m(np.stack([rr.ravel(), cc.ravel()], axis=1))
+    _, nearest = cKDTree(points_m).query(centres)
+    t = np.asarray(times_s, float)[nearest].reshape(rows, cols)
+    steps = forecast.times_s
+    i = np.clip(np.searchsorted(steps, t, side="right") - 1, 0, len(steps) - 2)
+    w = np.clip((t - steps[i]) / (steps[i + 1] - steps[i]), 0.0, 1.0)
+
+    def mix(name: str) -> np.ndarray:
+        stack = np.stack([getattr(f, name) for f in forecast.fields])
+        a = np.take_along_axis(stack, i[None], axis=0)[0]
+        b = np.take_along_axis(stack, (i + 1)[None], axis=0)[0]
+        return (1.0 - w) * a + w * b
+
+    return WindField(
+        mix("u_mps"), mix("v_mps"), mix("sigma_speed_mps"), mix("sigma_direction_deg"),
+        cell_size_m=first.cell_size_m, origin_x_m=first.origin_x_m, origin_y_m=first.origin_y_m,
+    )
+
+
+def _one_step(result: Plan, mission: Mission, departure_s: float | None, notes: list[str]) -> Plan:
+    """The one-step plan with what it used of the time axis (the step nearest the departure)."""
+    result = result.require_reached()
+    used = () if mission.wind_time_used is None else (mission.wind_time_used,)
+    warnings = list(notes)
+    arrival = None
+    if departure_s is not None:
+        arrival = iso_of_epoch(departure_s + result.time_s)
+        steps = mission.forecast
+        if steps is not None and departure_s + result.time_s > steps.forecast.end_s:
+            flight = ForecastTiming(result.route_timing, departure_s, departure_s + result.time_s, (), 0.0)
+            flight = dataclasses.replace(flight, held_s=departure_s + result.time_s - steps.forecast.end_s)
+            warnings += _held_warning(flight, steps.times)
+    departure = None if departure_s is None else iso_of_epoch(departure_s)
+    return dataclasses.replace(
+        result, time_axis=TimeAxisUse("one step", departure, arrival, used, None, tuple(warnings))
+    )
+
+
+def _horizon_end(forecast: WindForecast, start_s: float, airspeed_mps: float, cells: int) -> tuple[float, list[str]]:
+    """The end of the time-expanded horizon: the forecast's last step, or earlier where the
+    levels would not fit :data:`MAX_LEVEL_BYTES`."""
+    dt = min_leg_time_s(forecast, airspeed_mps)
+    max_levels = max(2, MAX_LEVEL_BYTES // (9 * cells))
+    end = min(forecast.end_s, start_s + dt * (max_levels - 1))
+    if end < forecast.end_s:
+        return end, [
+            f"the plan looks ahead to {iso_of_epoch(end)} only (the levels of a longer horizon would not fit "
+            f"in memory): the wind of that time is held after it; use larger cells to look further"
+        ]
+    return end, []
+
+
+def _time_expanded(
+    mission: Mission, problem: Problem, settings: PlanSettings, steps: MissionForecast,
+    departure_s: float, mdp_source: Plan | None, progress,
+) -> Plan:
+    forecast, vehicle = steps.forecast, problem.vehicle
+    blocked = np.zeros(forecast.shape, bool) if problem.blocked is None else problem.blocked
+    blocked = blocked | steps.no_data
+    window_s = None if mission.departure_window is None else tuple(epoch_s(t) for t in mission.departure_window)
+    start_s = window_s[0] if window_s is not None else departure_s
+    end_s, warnings = _horizon_end(forecast, start_s, vehicle.airspeed_mps, blocked.size)
+    rows, cols = forecast.shape
+    t0 = time.perf_counter()
+    with progress.stage(f"Solving through {len(forecast.fields)} forecast steps ({rows} x {cols} cells)"):
+        solution = solve_time_expanded(
+            forecast, vehicle, problem.goal_cell, start_s=start_s, end_s=max(end_s, start_s),
+            allow_wait=False, blocked=blocked, tolerance=settings.tolerance,
+        )
+    solve_s = time.perf_counter() - t0
+    leave = best_departure(solution, problem.start_cell, window_s) if window_s is not None else start_s
+    t0 = time.perf_counter()
+    walk = timed_path(solution, forecast, problem.start_cell, leave)
+    if not walk.reached:
+        raise UnreachableGoalError(
+            f"the time objective's plan through the forecast from the start {list(problem.start_cell)} "
+            f"leaving at {iso_of_epoch(leave)} does not reach the goal {list(problem.goal_cell)}: its path "
+            f"{walk.reason} at cell {walk.cells[-1].tolist()}; move the start or goal, or choose another departure"
+        )
+    walk_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    wind0 = forecast.fields[0]
+    centres = wind0.cell_centre_m(walk.cells)
+    speeds = np.full(len(centres) - 1, vehicle.airspeed_mps)
+    model = settings.wind_model
+    with progress.stage("Refining the route" if settings.refine else "Evaluating the route"):
+        route = flown_route(
+            _as_flown_wind(forecast, centres, walk.times_s), vehicle, centres, speeds, problem.start_m, problem.goal_m,
+            cells=walk.cells, blocked=blocked, no_fly=problem.no_fly,
+            smooth=settings.smooth, refine=settings.refine, wind_model=model,
+        )
+        flight = time_through_forecast(forecast, vehicle, route.points_m, leave, wind_model=model)
+        if route.stage != "grid":
+            grid_stage = time_through_forecast(forecast, vehicle, route.stages["grid"], leave, wind_model=model)
+            if not flight.timing.time_s <= grid_stage.timing.time_s:  # never slower through the forecast
+                route = dataclasses.replace(
+                    route, points_m=route.stages["grid"], leg_airspeeds_mps=np.full(len(route.stages["grid"]) - 1,
+                    vehicle.airspeed_mps), stage="grid",
+                    notes=(*route.notes, f"the {route.stage} route was slower through the forecast; the grid route is flown"),
+                )
+                flight = grid_stage
+        grid_flight = time_through_forecast(forecast, vehicle, centres, leave, wind_model=model)
+        straight = time_through_forecast(
+            forecast, vehicle, np.array([problem.start_m, problem.goal_m]), leave, wind_model=model
+        )
+    route_s = time.perf_counter() - t0
+    j = min(int(round((leave - solution.level_times_s[0]) / solution.dt_s)), len(solution.level_times_s) - 1)
+    if mdp_source is not None:
+        mdp = mdp_source.mdp
+    else:
+        mdp = settings.objective.build(forecast.at(leave), vehicle, problem.goal_cell, blocked)
+    result = Plan(
+        problem=problem,
+        settings=settings,
+        mdp=mdp,
+        solution=Solution(
+            values=solution.values[j].copy(), policy=solution.policy[j].astype(np.int64),
+            iterations=len(solution.level_times_s), residual=0.0, converged=True,
+            tolerance=settings.tolerance, solve_s=solution.solve_s, method="time_expanded", backend="numba",
+        ),
+        path=GridPath(walk.cells, True, "goal", walk.actions),
+        route=route,
+        route_timing=flight.timing,
+        grid_timing=grid_flight.timing,
+        straight_line_timing=straight.timing,
+        timings_s={"build": 0.0, "solve": solve_s, "walk": walk_s, "route": route_s},
+    )
+    warnings += _held_warning(flight, steps.times)
+    use = TimeAxisUse(
+        planner="time-expanded",
+        departure=iso_of_epoch(leave),
+        arrival=iso_of_epoch(flight.arrival_s),
+        times_used=tuple(steps.times[k] for k in flight.steps_used),
+        departure_window=mission.departure_window,
+        warnings=tuple(warnings),
+    )
+    return dataclasses.replace(result, time_axis=use).require_reached()
+
+
+def plan_through_time(mission: Mission, problem: Problem, settings: PlanSettings, *, progress) -> Plan:
+    """Plan ``problem`` (the mission's) through the mission's forecast steps (module docstring).
+
+    Raises:
+        InvalidParameterError: a departure window with an objective other than time.
+        UnreachableGoalError: no route reaches the goal, or the battery cannot hold it.
+    """
+    steps = mission.forecast
+    objective = settings.objective.name
+    if mission.departure_window is not None and objective != "time":
+        raise InvalidParameterError(
+            f'[mission] departure_window chooses the departure with the least flight time: it needs objective = "time", '
+            f"not {objective!r}"
+        )
+    departure = mission.departure or mission.wind_time_used
+    departure_s = None if departure is None else epoch_s(departure)
+    if steps is None or departure_s is None:
+        return _one_step(plan(problem, settings, progress=progress), mission, departure_s, [])
+    through = objective == "time"
+    first: Plan | None = None
+    failure: UnreachableGoalError | None = None
+    if mission.departure_window is None:
+        try:
+            first = plan(problem, settings, progress=progress)
+        except UnreachableGoalError as err:
+            if not through:
+                raise
+            failure = err
+    if first is not None and first.reached:
+        later = steps.forecast.times_s[steps.forecast.times_s > departure_s]
+        spans = bool(later.size) and float(later[0]) < departure_s + first.time_s
+        if not spans:
+            return _one_step(first, mission, departure_s, [])
+        if not through:
+            note = (
+                f"the {objective} objective plans in the wind of one forecast step ({mission.wind_time_used}) but the "
+                f"flight spans the steps to {iso_of_epoch(departure_s + first.time_s)}: objective = \"time\" plans "
+                "through them"
+            )
+            return _one_step(first, mission, departure_s, [note])
+    elif not through:
+        return _one_step(first, mission, departure_s, [])
+    try:
+        return _time_expanded(mission, problem, settings, steps, departure_s, first, progress)
+    except UnreachableGoalError:
+        if failure is not None:  # no way in the first step either: its reason is the clearer one
+            raise failure from None
+        raise

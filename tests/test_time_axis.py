@@ -1,0 +1,123 @@
+"""Missions planned through the forecast's time axis: the time-expanded plan, its departure
+window, the forecast times it used and a flight that outlasts the forecast."""
+
+from __future__ import annotations
+
+import json
+import textwrap
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from cf_files import geographic, write
+from windpath.inputs.mission import load_mission
+from windpath.workflows.mission import mission_problem, plan_mission
+from windpath.workflows.plan import plan
+
+AIRSPEED = 20.0  # the paper's aircraft
+
+MISSION = """\
+[wind]
+file = "wind.nc"
+[vehicle]
+preset = "paper"
+[mission]
+start = {{ lat = -27.5, lon = 152.0 }}
+goal = {{ lat = -27.5, lon = 152.6 }}
+{mission}
+[planner]
+objective = "{objective}"
+cell_size_m = 3000.0
+"""
+
+
+def _files(tmp_path, steps: dict[str, float], *, mission="", objective="time"):
+    """A file whose wind blows east at ``steps[time]`` m/s everywhere, and a mission flying due east."""
+    stamps = pd.to_datetime(list(steps))
+    ds = geographic(lat=np.arange(-28.5, -26.49, 0.25), lon=np.arange(151.5, 153.11, 0.25),
+                    extra_dims=[("time", stamps, {})])
+    ds["u"].values[:] = np.array(list(steps.values()))[:, None, None]
+    ds["v"].values[:] = 0.0
+    write(ds, tmp_path / "wind.nc")
+    path = tmp_path / "m.toml"
+    path.write_text(textwrap.dedent(MISSION.format(mission=mission, objective=objective)))
+    return path
+
+
+def _distance(mission) -> float:
+    return float(np.hypot(*np.subtract(mission.goal_xy_m, mission.start_xy_m)))
+
+
+RAMP = {  # a 10 m/s headwind turning into a 10 m/s tailwind over the first half hour
+    "2026-12-14T00:00": -10.0, "2026-12-14T00:30": 10.0, "2026-12-14T01:00": 10.0, "2026-12-14T02:00": 10.0,
+}
+
+
+@pytest.fixture(scope="module")
+def ramp(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("ramp")
+    mission = load_mission(_files(folder, RAMP))
+    return mission, plan_mission(mission)
+
+
+def test_a_flight_across_steps_is_planned_through_them_and_timed_as_flown(ramp):
+    mission, result = ramp
+    assert result.time_axis.planner == "time-expanded" and result.solution.method == "time_expanded"
+    # by hand: x(t) = ∫ (V + u(t)) dt; over the ramp's 1800 s u averages 0, so 36 km are flown,
+    # the rest at V + 10 m/s
+    expected = 1800.0 + (_distance(mission) - AIRSPEED * 1800.0) / (AIRSPEED + 10.0)
+    assert result.time_s == pytest.approx(expected, rel=2e-3)
+    # the first step alone holds the headwind all the way: three times slower
+    first = plan(mission_problem(mission))
+    assert first.time_s == pytest.approx(_distance(mission) / (AIRSPEED - 10.0), rel=2e-3)
+    assert result.time_s < 0.45 * first.time_s
+    assert result.time_axis.departure == "2026-12-14T00:00:00Z"
+    assert result.time_axis.times_used == ("2026-12-14T00:00:00Z", "2026-12-14T00:30:00Z", "2026-12-14T01:00:00Z")
+    assert result.time_axis.warnings == ()
+
+
+def test_report_lists_the_times_used_and_no_warnings(ramp, tmp_path):
+    from windpath.outputs.plan_files import write_plan_outputs
+
+    mission, result = ramp
+    write_plan_outputs(result, mission, tmp_path / "out")
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["wind_source"]["times_used"] == list(result.time_axis.times_used)
+    assert report["warnings"] == [] and report["time_planner"] == "time-expanded"
+    assert report["path_time_s"] == pytest.approx(result.time_s)
+
+
+def test_departure_window_picks_the_departure_with_the_tailwind(tmp_path):
+    steps = {"2026-12-14T00:00": -10.0, "2026-12-14T01:00": -10.0, "2026-12-14T02:00": 10.0,
+             "2026-12-14T04:00": 10.0}
+    window = 'departure_window = { earliest = 2026-12-14T00:00:00Z, latest = 2026-12-14T02:30:00Z }'
+    mission = load_mission(_files(tmp_path, steps, mission=window))
+    result = plan_mission(mission)
+    leave = pd.Timestamp(result.time_axis.departure.rstrip("Z"))
+    # every departure from 02:00 on flies the tailwind all the way; any earlier one meets the headwind
+    assert pd.Timestamp("2026-12-14T02:00") <= leave <= pd.Timestamp("2026-12-14T02:30")
+    assert result.time_s == pytest.approx(_distance(mission) / (AIRSPEED + 10.0), rel=2e-3)
+    assert result.time_axis.departure_window == ("2026-12-14T00:00:00Z", "2026-12-14T02:30:00Z")
+
+
+def test_a_flight_that_outlasts_the_forecast_holds_the_last_step_and_says_so(tmp_path, run_cli):
+    steps = {"2026-12-14T00:00": 10.0, "2026-12-14T01:00": 10.0, "2026-12-14T02:00": 10.0}
+    path = _files(tmp_path, steps, mission="departure = 2026-12-14T01:50:00Z")
+    code, _, err = run_cli("plan", path, "--out", tmp_path / "out", "--quiet")
+    assert code == 0
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    flight = report["path_time_s"]
+    assert flight == pytest.approx(_distance(load_mission(path)) / (AIRSPEED + 10.0), rel=2e-3)
+    held_min = round((flight - 600.0) / 60.0)  # leaves 10 min before the last step
+    assert len(report["warnings"]) == 1
+    warning = report["warnings"][0]
+    assert "after the forecast's last step 2026-12-14T02:00:00Z" in warning and f"last {held_min} min" in warning
+    assert err == f"windpath plan: warning: {warning}\n"
+
+
+def test_a_departure_window_outside_the_file_is_refused(tmp_path, run_cli):
+    window = 'departure_window = { earliest = 2026-12-14T00:00:00Z, latest = 2026-12-15T00:00:00Z }'
+    code, _, err = run_cli("plan", _files(tmp_path, RAMP, mission=window), "--out", tmp_path / "out")
+    assert code == 2 and err.count("\n") == 1
+    assert "departure_window.latest 2026-12-15T00:00:00Z is outside the file's times" in err
