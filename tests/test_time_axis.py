@@ -121,3 +121,59 @@ def test_a_departure_window_outside_the_file_is_refused(tmp_path, run_cli):
     code, _, err = run_cli("plan", _files(tmp_path, RAMP, mission=window), "--out", tmp_path / "out")
     assert code == 2 and err.count("\n") == 1
     assert "departure_window.latest 2026-12-15T00:00:00Z is outside the file's times" in err
+
+
+def _fly(forecast, points_m, departure_s, dt=4.0) -> float:
+    """Seconds to fly ``points_m`` holding each track, by small steps in time through the wind
+    interpolated (scipy) bilinearly between cell centres and linearly between forecast steps."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    first = forecast.fields[0]
+    rows, cols = first.shape
+    xs = first.cell_centre_m(np.stack([np.zeros(cols, int), np.arange(cols)], axis=1))[:, 0]
+    ys = first.cell_centre_m(np.stack([np.arange(rows), np.zeros(rows, int)], axis=1))[:, 1]
+    uv = np.stack([np.stack([f.u_mps, f.v_mps], axis=-1) for f in forecast.fields])
+    wind = RegularGridInterpolator((forecast.times_s, ys, xs), uv, bounds_error=False, fill_value=None)
+    t = float(departure_s)
+    for p0, p1 in zip(points_m[:-1], points_m[1:]):
+        length = float(np.hypot(*(p1 - p0)))
+        d = (p1 - p0) / length
+        s = 0.0
+        while s < length:
+            p = p0 + s * d
+            w = wind([[np.clip(t, forecast.times_s[0], forecast.times_s[-1]), p[1], p[0]]])[0]
+            along, cross = w @ d, w[0] * d[1] - w[1] * d[0]
+            g = along + np.sqrt(AIRSPEED**2 - cross**2)
+            step = min(dt, (length - s) / g)
+            s += g * step
+            t += step
+    return t - departure_s
+
+
+def test_a_wind_that_turns_mid_flight_is_planned_through_and_beats_the_first_step_plan(tmp_path):
+    """A wall with a way round north and south: at the departure the north has a 15 m/s headwind,
+    a quarter of an hour later the south has it.  The first step sends the aircraft south into
+    what becomes the headwind; the plan through the steps goes north."""
+    stamps = ["2026-12-14T00:00", "2026-12-14T00:15", "2026-12-14T01:00", "2026-12-14T03:00"]
+    lat, lon = np.arange(-28.0, -26.99, 0.05), np.arange(151.7, 152.91, 0.05)
+    ds = geographic(lat=lat, lon=lon, extra_dims=[("time", pd.to_datetime(stamps), {})])
+    north = 0.5 * (1 + np.tanh((lat[:, None] + 0 * lon[None, :] + 27.5) / 0.03))
+    ds["u"].values[:] = np.stack([-15 * north] + [-15 * (1 - north)] * 3)
+    ds["v"].values[:] = 0.0
+    write(ds, tmp_path / "wind.nc")
+    wall = [[152.28, -27.62], [152.32, -27.62], [152.32, -27.38], [152.28, -27.38], [152.28, -27.62]]
+    (tmp_path / "zones.geojson").write_text(json.dumps({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", "coordinates": [wall]}}]}))
+    path = tmp_path / "m.toml"
+    path.write_text(textwrap.dedent(MISSION.format(mission='no_fly = "zones.geojson"', objective="time")))
+    mission = load_mission(path)
+    steps = mission.forecast.forecast
+    result = plan_mission(mission)
+    first = plan(mission_problem(mission))
+    assert result.time_axis.planner == "time-expanded"
+    # the wall spans y = ±13 km: the first-step route passes south of it, the plan through the steps north
+    assert first.route_m[:, 1].min() < -10e3 and first.route_m[:, 1].max() < 10e3
+    assert result.route_m[:, 1].max() > 10e3 and result.route_m[:, 1].min() > -10e3
+    through = _fly(steps, result.route_m, steps.start_s)
+    assert result.time_s == pytest.approx(through, rel=5e-3)
+    assert through < 0.6 * _fly(steps, first.route_m, steps.start_s)
