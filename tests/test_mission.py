@@ -297,3 +297,8 @@ def test_a_binary_mission_file_is_a_data_error_naming_it(tmp_path):
     path.write_bytes(b"\xff\xfe\x00garbage")
     with pytest.raises(DataError, match="binary.toml"):
         load_mission(path)
+
+
+def test_the_mission_is_named_after_its_file_unless_named(tmp_path):
+    assert load_mission(_base(tmp_path)).name == "m"
+    assert load_mission(_base(tmp_path, mission='name = "ferry"')).name == "ferry"

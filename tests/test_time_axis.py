@@ -177,3 +177,17 @@ def test_a_wind_that_turns_mid_flight_is_planned_through_and_beats_the_first_ste
     through = _fly(steps, result.route_m, steps.start_s)
     assert result.time_s == pytest.approx(through, rel=5e-3)
     assert through < 0.6 * _fly(steps, first.route_m, steps.start_s)
+
+
+def test_a_short_flight_in_a_long_forecast_reads_only_its_own_step(tmp_path, monkeypatch):
+    import windpath.inputs.forecast_steps as steps_module
+
+    reads = []
+    real = steps_module.load_wind
+    monkeypatch.setattr(steps_module, "load_wind", lambda *a, **k: reads.append(k["departure"]) or real(*a, **k))
+    steps = {f"2026-12-{day}T{hour:02d}:00": 10.0 for day in (14, 15) for hour in range(0, 24, 6)}
+    mission = load_mission(_files(tmp_path, steps, mission="departure = 2026-12-14T06:00:00Z"))
+    result = plan_mission(mission)  # about 33 min, well before the next step
+    assert result.time_axis.planner == "one step" and reads == []
+    assert result.time_axis.times_used == ("2026-12-14T06:00:00Z",)
+    assert len(mission.forecast.times) == 7  # 06:00 on the 14th to 18:00 on the 15th, read when needed

@@ -1,15 +1,17 @@
 """A mission's wind through the forecast's time axis: every step from the departure on, on the
 planning grid, and the departure window of the mission file.
 
-The first step read (the one nearest the departure) fixes the grid; each later step is read from
-the same file, region, level and member and resampled onto the same cells, so the steps form one
-:class:`~windpath.wind.forecast.WindForecast` whose times are seconds since 1970-01-01 UTC.
+The first step read (the one nearest the departure) fixes the grid; each other step is read from
+the same file, region, level and member when a plan first needs it and resampled onto the same
+cells, so the steps form one :class:`~windpath.wind.forecast.WindForecast` whose times are
+seconds since 1970-01-01 UTC.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -33,19 +35,39 @@ def iso_of_epoch(seconds: float) -> str:
     return str(np.datetime_as_string(np.datetime64(int(round(seconds)), "s"), unit="s")) + "Z"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MissionForecast:
-    """The forecast steps a mission may fly through.
+    """The forecast steps a mission may fly through, each read from the file when first needed
+    (a five-day hourly file holds 120 steps; a one-hour flight needs two).
 
     Attributes:
-        forecast: the steps on the planning grid, times in seconds since 1970-01-01 UTC.
-        times: ISO 8601 UTC time of each step.
-        no_data: (rows, cols) cells without data in any step (land, missing values).
+        times: ISO 8601 UTC time of each step, from the step at or before the departure on.
+        times_s: (T,) the same times in seconds since 1970-01-01 UTC.
     """
 
-    forecast: WindForecast
     times: tuple[str, ...]
-    no_data: np.ndarray
+    times_s: np.ndarray
+    _load: Callable[[int], tuple[WindField, np.ndarray]] = field(repr=False)
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def step(self, k: int) -> tuple[WindField, np.ndarray]:
+        """(wind on the planning grid, (rows, cols) cells without data) of step ``k``."""
+        if k not in self._cache:
+            self._cache[k] = self._load(k)
+        return self._cache[k]
+
+    def until(self, end_s: float) -> tuple[WindForecast, np.ndarray]:
+        """The steps up to the first at or after ``end_s`` (all of them past the last), and the
+        cells without data in any of them."""
+        last = min(int(np.searchsorted(self.times_s, end_s, side="left")), len(self.times) - 1)
+        steps = [self.step(k) for k in range(last + 1)]
+        no_data = np.logical_or.reduce([nd for _, nd in steps])
+        return WindForecast(tuple(w for w, _ in steps), self.times_s[: last + 1]), no_data
+
+    @property
+    def forecast(self) -> WindForecast:
+        """Every step (all read)."""
+        return self.until(np.inf)[0]
 
 
 def departure_window(mission_t: dict) -> tuple[str, str] | None:
@@ -95,9 +117,9 @@ def load_forecast_steps(
     departure=None,
     sigma_values: dict,
 ) -> MissionForecast | None:
-    """Every step of ``wind_file`` from the one read (``first``, resampled as ``first_wind``) on,
-    on ``first_wind``'s cells; None when the file has a single step (or none).  ``first`` was read
-    for ``departure`` (None: the first step).
+    """The steps of ``wind_file`` from the one read (``first``, resampled as ``first_wind``) on,
+    on ``first_wind``'s cells, each read when first asked for; None when the file has a single
+    step (or none).  ``first`` was read for ``departure`` (None: the first step).
 
     The step before ``first`` is read too when the departure falls between the two, so the wind
     at the departure is the one interpolated in time.  ``load_options`` and ``read_region`` are
@@ -105,18 +127,19 @@ def load_forecast_steps(
     """
     if first.n_times < 2 or first.time_used is None:
         return None
-    all_times = [parse_time(t) for t in first.times]
-    if any(b <= a for a, b in zip(all_times, all_times[1:])):
-        raise DataError(f"the time axis of {first.path} does not increase: windpath plans through its steps in order")
+    all_times = sorted({parse_time(t) for t in first.times})  # each step is read by its time
+    if len(all_times) < 2:
+        return None
     used = all_times.index(parse_time(first.time_used))
     if departure is not None and used > 0 and parse_time(departure) < all_times[used]:
         used -= 1
-    fields, no_data = [], np.array(first_no_data, bool)
-    for k in range(used, len(all_times)):
-        if all_times[k] == parse_time(first.time_used):
-            fields.append(first_wind)
-            continue
-        step = load_wind(wind_file, **load_options, **read_region, departure=all_times[k])
+    nearest = all_times.index(parse_time(first.time_used))
+
+    def load(k: int) -> tuple[WindField, np.ndarray]:
+        index = used + k
+        if index == nearest:
+            return first_wind, np.array(first_no_data, bool)
+        step = load_wind(wind_file, **load_options, **read_region, departure=all_times[index])
         local = resample_wind(
             step, grid, origin_x_m=first_wind.origin_x_m, origin_y_m=first_wind.origin_y_m,
             shape=first_wind.shape, cell_size_m=first_wind.cell_size_m,
@@ -127,9 +150,9 @@ def load_forecast_steps(
                 sigma_values.get("sigma_speed_mps", wind.sigma_speed_mps),
                 sigma_values.get("sigma_direction_deg", wind.sigma_direction_deg),
             )
-        fields.append(wind)
-        no_data |= local.no_data
+        return wind, np.array(local.no_data, bool)
+
     times = [str(np.datetime_as_string(t, unit="s")) + "Z" for t in all_times[used:]]
     seconds = np.array([epoch_s(t) for t in times])
-    no_data.flags.writeable = False
-    return MissionForecast(WindForecast(tuple(fields), seconds), tuple(times), no_data)
+    seconds.flags.writeable = False
+    return MissionForecast(tuple(times), seconds, load)

@@ -87,6 +87,8 @@ def _held_warning(flight: ForecastTiming, times: tuple[str, ...]) -> list[str]:
 def _as_flown_wind(forecast: WindForecast, points_m: np.ndarray, times_s: np.ndarray) -> WindField:
     """The wind each cell has when the aircraft is nearest it (the time of the nearest path vertex)."""
     first = forecast.fields[0]
+    if len(forecast.fields) == 1:
+        return first
     rows, cols = first.shape
     rr, cc = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
     centres = first.cell_centre_m(np.stack([rr.ravel(), cc.ravel()], axis=1))
@@ -117,9 +119,10 @@ def _one_step(result: Plan, mission: Mission, departure_s: float | None, notes: 
     if departure_s is not None:
         arrival = iso_of_epoch(departure_s + result.time_s)
         steps = mission.forecast
-        if steps is not None and departure_s + result.time_s > steps.forecast.end_s:
+        last_s = None if steps is None else float(steps.times_s[-1])
+        if last_s is not None and departure_s + result.time_s > last_s:
             flight = ForecastTiming(result.route_timing, departure_s, departure_s + result.time_s, (), 0.0)
-            flight = dataclasses.replace(flight, held_s=departure_s + result.time_s - steps.forecast.end_s)
+            flight = dataclasses.replace(flight, held_s=departure_s + result.time_s - last_s)
             warnings += _held_warning(flight, steps.times)
     departure = None if departure_s is None else iso_of_epoch(departure_s)
     return dataclasses.replace(
@@ -127,13 +130,15 @@ def _one_step(result: Plan, mission: Mission, departure_s: float | None, notes: 
     )
 
 
-def _horizon_end(forecast: WindForecast, start_s: float, airspeed_mps: float, cells: int) -> tuple[float, list[str]]:
-    """The end of the time-expanded horizon: the forecast's last step, or earlier where the
-    levels would not fit :data:`MAX_LEVEL_BYTES`."""
+def _horizon_end(
+    forecast: WindForecast, start_s: float, end_s: float, airspeed_mps: float, cells: int
+) -> tuple[float, list[str]]:
+    """The end of the time-expanded horizon: ``end_s``, or earlier where the levels would not fit
+    :data:`MAX_LEVEL_BYTES`."""
     dt = min_leg_time_s(forecast, airspeed_mps)
     max_levels = max(2, MAX_LEVEL_BYTES // (9 * cells))
-    end = min(forecast.end_s, start_s + dt * (max_levels - 1))
-    if end < forecast.end_s:
+    end = min(end_s, start_s + dt * (max_levels - 1))
+    if end < end_s:
         return end, [
             f"the plan looks ahead to {iso_of_epoch(end)} only (the levels of a longer horizon would not fit "
             f"in memory): the wind of that time is held after it; use larger cells to look further"
@@ -141,16 +146,34 @@ def _horizon_end(forecast: WindForecast, start_s: float, airspeed_mps: float, ce
     return end, []
 
 
+def _flight(steps: MissionForecast, vehicle, points_m, leave: float, expected_s: float, model: str) -> ForecastTiming:
+    """The flight along ``points_m`` through every step it meets (read as far as it needs)."""
+    reach = leave + 1.5 * expected_s
+    while True:
+        forecast, _ = steps.until(reach)
+        flight = time_through_forecast(forecast, vehicle, points_m, leave, wind_model=model)
+        if flight.arrival_s <= forecast.end_s or forecast.end_s >= steps.times_s[-1] or not flight.timing.feasible:
+            return flight
+        reach = leave + 2.0 * (flight.arrival_s - leave)
+
+
 def _time_expanded(
     mission: Mission, problem: Problem, settings: PlanSettings, steps: MissionForecast,
-    departure_s: float, mdp_source: Plan | None, progress,
+    departure_s: float, first: Plan | None, progress,
 ) -> Plan:
-    forecast, vehicle = steps.forecast, problem.vehicle
-    blocked = np.zeros(forecast.shape, bool) if problem.blocked is None else problem.blocked
-    blocked = blocked | steps.no_data
+    vehicle = problem.vehicle
     window_s = None if mission.departure_window is None else tuple(epoch_s(t) for t in mission.departure_window)
     start_s = window_s[0] if window_s is not None else departure_s
-    end_s, warnings = _horizon_end(forecast, start_s, vehicle.airspeed_mps, blocked.size)
+    # look ahead three times the first step's flight (and a step more): the wind of the
+    # horizon's end is held after it, and every flight is timed through the whole forecast
+    end_s = float(steps.times_s[-1])
+    if first is not None and first.reached:
+        gap = float(np.max(np.diff(steps.times_s)))
+        end_s = min(end_s, (window_s[1] if window_s is not None else start_s) + 3.0 * first.time_s + gap)
+    forecast, no_data = steps.until(end_s)
+    blocked = np.zeros(forecast.shape, bool) if problem.blocked is None else problem.blocked
+    blocked = blocked | no_data
+    end_s, warnings = _horizon_end(forecast, start_s, min(end_s, forecast.end_s), vehicle.airspeed_mps, blocked.size)
     rows, cols = forecast.shape
     t0 = time.perf_counter()
     with progress.stage(f"Solving through {len(forecast.fields)} forecast steps ({rows} x {cols} cells)"):
@@ -180,9 +203,10 @@ def _time_expanded(
             cells=walk.cells, blocked=blocked, no_fly=problem.no_fly,
             smooth=settings.smooth, refine=settings.refine, wind_model=model,
         )
-        flight = time_through_forecast(forecast, vehicle, route.points_m, leave, wind_model=model)
+        expected = walk.arrival_s - leave
+        flight = _flight(steps, vehicle, route.points_m, leave, expected, model)
         if route.stage != "grid":
-            grid_stage = time_through_forecast(forecast, vehicle, route.stages["grid"], leave, wind_model=model)
+            grid_stage = _flight(steps, vehicle, route.stages["grid"], leave, expected, model)
             if not flight.timing.time_s <= grid_stage.timing.time_s:  # never slower through the forecast
                 route = dataclasses.replace(
                     route, points_m=route.stages["grid"], leg_airspeeds_mps=np.full(len(route.stages["grid"]) - 1,
@@ -190,14 +214,12 @@ def _time_expanded(
                     notes=(*route.notes, f"the {route.stage} route was slower through the forecast; the grid route is flown"),
                 )
                 flight = grid_stage
-        grid_flight = time_through_forecast(forecast, vehicle, centres, leave, wind_model=model)
-        straight = time_through_forecast(
-            forecast, vehicle, np.array([problem.start_m, problem.goal_m]), leave, wind_model=model
-        )
+        grid_flight = _flight(steps, vehicle, centres, leave, expected, model)
+        straight = _flight(steps, vehicle, np.array([problem.start_m, problem.goal_m]), leave, expected, model)
     route_s = time.perf_counter() - t0
     j = min(int(round((leave - solution.level_times_s[0]) / solution.dt_s)), len(solution.level_times_s) - 1)
-    if mdp_source is not None:
-        mdp = mdp_source.mdp
+    if first is not None:
+        mdp = first.mdp
     else:
         mdp = settings.objective.build(forecast.at(leave), vehicle, problem.goal_cell, blocked)
     result = Plan(
@@ -249,15 +271,14 @@ def plan_through_time(mission: Mission, problem: Problem, settings: PlanSettings
     through = objective == "time"
     first: Plan | None = None
     failure: UnreachableGoalError | None = None
-    if mission.departure_window is None:
-        try:
-            first = plan(problem, settings, progress=progress)
-        except UnreachableGoalError as err:
-            if not through:
-                raise
-            failure = err
-    if first is not None and first.reached:
-        later = steps.forecast.times_s[steps.forecast.times_s > departure_s]
+    try:  # the plan in the step nearest the departure (the earliest one of a window)
+        first = plan(problem, settings, progress=progress)
+    except UnreachableGoalError as err:
+        if not through:
+            raise
+        failure = err
+    if mission.departure_window is None and first is not None and first.reached:
+        later = steps.times_s[steps.times_s > departure_s]
         spans = bool(later.size) and float(later[0]) < departure_s + first.time_s
         if not spans:
             return _one_step(first, mission, departure_s, [])
