@@ -9,7 +9,7 @@ import textwrap
 import numpy as np
 import pytest
 
-from cf_files import geographic, write
+from cf_files import geographic, times, write
 
 MISSION = """\
 [wind]
@@ -27,7 +27,7 @@ cell_size_m = 4000.0
 """
 
 
-def _files(tmp_path, *, u=5.0, v=0.0, objective="time", vehicle="", mission="", land_lon=None):
+def _files(tmp_path, *, u=5.0, v=0.0, objective="time", vehicle="", mission="", land_lon=None, steps=0):
     def u_func(la, lo):
         out = u + 0 * la
         if land_lon is not None:  # a strip of land (no data) from the south edge to the north edge
@@ -36,7 +36,9 @@ def _files(tmp_path, *, u=5.0, v=0.0, objective="time", vehicle="", mission="", 
 
     lat = np.arange(-29.0, -25.99, 0.1)
     lon = np.arange(151.0, 153.61, 0.1)
-    write(geographic(lat=lat, lon=lon, u_func=u_func, v_func=lambda la, lo: v + 0 * la), tmp_path / "wind.nc")
+    extra = [("time", times(steps, freq="1h"), {})] if steps else ()
+    write(geographic(lat=lat, lon=lon, u_func=u_func, v_func=lambda la, lo: v + 0 * la, extra_dims=extra),
+          tmp_path / "wind.nc")
     path = tmp_path / "m.toml"
     path.write_text(textwrap.dedent(MISSION.format(vehicle=vehicle, mission=mission, objective=objective)))
     return path
@@ -71,8 +73,9 @@ def test_goal_cut_off_by_a_no_fly_wall_is_named(run_cli, tmp_path, objective):
     assert "goal_reward" not in err
 
 
-def test_goal_cut_off_by_land_is_named(run_cli, tmp_path):
-    err = _refused(run_cli, tmp_path, _files(tmp_path, land_lon=152.3))
+@pytest.mark.parametrize("steps", [0, 3])  # a forecast's later steps cannot open a way through land
+def test_goal_cut_off_by_land_is_named(run_cli, tmp_path, steps):
+    err = _refused(run_cli, tmp_path, _files(tmp_path, land_lon=152.3, steps=steps))
     assert re.search(r"the goal \[\d+, \d+\] is cut off from the start \[\d+, \d+\] by obstacles", err)
 
 

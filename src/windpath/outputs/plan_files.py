@@ -79,7 +79,7 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
         waypoints_m=plan.route_m,
         blocked=mission.blocked,
         # the zones are cut at ±180°; on the map they join again about the region's longitude
-        no_fly=tuple(unwrap_geometry(z, reference_lon(mission.grid)) for z in mission.no_fly) if geo else (),
+        no_fly=tuple(unwrap_geometry(z, reference_lon(mission.grid, lonlat[:, 0])) for z in mission.no_fly) if geo else (),
         no_fly_m=() if geo else mission.no_fly_m(),
         grid=mission.grid if geo else None,
         title=title,

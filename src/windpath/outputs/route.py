@@ -38,18 +38,17 @@ def unwrap_lon(lon_deg, reference_deg: float) -> np.ndarray:
     return reference_deg + wrap_lon(np.asarray(lon_deg, dtype=np.float64) - reference_deg)
 
 
-def reference_lon(grid) -> float | None:
-    """The longitude a mission's region is drawn about: its projection centre (``lon0_deg``), else
-    the longitude of the frame's origin; None when the grid gives neither."""
+def reference_lon(grid, lon_deg=None) -> float | None:
+    """The longitude a mission's region is drawn about: its projection centre (``lon0_deg``) when
+    the grid has one, else the circular mean of ``lon_deg`` (None when there are none)."""
     lon0 = getattr(grid, "lon0_deg", None)
     if lon0 is not None:
         return float(lon0)
-    try:
-        lon, _ = grid.to_lonlat(np.array(0.0), np.array(0.0))
-    except (WindpathError, NotImplementedError):
+    lon = np.radians(np.asarray([] if lon_deg is None else lon_deg, dtype=np.float64))
+    lon = lon[np.isfinite(lon)]
+    if lon.size == 0:
         return None
-    lon = float(np.asarray(lon, dtype=np.float64).reshape(-1)[0])
-    return lon if math.isfinite(lon) else None
+    return float(np.degrees(np.arctan2(np.mean(np.sin(lon)), np.mean(np.cos(lon)))))
 
 
 def unwrap_geometry(geometry, reference_deg: float | None):
@@ -80,7 +79,7 @@ def project_to_lonlat(grid, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         pairs = [grid.to_lonlat(float(a), float(b)) for a, b in zip(x.ravel(), y.ravel())]
         lon = np.array([p[0] for p in pairs], dtype=np.float64).reshape(x.shape)
         lat = np.array([p[1] for p in pairs], dtype=np.float64).reshape(y.shape)
-    reference = reference_lon(grid)
+    reference = reference_lon(grid, lon)
     if reference is not None:
         lon = unwrap_lon(lon, reference)
     return lon, lat

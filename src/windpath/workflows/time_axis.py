@@ -32,6 +32,7 @@ from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.evaluation.forecast_timing import ForecastTiming, time_through_forecast
 from windpath.inputs.forecast_steps import MissionForecast, epoch_s, iso_of_epoch
 from windpath.inputs.mission import Mission
+from windpath.mdp.reachability import cut_off_by_obstacles
 from windpath.paths.route import flown_route
 from windpath.paths.walk import GridPath
 from windpath.solvers import Solution
@@ -291,6 +292,9 @@ def plan_through_time(mission: Mission, problem: Problem, settings: PlanSettings
             return _one_step(first, mission, departure_s, [note])
     elif not through:
         return _one_step(first, mission, departure_s, [])
+    blocked = problem.blocked
+    if failure is not None and blocked is not None and cut_off_by_obstacles(blocked, problem.start_cell, problem.goal_cell):
+        raise failure  # walled off whatever the wind: no later step can open a way
     try:
         return _time_expanded(mission, problem, settings, steps, departure_s, first, progress)
     except UnreachableGoalError:
