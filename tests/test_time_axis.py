@@ -191,3 +191,17 @@ def test_a_short_flight_in_a_long_forecast_reads_only_its_own_step(tmp_path, mon
     assert result.time_axis.planner == "one step" and reads == []
     assert result.time_axis.times_used == ("2026-12-14T06:00:00Z",)
     assert len(mission.forecast.times) == 7  # 06:00 on the 14th to 18:00 on the 15th, read when needed
+
+
+def test_the_paper_objective_plans_in_one_step_and_says_the_flight_spans_more(tmp_path):
+    result = plan_mission(load_mission(_files(tmp_path, RAMP, objective="paper")))
+    assert result.time_axis.planner == "one step"
+    assert result.time_axis.times_used == ("2026-12-14T00:00:00Z",)
+    assert len(result.time_axis.warnings) == 1
+    assert 'the paper objective plans in the wind of one forecast step (2026-12-14T00:00:00Z)' in result.time_axis.warnings[0]
+
+
+def test_a_departure_window_needs_the_time_objective(tmp_path, run_cli):
+    window = 'departure_window = { earliest = 2026-12-14T00:00:00Z, latest = 2026-12-14T01:00:00Z }'
+    code, _, err = run_cli("plan", _files(tmp_path, RAMP, mission=window, objective="paper"), "--out", tmp_path / "o")
+    assert code == 2 and err.count("\n") == 1 and 'needs objective = "time"' in err
