@@ -9,9 +9,12 @@ BENCH_STAMP := $(VENV)/.bench-installed
 .PHONY: paper test bench clean
 
 $(STAMP): pyproject.toml
+	@echo "Setting up $(VENV): windpath and its dependencies (numpy, scipy, numba, xarray, netCDF4, dask,"
+	@echo "matplotlib, folium, shapely, pyproj) and the test tools (pytest, JAX, pymavlink, eccodes):"
+	@echo "about 100 MB to download, 1-2 minutes on a fast connection, the first time only."
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --progress-bar on --upgrade pip
+	$(BIN)/python -m pip install --progress-bar on -e ".[test]"
 	touch $(STAMP)
 
 paper: $(STAMP)
@@ -22,7 +25,8 @@ test: $(STAMP)
 
 # the benchmarks' peers (hj-reachability) on top of the test set-up
 $(BENCH_STAMP): $(STAMP)
-	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
+	@echo "Installing the benchmarks peer hj-reachability into $(VENV); under a minute."
+	$(BIN)/python -m pip install --progress-bar on -e ".[test,bench]"
 	touch $(BENCH_STAMP)
 
 bench: $(BENCH_STAMP)
