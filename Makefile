@@ -11,7 +11,7 @@ BENCH_STAMP := $(VENV)/.bench-installed
 $(STAMP): pyproject.toml
 	@echo "Setting up $(VENV): windpath and its dependencies (numpy, scipy, numba, xarray, netCDF4, dask,"
 	@echo "matplotlib, folium, shapely, pyproj) and the test tools (pytest, JAX, pymavlink, eccodes):"
-	@echo "about 100 MB to download, 1-2 minutes on a fast connection, the first time only."
+	@echo "a few hundred MB to download, about 2 minutes on a fast connection, the first time only."
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --progress-bar on --upgrade pip
 	$(BIN)/python -m pip install --progress-bar on -e ".[test]"
