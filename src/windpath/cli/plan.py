@@ -10,6 +10,7 @@ from windpath.cli.options import method_options
 from windpath.inputs.mission import load_mission
 from windpath.outputs.outdir import exit_on_signal, output_folder
 from windpath.outputs.plan_files import write_plan_files
+from windpath.outputs.report import plan_comparison_text
 from windpath.progress import progress_for
 from windpath.workflows.mission import mission_settings, plan_mission
 
@@ -45,10 +46,9 @@ def plan(mission_file: Path, out_dir: str, smooth: bool, refine: bool, method, b
         result = plan_mission(mission, settings, progress=progress)
         written = write_plan_files(result, mission, stage, progress=progress)
     if not quiet:
-        eff = result.efficiency_pct
-        eff_text = f"{eff:+.1f} % vs straight line" if eff == eff else "straight line not flyable"
+        eff_text = plan_comparison_text(result, mission)
         click.echo(
-            f"{result.objective}: {result.time_s:.0f} s ({eff_text}), {result.energy_wh:.1f} Wh, "
+            f"{result.objective}: {result.time_s:.0f} s, {eff_text}; {result.energy_wh:.1f} Wh, "
             f"{len(result.route_m)} waypoints ({result.route.stage} route, {result.solution.method}); "
             f"wrote {len(written)} files to {out_dir}"
         )

@@ -49,6 +49,7 @@ from windpath.inputs.schema import (
     OBJECTIVES,
     PlannerSettings,
     mission_name,
+    mission_vertical,
     planner_settings,
     point_setting,
     read_mission_toml,
@@ -115,6 +116,8 @@ class Mission:
             -180 .. 180 (file x/y on a projected grid without CRS), for drawing; no_fly_files:
             the file of each; no_fly_names: how messages name each (``"name"`` or ``feature 3``).
         departure: ISO UTC departure time, or None.
+        altitude_m, depth_m: [mission] altitude above home (aircraft) and depth below the surface
+            (underwater vehicles), metres, or None where the file gives none.
         wind_time_used: ISO UTC time of the wind step used, or None.
         wind_source: a WindSource.
         wind_data: the field as read, on the file's own grid (for maps).
@@ -141,6 +144,8 @@ class Mission:
     no_fly_files: tuple[str, ...] = field(default=())
     no_fly_names: tuple[str, ...] = field(default=())
     departure: str | None = None
+    altitude_m: float | None = None
+    depth_m: float | None = None
     wind_time_used: str | None = None
     wind_source: WindSource | None = None
     wind_data: WindData | None = field(default=None, repr=False)
@@ -242,6 +247,7 @@ def load_mission(path) -> Mission:
     departure = mission_t.get("departure")
     if departure is not None and not isinstance(departure, (str, _dt.datetime, _dt.date)):
         raise DataError(f"[mission] departure must be a date-time such as 2026-12-14T06:00:00Z, got {departure!r}")
+    vertical = mission_vertical(mission_t)
     departure_iso = None
     if departure is not None:
         departure_iso = str(np.datetime_as_string(parse_time(departure), unit="s")) + "Z"
@@ -384,6 +390,7 @@ def load_mission(path) -> Mission:
         no_fly_files=tuple(z.file for z in zones),
         no_fly_names=tuple(z.label for z in zones),
         departure=departure_iso,
+        **vertical,
         wind_time_used=data.time_used,
         wind_source=source,
         wind_data=data,

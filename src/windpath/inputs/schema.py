@@ -50,8 +50,8 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
         "sigma_speed_mps",
         "sigma_direction_deg",
     ),
-    "vehicle": ("preset", "name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh"),
-    "mission": ("name", "start", "goal", "no_fly", "departure"),
+    "vehicle": ("preset", "name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh", "kind"),
+    "mission": ("name", "start", "goal", "no_fly", "departure", "altitude_m", "depth_m"),
     "planner": (
         "objective",
         "cell_size_m",
@@ -100,6 +100,8 @@ RANGES: dict[str, Range] = {
     "[vehicle] min_turn_radius_m": Range(0.0, 1e6, "m"),
     "[vehicle] cruise_power_w": Range(0.0, 1e8, "W"),
     "[vehicle] battery_wh": Range(0.0, math.inf, "Wh; inf for no limit"),
+    "[mission] altitude_m": Range(0.0, 1e5, "m above home"),
+    "[mission] depth_m": Range(0.0, 11000.0, "m below the surface", low_closed=True),
     "[planner] cell_size_m": Range(0.01, 1e6, "m", low_closed=True),
     "[planner] margin_m": Range(0.0, 2e7, "m", low_closed=True),
     "[planner] gamma": Range(0.0, 1.0, "a discount, no unit"),
@@ -313,8 +315,8 @@ def check_path(path: Path, what: str) -> None:
 def vehicle_settings(table: dict) -> Vehicle:
     overrides = {k: v for k, v in table.items() if k != "preset"}
     for k, v in overrides.items():
-        if k == "name":
-            check_text("[vehicle] name", v)
+        if k in ("name", "kind"):
+            check_text(f"[vehicle] {k}", v)
         else:
             overrides[k] = check_range(f"[vehicle] {k}", v)
     if "preset" in table and not isinstance(table["preset"], str):
@@ -329,6 +331,11 @@ def vehicle_settings(table: dict) -> Vehicle:
         return replace(base, **overrides)
     except InvalidParameterError as exc:
         raise DataError(f"[vehicle]: {exc}") from exc
+
+
+def mission_vertical(mission: dict) -> dict:
+    """{"altitude_m": ..., "depth_m": ...} of [mission] (each None when not set), checked."""
+    return {k: (check_range(f"[mission] {k}", mission[k]) if k in mission else None) for k in ("altitude_m", "depth_m")}
 
 
 def planner_settings(table: dict) -> PlannerSettings:

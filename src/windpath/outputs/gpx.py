@@ -1,7 +1,9 @@
 """GPX 1.1: the route as a ``<rte>`` of ``<rtept lat=".." lon="..">`` points.
 
-GPX elevations (``<ele>``) are metres above mean sea level; windpath knows altitude above home
-only, so the route's altitude goes into each point's ``<desc>`` instead of a wrong ``<ele>``.
+GPX elevations (``<ele>``) are metres above mean sea level; windpath knows an aircraft's altitude
+above home only, so it goes into each point's ``<desc>`` instead of a wrong ``<ele>``.  An
+underwater vehicle's depth is an elevation below sea level, so its points carry ``<ele>`` minus
+the depth (and the depth in ``<desc>``).
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ import xml.etree.ElementTree as ET
 from windpath.outputs.kml import clean_xml_tree
 from windpath.outputs.outdir import write_bytes_atomic
 from windpath.outputs.route import Route
+from windpath.outputs.wording import format_speed, wording_for
 
 __all__ = ["GPX_NAMESPACE", "gpx_tree", "write_gpx"]
 
@@ -32,13 +35,19 @@ def gpx_tree(route: Route) -> ET.ElementTree:
     _sub(meta, "name", route.name)
     rte = _sub(root, "rte")
     _sub(rte, "name", route.name)
-    _sub(rte, "desc", f"altitude {route.altitude_m:g} m above home, cruise {route.cruise_speed_mps:g} m/s")
+    words = wording_for(route.kind)
+    water = route.medium == "water"
+    vertical = route.vertical_m()
+    where = "depth {:g} m" if water else "{:g} m above home"
+    _sub(rte, "desc", f"{where.format(vertical[0])}, cruise {words.speed} {format_speed(route.cruise_speed_mps)}")
     n = len(route)
     for i, (lat, lon) in enumerate(zip(route.lat_deg, route.lon_deg)):
         pt = _sub(rte, "rtept", lat=repr(float(lat)), lon=repr(float(lon)))
+        if water:
+            _sub(pt, "ele", repr(-float(vertical[i]) + 0.0))
         label = "start" if i == 0 else "goal" if i == n - 1 else f"WP{i}"
         _sub(pt, "name", label)
-        _sub(pt, "desc", f"{route.altitude_m:g} m above home")
+        _sub(pt, "desc", where.format(vertical[i]))
     ET.indent(root)
     return ET.ElementTree(clean_xml_tree(root))
 

@@ -1,8 +1,10 @@
 """KML 2.2 (OGC 07-147r2): the route as a LineString Placemark, start and goal as Points.
 
-Coordinates are ``lon,lat,alt`` tuples; the altitude is relative to the ground
-(``relativeToGround``), which is what the other formats' "above home" means on flat terrain.
-No-fly zones are Polygon Placemarks clamped to the ground.
+Coordinates are ``lon,lat,alt`` tuples; an aircraft's altitude is relative to the ground
+(``relativeToGround``), which is what the other formats' "above home" means on flat terrain; an
+underwater vehicle's is minus its depth, ``absolute`` (metres above sea level).  No-fly zones
+are Polygon Placemarks clamped to the ground, named as their file names them.  The document's
+description lists the plan's numbers with their units, one per line, as report.md does.
 """
 
 from __future__ import annotations
@@ -12,8 +14,9 @@ import xml.etree.ElementTree as ET
 
 from windpath.outputs.outdir import write_bytes_atomic
 from windpath.outputs.route import Route
+from windpath.outputs.wording import format_speed, wording_for
 
-__all__ = ["KML_NAMESPACE", "kml_tree", "write_kml", "xml_text", "clean_xml_tree"]
+__all__ = ["KML_NAMESPACE", "kml_tree", "write_kml", "xml_text", "clean_xml_tree", "description_text"]
 
 KML_NAMESPACE = "http://www.opengis.net/kml/2.2"
 
@@ -51,12 +54,49 @@ def _sub(parent, tag: str, text: str | None = None) -> ET.Element:
     return el
 
 
-def _point_placemark(doc, name: str, lon: float, lat: float, alt: float) -> None:
+def _point_placemark(doc, name: str, lon: float, lat: float, alt: float, mode: str) -> None:
     pm = _sub(doc, "Placemark")
     _sub(pm, "name", name)
     point = _sub(pm, "Point")
-    _sub(point, "altitudeMode", "relativeToGround")
+    _sub(point, "altitudeMode", mode)
     _sub(point, "coordinates", _coords([(lon, lat, alt)]))
+
+
+#: route properties the description shows: label and unit (None: as text)
+_DESCRIBED = {
+    "objective": ("objective", None),
+    "reached": ("reached the goal", None),
+    "path_time_s": ("{travel} time along the route", "s"),
+    "straight_line_time_s": ("{travel} time along the straight line", "s"),
+    "comparison": ("the route is", None),
+    "efficiency_pct": ("efficiency vs straight line (Eq. 17; positive = faster)", "%"),
+    "energy_wh": ("battery energy", "Wh"),
+    "wind_time_used": ("{flow} time used", None),
+}
+
+
+def _value_text(value, unit) -> str:
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, (int, float)):
+        return f"{value:.{2 if unit == '%' else 1}f}{(' ' + unit) if unit else ''}"
+    return str(value)
+
+
+def description_text(route: Route) -> str:
+    """The KML description: the route's numbers with units, one ``label: value`` per line."""
+    words = wording_for(route.kind)
+    lines = []
+    for key, (label, unit) in _DESCRIBED.items():
+        value = route.properties.get(key)
+        if value is not None and not isinstance(value, (dict, list)):
+            lines.append(f"{label.format(travel=words.travel, flow=words.flow)}: {_value_text(value, unit)}")
+    if route.medium == "air":
+        lines.append(f"altitude above home: {route.altitude_m:g} m")
+    else:
+        lines.append(f"depth below the surface: {route.depth_m:g} m")
+    lines.append(f"cruise {words.speed}: {format_speed(route.cruise_speed_mps)}")
+    return "\n".join(lines)
 
 
 def kml_tree(route: Route) -> ET.ElementTree:
@@ -65,21 +105,20 @@ def kml_tree(route: Route) -> ET.ElementTree:
     root = ET.Element(f"{{{KML_NAMESPACE}}}kml")
     doc = _sub(root, "Document")
     _sub(doc, "name", route.name)
-    details = ", ".join(f"{k} = {v}" for k, v in route.properties.items() if not isinstance(v, (dict, list)))
-    summary = f"altitude {route.altitude_m:g} m above home, cruise {route.cruise_speed_mps:g} m/s"
-    _sub(doc, "description", f"{summary}; {details}" if details else summary)
+    _sub(doc, "description", description_text(route))
     pm = _sub(doc, "Placemark")
     _sub(pm, "name", "route")
     line = _sub(pm, "LineString")
     _sub(line, "tessellate", "1")
-    _sub(line, "altitudeMode", "relativeToGround")
-    alt = route.altitude_m
-    _sub(line, "coordinates", _coords((float(lon), float(lat), alt) for lon, lat in route.lonlat_deg))
-    _point_placemark(doc, "start", float(route.lon_deg[0]), float(route.lat_deg[0]), alt)
-    _point_placemark(doc, "goal", float(route.lon_deg[-1]), float(route.lat_deg[-1]), alt)
-    for k, polygon in enumerate(route.no_fly_polygons()):
+    mode = "relativeToGround" if route.medium == "air" else "absolute"
+    _sub(line, "altitudeMode", mode)
+    alt = [float(z) + 0.0 for z in route.elevations_m()]
+    _sub(line, "coordinates", _coords((float(lon), float(lat), alt[k]) for k, (lon, lat) in enumerate(route.lonlat_deg)))
+    _point_placemark(doc, "start", float(route.lon_deg[0]), float(route.lat_deg[0]), alt[0], mode)
+    _point_placemark(doc, "goal", float(route.lon_deg[-1]), float(route.lat_deg[-1]), alt[-1], mode)
+    for name, polygon in route.named_no_fly_polygons():
         zone = _sub(doc, "Placemark")
-        _sub(zone, "name", f"no-fly zone {k + 1}")
+        _sub(zone, "name", name)
         poly = _sub(zone, "Polygon")
         _sub(poly, "altitudeMode", "clampToGround")
         ring = _sub(_sub(poly, "outerBoundaryIs"), "LinearRing")

@@ -9,10 +9,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
+
 from windpath.outputs.figures.maps import MapLayers, map_html, map_png_bytes
 from windpath.outputs.geojson import write_geojson
 from windpath.outputs.gpx import write_gpx
 from windpath.outputs.kml import write_kml
+from windpath.outputs.legs import route_legs
 from windpath.outputs.outdir import (
     staged_output_dir,
     write_bytes_atomic,
@@ -22,21 +25,35 @@ from windpath.outputs.qgc_plan import write_qgc_plan
 from windpath.outputs.qgc_wpl import write_qgc_wpl
 from windpath.outputs.report import (
     DEFAULT_ALTITUDE_M,
+    DEFAULT_DEPTH_M,
     format_value,
     plan_report,
     report_markdown,
 )
 from windpath.outputs.route import Route, route_lonlat
+from windpath.outputs.slocum import DEFAULT_WAYPOINT_RADIUS_M, goto_list_name, write_goto_list
 from windpath.progress import NullProgress
 
-__all__ = ["write_plan_outputs", "write_plan_files", "OUTPUT_FILES"]
+__all__ = ["write_plan_outputs", "write_plan_files", "OUTPUT_FILES", "output_files_for"]
 
-#: every file :func:`write_plan_outputs` writes (the lon/lat ones only when the grid has lon/lat)
+#: every file :func:`write_plan_outputs` writes for an aircraft or an AUV (the lon/lat ones only
+#: when the grid has lon/lat); a glider gets ``goto_l10.ma`` instead of the two MAVLink missions
 OUTPUT_FILES = (
     "report.json", "report.md", "map.png", "map.html",
     "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx",
 )
-_LONLAT_FILES = ("map.html", "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx")
+_LONLAT_FILES = ("map.html", "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx",
+                 goto_list_name())
+_MAVLINK_FILES = ("mission.plan", "mission.waypoints")
+
+
+def output_files_for(kind: str) -> tuple[str, ...]:
+    """The files written for a vehicle kind: MAVLink missions (ArduPlane / ArduSub) for an
+    aircraft or an AUV, the Slocum goto list for a glider."""
+    if kind == "glider":
+        files = [name for name in OUTPUT_FILES if name not in _MAVLINK_FILES]
+        return tuple(files[:4] + [goto_list_name()] + files[4:])
+    return OUTPUT_FILES
 
 
 def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
@@ -62,16 +79,22 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
     """
     progress = progress or NullProgress()
     folder = Path(folder)
+    vehicle = mission.vehicle
+    kind = getattr(vehicle, "kind", "fixed-wing")
+    altitude_m = getattr(mission, "altitude_m", None) or DEFAULT_ALTITUDE_M
+    depth_m = getattr(mission, "depth_m", None)
+    depth_m = DEFAULT_DEPTH_M if depth_m is None else depth_m
     lonlat, lonlat_note = route_lonlat(mission.grid, plan.route_m)
-    report = plan_report(plan, mission, lonlat, lonlat_note, altitude_m=DEFAULT_ALTITUDE_M)
+    report = plan_report(plan, mission, lonlat, lonlat_note, altitude_m=altitude_m, depth_m=depth_m)
     geo = lonlat is not None
-    skipped = {} if geo else {name: lonlat_note for name in _LONLAT_FILES}
-    files = [name for name in OUTPUT_FILES if name not in skipped]
+    all_files = output_files_for(kind)
+    skipped = {} if geo else {name: lonlat_note for name in all_files if name in _LONLAT_FILES}
+    files = [name for name in all_files if name not in skipped]
     report["files"] = files
     report["skipped"] = skipped
     title = (
-        f"{plan.objective} objective: {format_value(plan.time_s, 's', 0)} vs straight line "
-        f"{format_value(plan.straight_line_timing.time_s, 's', 0)} ({format_value(plan.efficiency_pct, '%')})"
+        f"{plan.objective} objective: {format_value(plan.time_s, 's', 0)}, {report['comparison']} "
+        f"({format_value(plan.straight_line_timing.time_s, 's', 0)})"
     )
     layers = MapLayers(
         wind=mission.wind,
@@ -82,6 +105,11 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
         no_fly_m=() if geo else mission.no_fly_m(),
         grid=mission.grid if geo else None,
         title=title,
+        no_fly_names=tuple(getattr(mission, "no_fly_names", ()) or ()),
+        # the line the plan is compared with: start cell centre to goal cell centre
+        straight_m=np.asarray(plan.path_m, dtype=float)[[0, -1]],
+        legs=route_legs(plan.route_m, plan.route_timing, plan.route.leg_airspeeds_mps, mission.wind, vehicle),
+        kind=kind,
     )
     writers = {
         "report.json": lambda p: write_text_atomic(p, json.dumps(report, indent=2, allow_nan=False) + "\n"),
@@ -89,19 +117,26 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
         "map.png": lambda p: write_bytes_atomic(p, map_png_bytes(layers)),
     }
     if geo:
+        # a fixed wing cannot pass a corner tighter than its turn radius; a glider fixes its
+        # position only when it surfaces, so its waypoints are reached within a wider circle
+        radius = float(vehicle.min_turn_radius_m)
+        if kind == "glider":
+            radius = max(radius, DEFAULT_WAYPOINT_RADIUS_M)
         route = Route.from_lonlat(
             lonlat,
-            altitude_m=DEFAULT_ALTITUDE_M,
-            cruise_speed_mps=mission.vehicle.airspeed_mps,
-            # a fixed wing cannot pass a corner tighter than its turn radius
-            acceptance_radius_m=round(float(mission.vehicle.min_turn_radius_m), 1),
+            altitude_m=altitude_m,
+            cruise_speed_mps=vehicle.airspeed_mps,
+            acceptance_radius_m=round(radius, 1),
+            kind=kind,
+            depth_m=depth_m,
+            no_fly_names=layers.no_fly_names if len(layers.no_fly_names) == len(layers.no_fly) else (),
             leg_airspeeds_mps=plan.route.leg_airspeeds_mps,
             name=mission.name or Path(mission.path).stem,
             no_fly=layers.no_fly,
             properties={
                 k: report[k]
-                for k in ("objective", "reached", "path_time_s", "straight_line_time_s", "efficiency_pct",
-                          "energy_wh", "wind_time_used", "wind_source")
+                for k in ("objective", "reached", "path_time_s", "straight_line_time_s", "comparison",
+                          "efficiency_pct", "energy_wh", "wind_time_used", "wind_source")
             },
         )
         writers.update({
@@ -111,9 +146,11 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
             "path.geojson": lambda p: write_geojson(route, p),
             "path.kml": lambda p: write_kml(route, p),
             "path.gpx": lambda p: write_gpx(route, p),
+            goto_list_name(): lambda p: write_goto_list(route, p),
         })
     with progress.stage(f"Writing {len(files)} files", total=len(files)) as bar:
         for name in files:
             writers[name](folder / name)
             bar.advance()
     return list(files)
+

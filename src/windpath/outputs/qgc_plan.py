@@ -1,9 +1,12 @@
 """QGroundControl ``.plan`` files (JSON; the "Plan File Format" of the QGC developer guide).
 
-The mission is written for ArduPilot (``firmwareType`` 3 = MAV_AUTOPILOT_ARDUPILOTMEGA, i.e.
-ArduPlane) and a fixed-wing vehicle (``vehicleType`` 1 = MAV_TYPE_FIXED_WING).  Every waypoint,
+The mission is written for ArduPilot (``firmwareType`` 3 = MAV_AUTOPILOT_ARDUPILOTMEGA) and the
+route's vehicle: ArduPlane on a fixed wing (``vehicleType`` 1 = MAV_TYPE_FIXED_WING), or ArduSub
+on an underwater vehicle (``vehicleType`` 12 = MAV_TYPE_SUBMARINE).  Every waypoint,
 the start included, is a ``SimpleItem`` with MAV_CMD_NAV_WAYPOINT (16) in
-MAV_FRAME_GLOBAL_RELATIVE_ALT (3): altitude above home, ``AltitudeMode`` 1 ("relative").  The
+MAV_FRAME_GLOBAL_RELATIVE_ALT (3): altitude above home, ``AltitudeMode`` 1 ("relative"); ArduSub
+reads a negative altitude there as the depth below the surface, so a depth of 20 m is written
+as altitude -20.  ArduSub applies a speed change as its horizontal waypoint speed.  The
 planned home position is the start waypoint at AMSL altitude 0 (windpath knows no terrain; QGC
 uses it only to draw the plan).  A MAV_CMD_DO_CHANGE_SPEED (178) item after the first waypoint
 commands the planned airspeed, and another follows each waypoint where the airspeed changes.  No-fly zones become exclusion polygons of the geofence
@@ -29,10 +32,13 @@ __all__ = [
     "MAV_CMD_DO_CHANGE_SPEED",
     "mission_items",
     "MAV_FRAME_GLOBAL_RELATIVE_ALT",
+    "VEHICLE_SUBMARINE",
+    "vehicle_type",
 ]
 
 FIRMWARE_ARDUPILOT = 3  # MAV_AUTOPILOT_ARDUPILOTMEGA
 VEHICLE_FIXED_WING = 1  # MAV_TYPE_FIXED_WING
+VEHICLE_SUBMARINE = 12  # MAV_TYPE_SUBMARINE (ArduSub)
 MAV_CMD_NAV_WAYPOINT = 16
 MAV_CMD_DO_CHANGE_SPEED = 178
 SPEED_TYPE_AIRSPEED = 0
@@ -41,17 +47,22 @@ MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
 ALTITUDE_MODE_RELATIVE = 1
 
 
-def _waypoint_item(seq: int, lat: float, lon: float, route: Route) -> dict:
+def vehicle_type(route: Route) -> int:
+    """MAV_TYPE of the route's vehicle: fixed wing (ArduPlane) or submarine (ArduSub)."""
+    return VEHICLE_FIXED_WING if route.medium == "air" else VEHICLE_SUBMARINE
+
+
+def _waypoint_item(seq: int, lat: float, lon: float, alt: float, route: Route) -> dict:
     return {
         "AMSLAltAboveTerrain": None,
-        "Altitude": route.altitude_m,
+        "Altitude": alt,
         "AltitudeMode": ALTITUDE_MODE_RELATIVE,
         "autoContinue": True,
         "command": MAV_CMD_NAV_WAYPOINT,
         "doJumpId": seq,
         "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
         # hold s, acceptance radius m, pass radius m (0 = through the waypoint), yaw deg, lat, lon, alt
-        "params": [0, route.acceptance_radius_m, 0, 0, lat, lon, route.altitude_m],
+        "params": [0, route.acceptance_radius_m, 0, 0, lat, lon, alt],
         "type": "SimpleItem",
     }
 
@@ -72,8 +83,9 @@ def mission_items(route: Route) -> list[dict]:
     """The mission's SimpleItems in order: waypoints, with speed changes where needed."""
     items: list[dict] = []
     changes = route.speed_changes()
+    alts = route.elevations_m()  # above home; negative below the surface (ArduSub's depth)
     for k, (lat, lon) in enumerate(zip(route.lat_deg, route.lon_deg)):
-        items.append(_waypoint_item(len(items) + 1, float(lat), float(lon), route))
+        items.append(_waypoint_item(len(items) + 1, float(lat), float(lon), float(alts[k]) + 0.0, route))
         if k in changes:
             items.append(_speed_item(len(items) + 1, changes[k]))
     return items
@@ -94,7 +106,7 @@ def plan_document(route: Route) -> dict:
         "mission": {
             "version": 2,
             "firmwareType": FIRMWARE_ARDUPILOT,
-            "vehicleType": VEHICLE_FIXED_WING,
+            "vehicleType": vehicle_type(route),
             "globalPlanAltitudeMode": ALTITUDE_MODE_RELATIVE,
             "cruiseSpeed": route.cruise_speed_mps,
             "hoverSpeed": route.cruise_speed_mps,

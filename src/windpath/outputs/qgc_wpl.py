@@ -4,7 +4,8 @@ One line per item, tab-separated: index, current, frame, command, param1..param4
 longitude, altitude, autocontinue.  Item 0 is the home position (the start, frame 0 = global,
 altitude 0, current = 1); items 1..n are the route's waypoints, the start included, as
 MAV_CMD_NAV_WAYPOINT in the relative-altitude frame, with MAV_CMD_DO_CHANGE_SPEED after the
-first waypoint and wherever the airspeed changes — the same items as the ``.plan`` file.
+first waypoint and wherever the airspeed changes — the same items as the ``.plan`` file (an
+underwater vehicle's depths as negative altitudes, as ArduSub reads them).
 """
 
 from __future__ import annotations

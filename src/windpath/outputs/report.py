@@ -16,11 +16,18 @@ from importlib import metadata
 import numpy as np
 
 from windpath.outputs.kml import xml_text
+from windpath.outputs.route import round_coordinates
+from windpath.outputs.wording import comparison_text, format_speed, wording_for
 
-__all__ = ["DEFAULT_ALTITUDE_M", "plan_report", "report_markdown", "jsonable", "format_value"]
+__all__ = [
+    "DEFAULT_ALTITUDE_M", "DEFAULT_DEPTH_M", "plan_report", "report_markdown", "jsonable", "format_value",
+    "applied_settings", "straight_line_crosses", "plan_comparison_text",
+]
 
 #: flight altitude above home when the mission gives none, metres
 DEFAULT_ALTITUDE_M = 100.0
+#: depth of an underwater vehicle when the mission gives none, metres (at the surface)
+DEFAULT_DEPTH_M = 0.0
 
 
 def jsonable(value):
@@ -48,14 +55,29 @@ def jsonable(value):
     return str(value)
 
 
-def _planner_settings(mission) -> dict:
-    planner = mission.planner
-    return {f.name: getattr(planner, f.name) for f in dataclasses.fields(planner)}
+#: the [planner] keys that shape every plan; the objective's own settings come from the objective
+_GRID_SETTINGS = ("cell_size_m", "margin_m", "tolerance", "max_iter", "method", "backend")
+
+
+def applied_settings(plan, mission) -> dict:
+    """The settings the plan used, without unset (None) values: the objective's own settings
+    (a time plan shows no paper-objective keys) and the grid's and solver's."""
+    objective = plan.settings.objective
+    out = {"objective": objective.name}
+    if dataclasses.is_dataclass(objective):
+        out.update({f.name: getattr(objective, f.name) for f in dataclasses.fields(objective)})
+    planner = getattr(mission, "planner", None)
+    for name in _GRID_SETTINGS:
+        out[name] = getattr(planner, name, None)
+    return {k: v for k, v in jsonable(out).items() if v is not None}
 
 
 def _vehicle_dict(vehicle) -> dict:
-    names = ("name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh")
-    return {n: getattr(vehicle, n) for n in names if hasattr(vehicle, n)}
+    names = ("name", "kind", "medium", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh")
+    out = {n: getattr(vehicle, n) for n in names if hasattr(vehicle, n)}
+    if getattr(vehicle, "medium", "air") == "water":  # the speed of a boat is through the water
+        out["water_speed_mps"] = out.pop("airspeed_mps")
+    return out
 
 
 def _version() -> str:
@@ -76,23 +98,53 @@ def _crosses_blocked(timing, blocked) -> bool:
     return bool((~inside).any() or blocked[r[inside], c[inside]].any())
 
 
-def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: float = DEFAULT_ALTITUDE_M) -> dict:
+def straight_line_crosses(plan, mission) -> str:
+    """What the straight line crosses that the planner may not enter ("a no-fly zone", "land or
+    cells without data", ...), or "" when it crosses none."""
+    timing = plan.straight_line_timing
+    if not _crosses_blocked(timing, mission.blocked):
+        return ""
+    found = []
+    for attr, words in (("blocked_no_fly", "a no-fly zone"), ("blocked_no_data", "land or cells without data"),
+                        ("blocked_outside", "the edge of the data")):
+        mask = getattr(mission, attr, None)
+        if mask is not None and _crosses_blocked(timing, mask):
+            found.append(words)
+    return " and ".join(found) or "obstacle cells"
+
+
+def plan_comparison_text(plan, mission) -> str:
+    """"4.3 % slower than the straight line (which crosses a no-fly zone)" for ``plan``."""
+    return comparison_text(plan.efficiency_pct, crosses=straight_line_crosses(plan, mission),
+                           flyable=bool(plan.straight_line_timing.feasible))
+
+
+def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: float = DEFAULT_ALTITUDE_M,
+                depth_m: float = DEFAULT_DEPTH_M) -> dict:
     """The content of report.json (without the list of files).
 
     ``plan`` is the :class:`~windpath.workflows.plan.Plan`, ``mission`` its
     :class:`~windpath.inputs.mission.Mission`; ``lonlat`` the (m, 2) route vertices in degrees
-    (None, with ``lonlat_note`` saying why, on a grid without lon / lat).
+    (None, with ``lonlat_note`` saying why, on a grid without lon / lat).  Keys follow the
+    vehicle: ``altitude_above_home_m`` and ``airspeed_to_next_mps`` for aircraft, ``depth_m`` and
+    ``water_speed_to_next_mps`` for underwater vehicles.
     """
     battery = float(mission.vehicle.battery_wh)
     route, solution = plan.route, plan.solution
+    words = wording_for(getattr(mission.vehicle, "kind", "fixed-wing"))
+    water = words.medium == "water"
+    speed_key = "water_speed_to_next_mps" if water else "airspeed_to_next_mps"
     waypoints = []
     for k, (x, y) in enumerate(route.points_m):
-        wp = {"x_m": float(x), "y_m": float(y)}
+        wp = {"x_m": round(float(x), 3), "y_m": round(float(y), 3)}
         if lonlat is not None:
-            wp = {"lat": float(lonlat[k, 1]), "lon": float(lonlat[k, 0]), **wp}
+            lon_k, lat_k = round_coordinates(lonlat[k])
+            wp = {"lat": float(lat_k), "lon": float(lon_k), **wp}
         if k < len(route.leg_airspeeds_mps):
-            wp["airspeed_to_next_mps"] = float(route.leg_airspeeds_mps[k])
+            wp[speed_key] = float(route.leg_airspeeds_mps[k])
         waypoints.append(wp)
+    crosses = straight_line_crosses(plan, mission)
+    vertical = {"depth_m": depth_m} if water else {"altitude_above_home_m": altitude_m}
     return jsonable({
         "windpath_version": _version(),
         "mission": mission.path,
@@ -112,7 +164,10 @@ def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: f
         "within_battery": plan.within_battery,
         "path_feasible": plan.route_timing.feasible,
         "straight_line_feasible": plan.straight_line_timing.feasible,
-        "straight_line_crosses_blocked": _crosses_blocked(plan.straight_line_timing, mission.blocked),
+        "straight_line_crosses_blocked": bool(crosses),
+        "straight_line_crosses": crosses or None,
+        "comparison": comparison_text(plan.efficiency_pct, crosses=crosses,
+                                      flyable=bool(plan.straight_line_timing.feasible)),
         "path_distance_m": plan.route_timing.distance_m,
         "straight_line_distance_m": plan.straight_line_timing.distance_m,
         "timings_s": plan.timings_s,
@@ -129,20 +184,26 @@ def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: f
         "goal_cell": list(plan.path.cells[-1]),
         "start_xy_m": list(mission.start_xy_m),
         "goal_xy_m": list(mission.goal_xy_m),
-        "start_lonlat": mission.start_lonlat,
-        "goal_lonlat": mission.goal_lonlat,
-        "altitude_above_home_m": altitude_m,
+        "start_lonlat": _rounded(mission.start_lonlat),
+        "goal_lonlat": _rounded(mission.goal_lonlat),
+        "vehicle_kind": words.kind,
+        "medium": words.medium,
+        **vertical,
         "cruise_speed_mps": mission.vehicle.airspeed_mps,
         "waypoints": waypoints,
         "cells": plan.path.cells,
         "wind_time_used": mission.wind_time_used,
         "wind_source": mission.wind_source,
         "wind_source_text": _wind_source_text(mission.wind_source),
-        "planner": _planner_settings(mission),
-        "objective_settings": plan.settings.objective,
+        "planner": applied_settings(plan, mission),
+        "objective_settings": {k: v for k, v in jsonable(plan.settings.objective).items() if v is not None},
         "vehicle": _vehicle_dict(mission.vehicle),
         "lonlat_note": lonlat_note or None,
     })
+
+
+def _rounded(lonlat):
+    return None if lonlat is None else [float(v) for v in round_coordinates(lonlat)]
 
 
 def _wind_source_text(source) -> str:
@@ -167,25 +228,40 @@ def _evaluation_text(solver: dict) -> str:
     return f" + {n} policy-evaluation sweeps" if n else ""
 
 
+def _settings_lines(settings: dict) -> list[str]:
+    return [f"- `{k}` = {json.dumps(v)}" for k, v in settings.items()]
+
+
 def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> str:
+    """report.md: the plan's numbers in the vehicle's words (airspeed / water speed, wind /
+    current, altitude / depth)."""
+    words = wording_for(report.get("vehicle_kind") or "fixed-wing")
+    water = words.medium == "water"
+    travel = words.travel
+    vertical_row = (
+        f"| depth below the surface | {format_value(report.get('depth_m'), 'm', 1)} |" if water
+        else f"| altitude above home | {format_value(report.get('altitude_above_home_m'), 'm', 0)} |"
+    )
     lines = [
         f"# Mission plan: {report['mission_name'] or report['mission'] or 'mission'}",
         "",
-        f"Objective **{report['objective']}**; wind from {report['wind_source_text']}"
-        f" at {report['wind_time_used'] or 'an unknown time'}.",
+        f"Objective **{report['objective']}** for the {words.vehicle} `{report['vehicle'].get('name', '')}`; "
+        f"{words.flow} from {report['wind_source_text']} at {report['wind_time_used'] or 'an unknown time'}.",
+        "",
+        f"The route is {report['comparison']}.",
         "",
         "| quantity | value |",
         "| --- | --- |",
         f"| reached the goal | {'yes' if report['reached'] else 'no'} |",
-        f"| flight time along the route ({report['route_stage']}) | {format_value(report['path_time_s'], 's')} |",
-        *([f"| flight time along the grid path | {format_value(report['grid_path_time_s'], 's')} |"] if report["smoothed"] else []),
-        f"| flight time along the straight line | {format_value(report['straight_line_time_s'], 's')} |",
-        f"| efficiency vs straight line (Eq. 17) | {format_value(report['efficiency_pct'], '%', 2)} |",
+        f"| {travel} time along the route ({report['route_stage']}) | {format_value(report['path_time_s'], 's')} |",
+        *([f"| {travel} time along the grid path | {format_value(report['grid_path_time_s'], 's')} |"] if report["smoothed"] else []),
+        f"| {travel} time along the straight line | {format_value(report['straight_line_time_s'], 's')} |",
+        f"| efficiency vs straight line (Eq. 17; positive = faster) | {format_value(report['efficiency_pct'], '%', 2)} |",
         f"| battery energy | {format_value(report['energy_wh'], 'Wh')}"
         f" ({'battery not limiting' if report['battery_wh'] is None else 'of ' + format_value(report['battery_wh'], 'Wh')}) |",
         f"| path length | {format_value(report['path_distance_m'] / 1000 if report['path_distance_m'] is not None else None, 'km', 2)} |",
-        f"| altitude above home | {format_value(report['altitude_above_home_m'], 'm', 0)} |",
-        f"| cruise airspeed | {format_value(report['cruise_speed_mps'], 'm/s')} |",
+        vertical_row,
+        f"| cruise {words.speed} | {format_speed(report['cruise_speed_mps'])} |",
         f"| solver | {report['solver']['method']} ({report['solver']['backend']}), {report['solver']['iterations']} sweeps"
         # no wall-clock time: report.md is the same for the same inputs (they are in report.json's timings_s)
         f"{_evaluation_text(report['solver'])}, residual {report['solver']['residual']:.2g}, "
@@ -195,25 +271,27 @@ def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> 
     for note in report.get("route_notes") or []:
         lines += [f"Route: {note}.", ""]
     if not report["within_battery"]:
-        lines += ["**Warning:** the flight needs more energy than the battery holds.", ""]
+        lines += [f"**Warning:** the {travel} needs more energy than the battery holds.", ""]
     if report["straight_line_feasible"] is False:
-        lines += ["The straight line cannot be flown in this wind, so the efficiency is not defined.", ""]
+        lines += [f"The straight line cannot be travelled in this {words.flow}, so the efficiency is not defined.", ""]
     if report["straight_line_crosses_blocked"]:
         lines += [
-            "The straight line crosses obstacle or no-fly cells: it is not a legal route, and the "
-            "efficiency compares the plan with a baseline that may not be flown.",
+            f"The straight line crosses {report.get('straight_line_crosses') or 'obstacle cells'}: it is not a legal "
+            "route, and the efficiency compares the plan with a baseline that may not be taken.",
             "",
         ]
     lines += ["## Waypoints", ""]
     geo = "lat" in report["waypoints"][0]
-    lines += ["| # | latitude | longitude | x (m) | y (m) | airspeed to next (m/s) |" if geo
-              else "| # | x (m) | y (m) | airspeed to next (m/s) |"]
+    speed_key = "water_speed_to_next_mps" if water else "airspeed_to_next_mps"
+    speed_head = f"{words.speed} to next (m/s)"
+    lines += [f"| # | latitude | longitude | x (m) | y (m) | {speed_head} |" if geo
+              else f"| # | x (m) | y (m) | {speed_head} |"]
     lines += ["| --- | --- | --- | --- | --- | --- |" if geo else "| --- | --- | --- | --- |"]
     for k, wp in enumerate(report["waypoints"]):
-        speed = format_value(wp.get("airspeed_to_next_mps"))
+        speed = format_speed(wp.get(speed_key)).removesuffix(" m/s") if wp.get(speed_key) is not None else ""
         if geo:
             lines.append(
-                f"| {k} | {format_value(wp['lat'], digits=6)} | {format_value(wp['lon'], digits=6)} | "
+                f"| {k} | {format_value(wp['lat'], digits=7)} | {format_value(wp['lon'], digits=7)} | "
                 f"{format_value(wp['x_m'], digits=0)} | {format_value(wp['y_m'], digits=0)} | {speed} |"
             )
         else:
@@ -221,6 +299,6 @@ def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> 
     lines += ["", "## Files", ""] + [f"- `{name}`" for name in files]
     if skipped:
         lines += ["", "Not written:"] + [f"- `{name}`: {why}" for name, why in skipped.items()]
-    lines += ["", "Planner settings: `" + json.dumps(report["planner"], sort_keys=True) + "`", ""]
+    lines += ["", "## Settings used", ""] + _settings_lines(report["planner"]) + [""]
     # names from the mission may hold control characters or undecodable bytes: keep them out
     return xml_text("\n".join(lines))

@@ -2,7 +2,10 @@
 
 Every mission writer in :mod:`windpath.outputs` takes a :class:`Route`; none of them knows about
 grids, MDPs or projections.  Altitudes are metres above the home position (the start waypoint),
-the frame ground stations call "relative altitude".
+the frame ground stations call "relative altitude"; an underwater vehicle's route has depths
+below the surface instead (:attr:`Route.medium` ``"water"``).  Coordinates are kept to
+:data:`COORDINATE_DECIMALS` decimals of a degree (about 1 cm), so files carry ``-27.47``, not
+``-27.469999999999999``.
 """
 
 from __future__ import annotations
@@ -12,10 +15,20 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
+import shapely
 
 from windpath.errors import InvalidParameterError, WindpathError
+from windpath.vehicle.model import VEHICLE_KINDS
 
-__all__ = ["Route", "project_to_lonlat"]
+__all__ = ["Route", "project_to_lonlat", "COORDINATE_DECIMALS", "round_coordinates"]
+
+#: decimals of a degree every written latitude / longitude keeps (1e-7° ≈ 1.1 cm)
+COORDINATE_DECIMALS = 7
+
+
+def round_coordinates(values) -> np.ndarray:
+    """``values`` (degrees) rounded to :data:`COORDINATE_DECIMALS` decimals, as float64."""
+    return np.round(np.asarray(values, dtype=np.float64), COORDINATE_DECIMALS) + 0.0  # + 0.0: no -0.0
 
 
 def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
@@ -74,6 +87,14 @@ class Route:
             geofences where the format has them).
         properties: JSON-serialisable facts about the route (times, energy, settings) that the
             formats with free-form properties carry along.
+        kind: the vehicle kind (``"fixed-wing"``, ``"auv"``, ``"glider"``; see
+            :data:`windpath.vehicle.model.VEHICLE_KINDS`); underwater kinds use ``depth_m``, not
+            ``altitude_m``, and their speeds are through the water.
+        depth_m: depth below the surface of an underwater vehicle, metres (0 = at the surface).
+        waypoint_vertical_m: optional (n,) altitude above home (aircraft) or depth (underwater)
+            of each waypoint, metres; None flies every waypoint at ``altitude_m`` / ``depth_m``.
+        no_fly_names: how each of ``no_fly`` is named (as in error messages: ``"its name"`` or
+            ``feature 3``, 1-based in its file); empty to number them 1, 2, ...
     """
 
     lat_deg: np.ndarray
@@ -85,6 +106,10 @@ class Route:
     name: str = "windpath route"
     no_fly: tuple = ()
     properties: Mapping[str, Any] = field(default_factory=dict)
+    kind: str = "fixed-wing"
+    depth_m: float = 0.0
+    waypoint_vertical_m: np.ndarray | None = None
+    no_fly_names: tuple = ()
 
     def __post_init__(self) -> None:
         lat = np.asarray(self.lat_deg, dtype=np.float64).reshape(-1)
@@ -103,6 +128,7 @@ class Route:
                 "waypoints must have latitude in [-90, 90] and longitude in [-180, 180] degrees "
                 "(are latitude and longitude swapped?)"
             )
+        lat, lon = round_coordinates(lat), round_coordinates(lon)
         for arr in (lat, lon):
             arr.flags.writeable = False
         object.__setattr__(self, "lat_deg", lat)
@@ -124,6 +150,21 @@ class Route:
             object.__setattr__(self, "leg_airspeeds_mps", legs)
         object.__setattr__(self, "no_fly", tuple(self.no_fly))
         object.__setattr__(self, "properties", dict(self.properties))
+        if self.kind not in VEHICLE_KINDS:
+            raise InvalidParameterError(f"kind must be one of {', '.join(VEHICLE_KINDS)}; got {self.kind!r}")
+        object.__setattr__(self, "depth_m", _positive("depth_m", self.depth_m, allow_zero=True))
+        if self.waypoint_vertical_m is not None:
+            vertical = np.asarray(self.waypoint_vertical_m, dtype=np.float64).reshape(-1)
+            if vertical.size != lat.size or not np.all(np.isfinite(vertical) & (vertical >= 0)):
+                raise InvalidParameterError(
+                    f"waypoint_vertical_m needs one non-negative number per waypoint ({lat.size})"
+                )
+            vertical.flags.writeable = False
+            object.__setattr__(self, "waypoint_vertical_m", vertical)
+        names = tuple(str(n) for n in self.no_fly_names)
+        if names and len(names) != len(self.no_fly):
+            raise InvalidParameterError(f"no_fly_names needs one name per zone ({len(self.no_fly)}), got {len(names)}")
+        object.__setattr__(self, "no_fly_names", names)
 
     @classmethod
     def from_lonlat(cls, lonlat_deg, **kwargs) -> "Route":
@@ -132,6 +173,21 @@ class Route:
         if arr.ndim != 2 or arr.shape[1] != 2:
             raise InvalidParameterError(f"lonlat_deg must have shape (n, 2), got {arr.shape}")
         return cls(lat_deg=arr[:, 1], lon_deg=arr[:, 0], **kwargs)
+
+    @property
+    def medium(self) -> str:
+        """``"air"`` or ``"water"``."""
+        return VEHICLE_KINDS[self.kind]
+
+    def vertical_m(self) -> np.ndarray:
+        """(n,) altitude above home (air) or depth below the surface (water) of each waypoint, metres."""
+        if self.waypoint_vertical_m is not None:
+            return self.waypoint_vertical_m
+        return np.full(len(self), self.altitude_m if self.medium == "air" else self.depth_m)
+
+    def elevations_m(self) -> np.ndarray:
+        """(n,) height of each waypoint above home (air) or above the surface (water: minus the depth), metres."""
+        return self.vertical_m() if self.medium == "air" else -self.vertical_m()
 
     def __len__(self) -> int:
         return int(self.lat_deg.size)
@@ -161,9 +217,17 @@ class Route:
         return changes
 
     def no_fly_polygons(self) -> list:
-        """The no-fly zones as a flat list of shapely Polygons (MultiPolygons split)."""
-        polygons = []
-        for geom in self.no_fly:
+        """The no-fly zones as a flat list of shapely Polygons (MultiPolygons split, coordinates rounded)."""
+        return [p for _, p in self.named_no_fly_polygons()]
+
+    def named_no_fly_polygons(self) -> list[tuple[str, object]]:
+        """[(``no-fly zone <name>``, Polygon)]: each zone's parts under its one name, coordinates
+        rounded to :data:`COORDINATE_DECIMALS` decimals."""
+        out = []
+        for k, geom in enumerate(self.no_fly):
+            label = f"no-fly zone {self.no_fly_names[k] if self.no_fly_names else k + 1}"
             parts = getattr(geom, "geoms", None)
-            polygons.extend(parts if parts is not None else [geom])
-        return [p for p in polygons if not p.is_empty]
+            for p in parts if parts is not None else [geom]:
+                if not p.is_empty:
+                    out.append((label, shapely.transform(p, round_coordinates)))
+        return out

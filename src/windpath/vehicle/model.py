@@ -21,8 +21,11 @@ import numpy as np
 from windpath.errors import InvalidParameterError, require_positive
 from windpath.vehicle.power import STANDARD_GRAVITY_MPS2, FixedWingPowerModel
 
-__all__ = ["Vehicle", "PAPER_VEHICLE"]
+__all__ = ["Vehicle", "PAPER_VEHICLE", "VEHICLE_KINDS"]
 
+
+#: each vehicle kind and the medium it moves through
+VEHICLE_KINDS = {"fixed-wing": "air", "auv": "water", "glider": "water"}
 
 
 @dataclass(frozen=True)
@@ -38,6 +41,9 @@ class Vehicle:
         power_model: optional level-flight power model; None → constant ``cruise_power_w``.
         min_airspeed_mps, max_airspeed_mps: optional bounds of the airspeeds a planner may
             choose (both or neither; ``min ≤ airspeed_mps ≤ max``).
+        kind: what flies: ``"fixed-wing"`` (an aircraft), ``"auv"`` (a propelled underwater
+            vehicle) or ``"glider"`` (a buoyancy-driven underwater glider); it picks the mission
+            files written and the words of the reports (:attr:`medium`).
     """
 
     airspeed_mps: float = 20.0
@@ -48,8 +54,11 @@ class Vehicle:
     power_model: FixedWingPowerModel | None = None
     min_airspeed_mps: float | None = None
     max_airspeed_mps: float | None = None
+    kind: str = "fixed-wing"
 
     def __post_init__(self) -> None:
+        if self.kind not in VEHICLE_KINDS:
+            raise InvalidParameterError(f"vehicle kind must be one of {', '.join(VEHICLE_KINDS)}; got {self.kind!r}")
         object.__setattr__(self, "airspeed_mps", require_positive("airspeed_mps", self.airspeed_mps))
         object.__setattr__(self, "min_turn_radius_m", require_positive("min_turn_radius_m", self.min_turn_radius_m))
         object.__setattr__(self, "cruise_power_w", require_positive("cruise_power_w", self.cruise_power_w))
@@ -72,6 +81,11 @@ class Vehicle:
                 )
             object.__setattr__(self, "min_airspeed_mps", low)
             object.__setattr__(self, "max_airspeed_mps", high)
+
+    @property
+    def medium(self) -> str:
+        """``"air"`` or ``"water"``: what the vehicle moves through (``airspeed_mps`` is relative to it)."""
+        return VEHICLE_KINDS[self.kind]
 
     @property
     def max_turn_rate_rad_s(self) -> float:

@@ -61,6 +61,7 @@ SLOCUM_GLIDER = Vehicle(
     cruise_power_w=1.0,
     battery_wh=4000.0,
     name="slocum-glider",
+    kind="glider",
 )
 
 #: A small propeller AUV of the REMUS 100 class: 1.5 m/s (3 kn) cruise, ~1 kWh Li-ion battery; about
@@ -72,6 +73,7 @@ SMALL_AUV = Vehicle(
     cruise_power_w=100.0,
     battery_wh=1000.0,
     name="small-auv",
+    kind="auv",
 )
 
 PRESETS: dict[str, Vehicle] = {

@@ -1,9 +1,14 @@
 """Maps of a planned mission: a static ``map.png`` (matplotlib) and an interactive ``map.html``
 (Leaflet, through folium).
 
-Both show the same layers: wind arrows, obstacle cells (blocked, or without wind data), no-fly
-zones, the planned path with its waypoints, and the start and goal.  The PNG's axes are
-longitude / latitude when the grid has a projection to WGS 84, else kilometres east / north.
+Both show the same layers: wind (or current) arrows coloured by speed with a colour scale, obstacle
+cells (blocked, or without data), no-fly zones under their names, the straight line the plan is
+compared with (dashed), the planned path with its waypoints, and the start and goal, with a
+legend.  Arrow length grows with speed from a floor of :data:`MIN_ARROW_FRACTION` of the longest,
+so weak currents stay visible (the colour gives the speed).  The PNG's axes are longitude /
+latitude when the grid has a projection to WGS 84, else kilometres east / north; its shape
+follows the region's.  ``map.html`` shows each leg's heading, speed, ground speed, time and
+energy on hover.
 
 ``map.html`` inlines Leaflet's JavaScript and CSS (a vendored copy of Leaflet 1.9.4, BSD-2, in
 ``windpath/outputs/leaflet``) instead of loading them from a CDN as folium does by default, so the
@@ -27,9 +32,10 @@ import numpy as np
 
 from windpath.errors import DataError, InvalidParameterError
 from windpath.outputs.route import project_to_lonlat
+from windpath.outputs.wording import format_speed, wording_for
 from windpath.wind.field import WindField
 
-__all__ = ["MapLayers", "map_figure", "map_png_bytes", "map_html", "OFFLINE_NOTE"]
+__all__ = ["MapLayers", "map_figure", "map_png_bytes", "map_html", "OFFLINE_NOTE", "ROUTE_CLASS", "STRAIGHT_CLASS", "LEGEND_ID"]
 
 #: the note shown on every map.html
 OFFLINE_NOTE = (
@@ -42,6 +48,19 @@ MAX_ARROWS_PER_AXIS = 25
 MAX_MESH_PER_AXIS = 600
 #: class name of the route polyline in map.html (tests and style sheets find it by this)
 ROUTE_CLASS = "windpath-route"
+#: class name of the dashed straight line in map.html
+STRAIGHT_CLASS = "windpath-straight-line"
+#: id of map.html's legend box
+LEGEND_ID = "windpath-legend"
+#: the weakest arrow's length as a fraction of the strongest's
+MIN_ARROW_FRACTION = 0.3
+#: colours map.html's arrows are binned into (steps of the same colour map as map.png's)
+ARROW_COLOUR_STEPS = 8
+#: the arrows' colour map (both maps)
+ARROW_CMAP = "viridis"
+#: colours of the map layers (both maps)
+ROUTE_COLOUR = "#e8710a"
+STRAIGHT_COLOUR = "#222222"
 
 
 @dataclass(frozen=True)
@@ -60,6 +79,14 @@ class MapLayers:
         grid: the mission's projection — an object with ``to_lonlat(x_m, y_m) -> (lon, lat)``
             and ``from_lonlat(lon, lat) -> (x_m, y_m)`` — or None for a purely local grid.
         title: one line drawn above the map.
+        no_fly_names: a name for each of ``no_fly`` (or of ``no_fly_m``), as error messages
+            name them; empty to number them 1, 2, ...
+        straight_m: (2, 2) start and goal (x, y) metres of the straight line the plan is compared
+            with (drawn dashed), or None.
+        legs: the route's :class:`~windpath.outputs.legs.Leg` s (map.html's tooltips), or ().
+        kind: the vehicle kind ("fixed-wing", "auv", "glider"): the words of labels.
+        extra_routes: more routes to draw, as (label, (k, 2) x, y metres) pairs (thin lines
+            under the route, e.g. other plans of an ensemble).
     """
 
     wind: WindField
@@ -70,6 +97,11 @@ class MapLayers:
     no_fly_m: tuple = ()
     grid: object | None = None
     title: str = ""
+    no_fly_names: tuple = ()
+    straight_m: np.ndarray | None = None
+    legs: tuple = ()
+    kind: str = "fixed-wing"
+    extra_routes: tuple = ()
 
     def __post_init__(self) -> None:
         for name in ("path_m", "waypoints_m"):
@@ -83,6 +115,14 @@ class MapLayers:
         object.__setattr__(self, "blocked", blocked)
         object.__setattr__(self, "no_fly", tuple(self.no_fly))
         object.__setattr__(self, "no_fly_m", tuple(self.no_fly_m))
+        object.__setattr__(self, "no_fly_names", tuple(str(n) for n in self.no_fly_names))
+        if self.straight_m is not None:
+            straight = np.asarray(self.straight_m, dtype=np.float64)
+            if straight.shape != (2, 2):
+                raise InvalidParameterError(f"straight_m must be (2, 2) start and goal (x, y) metres, got {straight.shape}")
+            object.__setattr__(self, "straight_m", straight)
+        object.__setattr__(self, "legs", tuple(self.legs))
+        object.__setattr__(self, "extra_routes", tuple((str(a), np.asarray(b, dtype=np.float64)) for a, b in self.extra_routes))
 
     @property
     def has_lonlat(self) -> bool:
@@ -107,6 +147,41 @@ class MapLayers:
     def zone_rings_m(self) -> list[np.ndarray]:
         """Exterior rings (k, 2) in metres of the zones to draw on metric axes."""
         return [np.asarray(p.exterior.coords, dtype=np.float64) for p in _polygons(self.no_fly_m)]
+
+    @property
+    def words(self):
+        """The vehicle's :class:`~windpath.outputs.wording.Wording`."""
+        return wording_for(self.kind)
+
+    def named_zones(self, geo: bool) -> list[tuple[str, object]]:
+        """[(``no-fly zone <name>``, Polygon)] of the zones to draw (lon / lat when ``geo``, else metres)."""
+        out = []
+        for k, geom in enumerate(self.no_fly if geo else self.no_fly_m):
+            name = self.no_fly_names[k] if len(self.no_fly_names) > k else str(k + 1)
+            out.extend((f"no-fly zone {name}", p) for p in _polygons([geom]))
+        return out
+
+    def arrows(self):
+        """The arrows both maps draw: (centres (k, 2) m, unit directions (k, 2), speeds (k,) m/s,
+        length fractions (k,) in [MIN_ARROW_FRACTION, 1]) of open cells with a nonzero speed."""
+        wind = self.wind
+        r, c = _arrow_cells(wind.shape)
+        keep = ~self.blocked[r, c]  # no arrows on land or in cells without data
+        r, c = r[keep], c[keep]
+        u, v = wind.u_mps[r, c], wind.v_mps[r, c]
+        speed = np.hypot(u, v)
+        moving = speed > 0
+        r, c, u, v, speed = r[moving], c[moving], u[moving], v[moving], speed[moving]
+        vmax = max(float(speed.max()) if speed.size else 0.0, 1e-12)
+        fraction = MIN_ARROW_FRACTION + (1.0 - MIN_ARROW_FRACTION) * speed / vmax
+        unit = np.stack([u, v], axis=1) / speed[:, None] if speed.size else np.zeros((0, 2))
+        return wind.cell_centre_m(np.stack([r, c], axis=1)), unit, speed, fraction
+
+    def speed_range(self) -> tuple[float, float]:
+        """(0, highest speed of the open cells) m/s: the colour scale's ends."""
+        open_speed = self.wind.speed_mps[~self.blocked]
+        high = float(open_speed.max()) if open_speed.size else 0.0
+        return 0.0, high if high > 0 else 1.0
 
 
 def _polygons(geoms) -> list:
@@ -150,12 +225,27 @@ def _blocks_any(mask: np.ndarray, step: int) -> np.ndarray:
 
 
 # ---- map.png ---------------------------------------------------------------------------------
+def _figure_size(layers: MapLayers, cx, cy, geo: bool) -> tuple[tuple[float, float], bool]:
+    """((width, height) inches, tall) of map.png: the map's box follows the region's shape."""
+    width = float(np.max(cx) - np.min(cx))
+    height = float(np.max(cy) - np.min(cy))
+    if geo:  # a degree of longitude is cos(latitude) of a degree of latitude
+        width *= max(math.cos(math.radians(float(np.nanmean(cy)))), 1e-6)
+    aspect = height / max(width, 1e-12)
+    side = 7.5
+    map_w, map_h = (side, float(np.clip(side * aspect, 2.5, side))) if aspect <= 1 else (float(np.clip(side / aspect, 2.5, side)), side)
+    tall = aspect > 1.3
+    # room for the colour bar and labels beside, the title and legend above / below (or beside a tall map)
+    return (map_w + (4.6 if tall else 2.0), map_h + (1.0 if tall else 2.0)), tall
+
+
 def map_figure(layers: MapLayers):
     """A matplotlib Figure of the mission (no pyplot, so no display is needed)."""
-    from matplotlib.colors import ListedColormap
+    from matplotlib.colors import ListedColormap, Normalize
     from matplotlib.figure import Figure
 
     wind = layers.wind
+    words = layers.words
     geo = layers.has_lonlat
     scale = 1.0 if geo else 1e-3  # km on metric axes
 
@@ -164,15 +254,13 @@ def map_figure(layers: MapLayers):
             return layers.to_lonlat(x_m, y_m)
         return np.asarray(x_m) * scale, np.asarray(y_m) * scale
 
-    rows, cols = wind.shape
-    # the figure follows the grid's shape, so a long thin domain is not lost in white space
-    height_in = float(np.clip(8.0 * rows / cols, 3.5, 9.0)) + 1.2
-    fig = Figure(figsize=(9.0, height_in), layout="constrained")
-    ax = fig.add_subplot()
     # beyond MAX_MESH_PER_AXIS cells (finer than the picture's pixels) obstacles are drawn in
     # blocks, any blocked cell filling its block: a million-cell mesh takes seconds to draw
     step = _mesh_step(wind.shape)
     cx, cy = xy(*_cell_corners_m(wind, step))
+    figsize, tall = _figure_size(layers, cx, cy, geo)
+    fig = Figure(figsize=figsize, layout="constrained")
+    ax = fig.add_subplot()
     if layers.blocked.any():
         shown = _blocks_any(layers.blocked, step)
         # opaque and edge-free: a translucent mesh shows seams between cells
@@ -180,32 +268,35 @@ def map_figure(layers: MapLayers):
             cx, cy, np.ma.masked_where(~shown, shown.astype(float)),
             cmap=ListedColormap(["0.78"]), shading="flat", edgecolors="face", linewidth=0, zorder=1,
         )
-        ax.plot([], [], "s", color="0.78", label="obstacle / no wind data")
-    r, c = _arrow_cells(wind.shape)
-    open_cell = ~layers.blocked[r, c]  # no arrows on land or in cells without data
-    r, c = r[open_cell], c[open_cell]
-    centres = wind.cell_centre_m(np.stack([r, c], axis=1))
+        ax.plot([], [], "s", color="0.78", label=f"obstacle / no {words.flow} data")
+    centres, unit, speed, fraction = layers.arrows()
     ax_x, ax_y = xy(centres[:, 0], centres[:, 1])
-    speed = wind.speed_mps[r, c]
+    norm = Normalize(*layers.speed_range())
     # angles="uv": each arrow points along (u, v) on the screen, i.e. its true compass direction,
-    # whatever the axes' aspect
-    q = ax.quiver(ax_x, ax_y, wind.u_mps[r, c], wind.v_mps[r, c], speed, cmap="viridis",
+    # whatever the axes' aspect; its length grows with speed from a floor, its colour is the speed
+    q = ax.quiver(ax_x, ax_y, unit[:, 0] * fraction, unit[:, 1] * fraction, speed, cmap=ARROW_CMAP, norm=norm,
                   angles="uv", pivot="middle", zorder=2)
-    fig.colorbar(q, ax=ax, shrink=0.9, fraction=0.04, label="wind (or current) speed (m/s)")
-    if geo:
-        for k, polygon in enumerate(_polygons(layers.no_fly)):
-            lon, lat = np.asarray(polygon.exterior.coords).T
-            ax.fill(lon, lat, facecolor="red", edgecolor="darkred", alpha=0.25, hatch="//", zorder=3,
-                    label="no-fly zone" if k == 0 else None)
-    else:
-        for k, ring in enumerate(layers.zone_rings_m()):
-            ax.fill(ring[:, 0] * scale, ring[:, 1] * scale, facecolor="red", edgecolor="darkred", alpha=0.25,
-                    hatch="//", zorder=3, label="no-fly zone" if k == 0 else None)
+    fig.colorbar(q, ax=ax, shrink=0.9, fraction=0.05, label=f"{words.flow} speed (m/s)")
+    for k, (name, polygon) in enumerate(layers.named_zones(geo)):
+        ring = np.asarray(polygon.exterior.coords, dtype=np.float64)
+        zx, zy = (ring[:, 0], ring[:, 1]) if geo else (ring[:, 0] * scale, ring[:, 1] * scale)
+        ax.fill(zx, zy, facecolor="red", edgecolor="darkred", alpha=0.25, hatch="//", zorder=3,
+                label="no-fly zone" if k == 0 else None)
+        point = polygon.representative_point()
+        px_, py_ = (point.x, point.y) if geo else (point.x * scale, point.y * scale)
+        ax.annotate(name.removeprefix("no-fly zone ").strip('"'), (px_, py_), fontsize=7, color="darkred",
+                    ha="center", va="center", zorder=7)
+    for label, pts in layers.extra_routes:
+        ex, ey = xy(pts[:, 0], pts[:, 1])
+        ax.plot(ex, ey, "-", lw=1.0, alpha=0.6, zorder=3.5, label=label)
     px, py = xy(layers.path_m[:, 0], layers.path_m[:, 1])
+    if layers.straight_m is not None:
+        sx, sy = xy(layers.straight_m[:, 0], layers.straight_m[:, 1])
+        ax.plot(sx, sy, ls=(0, (6, 4)), color=STRAIGHT_COLOUR, lw=1.6, zorder=4, label="straight line (compared with)")
     if not layers.route_is_grid_path:
-        ax.plot(px, py, "--", color="0.25", lw=1.2, zorder=4, label="grid path (cells)")
+        ax.plot(px, py, ":", color="0.25", lw=1.2, zorder=4, label="grid path (cells)")
     wx, wy = xy(layers.waypoints_m[:, 0], layers.waypoints_m[:, 1])
-    ax.plot(wx, wy, "-", color="tab:orange", lw=2.5, zorder=4, label="route flown")
+    ax.plot(wx, wy, "-", color=ROUTE_COLOUR, lw=2.5, zorder=4, label="route flown")
     ax.plot(wx, wy, "o", color="black", ms=4, zorder=5, label="waypoints")
     ax.plot(px[0], py[0], "^", color="tab:green", ms=12, mec="black", zorder=6, label="start")
     ax.plot(px[-1], py[-1], "*", color="tab:red", ms=16, mec="black", zorder=6, label="goal")
@@ -220,10 +311,13 @@ def map_figure(layers: MapLayers):
         ax.set_ylabel("y north (km)")
     ax.set_xlim(float(np.min(cx)), float(np.max(cx)))
     ax.set_ylim(float(np.min(cy)), float(np.max(cy)))
-    # below the map, so it never hides the route
-    fig.legend(loc="outside lower center", ncols=4, fontsize=8, frameon=False)
+    # outside the map, so it never hides the route: beside a tall map, below a wide one
+    if tall:
+        fig.legend(loc="outside right upper", ncols=1, fontsize=8, frameon=False)
+    else:
+        fig.legend(loc="outside lower center", ncols=4, fontsize=8, frameon=False)
     if layers.title:
-        ax.set_title(layers.title, fontsize=10)
+        ax.set_title(layers.title, fontsize=10, wrap=True)
     return fig
 
 
@@ -267,30 +361,122 @@ def _blocked_outline_m(layers: MapLayers) -> list:
     return _polygons([merged])
 
 
-def _arrow_lines_lonlat(layers: MapLayers) -> list[list[list[float]]]:
-    """Wind arrows as polylines of [lat, lon]: shaft tail → tip, then the two barbs of the head."""
+def _arrow_lines_lonlat(layers: MapLayers) -> list[tuple[str, list[list[list[float]]]]]:
+    """Arrows as polylines of [lat, lon] (shaft tail → tip, then the two barbs of the head),
+    grouped by colour: [(hex colour, strokes)] in :data:`ARROW_COLOUR_STEPS` steps of speed."""
+    from matplotlib import colormaps
+    from matplotlib.colors import to_hex
+
     wind = layers.wind
-    r, c = _arrow_cells(wind.shape)
-    open_cell = ~layers.blocked[r, c]
-    r, c = r[open_cell], c[open_cell]
+    centre, unit, speed, fraction = layers.arrows()
+    if speed.size == 0:
+        return []
     step = max(1, math.ceil(max(wind.shape) / MAX_ARROWS_PER_AXIS))
-    vmax = max(wind.max_speed_mps, 1e-9)
-    length = 0.8 * step * wind.cell_size_m / vmax  # metres per m/s: the strongest wind fills a cell
-    centre = wind.cell_centre_m(np.stack([r, c], axis=1))
-    u, v = wind.u_mps[r, c] * length, wind.v_mps[r, c] * length
-    tail = centre - 0.5 * np.stack([u, v], axis=1)
-    tip = centre + 0.5 * np.stack([u, v], axis=1)
-    back = -0.3 * np.stack([u, v], axis=1)
+    vec = unit * (fraction * 0.8 * step * wind.cell_size_m)[:, None]  # the strongest fills 0.8 of a spacing
+    tail, tip = centre - 0.5 * vec, centre + 0.5 * vec
+    back = -0.3 * vec
     rot = np.radians(25.0)
 
-    def turn(vec, a):
-        return np.stack([vec[:, 0] * np.cos(a) - vec[:, 1] * np.sin(a), vec[:, 0] * np.sin(a) + vec[:, 1] * np.cos(a)], 1)
+    def turn(v, a):
+        return np.stack([v[:, 0] * np.cos(a) - v[:, 1] * np.sin(a), v[:, 0] * np.sin(a) + v[:, 1] * np.cos(a)], 1)
 
     left, right = tip + turn(back, rot), tip + turn(back, -rot)
     pts = np.stack([tail, tip, left, tip, right], axis=1)  # (k, 5, 2) one stroke per arrow
     lon, lat = layers.to_lonlat(pts[..., 0], pts[..., 1])
-    keep = np.hypot(u, v) > 0
-    return [np.stack([lat[i], lon[i]], axis=1).tolist() for i in np.flatnonzero(keep)]
+    low, high = layers.speed_range()
+    level = np.clip(((speed - low) / (high - low) * ARROW_COLOUR_STEPS).astype(int), 0, ARROW_COLOUR_STEPS - 1)
+    cmap = colormaps[ARROW_CMAP]
+    out = []
+    for b in range(ARROW_COLOUR_STEPS):
+        idx = np.flatnonzero(level == b)
+        if idx.size:
+            colour = to_hex(cmap((b + 0.5) / ARROW_COLOUR_STEPS))
+            out.append((colour, [np.stack([lat[i], lon[i]], axis=1).round(7).tolist() for i in idx]))
+    return out
+
+
+def _legend_html(layers: MapLayers, zones: list[tuple[str, object]]) -> str:
+    """The legend box of map.html: symbols of every layer and the arrows' colour scale."""
+    from matplotlib import colormaps
+    from matplotlib.colors import to_hex
+
+    words = layers.words
+    low, high = layers.speed_range()
+    cmap = colormaps[ARROW_CMAP]
+    stops = ", ".join(to_hex(cmap(t)) for t in np.linspace(0.0, 1.0, ARROW_COLOUR_STEPS))
+
+    def line(colour, dash="", width=4):
+        return (f'<svg width="26" height="10"><line x1="1" y1="5" x2="25" y2="5" stroke="{colour}" '
+                f'stroke-width="{width}" stroke-dasharray="{dash}"/></svg>')
+
+    def dot(colour, r=6):
+        return f'<svg width="26" height="14"><circle cx="13" cy="7" r="{r}" fill="{colour}" stroke="black" stroke-width="1.5"/></svg>'
+
+    rows = [
+        (dot("green"), "start"),
+        (dot("red"), "goal"),
+        (line(ROUTE_COLOUR), "route flown"),
+        (dot("black", 3), "waypoints"),
+    ]
+    if layers.straight_m is not None:
+        rows.append((line(STRAIGHT_COLOUR, "6 4", 2), "straight line (compared with)"))
+    if not layers.route_is_grid_path:
+        rows.append((line("#333", "2 3", 2), "grid path (cells)"))
+    for label, _ in layers.extra_routes:
+        rows.append((line("#3388ff", "", 2), _escape(label)))
+    seen = []
+    for name, _ in zones:
+        if name not in seen:
+            seen.append(name)
+    for name in seen:
+        rows.append(('<svg width="26" height="14"><rect x="2" y="1" width="22" height="12" fill="red" '
+                     'fill-opacity="0.25" stroke="darkred" stroke-width="2"/></svg>', _escape(name)))
+    if layers.blocked.any():
+        rows.append(('<svg width="26" height="14"><rect x="2" y="1" width="22" height="12" fill="#777" '
+                     'fill-opacity="0.45" stroke="#555"/></svg>', f"obstacle / no {words.flow} data"))
+    body = "".join(f'<div style="display:flex;align-items:center;gap:6px">{sym}<span>{text}</span></div>'
+                   for sym, text in rows)
+    scale = (
+        f'<div style="margin-top:6px">{words.flow} arrows, speed (m/s)</div>'
+        f'<div class="windpath-colour-scale" style="height:10px;width:180px;border:1px solid #888;'
+        f'background:linear-gradient(to right, {stops})"></div>'
+        f'<div style="display:flex;justify-content:space-between;width:182px">'
+        f'<span>{low:.2f}</span><span>{(low + high) / 2:.2f}</span><span>{high:.2f}</span></div>'
+    )
+    return (
+        f'<div id="{LEGEND_ID}" style="position:fixed;bottom:24px;right:10px;z-index:1000;'
+        'background:rgba(255,255,255,0.92);padding:6px 9px;border:1px solid #888;border-radius:4px;'
+        f'font:12px sans-serif;max-width:260px">{body}{scale}</div>'
+    )
+
+
+def _leg_features(layers: MapLayers, wlat, wlon) -> dict:
+    """GeoJSON of the route's legs, each with the numbers its tooltip shows."""
+    words = layers.words
+    features = []
+    for leg in layers.legs:
+        k = leg.index
+        if k + 1 >= len(wlat):
+            break
+        heading = "n/a (cannot be held)" if not math.isfinite(leg.heading_deg) else f"{leg.heading_deg:.0f}°"
+        features.append({
+            "type": "Feature",
+            "geometry": {"type": "LineString", "coordinates": [
+                [round(float(wlon[k]), 7), round(float(wlat[k]), 7)],
+                [round(float(wlon[k + 1]), 7), round(float(wlat[k + 1]), 7)],
+            ]},
+            "properties": {
+                "leg": f"{k} → {k + 1}",
+                "track": f"{leg.track_deg:.0f}°",
+                "heading": heading,
+                words.speed: format_speed(leg.speed_mps),
+                "ground speed": format_speed(leg.ground_speed_mps),
+                "leg time": f"{leg.time_s:.0f} s",
+                "distance": f"{leg.distance_m / 1000:.2f} km",
+                "energy": f"{leg.energy_wh:.2f} Wh",
+            },
+        })
+    return {"type": "FeatureCollection", "features": features}
 
 
 #: held while branca's id generator is replaced (it is one class attribute for every thread)
@@ -367,46 +553,74 @@ def _render_map_html(layers: MapLayers) -> str:
         f'border-radius:4px;font:12px sans-serif;">{title}{_escape(OFFLINE_NOTE)}</div>'
     ))
 
-    wind_layer = folium.FeatureGroup(name="wind or current (arrows)").add_to(fmap)
-    arrows = _arrow_lines_lonlat(layers)
-    if arrows:
-        # one multi-polyline: folium renders each element through its own freshly compiled
-        # template, so 600 separate arrows took most of a second to write
-        folium.PolyLine(arrows, color="#1f5fa8", weight=1.5, opacity=0.8, class_name="windpath-wind").add_to(wind_layer)
+    words = layers.words
+    wind_layer = folium.FeatureGroup(name=f"{words.flow} (arrows, coloured by speed)").add_to(fmap)
+    # one multi-polyline per colour: folium renders each element through its own freshly
+    # compiled template, so 600 separate arrows took most of a second to write
+    for colour, strokes in _arrow_lines_lonlat(layers):
+        folium.PolyLine(strokes, color=colour, weight=2, opacity=0.9, class_name="windpath-wind").add_to(wind_layer)
     if layers.blocked.any():
-        blocked_layer = folium.FeatureGroup(name="obstacles / no wind data").add_to(fmap)
+        blocked_layer = folium.FeatureGroup(name=f"obstacles / no {words.flow} data").add_to(fmap)
         for polygon in _blocked_outline_m(layers):
             x, y = np.asarray(polygon.exterior.coords).T
             lon, lat = layers.to_lonlat(x, y)
-            folium.Polygon(np.stack([lat, lon], axis=1).tolist(), color="#555", weight=1, fill=True,
+            folium.Polygon(np.stack([lat, lon], axis=1).round(7).tolist(), color="#555", weight=1, fill=True,
                            fill_color="#777", fill_opacity=0.45, class_name="windpath-blocked").add_to(blocked_layer)
-    zones = _polygons(layers.no_fly)
+    zones = layers.named_zones(geo=True)
     if zones:
         zone_layer = folium.FeatureGroup(name="no-fly zones").add_to(fmap)
-        for k, polygon in enumerate(zones):
+        for name, polygon in zones:
             lon, lat = np.asarray(polygon.exterior.coords).T
-            folium.Polygon(np.stack([lat, lon], axis=1).tolist(), color="darkred", weight=2, fill=True,
-                           fill_color="red", fill_opacity=0.25, tooltip=f"no-fly zone {k + 1}",
+            folium.Polygon(np.stack([lat, lon], axis=1).round(7).tolist(), color="darkred", weight=2, fill=True,
+                           fill_color="red", fill_opacity=0.25, tooltip=_escape(name),
                            class_name="windpath-no-fly").add_to(zone_layer)
+    for label, pts in layers.extra_routes:
+        elon, elat = layers.to_lonlat(pts[:, 0], pts[:, 1])
+        folium.PolyLine(np.stack([elat, elon], axis=1).round(7).tolist(), color="#3388ff", weight=2, opacity=0.6,
+                        tooltip=_escape(label), class_name="windpath-extra-route").add_to(
+            folium.FeatureGroup(name=_escape(label)).add_to(fmap))
     route_layer = folium.FeatureGroup(name="planned route").add_to(fmap)
     lon, lat = layers.to_lonlat(layers.path_m[:, 0], layers.path_m[:, 1])
+    if layers.straight_m is not None:
+        slon, slat = layers.to_lonlat(layers.straight_m[:, 0], layers.straight_m[:, 1])
+        folium.PolyLine(np.stack([slat, slon], axis=1).round(7).tolist(), color=STRAIGHT_COLOUR, weight=2,
+                        dash_array="8 6", tooltip="straight line, start to goal (compared with)",
+                        class_name=STRAIGHT_CLASS).add_to(route_layer)
     if not layers.route_is_grid_path:
-        folium.PolyLine(np.stack([lat, lon], axis=1).tolist(), color="#333", weight=2, dash_array="6 6",
+        folium.PolyLine(np.stack([lat, lon], axis=1).round(7).tolist(), color="#333", weight=2, dash_array="2 4",
                         tooltip="grid path (cells)", class_name="windpath-grid-path").add_to(route_layer)
     wlon, wlat = layers.to_lonlat(layers.waypoints_m[:, 0], layers.waypoints_m[:, 1])
-    folium.PolyLine(np.stack([wlat, wlon], axis=1).tolist(), color="#e8710a", weight=4, tooltip="route flown",
+    folium.PolyLine(np.stack([wlat, wlon], axis=1).round(7).tolist(), color=ROUTE_COLOUR, weight=4, tooltip="route flown",
                     class_name=ROUTE_CLASS).add_to(route_layer)
+    legs = _leg_features(layers, wlat, wlon)
+    if legs["features"]:
+        # a wide, nearly transparent line over each leg: hovering anywhere near it shows the leg's numbers
+        fields = list(legs["features"][0]["properties"])
+        folium.GeoJson(
+            legs, name="legs", style_function=_leg_style, highlight_function=_leg_highlight,
+            tooltip=folium.GeoJsonTooltip(fields=fields, aliases=[f"{f}:" for f in fields], sticky=True),
+            control=False,
+        ).add_to(route_layer)
     for k, (a, b) in enumerate(zip(wlat, wlon)):
-        folium.CircleMarker([float(a), float(b)], radius=3, color="black", fill=True, fill_opacity=1.0,
-                            tooltip=f"waypoint {k}: {a:.6f}, {b:.6f}", class_name="windpath-waypoint").add_to(route_layer)
+        folium.CircleMarker([round(float(a), 7), round(float(b), 7)], radius=3, color="black", fill=True, fill_opacity=1.0,
+                            tooltip=f"waypoint {k}: {a:.7f}, {b:.7f}", class_name="windpath-waypoint").add_to(route_layer)
     # circle markers, not folium's default icon markers: those need images from the network
     for name, i, colour in (("start", 0, "green"), ("goal", -1, "red")):
-        folium.CircleMarker([float(lat[i]), float(lon[i])], radius=9, color="black", weight=2, fill=True,
+        folium.CircleMarker([round(float(lat[i]), 7), round(float(lon[i]), 7)], radius=9, color="black", weight=2, fill=True,
                             fill_color=colour, fill_opacity=0.9, tooltip=name,
                             class_name=f"windpath-{name}").add_to(route_layer)
+    fmap.get_root().html.add_child(_Markup(_legend_html(layers, zones)))
     folium.LayerControl(collapsed=False).add_to(fmap)
     fmap.fit_bounds(bounds)
     return fmap.get_root().render()
+
+
+def _leg_style(feature) -> dict:
+    return {"color": ROUTE_COLOUR, "weight": 14, "opacity": 0.01}
+
+
+def _leg_highlight(feature) -> dict:
+    return {"color": ROUTE_COLOUR, "weight": 8, "opacity": 0.5}
 
 
 def _escape(text: str) -> str:
