@@ -283,10 +283,10 @@ def load_mission(path) -> Mission:
             raise DataError(
                 "the wind file is a latitude/longitude grid: give start and goal as { lat = ..., lon = ... }"
             )
-        for name, (lon, lat) in (("start", start_raw), ("goal", goal_raw)):
+        for which, (lon, lat) in (("start", start_raw), ("goal", goal_raw)):
             if not data.contains(lon, lat):
                 raise DataError(
-                    f"{name} (lat {lat}, lon {lon}) is outside the wind data "
+                    f"{which} (lat {lat}, lon {lon}) is outside the wind data "
                     f"(lat {y0:g} .. {y1:g}, lon {x0:g} .. {x1:g})"
                 )
     else:
@@ -300,10 +300,10 @@ def load_mission(path) -> Mission:
             start_m = tuple(float(c) for c in grid.from_lonlat(*start_raw))
             goal_m = tuple(float(c) for c in grid.from_lonlat(*goal_raw))
             margin = planner.margin_m if planner.margin_m is not None else _default_margin(cell, start_m, goal_m)
-        for name, (x, y) in (("start", start_m), ("goal", goal_m)):
+        for which, (x, y) in (("start", start_m), ("goal", goal_m)):
             if not data.contains(x, y):
                 raise DataError(
-                    f"{name} (x {x:g} m, y {y:g} m) is outside the wind data (x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g})"
+                    f"{which} (x {x:g} m, y {y:g} m) is outside the wind data (x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g})"
                 )
 
     try:
