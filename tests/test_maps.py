@@ -9,8 +9,11 @@ from matplotlib.image import imread
 from mission_standin import TangentPlaneGrid, standin_mission
 from windpath.errors import DataError
 from windpath.outputs.figures.maps import (
+    LEGEND_ID,
+    MIN_ARROW_FRACTION,
     OFFLINE_NOTE,
     ROUTE_CLASS,
+    STRAIGHT_CLASS,
     MapLayers,
     map_figure,
     map_html,
@@ -25,7 +28,8 @@ def _layers(geographic=True):
     path = m.wind.cell_centre_m(cells)
     return MapLayers(
         wind=m.wind, path_m=path, waypoints_m=simplify_path(path), blocked=m.blocked, no_fly=m.no_fly,
-        grid=m.grid if geographic else None, title="test mission",
+        grid=m.grid if geographic else None, title="test mission", straight_m=path[[0, -1]],
+        no_fly_names=('"test zone"',) if m.no_fly else (),
     )
 
 
@@ -98,3 +102,56 @@ def test_html_map_draws_the_route_in_a_real_headless_browser(tmp_path):
     assert sum("windpath-start" in p for p in paths) == 1 and sum("windpath-goal" in p for p in paths) == 1
     assert any("windpath-no-fly" in p for p in paths) and any("windpath-wind" in p for p in paths)
     assert "windpath-offline-note" in dom
+
+
+def _dom(tmp_path, html: str) -> str:
+    page = tmp_path / "map.html"
+    page.write_text(html, encoding="utf-8")
+    cmd = [
+        _chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+        "--virtual-time-budget=5000", "--dump-dom", page.as_uri(),
+    ]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120).stdout
+
+
+@pytest.mark.skipif(_chromium() is None, reason="chromium is not installed (apt-get install chromium); .ci/run installs it")
+def test_html_map_draws_the_straight_line_and_a_legend_in_a_real_headless_browser(tmp_path):
+    layers = _layers()
+    dom = _dom(tmp_path, map_html(layers))
+    paths = re.findall(r"<path[^>]*>", dom)
+    straight = [p for p in paths if STRAIGHT_CLASS in p]
+    assert len(straight) == 1 and 'stroke-dasharray="8 6"' in straight[0]
+    d = re.search(r'\sd="([^"]+)"', straight[0]).group(1)
+    assert len(re.findall(r"[ML]", d)) == 2  # start to goal, one segment
+    # arrows in several colours (coloured by speed), and a legend naming every layer
+    wind_colours = {re.search(r'stroke="([^"]+)"', p).group(1) for p in paths if "windpath-wind" in p}
+    assert len(wind_colours) >= 2
+    legend = re.search(rf'<div id="{LEGEND_ID}".*?</div></div></div>', dom, re.S)
+    assert legend, "no legend in the page"
+    for label in ("start", "goal", "route flown", "straight line", 'no-fly zone "test zone"', "speed (m/s)"):
+        assert label in legend.group(0).replace("&quot;", '"'), label
+    assert "windpath-colour-scale" in legend.group(0)
+
+
+def test_png_map_has_the_straight_line_and_a_speed_colour_bar():
+    fig = map_figure(_layers())
+    labels = {t.get_text() for t in fig.legends[0].get_texts()}
+    assert "straight line (compared with)" in labels
+    assert any("speed (m/s)" in ax.get_ylabel() for ax in fig.axes[1:])  # the colour bar
+
+
+def test_weak_arrows_keep_a_visible_length():
+    layers = _layers()
+    _, unit, speed, fraction = layers.arrows()
+    assert fraction.min() >= MIN_ARROW_FRACTION and fraction.max() == pytest.approx(1.0)
+    np.testing.assert_allclose(np.hypot(*unit.T), 1.0)
+    assert np.all(np.diff(fraction[np.argsort(speed)]) >= -1e-12)  # longer with speed
+
+
+def test_png_map_of_a_tall_region_is_tall():
+    m = standin_mission(shape=(30, 6), no_fly_zone=False, geographic=False)
+    path = m.wind.cell_centre_m(np.array([m.start_cell, m.goal_cell]))
+    fig = map_figure(MapLayers(wind=m.wind, path_m=path, waypoints_m=path))
+    box = fig.axes[0].get_position()
+    width, height = fig.get_size_inches()
+    assert box.height * height > 2 * box.width * width  # the map's box follows the 30 x 6 region
