@@ -16,6 +16,7 @@ from windpath.outputs.figures.paper import (
     plot_wind_and_path,
 )
 from windpath.outputs.figures.planners import save_planners_figure
+from windpath.wind.scenarios import paper_case1_wind
 from windpath.workflows.paper import PAPER_CASE2, CaseResult
 
 __all__ = ["case_to_dict", "write_json", "paper_markdown", "case_markdown"]
@@ -279,20 +280,38 @@ def _sensitivity_markdown(rows: list[dict]) -> list[str]:
     return out
 
 
+def _reversed_region(sc):
+    """("reversed wind", (rows, cols) bool) for Case 2: the cells whose wind Case 1 blows the other way."""
+    if sc.name != "paper-case2":
+        return None
+    base = paper_case1_wind(sc.wind.shape, sc.wind.cell_size_m)
+    dot = sc.wind.u_mps * base.u_mps + sc.wind.v_mps * base.v_mps
+    return "wind reversed (Case 2's disc)", dot < 0
+
+
 def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[str, str]:
     """Write one experiment's PNGs into ``folder``; returns {caption: file name}."""
 
     sc = result.scenario
     label = sc.name.replace("paper-", "Case ").replace("case", "")
-    paths = {}
-    if result.plan.path.reached:
-        paths["MDP path"] = result.plan.path.cells
-    paths["straight line"] = np.array([sc.start, sc.goal])
+    region = _reversed_region(sc)
+    field = " (on Case 1's field, the perturbations' mean)" if sc.robust else ""
+    reached = result.plan.path.reached
+    paths = {"straight_line": np.array([sc.start, sc.goal])}
+    if reached:
+        paths["paper_mdp"] = result.plan.path.cells
+    perturbed = ()
+    if result.robust is not None:
+        perturbed = [p.cells for p in result.robust.paths if p.reached]
+        paths["robust"] = result.robust.robust.cells
     figures = {}
     name = f"{prefix}_wind_path.png"
+    what = "MDP path" if result.robust is None else f"MDP path, the {len(perturbed)} perturbed plans and the robust path"
     plot_wind_and_path(
         sc.wind, sc.start, sc.goal, folder / name, paths=paths,
-        title=f"{label}: wind field and MDP path" + ("" if result.plan.path.reached else " (goal NOT reached)"),
+        failure=None if reached else result.plan.path.cells, perturbed=perturbed, region=region,
+        title=f"{label}: wind field and {what}{field}" if reached
+        else f"{label}: the policy fails ({result.plan.path.reason}); its walk until failure",
     )
     figures[f"{label}: wind field and path"] = name
     if result.robust is not None:
@@ -302,10 +321,10 @@ def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[st
             title=f"{label}: cells visited by the {result.robust.n_reached} plans over ζσ perturbations",
         )
         figures[f"{label}: visit counts and robust path"] = name
-    timings = {"MDP path": result.path_timing} if result.path_timing is not None else {}
-    timings["straight line"] = result.straight
+    timings = {"paper_mdp": result.path_timing} if result.path_timing is not None else {}
+    timings["straight_line"] = result.straight
     if result.robust_timing is not None:
-        timings["robust path"] = result.robust_timing
+        timings["robust"] = result.robust_timing
     name = f"{prefix}_displacement.png"
     plot_displacement(timings, folder / name, title=f"{label}: distance flown against time (cf. Fig. 11)")
     figures[f"{label}: displacement against time"] = name
@@ -313,8 +332,8 @@ def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[st
 
         name = f"{prefix}_planners.png"
         save_planners_figure(
-            folder / name, sc.wind, result.planners, sc.start, sc.goal,
-            title=f"{label}: planners' paths and one simulated flight each",
+            folder / name, sc.wind, result.planners, sc.start, sc.goal, region=region,
+            title=f"{label}: planners' paths and one simulated flight each{field}",
         )
         figures[f"{label}: planners compared"] = name
     return figures

@@ -1,6 +1,8 @@
 """Figures in the spirit of the paper's Figs. 6–11 (matplotlib, written to PNG files).
 
-Axes are in km (x east, y north); the start is a triangle and the target a circle, as in the paper.
+Axes are in km (x east, y north), times in seconds; the start is a triangle and the target a
+circle, as in the paper.  Colours, line styles and markers come from
+:mod:`windpath.outputs.figures.style`, the same in every figure.
 """
 
 from __future__ import annotations
@@ -12,13 +14,29 @@ import matplotlib
 matplotlib.use("Agg")  # files only: never open a window
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.colors import BoundaryNorm  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
+from matplotlib.transforms import offset_copy  # noqa: E402
 
 from windpath.evaluation.timing import PathTiming  # noqa: E402
+from windpath.outputs.figures.style import (  # noqa: E402
+    COUNT_CMAP,
+    FAILURE_STYLE,
+    KM,
+    PERTURBED_STYLE,
+    POINT_STYLES,
+    REVERSED_REGION_STYLE,
+    WIND_CMAP,
+    planner_style,
+)
 from windpath.wind.field import WindField  # noqa: E402
 
-__all__ = ["DPI", "draw_wind", "new_figure", "plot_displacement", "plot_visit_counts", "plot_wind_and_path", "save_png"]
+__all__ = [
+    "DPI", "draw_wind", "new_figure", "plot_displacement", "plot_visit_counts", "plot_wind_and_path", "save_png",
+    "draw_paths", "draw_region_outline",
+]
 
-_KM = 1e-3
+_KM = KM
 #: resolution of the PNGs, dots per inch; figures are made at it, so that laying them out and
 #: rendering them measure the text once, at the same size
 DPI = 120
@@ -54,7 +72,7 @@ def draw_wind(ax, wind: WindField, *, stride: int | None = None) -> None:
     speed = wind.speed_mps
     q = ax.quiver(
         x[sl] * _KM, y[sl] * _KM, wind.u_mps[sl], wind.v_mps[sl], speed[sl],
-        cmap="viridis", angles="xy", scale_units="xy",
+        cmap=WIND_CMAP, angles="xy", scale_units="xy",
         scale=float(max(speed.max(), 1e-9)) / (0.9 * stride * wind.cell_size_m * _KM),
         width=0.004, zorder=1,
     )
@@ -74,8 +92,37 @@ def _frame(ax, wind: WindField, title: str) -> None:
 
 def _endpoints(ax, wind: WindField, start, goal) -> None:
     s, g = wind.cell_centre_m(start) * _KM, wind.cell_centre_m(goal) * _KM
-    ax.plot(*s, marker="^", ms=12, color="tab:green", mec="k", ls="none", label="start", zorder=5)
-    ax.plot(*g, marker="o", ms=12, color="tab:red", mec="k", ls="none", label="target", zorder=5)
+    ax.plot(*s, **POINT_STYLES["start"], zorder=6)
+    ax.plot(*g, **POINT_STYLES["goal"], zorder=6)
+
+
+def draw_region_outline(ax, wind: WindField, mask: np.ndarray, label: str) -> None:
+    """Outline the cells of ``mask`` ((rows, cols) bool), e.g. Case 2's reversed-wind disc."""
+    if not np.any(mask):
+        return
+    x, y = wind.cell_centres_m()
+    ax.contour(x * _KM, y * _KM, np.asarray(mask, float), levels=[0.5], zorder=3, **REVERSED_REGION_STYLE)
+    ax.plot([], [], color=REVERSED_REGION_STYLE["colors"], ls="--", lw=REVERSED_REGION_STYLE["linewidths"], label=label)
+
+
+def draw_paths(ax, wind: WindField, paths: dict[str, np.ndarray], *, points_m: dict | None = None) -> None:
+    """Planners' paths in their styles; ``paths`` maps a planner key (:data:`PLANNER_STYLES`) to
+    (n, 2) [row, col] cells, ``points_m`` to (n, 2) x, y metres instead.  Each is shifted on the
+    screen by a point or two, so paths on the same cells stay apart and every colour shows."""
+    items = [(k, wind.cell_centre_m(np.asarray(c))) for k, c in paths.items()]
+    items += list((points_m or {}).items())
+    n = len(items)
+    for i, (key, pts) in enumerate(items):
+        style = planner_style(key)
+        shift = (i - (n - 1) / 2) * 1.5  # points
+        transform = offset_copy(ax.transData, fig=ax.figure, x=shift, y=-shift, units="points")
+        ax.plot(pts[:, 0] * _KM, pts[:, 1] * _KM, transform=transform, zorder=4 + i * 0.01, **style.kwargs())
+
+
+def _draw_failure(ax, wind: WindField, cells) -> None:
+    pts = wind.cell_centre_m(np.asarray(cells)) * _KM
+    ax.plot(pts[:, 0], pts[:, 1], zorder=5, **FAILURE_STYLE.kwargs())
+    ax.plot(*pts[-1], marker="X", ms=12, color=FAILURE_STYLE.color, mec="k", ls="none", zorder=6, label="failure")
 
 
 def _finish(fig, ax, wind: WindField, start, goal, title: str, out_png: Path) -> Path:
@@ -94,14 +141,29 @@ def plot_wind_and_path(
     *,
     paths: dict[str, np.ndarray] | None = None,
     title: str = "",
+    failure=None,
+    perturbed=(),
+    region=None,
 ) -> Path:
-    """Figs. 6–9: the wind field as arrows, with labelled paths ((n, 2) [row, col] each)."""
+    """Figs. 6–9: the wind field as arrows, with paths in their planners' styles.
+
+    Args:
+        paths: planner key (``"paper_mdp"``, ``"straight_line"``, ``"robust"``, ...) → (n, 2) [row, col].
+        failure: (n, 2) [row, col] of a policy's walk that does not reach the goal (drawn as a
+            failure, never as a path), or None.
+        perturbed: [row, col] paths drawn thin and grey under the others (Case 3's 21 plans).
+        region: (label, (rows, cols) bool) cells to outline (Case 2's reversed disc), or None.
+    """
     fig, ax = new_figure((7.5, 6.5))
     draw_wind(ax, wind)
-    styles = [("tab:orange", "-"), ("k", "--"), ("tab:red", "-"), ("tab:blue", ":")]
-    for (label, cells), (colour, ls) in zip((paths or {}).items(), styles):
+    if region is not None:
+        draw_region_outline(ax, wind, region[1], region[0])
+    for k, cells in enumerate(perturbed):
         pts = wind.cell_centre_m(np.asarray(cells)) * _KM
-        ax.plot(pts[:, 0], pts[:, 1], color=colour, ls=ls, lw=2.5, marker=".", label=label, zorder=4)
+        ax.plot(pts[:, 0], pts[:, 1], zorder=3.5, alpha=0.7, **PERTURBED_STYLE.kwargs(label=PERTURBED_STYLE.label if k == 0 else None))
+    draw_paths(ax, wind, paths or {})
+    if failure is not None:
+        _draw_failure(ax, wind, failure)
     return _finish(fig, ax, wind, start, goal, title, out_png)
 
 
@@ -114,24 +176,30 @@ def plot_visit_counts(
     h = wind.cell_size_m * _KM
     x0, y0 = wind.origin_x_m * _KM - h / 2, wind.origin_y_m * _KM - h / 2
     shown = np.ma.masked_equal(counts, 0)
+    top = max(int(counts.max()), 1)
+    # one colour per whole count, ticks on whole numbers only
+    norm = BoundaryNorm(np.arange(0.5, top + 1.5), plt.get_cmap(COUNT_CMAP).N)
     im = ax.imshow(
-        shown, origin="lower", cmap="Blues", extent=(x0, x0 + cols * h, y0, y0 + rows * h),
-        vmin=0, vmax=max(int(counts.max()), 1), zorder=0,
+        shown, origin="lower", cmap=COUNT_CMAP, norm=norm, extent=(x0, x0 + cols * h, y0, y0 + rows * h), zorder=0,
     )
-    fig.colorbar(im, ax=ax, shrink=0.8, label="plans visiting the cell")
-    pts = wind.cell_centre_m(np.asarray(robust_cells)) * _KM
-    ax.plot(pts[:, 0], pts[:, 1], color="red", lw=2.5, marker=".", label="robust path (most visited cells)", zorder=4)
+    bar = fig.colorbar(im, ax=ax, shrink=0.8, label="plans visiting the cell")
+    bar.locator = MaxNLocator(integer=True)
+    bar.update_ticks()
+    draw_paths(ax, wind, {"robust": np.asarray(robust_cells)})
     return _finish(fig, ax, wind, start, goal, title, out_png)
 
 
 def plot_displacement(timings: dict[str, PathTiming], out_png: Path, *, title: str = "") -> Path:
-    """Fig. 11: distance flown along each path (m) against time (minutes)."""
+    """Fig. 11: distance flown along each path (km) against time (s); keys are planner keys
+    (``"paper_mdp"``, ``"straight_line"``, ``"robust"``) drawn in their styles."""
     fig, ax = new_figure((7, 4.5))
-    for (label, timing), ls in zip(timings.items(), ("--", "-", ":", "-.")):
-        ax.plot(timing.cumulative_time_s / 60.0, timing.cumulative_distance_m, ls=ls, lw=2,
-                label=f"{label}: {timing.time_s:.1f} s, {timing.distance_m / 1000:.2f} km")
-    ax.set_xlabel("time (min)")
-    ax.set_ylabel("distance flown along the path (m)")
+    for key, timing in timings.items():
+        style = planner_style(key)
+        ax.plot(timing.cumulative_time_s, timing.cumulative_distance_m * _KM,
+                **style.kwargs(label=f"{style.label}: {timing.time_s:.1f} s, {timing.distance_m * _KM:.2f} km",
+                               marker="", lw=min(style.lw, 3.0)))
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("distance flown along the path (km)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=9)

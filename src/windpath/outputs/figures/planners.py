@@ -11,25 +11,17 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.transforms import offset_copy  # noqa: E402
 
 from windpath.errors import InvalidParameterError  # noqa: E402
-from windpath.outputs.figures.paper import new_figure, save_png  # noqa: E402
+from windpath.outputs.figures.paper import draw_region_outline, new_figure, save_png  # noqa: E402
+from windpath.outputs.figures.style import KM, POINT_STYLES, WIND_CMAP, planner_style  # noqa: E402
 from windpath.wind.field import WindField  # noqa: E402
 
 __all__ = ["planners_figure", "save_planners_figure"]
 
-_LABELS = {
-    "straight_line": "straight line",
-    "paper_mdp": "paper MDP",
-    "time_mdp": "time MDP",
-    "energy_mdp": "energy MDP",
-    "shortest_path": "shortest path (mean wind)",
-}
-
-
-def planners_figure(wind: WindField, results: dict, start, goal, *, blocked=None, title: str | None = None):
+def planners_figure(wind: WindField, results: dict, start, goal, *, blocked=None, title: str | None = None, region=None):
     """Planned paths (solid) and the first simulated flight of each planner (dotted) on the wind arrows.
 
     Args:
@@ -38,11 +30,12 @@ def planners_figure(wind: WindField, results: dict, start, goal, *, blocked=None
         start, goal: (row, col) cells, drawn as a triangle and a circle.
         blocked: (rows, cols) obstacle cells, shaded.
         title: the figure's title.
+        region: (label, (rows, cols) bool) cells to outline (Case 2's reversed disc), or None.
 
     Returns:
         the matplotlib Figure.
     """
-    km = 1e-3
+    km = KM
     x, y = wind.cell_centres_m()
     fig, ax = new_figure((8, 7.5), constrained_layout=True)
     if blocked is not None and np.any(blocked):
@@ -56,26 +49,31 @@ def planners_figure(wind: WindField, results: dict, start, goal, *, blocked=None
             extent=(x.min() * km - h / 2, x.max() * km + h / 2, y.min() * km - h / 2, y.max() * km + h / 2),
         )
     arrows = ax.quiver(
-        x * km, y * km, wind.u_mps, wind.v_mps, wind.speed_mps, cmap="Blues", alpha=0.7, angles="xy", pivot="middle"
+        x * km, y * km, wind.u_mps, wind.v_mps, wind.speed_mps, cmap=WIND_CMAP, alpha=0.55, angles="xy", pivot="middle"
     )
     fig.colorbar(arrows, ax=ax, label="mean wind speed (m/s)", shrink=0.8)
-    colours = plt.get_cmap("tab10")
+    if region is not None:
+        draw_region_outline(ax, wind, region[1], region[0])
     shown = [(name, r) for name, r in results.items() if not r.skipped]
+    n = len(shown)
     for i, (name, r) in enumerate(shown):
-        colour = colours(i % 10)
-        label = _LABELS.get(name, name)
+        style = planner_style(name)
         extra = ""
         if r.mc is not None:
             extra = f" — MC arrival {r.mc_arrival_probability:.0%}"
         planned = r.points_m if len(r.points_m) else wind.cell_centre_m(r.cells)
-        ax.plot(planned[:, 0] * km, planned[:, 1] * km, "-", color=colour, lw=2.2, label=f"{label}{extra}")
+        # shifted a point or two on the screen: planners that agree still show every line
+        shift = (i - (n - 1) / 2) * 1.5
+        transform = offset_copy(ax.transData, fig=fig, x=shift, y=-shift, units="points")
+        ax.plot(planned[:, 0] * km, planned[:, 1] * km, transform=transform, zorder=4 + 0.01 * i,
+                **style.kwargs(label=f"{style.label}{extra}", marker="", markevery=None))
         if r.mc is not None and r.mc.trajectories:
             traj = r.mc.trajectories[0]
-            ax.plot(traj[:, 1] * km, traj[:, 2] * km, ":", color=colour, lw=1.4)
+            ax.plot(traj[:, 1] * km, traj[:, 2] * km, ":", color=style.color, lw=1.2, zorder=3.9)
     sx, sy = wind.cell_centre_m(start)
     gx, gy = wind.cell_centre_m(goal)
-    ax.plot(sx * km, sy * km, "^", color="black", ms=12, label="start", zorder=5)
-    ax.plot(gx * km, gy * km, "o", color="black", mfc="gold", ms=12, label="goal", zorder=5)
+    ax.plot(sx * km, sy * km, **POINT_STYLES["start"], zorder=6)
+    ax.plot(gx * km, gy * km, **POINT_STYLES["goal"], zorder=6)
     ax.plot([], [], ":", color="grey", label="one simulated flight (dotted)")
     h = wind.cell_size_m * km
     ax.set_xlim(x.min() * km - h / 2, x.max() * km + h / 2)
@@ -88,12 +86,12 @@ def planners_figure(wind: WindField, results: dict, start, goal, *, blocked=None
     return fig
 
 
-def save_planners_figure(path, wind: WindField, results: dict, start, goal, *, blocked=None, title=None) -> Path:
+def save_planners_figure(path, wind: WindField, results: dict, start, goal, *, blocked=None, title=None, region=None) -> Path:
     """Draw :func:`planners_figure` and write it as a PNG to ``path``; returns the path."""
     path = Path(path)
     if path.suffix.lower() != ".png":
         raise InvalidParameterError(f"the planners figure is written as PNG; give a .png file name, got {path.name}")
     if not path.parent.exists():
         raise InvalidParameterError(f"the folder {path.parent} does not exist; create it first")
-    fig = planners_figure(wind, results, start, goal, blocked=blocked, title=title)
+    fig = planners_figure(wind, results, start, goal, blocked=blocked, title=title, region=region)
     return save_png(fig, path, tight=False)  # laid out by its constrained layout as it is drawn
