@@ -295,7 +295,7 @@ def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[st
     sc = result.scenario
     label = sc.name.replace("paper-", "Case ").replace("case", "")
     region = _reversed_region(sc)
-    field = " (on Case 1's field, the perturbations' mean)" if sc.robust else ""
+    field = "\n(on Case 1's field, the mean of the perturbed fields)" if sc.robust else ""
     reached = result.plan.path.reached
     paths = {"straight_line": np.array([sc.start, sc.goal])}
     if reached:
@@ -306,7 +306,7 @@ def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[st
         paths["robust"] = result.robust.robust.cells
     figures = {}
     name = f"{prefix}_wind_path.png"
-    what = "MDP path" if result.robust is None else f"MDP path, the {len(perturbed)} perturbed plans and the robust path"
+    what = "MDP path" if result.robust is None else f"MDP path, {len(perturbed)} perturbed plans, robust path"
     plot_wind_and_path(
         sc.wind, sc.start, sc.goal, folder / name, paths=paths,
         failure=None if reached else result.plan.path.cells, perturbed=perturbed, region=region,

@@ -46,7 +46,7 @@ PLANNER_STYLES: dict[str, LineStyle] = {
     "straight_line": LineStyle("straight line", "black", (0, (6, 3)), "", 1.8),
     "paper_mdp": LineStyle("paper MDP", "tab:orange", "-", "o", 6.0),
     "time_mdp": LineStyle("time MDP", "tab:blue", "-", "s", 4.0),
-    "energy_mdp": LineStyle("energy MDP", "tab:green", (0, (4, 2)), "D", 2.6),
+    "energy_mdp": LineStyle("energy MDP", "tab:cyan", (0, (4, 2)), "D", 2.6),
     "shortest_path": LineStyle("shortest path (mean wind)", "tab:purple", (0, (1, 1.5)), "v", 2.2),
     "robust": LineStyle("robust path (most visited cells)", "tab:red", "-", "o", 2.8),
 }
