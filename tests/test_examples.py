@@ -78,3 +78,12 @@ def test_a_plan_on_the_auv_example_reaches_the_goal_without_crossing_land(exampl
     assert not m.blocked[rows, cols].any()
     lon, lat = m.cell_lonlat(path.cells[-1:])
     assert abs(lon[0] - 153.80) < 0.02 and abs(lat[0] + 27.35) < 0.02
+
+
+def test_example_missions_name_their_vehicle_and_height(example_dir):
+    aircraft = load_mission(example_dir / "seq_aircraft.toml")
+    auv = load_mission(example_dir / "moreton_auv.toml")
+    glider = load_mission(example_dir / "moreton_glider.toml")
+    assert (aircraft.vehicle.kind, aircraft.altitude_m, aircraft.depth_m) == ("fixed-wing", 100.0, None)
+    assert (auv.vehicle.kind, auv.vehicle.medium, auv.depth_m) == ("auv", "water", 0.5)
+    assert glider.vehicle.kind == "glider" and glider.name == "glider-eac-south"

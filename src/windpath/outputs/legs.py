@@ -54,8 +54,8 @@ def route_legs(points_m, timing, leg_speeds_mps, wind, vehicle) -> tuple[Leg, ..
     # the boundary index of each waypoint, found in order (the pieces run start to goal)
     at, j = [], 0
     for p in points:
-        while j < len(bounds) - 1 and not np.allclose(bounds[j], p, atol=1e-6):
-            j += 1
+        hits = np.flatnonzero(np.all(np.abs(bounds[j:] - p) <= 1e-6 * max(1.0, float(np.abs(p).max())), axis=1))
+        j = j + int(hits[0]) if hits.size else j
         at.append(j)
     speeds = np.broadcast_to(np.asarray(leg_speeds_mps, dtype=float), (len(points) - 1,))
     legs = []
