@@ -550,7 +550,7 @@ def _render_map_html(layers: MapLayers) -> str:
     fmap.get_root().html.add_child(_Markup(
         '<div id="windpath-offline-note" style="position:fixed;top:10px;left:56px;z-index:1000;'
         'max-width:420px;background:rgba(255,255,255,0.92);padding:6px 9px;border:1px solid #888;'
-        f'border-radius:4px;font:12px sans-serif;">{title}{_escape(OFFLINE_NOTE)}</div>'
+        f'border-radius:4px;font:12px sans-serif;">{title}{_escape(_offline_note(layers.words.flow))}</div>'
     ))
 
     words = layers.words
@@ -613,6 +613,11 @@ def _render_map_html(layers: MapLayers) -> str:
     folium.LayerControl(collapsed=False).add_to(fmap)
     fmap.fit_bounds(bounds)
     return fmap.get_root().render()
+
+
+def _offline_note(flow: str) -> str:
+    """:data:`OFFLINE_NOTE` in the vehicle's words ("current arrows" for an underwater vehicle)."""
+    return OFFLINE_NOTE.replace("wind arrows", f"{flow} arrows")
 
 
 def _leg_style(feature) -> dict:
