@@ -44,14 +44,14 @@ class LineStyle:
 #: each other still show every colour
 PLANNER_STYLES: dict[str, LineStyle] = {
     "straight_line": LineStyle("straight line", "black", (0, (6, 3)), "", 1.8),
-    "paper_mdp": LineStyle("paper MDP", "tab:orange", "-", "o", 6.0),
-    "time_mdp": LineStyle("time MDP", "tab:blue", "-", "s", 4.0),
-    "energy_mdp": LineStyle("energy MDP", "tab:cyan", (0, (4, 2)), "D", 2.6),
-    "shortest_path": LineStyle("shortest path (mean wind)", "tab:purple", (0, (1, 1.5)), "v", 2.2),
+    "paper_mdp": LineStyle("paper MDP", "tab:orange", "-", "o", 4.5),
+    "time_mdp": LineStyle("time MDP", "tab:blue", "-", "s", 3.2),
+    "energy_mdp": LineStyle("energy MDP", "tab:cyan", (0, (4, 2)), "D", 2.2),
+    "shortest_path": LineStyle("shortest path (mean wind)", "tab:purple", (0, (1, 1.5)), "v", 1.8),
     "robust": LineStyle("robust path (most visited cells)", "tab:red", "-", "o", 2.8),
 }
 #: Case 3's perturbed plans: thin, grey, under everything else
-PERTURBED_STYLE = LineStyle("plans on the 21 perturbed fields", "0.45", "-", "", 0.9)
+PERTURBED_STYLE = LineStyle("plans on the perturbed fields (ζσ)", "0.45", "-", "", 0.9)
 #: a walk of a policy that fails: never drawn as a path
 FAILURE_STYLE = LineStyle("policy walk until failure (goal NOT reached)", "tab:brown", (0, (2, 2)), "x", 1.8)
 #: outline of Case 2's reversed-wind disc
