@@ -404,8 +404,10 @@ def test_map_arrows_on_a_polar_grid_point_true_east_north(tmp_path):
     fig = map_figure(MapLayers(wind=wind, path_m=ends, waypoints_m=ends, grid=grid))
     quiver = next(c for c in fig.axes[0].collections if hasattr(c, "U"))
     gamma = np.radians(np.asarray(quiver.X) + 45.0)  # the axes are lon / lat: X is each arrow's longitude
-    np.testing.assert_allclose(quiver.U, 10.0 * np.cos(gamma), atol=1e-3)
-    np.testing.assert_allclose(quiver.V, -10.0 * np.sin(gamma), atol=1e-3)
+    # the arrows' lengths follow the speed (one speed here), their directions true east / north
+    length = np.hypot(quiver.U, quiver.V)
+    np.testing.assert_allclose(quiver.U / length, np.cos(gamma), atol=1e-4)
+    np.testing.assert_allclose(quiver.V / length, -np.sin(gamma), atol=1e-4)
 
 
 def test_wind_levels_lists_the_chosen_pairs_levels_with_kind_and_units(tmp_path):

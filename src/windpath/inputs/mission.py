@@ -55,6 +55,7 @@ from windpath.inputs.schema import (
     OBJECTIVES,
     PlannerSettings,
     mission_name,
+    mission_vertical,
     planner_settings,
     point_setting,
     read_mission_toml,
@@ -141,6 +142,8 @@ class Mission:
         forecast: the wind of every forecast step from the departure on, on the planning grid
             (:class:`~windpath.inputs.forecast_steps.MissionForecast`), or None for a file with
             one step.
+        altitude_m, depth_m: [mission] altitude above home (aircraft) and depth below the surface
+            (underwater vehicles), metres, or None where the file gives none.
         wind_time_used: ISO UTC time of the wind step used, or None.
         wind_source: a WindSource.
         wind_data: the field as read, on the file's own grid (for maps).
@@ -167,6 +170,8 @@ class Mission:
     no_fly_files: tuple[str, ...] = field(default=())
     no_fly_names: tuple[str, ...] = field(default=())
     departure: str | None = None
+    altitude_m: float | None = None
+    depth_m: float | None = None
     wind_time_used: str | None = None
     wind_source: WindSource | None = None
     wind_data: WindData | None = field(default=None, repr=False)
@@ -271,6 +276,7 @@ def load_mission(path) -> Mission:
     if departure is not None and not isinstance(departure, (str, _dt.datetime, _dt.date)):
         raise DataError(f"[mission] departure must be a date-time such as 2026-12-14T06:00:00Z, got {departure!r}")
     window = departure_window(mission_t)
+    vertical = mission_vertical(mission_t)
     departure_iso = None
     if window is not None:
         departure = window[0]  # the steps are read from the earliest departure on
@@ -428,6 +434,7 @@ def load_mission(path) -> Mission:
         no_fly_files=tuple(z.file for z in zones),
         no_fly_names=tuple(z.label for z in zones),
         departure=departure_iso,
+        **vertical,
         wind_time_used=data.time_used,
         wind_source=source,
         wind_data=data,
