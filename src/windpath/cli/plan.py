@@ -6,12 +6,16 @@ from pathlib import Path
 
 import click
 
-from windpath.cli.options import method_options
+from windpath.cli.options import Number, SchedulerType, method_options
+from windpath.errors import InvalidParameterError
 from windpath.inputs.mission import load_mission
 from windpath.outputs.outdir import exit_on_signal, output_folder
 from windpath.outputs.plan_files import write_plan_files
 from windpath.progress import progress_for
-from windpath.workflows.mission import mission_settings, plan_mission
+from windpath.workflows.mission import mission_settings, plan_mission, plan_mission_ensemble
+
+#: most local Dask workers --workers starts
+MAX_WORKERS = 256
 
 
 @click.command("plan")
@@ -29,21 +33,44 @@ from windpath.workflows.mission import mission_settings, plan_mission
     help="Refine the route continuously in the wind (removes the grid's metric bias; never slower).",
 )
 @method_options
+@click.option("--scheduler", type=SchedulerType(), default=None,
+              help='Plan the members of an ensemble mission ([wind] ensemble = "members") as Dask tasks: '
+                   "'local' starts a LocalCluster, an address uses a running scheduler. [default: in this process]")
+@click.option("--workers", type=Number("workers", low=1, high=MAX_WORKERS, integer=True), default=None,
+              help="Workers of the LocalCluster of --scheduler local. [default: up to 4, one a core]")
 @click.option("--force", is_flag=True, help="Replace files in --out that windpath did not write or that were changed since.")
 @click.option("--quiet", is_flag=True, help="No progress bars and no summary line.")
 @exit_on_signal
-def plan(mission_file: Path, out_dir: str, smooth: bool, refine: bool, method, backend, force: bool, quiet: bool) -> None:
+def plan(
+    mission_file: Path, out_dir: str, smooth: bool, refine: bool, method, backend,
+    scheduler: str | None, workers: int | None, force: bool, quiet: bool,
+) -> None:
     """Plan MISSION.toml through its forecast wind and write mission files to --out.
 
-    All files are written, or none: a failure or a signal leaves the output folder as it was.
+    With [wind] ensemble = "members" every member is planned, the robust route flown and each
+    candidate route's risk across the members reported; the route written is the one with the
+    best [planner] ensemble_choice statistic.  All files are written, or none: a failure or a
+    signal leaves the output folder as it was.
     """
+    if workers is not None and scheduler != "local":
+        raise click.UsageError("--workers sets the size of a local cluster: use it with --scheduler local")
     # --out is checked and locked before the plan, and written only when the plan is done
     with progress_for(quiet=quiet) as progress, output_folder(out_dir, command="plan", force=force) as stage:
         with progress.stage(f"Loading {mission_file.name}"):
             mission = load_mission(mission_file)
         settings = mission_settings(mission, smooth=smooth, refine=refine, method=method, backend=backend)
-        result = plan_mission(mission, settings, progress=progress)
-        written = write_plan_files(result, mission, stage, progress=progress)
+        ensemble = None
+        if mission.member_winds:
+            where = "serial" if scheduler is None else (None if scheduler == "local" else scheduler)
+            ensemble = plan_mission_ensemble(mission, settings, scheduler=where, n_workers=workers, progress=progress)
+            result = ensemble.plan
+        elif scheduler is not None:
+            raise InvalidParameterError(
+                '--scheduler plans the members of an ensemble, but this mission has none: set [wind] ensemble = "members"'
+            )
+        else:
+            result = plan_mission(mission, settings, progress=progress)
+        written = write_plan_files(result, mission, stage, progress=progress, ensemble=ensemble)
     if not quiet:
         eff = result.efficiency_pct
         eff_text = f"{eff:+.1f} % vs straight line" if eff == eff else "straight line not flyable"
@@ -52,3 +79,9 @@ def plan(mission_file: Path, out_dir: str, smooth: bool, refine: bool, method, b
             f"{len(result.route_m)} waypoints ({result.route.stage} route, {result.solution.method}); "
             f"wrote {len(written)} files to {out_dir}"
         )
+        if ensemble is not None:
+            chosen = ensemble.candidate(ensemble.chosen)
+            click.echo(
+                f"ensemble: {chosen.label} written (best {ensemble.choice} of {len(ensemble.members)} members), "
+                f"arrives in {int(chosen.spread.arrived.sum())} of them; see report.md"
+            )

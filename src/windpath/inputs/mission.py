@@ -56,7 +56,7 @@ from windpath.inputs.schema import (
     vehicle_settings,
     wind_options,
 )
-from windpath.inputs.windfile.loader import load_wind, parse_time
+from windpath.inputs.windfile.loader import load_wind, load_wind_members, parse_time
 from windpath.inputs.windfile.winddata import WindData
 from windpath.objectives.energy import EnergyObjective, energy_airspeeds_mps
 from windpath.vehicle.model import Vehicle
@@ -118,6 +118,9 @@ class Mission:
         wind_time_used: ISO UTC time of the wind step used, or None.
         wind_source: a WindSource.
         wind_data: the field as read, on the file's own grid (for maps).
+        member_winds: with ``[wind] ensemble = "members"``, each member's field on the local
+            grid (σ from the mission's sigma_*_mps values, else zero: a member is one outcome);
+            empty otherwise.  ``wind`` is then the members' mean with their spread as σ.
     """
 
     path: str
@@ -144,6 +147,7 @@ class Mission:
     wind_time_used: str | None = None
     wind_source: WindSource | None = None
     wind_data: WindData | None = field(default=None, repr=False)
+    member_winds: tuple[WindField, ...] = field(default=(), repr=False)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -261,14 +265,18 @@ def load_mission(path) -> Mission:
     region_xy = (xy[:, 0].min() - reach, xy[:, 0].max() + reach, xy[:, 1].min() - reach, xy[:, 1].max() + reach)
     region_lonlat = lonlat_box(grid, region_xy, start_raw[0]) if start_kind == "lonlat" else None
 
-    data = load_wind(
-        wind_file,
-        **load_options,
+    read_options = dict(
         departure=departure,
         centre_lon=start_raw[0] if start_kind == "lonlat" else None,
         region_lonlat=region_lonlat,
         region_xy=region_xy if start_kind == "xy" else None,
     )
+    member_data: tuple[WindData, ...] = ()
+    if load_options.get("ensemble") == "members":
+        options = {k: v for k, v in load_options.items() if k != "ensemble"}
+        data, member_data = load_wind_members(wind_file, **options, **read_options)
+    else:
+        data = load_wind(wind_file, **load_options, **read_options)
 
     # ---- frame and positions
     x0, x1, y0, y1 = data.file_extent
@@ -321,6 +329,12 @@ def load_mission(path) -> Mission:
             sources["speed"] = "mission"
         if "sigma_direction_deg" in sigma_values:
             sources["direction"] = "mission"
+
+    member_winds = tuple(
+        _member_wind(resample_wind(m, grid, origin_x_m=origin_x, origin_y_m=origin_y, shape=shape, cell_size_m=cell).wind,
+                     sigma_values)
+        for m in member_data
+    )
 
     # ---- no-fly zones
     zones = _no_fly_zones(no_fly_paths, lonlat=grid.is_geographic or grid.has_lonlat)
@@ -387,4 +401,10 @@ def load_mission(path) -> Mission:
         wind_time_used=data.time_used,
         wind_source=source,
         wind_data=data,
+        member_winds=member_winds,
     )
+
+
+def _member_wind(wind: WindField, sigma_values: dict) -> WindField:
+    """One member's field with the mission's constant σ (zero where the mission gives none)."""
+    return wind.with_sigma(sigma_values.get("sigma_speed_mps", 0.0), sigma_values.get("sigma_direction_deg", 0.0))

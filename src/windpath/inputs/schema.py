@@ -21,6 +21,7 @@ from windpath.vehicle.presets import get_preset
 
 __all__ = [
     "ALLOWED_KEYS",
+    "ENSEMBLE_CHOICES",
     "OBJECTIVES",
     "RANGES",
     "PlannerSettings",
@@ -36,6 +37,8 @@ __all__ = [
 ]
 
 OBJECTIVES = ("paper", "time", "energy")
+#: the statistics across ensemble members by which [planner] ensemble_choice picks a route
+ENSEMBLE_CHOICES = ("mean", "p95", "worst")
 
 ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
     "wind": (
@@ -66,6 +69,7 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
         "action_model",
         "method",
         "backend",
+        "ensemble_choice",
     ),
 }
 _POINT_KEYS = (("lat", "lon"), ("x_m", "y_m"))
@@ -181,6 +185,8 @@ class PlannerSettings:
             objective's default ("track").  The paper objective always uses "heading".
         method, backend: the solver and its array backend ("auto": chosen by the MDP; see
             :func:`windpath.solvers.solve`).
+        ensemble_choice: with ``[wind] ensemble = "members"``, the statistic across members by
+            which the route written is chosen: "mean", "p95" (95th percentile) or "worst".
     """
 
     objective: str = "paper"
@@ -196,6 +202,7 @@ class PlannerSettings:
     action_model: str | None = None
     method: str = "auto"
     backend: str = "auto"
+    ensemble_choice: str = "p95"
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -217,6 +224,10 @@ class PlannerSettings:
         for name, choices in (("method", METHOD_CHOICES), ("backend", BACKEND_CHOICES)):
             if getattr(self, name) not in choices:
                 raise InvalidParameterError(f"{name} must be one of {', '.join(choices)}, got {_short(getattr(self, name))}")
+        if self.ensemble_choice not in ENSEMBLE_CHOICES:
+            raise InvalidParameterError(
+                f"ensemble_choice must be one of {', '.join(ENSEMBLE_CHOICES)}, got {_short(self.ensemble_choice)}"
+            )
         if self.action_model is not None and self.action_model not in ("track", "heading"):
             raise InvalidParameterError(f"action_model must be \"track\" or \"heading\", got {_short(self.action_model)}")
         if self.action_model == "track" and self.objective == "paper":
@@ -389,8 +400,10 @@ def wind_options(wind_t: dict, base: Path):
     if level is not None:
         level = check_range("[wind] level", level)
     ensemble = wind_t.get("ensemble", "spread")
-    if isinstance(ensemble, bool) or not (ensemble in ("spread", "mean") or isinstance(ensemble, int)):
-        raise DataError(f'[wind] ensemble must be "spread", "mean" or a member number, got {_short(ensemble)}')
+    if isinstance(ensemble, bool) or not (ensemble in ("spread", "mean", "members") or isinstance(ensemble, int)):
+        raise DataError(
+            f'[wind] ensemble must be "spread", "mean", "members" or a member number, got {_short(ensemble)}'
+        )
     if isinstance(ensemble, int) and not 0 <= ensemble < 1_000_000:
         raise DataError(f"[wind] ensemble = {ensemble} is out of range: a member number is 0 or more")
     options = {

@@ -6,9 +6,11 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
+from windpath.outputs.ensemble_report import ENSEMBLE_FIGURES, ensemble_figures, ensemble_markdown, ensemble_report
 from windpath.outputs.figures.maps import MapLayers, map_html, map_png_bytes
 from windpath.outputs.geojson import write_geojson
 from windpath.outputs.gpx import write_gpx
@@ -39,7 +41,7 @@ OUTPUT_FILES = (
 _LONLAT_FILES = ("map.html", "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx")
 
 
-def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
+def write_plan_outputs(plan, mission, out_dir, *, progress=None, ensemble=None) -> list[Path]:
     """Write every output file of ``plan`` into ``out_dir``; returns their paths.
 
     All files are written into a stage beside ``out_dir`` and moved in only when every one
@@ -51,14 +53,17 @@ def write_plan_outputs(plan, mission, out_dir, *, progress=None) -> list[Path]:
         OutputError: the output folder cannot be created or written.
     """
     with staged_output_dir(out_dir) as stage:
-        names = write_plan_files(plan, mission, stage, progress=progress)
+        names = write_plan_files(plan, mission, stage, progress=progress, ensemble=ensemble)
     return [Path(out_dir) / name for name in names]
 
 
-def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
+def write_plan_files(plan, mission, folder, *, progress=None, ensemble=None) -> list[str]:
     """Write every output file of ``plan`` straight into the existing ``folder``; returns their names.
 
     No staging: ``folder`` is meant to be a stage (:func:`windpath.outputs.outdir.output_folder`).
+    With ``ensemble`` (a :class:`~windpath.workflows.ensemble.EnsemblePlan` whose ``plan`` is
+    ``plan``) the reports gain the members and the risk summary, the maps the members' routes,
+    and the ensemble's figures are written too.
     """
     progress = progress or NullProgress()
     folder = Path(folder)
@@ -67,6 +72,9 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
     geo = lonlat is not None
     skipped = {} if geo else {name: lonlat_note for name in _LONLAT_FILES}
     files = [name for name in OUTPUT_FILES if name not in skipped]
+    if ensemble is not None:
+        report.update(ensemble_report(ensemble, float(mission.vehicle.battery_wh)))
+        files += list(ENSEMBLE_FIGURES)
     report["files"] = files
     report["skipped"] = skipped
     title = (
@@ -83,9 +91,13 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
         grid=mission.grid if geo else None,
         title=title,
     )
+    if ensemble is not None:
+        layers = _ensemble_layers(layers, ensemble)
     writers = {
         "report.json": lambda p: write_text_atomic(p, json.dumps(report, indent=2, allow_nan=False) + "\n"),
-        "report.md": lambda p: write_text_atomic(p, report_markdown(report, files, skipped)),
+        "report.md": lambda p: write_text_atomic(
+            p, report_markdown(report, files, skipped) + (ensemble_markdown(report) if ensemble is not None else "")
+        ),
         "map.png": lambda p: write_bytes_atomic(p, map_png_bytes(layers)),
     }
     if geo:
@@ -112,8 +124,25 @@ def write_plan_files(plan, mission, folder, *, progress=None) -> list[str]:
             "path.kml": lambda p: write_kml(route, p),
             "path.gpx": lambda p: write_gpx(route, p),
         })
+    if ensemble is not None:
+        for name, png in ensemble_figures(ensemble).items():
+            writers[name] = lambda p, png=png: write_bytes_atomic(p, png())
     with progress.stage(f"Writing {len(files)} files", total=len(files)) as bar:
         for name in files:
             writers[name](folder / name)
             bar.advance()
     return list(files)
+
+
+def _ensemble_layers(layers: MapLayers, ensemble) -> MapLayers:
+    """The map's layers with the members' own routes, the robust route (unless it is the route
+    flown) and a title naming the route written."""
+    robust = ensemble.candidate("robust")
+    chosen = ensemble.candidate(ensemble.chosen)
+    members = tuple((f"member {k}'s route", m.route.points_m) for k, m in enumerate(ensemble.members) if m.reached)
+    return dataclasses.replace(
+        layers,
+        member_routes_m=members,
+        robust_route_m=None if robust.same_as == chosen.same_as else robust.route.points_m,
+        title=f"{layers.title}; {chosen.label} of {len(ensemble.members)} members (best {ensemble.choice})",
+    )

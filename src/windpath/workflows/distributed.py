@@ -199,13 +199,29 @@ def ensure_scheduler_reachable(address: str, timeout_s: float | None = None) -> 
     _connect(check_scheduler_address(address), CONNECT_TIMEOUT_S if timeout_s is None else timeout_s).close()
 
 
-def map_tasks(fn: Callable, items: Sequence, *, scheduler=None, n_workers: int | None = None) -> list:
-    """[fn(item) for item in items], each call one Dask task; results in input order."""
+def map_tasks(
+    fn: Callable, items: Sequence, *, scheduler=None, n_workers: int | None = None, on_done: Callable | None = None
+) -> list:
+    """[fn(item) for item in items], each call one Dask task; results in input order.
+
+    ``on_done()``, when given, is called in this process once per finished task, in the order
+    they finish (a progress bar's ``advance``).
+    """
     items = list(items)
     with _client(scheduler, n_workers) as client:
         if client is None:
-            return [fn(item) for item in items]
+            results = []
+            for item in items:
+                results.append(fn(item))
+                if on_done is not None:
+                    on_done()
+            return results
         futures = client.map(fn, items, pure=False)
+        if on_done is not None:
+            from distributed import as_completed
+
+            for _ in as_completed(futures):
+                on_done()
         return client.gather(futures)
 
 

@@ -12,10 +12,12 @@ import dataclasses
 
 import shapely
 
+from windpath.errors import InvalidParameterError
 from windpath.inputs.mission import Mission
+from windpath.workflows.ensemble import EnsemblePlan, plan_ensemble
 from windpath.workflows.plan import Plan, PlanSettings, Problem, plan
 
-__all__ = ["mission_problem", "mission_settings", "plan_mission"]
+__all__ = ["mission_problem", "mission_settings", "plan_mission", "plan_mission_ensemble"]
 
 
 def mission_problem(mission: Mission) -> Problem:
@@ -54,3 +56,26 @@ def plan_mission(mission: Mission, settings: PlanSettings | None = None, *, prog
     """
     return plan(mission_problem(mission), settings or mission_settings(mission), progress=progress).require_reached()
 
+
+
+def plan_mission_ensemble(
+    mission: Mission, settings: PlanSettings | None = None, *, scheduler="serial", n_workers: int | None = None,
+    progress=None,
+) -> EnsemblePlan:
+    """Plan ``mission`` member by member (``[wind] ensemble = "members"``): the mean, every member,
+    the robust route and the risk of each candidate; the route chosen by ``[planner]
+    ensemble_choice`` is ``.plan`` (see :func:`windpath.workflows.ensemble.plan_ensemble`).
+
+    Raises:
+        InvalidParameterError: the mission holds no members, or bad settings.
+        UnreachableGoalError: no route reaches the goal, or the chosen route cannot be flown or
+            carried by the battery in the mean wind.
+    """
+    if not mission.member_winds:
+        raise InvalidParameterError('the mission has no ensemble members to plan: set [wind] ensemble = "members"')
+    result = plan_ensemble(
+        mission_problem(mission), mission.member_winds, settings or mission_settings(mission),
+        choice=mission.planner.ensemble_choice, scheduler=scheduler, n_workers=n_workers, progress=progress,
+    )
+    result.plan.require_reached()
+    return result

@@ -34,7 +34,7 @@ from windpath.inputs.windfile.times import iso, parse_time, select_time
 from windpath.inputs.windfile.units import speed_factor_to_mps
 from windpath.inputs.windfile.winddata import WindData
 
-__all__ = ["load_wind", "open_wind_dataset", "parse_time", "read_memory_bytes", "wind_from_dataset"]
+__all__ = ["ENSEMBLE_MODES", "load_wind", "load_wind_members", "open_wind_dataset", "parse_time", "read_memory_bytes", "wind_from_dataset"]
 
 GRIB_SUFFIXES = (".grib", ".grb", ".grib2", ".grb2", ".grib1", ".grb1")
 
@@ -253,6 +253,34 @@ def load_wind(path, **options) -> WindData:
         return wind_from_dataset(ds, source=str(path), **options)
 
 
+#: what ``ensemble`` may name besides a member number
+ENSEMBLE_MODES = ("spread", "mean", "members")
+
+
+def load_wind_members(path, **options) -> tuple[WindData, tuple[WindData, ...]]:
+    """The ensemble's mean and spread, and every member on its own, from one open file.
+
+    ``options`` are those of :func:`load_wind` without ``ensemble``.  Raises DataError when the
+    file has no ensemble dimension or a single member (there is nothing to plan member by member).
+    """
+    ds = open_wind_dataset(path)
+    with ds:
+        mean = wind_from_dataset(ds, source=str(path), ensemble="members", **options)
+        if mean.members < 2:
+            raise DataError(
+                f'[wind] ensemble = "members" plans each member, but {path} has '
+                + ("no ensemble dimension" if mean.members == 1 and not _has_member_axis(ds, mean) else "one member")
+                + '; use ensemble = "spread" or a file with members'
+            )
+        members = tuple(wind_from_dataset(ds, source=str(path), ensemble=k, **options) for k in range(mean.members))
+    return mean, members
+
+
+def _has_member_axis(ds, data: WindData) -> bool:
+    by_kind, _ = classify(ds, ds[data.u_name])
+    return "member" in by_kind
+
+
 def read_memory_bytes(points: int, members: int, itemsize: int, n_sigma_vars: int = 0) -> int:
     """Estimated peak bytes of reading u and v (and named σ variables) at ``points`` grid points.
 
@@ -305,7 +333,8 @@ def wind_from_dataset(
         departure: a time (ISO string or datetime); the nearest time step is used; one outside
             the file's times is a DataError.  Default: the first step.
         ensemble: "spread" (mean vector, σ from the members), "mean" (mean vector, no σ) or a
-            member index.
+            member index; "members" reads as "spread" here (:func:`load_wind_members` reads
+            each member too).
         units: units of u and v when the file's attribute is missing or wrong.
         centre_lon: longitude the mission is near, so a global grid is cut far from it.
         region_lonlat, region_xy: (x_min, x_max, y_min, y_max) to read, in degrees (lon, lat)
@@ -313,8 +342,8 @@ def wind_from_dataset(
             the file is ignored), so that only the part a mission needs leaves the disk; one
             point beyond each side is kept for interpolation.  Default: the whole file.
     """
-    if not (ensemble in ("spread", "mean") or (isinstance(ensemble, int) and not isinstance(ensemble, bool))):
-        raise DataError(f'ensemble must be "spread", "mean" or a member number, got {ensemble!r}')
+    if not (ensemble in ENSEMBLE_MODES or (isinstance(ensemble, int) and not isinstance(ensemble, bool))):
+        raise DataError(f'ensemble must be "spread", "mean", "members" or a member number, got {ensemble!r}')
     u_name, v_name, others = pick_components(ds, u, v)
     u_var, v_var = ds[u_name], ds[v_name]
     if u_var.dims != v_var.dims or u_var.shape != v_var.shape:
@@ -384,7 +413,7 @@ def wind_from_dataset(
     sources = {"speed": None, "direction": None}
     if u_vals.ndim == 3:
         u_vals, v_vals, s_s, s_d = ensemble_mean_and_spread(u_vals, v_vals)
-        if ensemble == "spread" and n_members > 1:
+        if ensemble in ("spread", "members") and n_members > 1:
             sigma = {"speed": s_s, "direction": s_d}
             sources = {"speed": "ensemble", "direction": "ensemble"}
     for name, kind in ((sigma_speed, "speed"), (sigma_direction, "direction")):

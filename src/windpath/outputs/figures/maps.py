@@ -60,6 +60,10 @@ class MapLayers:
         grid: the mission's projection — an object with ``to_lonlat(x_m, y_m) -> (lon, lat)``
             and ``from_lonlat(lon, lat) -> (x_m, y_m)`` — or None for a purely local grid.
         title: one line drawn above the map.
+        member_routes_m: optional (label, (k, 2) metres) routes drawn thin under the route flown
+            (an ensemble's members' own routes; one layer each in map.html).
+        robust_route_m: optional (k, 2) metres, an ensemble's robust route, drawn over the
+            members' routes when it is not the route flown.
     """
 
     wind: WindField
@@ -70,6 +74,8 @@ class MapLayers:
     no_fly_m: tuple = ()
     grid: object | None = None
     title: str = ""
+    member_routes_m: tuple = ()
+    robust_route_m: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         for name in ("path_m", "waypoints_m"):
@@ -83,6 +89,11 @@ class MapLayers:
         object.__setattr__(self, "blocked", blocked)
         object.__setattr__(self, "no_fly", tuple(self.no_fly))
         object.__setattr__(self, "no_fly_m", tuple(self.no_fly_m))
+        object.__setattr__(
+            self, "member_routes_m", tuple((str(label), np.asarray(p, np.float64)) for label, p in self.member_routes_m)
+        )
+        if self.robust_route_m is not None:
+            object.__setattr__(self, "robust_route_m", np.asarray(self.robust_route_m, np.float64))
 
     @property
     def has_lonlat(self) -> bool:
@@ -205,6 +216,7 @@ def map_figure(layers: MapLayers):
     if not layers.route_is_grid_path:
         ax.plot(px, py, "--", color="0.25", lw=1.2, zorder=4, label="grid path (cells)")
     wx, wy = xy(layers.waypoints_m[:, 0], layers.waypoints_m[:, 1])
+    _draw_ensemble_png(ax, layers, xy)
     ax.plot(wx, wy, "-", color="tab:orange", lw=2.5, zorder=4, label="route flown")
     ax.plot(wx, wy, "o", color="black", ms=4, zorder=5, label="waypoints")
     ax.plot(px[0], py[0], "^", color="tab:green", ms=12, mec="black", zorder=6, label="start")
@@ -225,6 +237,17 @@ def map_figure(layers: MapLayers):
     if layers.title:
         ax.set_title(layers.title, fontsize=10)
     return fig
+
+
+def _draw_ensemble_png(ax, layers: MapLayers, xy) -> None:
+    """The members' routes (thin) and the robust route under the route flown, when given."""
+    for k, (_, points) in enumerate(layers.member_routes_m):
+        mx, my = xy(points[:, 0], points[:, 1])
+        ax.plot(mx, my, "-", color="tab:blue", lw=1.2, alpha=0.5, zorder=3.5,
+                label="members' own routes" if k == 0 else None)
+    if layers.robust_route_m is not None:
+        rx, ry = xy(layers.robust_route_m[:, 0], layers.robust_route_m[:, 1])
+        ax.plot(rx, ry, "-", color="tab:red", lw=1.8, zorder=3.8, label="robust route (most visited cells)")
 
 
 def map_png_bytes(layers: MapLayers, *, dpi: int = 120) -> bytes:
@@ -388,6 +411,16 @@ def _render_map_html(layers: MapLayers) -> str:
             folium.Polygon(np.stack([lat, lon], axis=1).tolist(), color="darkred", weight=2, fill=True,
                            fill_color="red", fill_opacity=0.25, tooltip=f"no-fly zone {k + 1}",
                            class_name="windpath-no-fly").add_to(zone_layer)
+    for label, points in layers.member_routes_m:
+        mlon, mlat = layers.to_lonlat(points[:, 0], points[:, 1])
+        member_layer = folium.FeatureGroup(name=label).add_to(fmap)
+        folium.PolyLine(np.stack([mlat, mlon], axis=1).tolist(), color="#1f77b4", weight=1.5, opacity=0.5,
+                        tooltip=label, class_name="windpath-member-route").add_to(member_layer)
+    if layers.robust_route_m is not None:
+        rlon, rlat = layers.to_lonlat(layers.robust_route_m[:, 0], layers.robust_route_m[:, 1])
+        robust_layer = folium.FeatureGroup(name="robust route (most visited cells)").add_to(fmap)
+        folium.PolyLine(np.stack([rlat, rlon], axis=1).tolist(), color="#d62728", weight=3,
+                        tooltip="robust route", class_name="windpath-robust-route").add_to(robust_layer)
     route_layer = folium.FeatureGroup(name="planned route").add_to(fmap)
     lon, lat = layers.to_lonlat(layers.path_m[:, 0], layers.path_m[:, 1])
     if not layers.route_is_grid_path:
