@@ -40,15 +40,28 @@ def uniform_member(u_mps: float, v_mps: float) -> tuple[np.ndarray, np.ndarray]:
     return np.full(shape, u_mps), np.full(shape, v_mps)
 
 
-def write_ensemble(path, members, *, member_dim: str = "number") -> str:
-    """A NetCDF file holding ``members`` (a list of (u, v)) along ``member_dim``."""
+#: a projection for files that should give longitudes and latitudes (equal-area, near Brisbane)
+CRS_PROJ4 = "+proj=laea +lat_0=-27.5 +lon_0=153.0 +datum=WGS84 +units=m +no_defs"
+
+
+def write_ensemble(path, members, *, member_dim: str = "number", crs: bool = False) -> str:
+    """A NetCDF file holding ``members`` (a list of (u, v)) along ``member_dim``; with ``crs`` a CF
+    grid mapping, so that plans get longitudes and latitudes (and every mission file)."""
     u = np.stack([m[0] for m in members])
     v = np.stack([m[1] for m in members])
     dims = (member_dim, "y", "x")
+    attrs = {"units": "m s-1"}
+    extra = {}
+    if crs:
+        import pyproj
+
+        attrs["grid_mapping"] = "crs"
+        extra["crs"] = ((), 0, {"crs_wkt": pyproj.CRS.from_proj4(CRS_PROJ4).to_wkt()})
     ds = xr.Dataset(
         {
-            "u": (dims, u, {"units": "m s-1", "standard_name": "eastward_wind"}),
-            "v": (dims, v, {"units": "m s-1", "standard_name": "northward_wind"}),
+            "u": (dims, u, {**attrs, "standard_name": "eastward_wind"}),
+            "v": (dims, v, {**attrs, "standard_name": "northward_wind"}),
+            **extra,
         },
         coords={
             member_dim: (member_dim, np.arange(len(members))),
@@ -61,9 +74,9 @@ def write_ensemble(path, members, *, member_dim: str = "number") -> str:
 
 
 def write_mission(folder, members, *, choice: str | None = None, ensemble: str = "members",
-                  objective: str = "time", extra_planner: str = "") -> str:
+                  objective: str = "time", extra_planner: str = "", crs: bool = False) -> str:
     """An ensemble file and a mission planning it member by member in ``folder``; the mission's path."""
-    wind = write_ensemble(folder / "ensemble.nc", members)
+    wind = write_ensemble(folder / "ensemble.nc", members, crs=crs)
     planner = f'objective = "{objective}"\ncell_size_m = 1000.0\nmargin_m = 12000.0\n'
     if choice is not None:
         planner += f'ensemble_choice = "{choice}"\n'

@@ -40,8 +40,10 @@ def percentile(values, q: float) -> float:
 
 
 def _stats(values: np.ndarray) -> dict[str, float]:
+    # the mean is kept within the values' range (rounding could put the mean of equal values below them)
+    mean = float(np.clip(values.mean(), values.min(), values.max())) if np.isfinite(values).all() else math.inf
     return {
-        "mean": float(values.mean()) if np.isfinite(values).all() else math.inf,
+        "mean": mean,
         "p5": percentile(values, 5.0),
         "p50": percentile(values, 50.0),
         "p95": percentile(values, 95.0),

@@ -8,8 +8,9 @@
    :func:`windpath.paths.robust.robust_path`), flown and refined in the mean field like every
    route (:func:`windpath.paths.route.flown_route`), at the vehicle's airspeed;
 4. **risk**: fly every candidate — robust, mean-field, each member's own — in every member's
-   field (:func:`windpath.paths.route.timing_at_airspeeds`) and summarise it across the members
-   (:func:`windpath.evaluation.ensemble.spread_of_flights`);
+   field, in this process (each distinct route once; the interpolated wind's compiled route
+   time, :func:`windpath.evaluation.interpolated.route_time_s`) and summarise it across the
+   members (:func:`windpath.evaluation.ensemble.spread_of_flights`);
 5. **choice**: the candidate that arrives in the most members, then has the least chosen
    statistic ("mean", "p95" or "worst") of the objective's quantity (energy for the energy
    objective, time otherwise), then comes first in the order robust, mean-field, members — so
@@ -49,6 +50,7 @@ __all__ = [
     "EnsemblePlan",
     "plan_member",
     "plan_ensemble",
+    "choose",
 ]
 
 _CHOICE_TEXT = {"mean": "mean", "p95": "95th-percentile", "worst": "worst-member"}
@@ -145,6 +147,11 @@ def fly_routes(task: FlightTask) -> np.ndarray:
     for k, (points, speeds) in enumerate(task.routes):
         out[k] = _flight(task.wind, task.vehicle, np.asarray(points, float), np.asarray(speeds, float), task.wind_model)
     return out
+
+
+def _advanced(value, bar):
+    bar.advance()
+    return value
 
 
 @dataclass(frozen=True)
@@ -259,6 +266,19 @@ def _why(chosen: Candidate, candidates: Sequence[Candidate], choice: str, quanti
     return text
 
 
+def choose(candidates: Sequence[Candidate], choice: str, quantity: str = "time_s") -> Candidate:
+    """The candidate that arrives in the most members, then has the least ``choice`` statistic
+    ("mean", "p95", "worst") of ``quantity`` ("time_s" or "energy_wh"), then comes first."""
+    if choice not in ENSEMBLE_CHOICES:
+        raise InvalidParameterError(f"ensemble_choice must be one of {', '.join(ENSEMBLE_CHOICES)}, got {choice!r}")
+    if quantity not in ("time_s", "energy_wh"):
+        raise InvalidParameterError(f'the quantity chosen by must be "time_s" or "energy_wh", got {quantity!r}')
+    if not candidates:
+        raise InvalidParameterError("there is no candidate route to choose from")
+    order = {c.name: k for k, c in enumerate(candidates)}
+    return min(candidates, key=lambda c: (-c.spread.arrival_share, getattr(c.spread, quantity)[choice], order[c.name]))
+
+
 def plan_ensemble(
     problem: Problem,
     members: Sequence[WindField],
@@ -331,8 +351,9 @@ def plan_ensemble(
     t0 = time.perf_counter()
     flight_tasks = [FlightTask(wind, vehicle, routes, model) for wind in members]
     with progress.stage(f"Flying {len(routes)} candidate routes in {n} members", total=n) as bar:
-        flights = np.stack(map_tasks(fly_routes, flight_tasks, scheduler=scheduler, n_workers=n_workers,
-                                     on_done=bar.advance))  # (members, distinct routes, 2)
+        # in this process whatever the scheduler: a route flies in about a millisecond, less than
+        # a task's round trip, and a fresh worker would first load the compiled kernels
+        flights = np.stack([_advanced(fly_routes(task), bar) for task in flight_tasks])  # (members, routes, 2)
     timings["risk"] = time.perf_counter() - t0
     column = {named[j][0]: i for i, j in enumerate(distinct)}
     battery = float(vehicle.battery_wh)
@@ -343,8 +364,7 @@ def plan_ensemble(
                                     spread_of_flights(times, energies, battery), first))
 
     quantity = "energy_wh" if settings.objective.name == "energy" else "time_s"
-    order = {c.name: k for k, c in enumerate(candidates)}
-    best = min(candidates, key=lambda c: (-c.spread.arrival_share, getattr(c.spread, quantity)[choice], order[c.name]))
+    best = choose(candidates, choice, quantity)
     if not best.spread.arrived.any():
         raise UnreachableGoalError(
             "no candidate route (robust, mean-field or any member's own) arrives in any member within the battery"
