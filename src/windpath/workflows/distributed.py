@@ -40,6 +40,7 @@ __all__ = [
     "ensemble_visit_counts",
     "perturbed_winds",
     "map_tasks",
+    "submitted",
     "monte_carlo",
     "check_scheduler_address",
     "ensure_scheduler_reachable",
@@ -207,22 +208,47 @@ def map_tasks(
     ``on_done()``, when given, is called in this process once per finished task, in the order
     they finish (a progress bar's ``advance``).
     """
+    with submitted(fn, items, scheduler=scheduler, n_workers=n_workers) as wait:
+        return wait(on_done)
+
+
+@contextlib.contextmanager
+def submitted(fn: Callable, items: Sequence, *, scheduler=None, n_workers: int | None = None) -> Iterator[Callable]:
+    """Start [fn(item) for item in items] as Dask tasks and yield ``wait(on_done=None)``, which
+    returns their results in input order (calling ``on_done()`` as each finishes).
+
+    The tasks run while the caller does other work inside the ``with`` block (a cluster's workers
+    start and warm up meanwhile); with ``scheduler="serial"`` they run in this process, in
+    ``wait``.  Leaving the block without waiting cancels them.
+    """
     items = list(items)
     with _client(scheduler, n_workers) as client:
         if client is None:
-            results = []
-            for item in items:
-                results.append(fn(item))
-                if on_done is not None:
-                    on_done()
-            return results
-        futures = client.map(fn, items, pure=False)
-        if on_done is not None:
-            from distributed import as_completed
 
-            for _ in as_completed(futures):
-                on_done()
-        return client.gather(futures)
+            def wait(on_done: Callable | None = None) -> list:
+                results = []
+                for item in items:
+                    results.append(fn(item))
+                    if on_done is not None:
+                        on_done()
+                return results
+
+            yield wait
+            return
+        futures = client.map(fn, items, pure=False)
+
+        def wait(on_done: Callable | None = None) -> list:
+            if on_done is not None:
+                from distributed import as_completed
+
+                for _ in as_completed(futures):
+                    on_done()
+            return client.gather(futures)
+
+        try:
+            yield wait
+        finally:
+            client.cancel(futures)
 
 
 def plan_many(problems: Sequence[PlanningProblem], *, scheduler=None, n_workers: int | None = None) -> list[PlanResult]:

@@ -2,7 +2,8 @@
 
 1. **mean**: the ensemble mean (its spread as σ) through the one plan step — the mean-field route;
 2. **members**: every member's own field through the same step, each a task (in this process,
-   or on Dask: :func:`windpath.workflows.distributed.map_tasks`) — each member's own route;
+   or on Dask: :func:`windpath.workflows.distributed.submitted`, started before the mean's plan
+   so that the workers plan while this process plans the mean) — each member's own route;
 3. **robust**: count how many members' grid paths visit each cell and take the cheapest path
    through the most visited cells (the paper's Case 3 construction,
    :func:`windpath.paths.robust.robust_path`), flown and refined in the mean field like every
@@ -40,7 +41,7 @@ from windpath.paths.walk import GridPath
 from windpath.progress import NullProgress
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
-from windpath.workflows.distributed import map_tasks
+from windpath.workflows.distributed import submitted
 from windpath.workflows.plan import Plan, PlanSettings, Problem, plan
 
 __all__ = [
@@ -191,7 +192,8 @@ class EnsemblePlan:
         chosen: the name of the candidate written; why: one sentence saying why.
         plan: the chosen route as a :class:`~windpath.workflows.plan.Plan` on the mean field
             (the mean plan with its path, route and timings replaced): what the files are written from.
-        timings_s: wall-clock seconds of each step ("mean", "members", "robust", "risk").
+        timings_s: wall-clock seconds of each step ("mean", "members", "robust", "risk"; on a
+            cluster "members" runs from the tasks' start, so it overlaps "mean").
     """
 
     mean_plan: Plan
@@ -305,15 +307,17 @@ def plan_ensemble(
     vehicle, model, n = problem.vehicle, settings.wind_model, len(members)
     timings: dict[str, float] = {}
 
-    t0 = time.perf_counter()
-    mean_plan = plan(problem, settings, progress=progress)
-    timings["mean"] = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
     tasks = [MemberTask(dataclasses.replace(problem, wind=wind), settings) for wind in members]
-    with progress.stage(f"Planning {n} ensemble members", total=n) as bar:
-        plans = tuple(map_tasks(plan_member, tasks, scheduler=scheduler, n_workers=n_workers, on_done=bar.advance))
-    timings["members"] = time.perf_counter() - t0
+    # the members' tasks start first, so that a cluster's workers start and plan while this
+    # process plans the mean (in this process the members run in wait(), after the mean)
+    t_members = time.perf_counter()
+    with submitted(plan_member, tasks, scheduler=scheduler, n_workers=n_workers) as wait:
+        t0 = time.perf_counter()
+        mean_plan = plan(problem, settings, progress=progress)
+        timings["mean"] = time.perf_counter() - t0
+        with progress.stage(f"Planning {n} ensemble members", total=n) as bar:
+            plans = tuple(wait(bar.advance))
+    timings["members"] = time.perf_counter() - t_members - timings["mean"] * (scheduler == "serial")
     reaching = [p for p in plans if p.reached]
     if not reaching:
         raise UnreachableGoalError(f"no ensemble member's plan reaches the goal; member 0: {plans[0].failure}")
