@@ -218,3 +218,17 @@ def test_an_unknown_ensemble_choice_is_refused(tmp_path):
 def test_plan_mission_ensemble_needs_members(split_mission):
     with pytest.raises(InvalidParameterError, match="no ensemble members"):
         plan_mission_ensemble(dataclasses.replace(split_mission, member_winds=()))
+
+
+def test_members_that_would_not_fit_in_memory_are_refused_before_resampling(tmp_path, monkeypatch):
+    from windpath.inputs.windfile import memory as memory_module
+    from windpath.inputs.windfile.memory import MachineMemory
+
+    # 40 members on 250 m cells: about 11 MB of member fields, more than the 7 MB said to be free
+    # (the file's read and the mean's plan need less)
+    path = write_mission(tmp_path, [calm_member()] * 40)
+    text = open(path).read().replace("cell_size_m = 1000.0", "cell_size_m = 250.0")
+    open(path, "w").write(text)
+    monkeypatch.setattr(memory_module, "machine_memory", lambda: MachineMemory(available=7 * 10**6, total=8 * 10**9))
+    with pytest.raises(DataError, match="holding 40 ensemble members on a"):
+        load_mission(path)

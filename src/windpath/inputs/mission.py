@@ -57,6 +57,7 @@ from windpath.inputs.schema import (
     wind_options,
 )
 from windpath.inputs.windfile.loader import load_wind, load_wind_members, parse_time
+from windpath.inputs.windfile.memory import check_fits
 from windpath.inputs.windfile.winddata import WindData
 from windpath.objectives.energy import EnergyObjective, energy_airspeeds_mps
 from windpath.vehicle.model import Vehicle
@@ -119,8 +120,9 @@ class Mission:
         wind_source: a WindSource.
         wind_data: the field as read, on the file's own grid (for maps).
         member_winds: with ``[wind] ensemble = "members"``, each member's field on the local
-            grid (σ from the mission's sigma_*_mps values, else zero: a member is one outcome);
-            empty otherwise.  ``wind`` is then the members' mean with their spread as σ.
+            grid (σ from the mission's sigma_*_mps values or the file's σ variables, else zero:
+            a member is one outcome); empty otherwise.  ``wind`` is then the members' mean with
+            their spread as σ.
     """
 
     path: str
@@ -330,11 +332,7 @@ def load_mission(path) -> Mission:
         if "sigma_direction_deg" in sigma_values:
             sources["direction"] = "mission"
 
-    member_winds = tuple(
-        _member_wind(resample_wind(m, grid, origin_x_m=origin_x, origin_y_m=origin_y, shape=shape, cell_size_m=cell).wind,
-                     sigma_values)
-        for m in member_data
-    )
+    member_winds = _member_winds(member_data, grid, origin_x, origin_y, shape, cell, sigma_values)
 
     # ---- no-fly zones
     zones = _no_fly_zones(no_fly_paths, lonlat=grid.is_geographic or grid.has_lonlat)
@@ -405,6 +403,23 @@ def load_mission(path) -> Mission:
     )
 
 
-def _member_wind(wind: WindField, sigma_values: dict) -> WindField:
-    """One member's field with the mission's constant σ (zero where the mission gives none)."""
-    return wind.with_sigma(sigma_values.get("sigma_speed_mps", 0.0), sigma_values.get("sigma_direction_deg", 0.0))
+#: bytes a planning cell of one member holds (u, v and the two σ of its WindField, float64)
+MEMBER_BYTES_PER_CELL = 4 * 8
+
+
+def _member_winds(member_data, grid, origin_x, origin_y, shape, cell, sigma_values) -> tuple[WindField, ...]:
+    """Each member resampled onto the planning grid, with the mission's constant σ (zero where
+    the mission gives none: a member is one outcome, not a distribution)."""
+    if not member_data:
+        return ()
+    check_fits(
+        len(member_data) * shape[0] * shape[1] * MEMBER_BYTES_PER_CELL,
+        f"holding {len(member_data)} ensemble members on a {shape[0]} x {shape[1]} planning grid",
+        "use a larger cell_size_m or a smaller margin_m, or ensemble = \"spread\"",
+    )
+    sigma = (sigma_values.get("sigma_speed_mps", 0.0), sigma_values.get("sigma_direction_deg", 0.0))
+    winds = []
+    for data in member_data:
+        wind = resample_wind(data, grid, origin_x_m=origin_x, origin_y_m=origin_y, shape=shape, cell_size_m=cell).wind
+        winds.append(wind.with_sigma(*sigma) if any(sigma) else wind)
+    return tuple(winds)
