@@ -232,3 +232,15 @@ def test_members_that_would_not_fit_in_memory_are_refused_before_resampling(tmp_
     monkeypatch.setattr(memory_module, "machine_memory", lambda: MachineMemory(available=7 * 10**6, total=8 * 10**9))
     with pytest.raises(DataError, match="holding 40 ensemble members on a"):
         load_mission(path)
+
+
+def test_a_member_the_vehicle_cannot_fly_is_reported_and_counts_against_every_route(tmp_path):
+    storm = uniform_member(-20.0, 0.0)  # a 20 m/s wind against a 15 m/s aircraft: no way east
+    mission = load_mission(write_mission(tmp_path, [calm_member(), calm_member(), storm]))
+    result = plan_mission_ensemble(mission)
+    assert [m.reached for m in result.members] == [True, True, False]
+    assert "goal" in result.members[2].failure
+    for c in result.candidates:
+        assert c.spread.arrival_share == pytest.approx(2 / 3) and math.isinf(c.times_s[2])
+        assert math.isinf(c.spread.time_s["mean"]) and math.isinf(c.spread.time_s["worst"])
+        assert c.spread.time_s["p5"] == pytest.approx(STRAIGHT_M / AIRSPEED_MPS, rel=1e-9)
