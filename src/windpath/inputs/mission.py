@@ -63,7 +63,8 @@ from windpath.inputs.schema import (
     vehicle_settings,
     wind_options,
 )
-from windpath.inputs.windfile.loader import load_wind, parse_time
+from windpath.inputs.windfile.loader import load_wind, load_wind_members, parse_time
+from windpath.inputs.windfile.memory import check_fits
 from windpath.inputs.windfile.winddata import WindData
 from windpath.objectives.energy import EnergyObjective, energy_airspeeds_mps
 from windpath.vehicle.model import Vehicle
@@ -147,6 +148,10 @@ class Mission:
         wind_time_used: ISO UTC time of the wind step used, or None.
         wind_source: a WindSource.
         wind_data: the field as read, on the file's own grid (for maps).
+        member_winds: with ``[wind] ensemble = "members"``, each member's field on the local
+            grid (σ from the mission's sigma_*_mps values or the file's σ variables, else zero:
+            a member is one outcome); empty otherwise.  ``wind`` is then the members' mean with
+            their spread as σ.
     """
 
     path: str
@@ -177,6 +182,7 @@ class Mission:
     wind_data: WindData | None = field(default=None, repr=False)
     departure_window: tuple[str, str] | None = None
     forecast: MissionForecast | None = field(default=None, repr=False)
+    member_winds: tuple[WindField, ...] = field(default=(), repr=False)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -303,7 +309,12 @@ def load_mission(path) -> Mission:
         region_lonlat=region_lonlat,
         region_xy=region_xy if start_kind == "xy" else None,
     )
-    data = load_wind(wind_file, **load_options, departure=departure, **read_region)
+    member_data: tuple[WindData, ...] = ()
+    if load_options.get("ensemble") == "members":
+        options = {k: v for k, v in load_options.items() if k != "ensemble"}
+        data, member_data = load_wind_members(wind_file, **options, departure=departure, **read_region)
+    else:
+        data = load_wind(wind_file, **load_options, departure=departure, **read_region)
     if window is not None:
         check_window_covered(data, window)
 
@@ -363,6 +374,7 @@ def load_mission(path) -> Mission:
         data, wind, local.no_data, wind_file, load_options, read_region, grid,
         departure=departure, sigma_values=sigma_values,
     )
+    member_winds = _member_winds(member_data, grid, origin_x, origin_y, shape, cell, sigma_values)
 
     # ---- no-fly zones
     zones = _no_fly_zones(no_fly_paths, lonlat=grid.is_geographic or grid.has_lonlat)
@@ -440,4 +452,27 @@ def load_mission(path) -> Mission:
         wind_data=data,
         departure_window=window,
         forecast=forecast,
+        member_winds=member_winds,
     )
+
+
+#: bytes a planning cell of one member holds (u, v and the two σ of its WindField, float64)
+MEMBER_BYTES_PER_CELL = 4 * 8
+
+
+def _member_winds(member_data, grid, origin_x, origin_y, shape, cell, sigma_values) -> tuple[WindField, ...]:
+    """Each member resampled onto the planning grid, with the mission's constant σ (zero where
+    the mission gives none: a member is one outcome, not a distribution)."""
+    if not member_data:
+        return ()
+    check_fits(
+        len(member_data) * shape[0] * shape[1] * MEMBER_BYTES_PER_CELL,
+        f"holding {len(member_data)} ensemble members on a {shape[0]} x {shape[1]} planning grid",
+        "use a larger cell_size_m or a smaller margin_m, or ensemble = \"spread\"",
+    )
+    sigma = (sigma_values.get("sigma_speed_mps", 0.0), sigma_values.get("sigma_direction_deg", 0.0))
+    winds = []
+    for data in member_data:
+        wind = resample_wind(data, grid, origin_x_m=origin_x, origin_y_m=origin_y, shape=shape, cell_size_m=cell).wind
+        winds.append(wind.with_sigma(*sigma) if any(sigma) else wind)
+    return tuple(winds)
