@@ -6,6 +6,7 @@ shape (which tables, which keys, what each must be) and nothing of wind grids.
 
 from __future__ import annotations
 
+import datetime as _dt
 import math
 import os
 import tomllib
@@ -21,6 +22,7 @@ from windpath.vehicle.presets import get_preset
 
 __all__ = [
     "ALLOWED_KEYS",
+    "ENSEMBLE_CHOICES",
     "OBJECTIVES",
     "RANGES",
     "PlannerSettings",
@@ -36,6 +38,8 @@ __all__ = [
 ]
 
 OBJECTIVES = ("paper", "time", "energy")
+#: the statistics across ensemble members by which [planner] ensemble_choice picks a route
+ENSEMBLE_CHOICES = ("mean", "p95", "worst")
 
 ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
     "wind": (
@@ -49,10 +53,12 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
         "sigma_direction",
         "sigma_speed_mps",
         "sigma_direction_deg",
+        "select",
+        "grib_filter",
     ),
-    "vehicle": ("preset", "name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh",
+    "vehicle": ("preset", "name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh", "kind",
                 "mass_kg", "climb_rate_mps", "sink_rate_mps"),
-    "mission": ("name", "start", "goal", "no_fly", "departure",
+    "mission": ("name", "start", "goal", "no_fly", "departure", "departure_window", "altitude_m", "depth_m",
                 "altitude_min_m", "altitude_max_m", "start_altitude_m", "dive_depth_m"),
     "planner": (
         "objective",
@@ -68,6 +74,7 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
         "action_model",
         "method",
         "backend",
+        "ensemble_choice",
     ),
 }
 _POINT_KEYS = (("lat", "lon"), ("x_m", "y_m"))
@@ -102,6 +109,8 @@ RANGES: dict[str, Range] = {
     "[vehicle] min_turn_radius_m": Range(0.0, 1e6, "m"),
     "[vehicle] cruise_power_w": Range(0.0, 1e8, "W"),
     "[vehicle] battery_wh": Range(0.0, math.inf, "Wh; inf for no limit"),
+    "[mission] altitude_m": Range(0.0, 1e5, "m above home"),
+    "[mission] depth_m": Range(0.0, 11000.0, "m below the surface", low_closed=True),
     "[planner] cell_size_m": Range(0.01, 1e6, "m", low_closed=True),
     "[planner] margin_m": Range(0.0, 2e7, "m", low_closed=True),
     "[planner] gamma": Range(0.0, 1.0, "a discount, no unit"),
@@ -190,6 +199,8 @@ class PlannerSettings:
             objective's default ("track").  The paper objective always uses "heading".
         method, backend: the solver and its array backend ("auto": chosen by the MDP; see
             :func:`windpath.solvers.solve`).
+        ensemble_choice: with ``[wind] ensemble = "members"``, the statistic across members by
+            which the route written is chosen: "mean", "p95" (95th percentile) or "worst".
     """
 
     objective: str = "paper"
@@ -205,6 +216,7 @@ class PlannerSettings:
     action_model: str | None = None
     method: str = "auto"
     backend: str = "auto"
+    ensemble_choice: str = "p95"
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -226,6 +238,10 @@ class PlannerSettings:
         for name, choices in (("method", METHOD_CHOICES), ("backend", BACKEND_CHOICES)):
             if getattr(self, name) not in choices:
                 raise InvalidParameterError(f"{name} must be one of {', '.join(choices)}, got {_short(getattr(self, name))}")
+        if self.ensemble_choice not in ENSEMBLE_CHOICES:
+            raise InvalidParameterError(
+                f"ensemble_choice must be one of {', '.join(ENSEMBLE_CHOICES)}, got {_short(self.ensemble_choice)}"
+            )
         if self.action_model is not None and self.action_model not in ("track", "heading"):
             raise InvalidParameterError(f"action_model must be \"track\" or \"heading\", got {_short(self.action_model)}")
         if self.action_model == "track" and self.objective == "paper":
@@ -322,8 +338,8 @@ def check_path(path: Path, what: str) -> None:
 def vehicle_settings(table: dict) -> Vehicle:
     overrides = {k: v for k, v in table.items() if k != "preset"}
     for k, v in overrides.items():
-        if k == "name":
-            check_text("[vehicle] name", v)
+        if k in ("name", "kind"):
+            check_text(f"[vehicle] {k}", v)
         else:
             overrides[k] = check_range(f"[vehicle] {k}", v)
     if "preset" in table and not isinstance(table["preset"], str):
@@ -338,6 +354,11 @@ def vehicle_settings(table: dict) -> Vehicle:
         return replace(base, **overrides)
     except InvalidParameterError as exc:
         raise DataError(f"[vehicle]: {exc}") from exc
+
+
+def mission_vertical(mission: dict) -> dict:
+    """{"altitude_m": ..., "depth_m": ...} of [mission] (each None when not set), checked."""
+    return {k: (check_range(f"[mission] {k}", mission[k]) if k in mission else None) for k in ("altitude_m", "depth_m")}
 
 
 def planner_settings(table: dict) -> PlannerSettings:
@@ -398,8 +419,10 @@ def wind_options(wind_t: dict, base: Path):
     if level is not None:
         level = check_range("[wind] level", level)
     ensemble = wind_t.get("ensemble", "spread")
-    if isinstance(ensemble, bool) or not (ensemble in ("spread", "mean") or isinstance(ensemble, int)):
-        raise DataError(f'[wind] ensemble must be "spread", "mean" or a member number, got {_short(ensemble)}')
+    if isinstance(ensemble, bool) or not (ensemble in ("spread", "mean", "members") or isinstance(ensemble, int)):
+        raise DataError(
+            f'[wind] ensemble must be "spread", "mean", "members" or a member number, got {_short(ensemble)}'
+        )
     if isinstance(ensemble, int) and not 0 <= ensemble < 1_000_000:
         raise DataError(f"[wind] ensemble = {ensemble} is out of range: a member number is 0 or more")
     options = {
@@ -411,7 +434,28 @@ def wind_options(wind_t: dict, base: Path):
         "ensemble": ensemble,
         "units": wind_t.get("units"),
     }
+    for key, example in (("select", "{ month = 7 }"), ("grib_filter", '{ typeOfLevel = "isobaricInhPa" }')):
+        if key not in wind_t:
+            continue
+        table = wind_t[key]
+        if not isinstance(table, dict) or not table:
+            raise DataError(f"[wind] {key} must be a table such as {key} = {example}, got {_short(table)}")
+        for name, value in table.items():
+            if isinstance(value, bool) or not isinstance(value, (str, int, float, _dt.datetime, _dt.date)):
+                raise DataError(f"[wind] {key}.{name} must be a number, a text or a date, got {_short(value)}")
+        options[key] = {name: _naive_iso(value) for name, value in table.items()}
     return wind_file, options, sigma_values
+
+
+def _naive_iso(value):
+    """A TOML date-time as naive UTC ISO text (other values as they are)."""
+    if isinstance(value, _dt.datetime):
+        if value.tzinfo is not None:
+            value = value.astimezone(_dt.timezone.utc).replace(tzinfo=None)
+        return value.isoformat()
+    if isinstance(value, _dt.date):
+        return value.isoformat()
+    return value
 
 
 def read_mission_toml(path: Path) -> dict:

@@ -186,6 +186,7 @@ def write_level_plan_files(plan, mission, folder, *, progress=None) -> list[str]
         grid=mission.grid if geo else None,
         title=title + f" (arrows: wind at {plan.problem.levels.altitudes_m[main_level]:.0f} m)",
         level_changes=_level_change_marks(route),
+        kind=mission.vehicle.kind,
     )
     dist = np.concatenate([[0.0], np.cumsum(route.leg_distance_m)])
     writers = {
@@ -203,6 +204,7 @@ def write_level_plan_files(plan, mission, folder, *, progress=None) -> list[str]
             altitudes_m=route.altitudes_m,
             altitude_reference=plan.problem.levels.altitude_reference,
             cruise_speed_mps=mission.vehicle.airspeed_mps,
+            kind=mission.vehicle.kind,
             acceptance_radius_m=round(float(mission.vehicle.min_turn_radius_m), 1),
             leg_airspeeds_mps=route.leg_airspeeds_mps,
             name=mission.name or Path(mission.path).stem,

@@ -2,7 +2,10 @@
 
 Every mission writer in :mod:`windpath.outputs` takes a :class:`Route`; none of them knows about
 grids, MDPs or projections.  Altitudes are metres above the home position (the start waypoint),
-the frame ground stations call "relative altitude".
+the frame ground stations call "relative altitude"; an underwater vehicle's route has depths
+below the surface instead (:attr:`Route.medium` ``"water"``).  Coordinates are kept to
+:data:`COORDINATE_DECIMALS` decimals of a degree (about 1 cm), so files carry ``-27.47``, not
+``-27.469999999999999``.
 """
 
 from __future__ import annotations
@@ -12,10 +15,23 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
+import shapely
 
 from windpath.errors import InvalidParameterError, WindpathError
+from windpath.vehicle.model import VEHICLE_KINDS
 
-__all__ = ["Route", "project_to_lonlat"]
+__all__ = [
+    "Route", "project_to_lonlat", "reference_lon", "unwrap_lon", "wrap_lon", "unwrap_geometry",
+    "COORDINATE_DECIMALS", "round_coordinates",
+]
+
+#: decimals of a degree every written latitude / longitude keeps (1e-7° ≈ 1.1 cm)
+COORDINATE_DECIMALS = 7
+
+
+def round_coordinates(values) -> np.ndarray:
+    """``values`` (degrees) rounded to :data:`COORDINATE_DECIMALS` decimals, as float64."""
+    return np.round(np.asarray(values, dtype=np.float64), COORDINATE_DECIMALS) + 0.0  # + 0.0: no -0.0
 
 
 def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
@@ -27,11 +43,48 @@ def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
     return value
 
 
+def wrap_lon(lon_deg) -> np.ndarray:
+    """Longitudes moved by whole turns into [-180, 180) degrees (what the file formats hold)."""
+    return np.mod(np.asarray(lon_deg, dtype=np.float64) + 180.0, 360.0) - 180.0
+
+
+def unwrap_lon(lon_deg, reference_deg: float) -> np.ndarray:
+    """Longitudes moved by whole turns to within 180° of ``reference_deg`` (continuous about it)."""
+    return reference_deg + wrap_lon(np.asarray(lon_deg, dtype=np.float64) - reference_deg)
+
+
+def reference_lon(grid, lon_deg=None) -> float | None:
+    """The longitude a mission's region is drawn about: its projection centre (``lon0_deg``) when
+    the grid has one, else the circular mean of ``lon_deg`` (None when there are none)."""
+    lon0 = getattr(grid, "lon0_deg", None)
+    if lon0 is not None:
+        return float(lon0)
+    lon = np.radians(np.asarray([] if lon_deg is None else lon_deg, dtype=np.float64))
+    lon = lon[np.isfinite(lon)]
+    if lon.size == 0:
+        return None
+    return float(np.degrees(np.arctan2(np.mean(np.sin(lon)), np.mean(np.cos(lon)))))
+
+
+def unwrap_geometry(geometry, reference_deg: float | None):
+    """A shapely geometry in lon / lat with every vertex's longitude continuous about ``reference_deg``
+    (pieces cut at ±180° join up again); as it is when the reference is None."""
+    if reference_deg is None:
+        return geometry
+    def move(xy: np.ndarray) -> np.ndarray:
+        return np.stack([unwrap_lon(xy[:, 0], reference_deg), xy[:, 1]], axis=1)
+
+    return shapely.transform(geometry, move)
+
+
 def project_to_lonlat(grid, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
     """(lon, lat) degrees of metric points through ``grid.to_lonlat`` (vectorised or not).
 
     ``grid`` is the mission's projection object; a projection that takes scalars only is called
-    point by point.
+    point by point.  Longitudes are continuous about the region's :func:`reference_lon`: a region
+    across the antimeridian gets longitudes past 180 (or below −180), so every map draws it at
+    its own scale and joins its points the short way.  The file formats wrap them again
+    (:func:`route_lonlat`).
     """
     x = np.asarray(x_m, dtype=np.float64)
     y = np.asarray(y_m, dtype=np.float64)
@@ -41,11 +94,19 @@ def project_to_lonlat(grid, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         pairs = [grid.to_lonlat(float(a), float(b)) for a, b in zip(x.ravel(), y.ravel())]
         lon = np.array([p[0] for p in pairs], dtype=np.float64).reshape(x.shape)
         lat = np.array([p[1] for p in pairs], dtype=np.float64).reshape(y.shape)
+    reference = reference_lon(grid, lon)
+    if reference is not None:
+        lon = unwrap_lon(lon, reference)
     return lon, lat
 
 
 def route_lonlat(grid, points_m: np.ndarray) -> tuple[np.ndarray | None, str]:
-    """((n, 2) (lon, lat) degrees of the metric ``points_m``, "") or (None, why there are none)."""
+    """((n, 2) (lon, lat) degrees of the metric ``points_m``, "") or (None, why there are none).
+
+    Longitudes are wrapped into [-180, 180), the range every mission format holds; a route
+    across the antimeridian then steps from near 180 to near −180, which ground stations, GPX
+    and KML readers (``tessellate``) join the short way and GeoJSON splits (RFC 7946 §3.1.9).
+    """
     if grid is None or not grid.has_lonlat:
         return None, "the mission's grid has no projection to longitude / latitude"
     try:
@@ -54,7 +115,7 @@ def route_lonlat(grid, points_m: np.ndarray) -> tuple[np.ndarray | None, str]:
         return None, f"the mission's grid gives no longitude / latitude ({err})"
     if not (np.all(np.isfinite(lon)) and np.all(np.isfinite(lat))):
         return None, "the mission's projection gave non-finite longitude / latitude for the waypoints"
-    return np.stack([lon, lat], axis=1), ""
+    return np.stack([wrap_lon(lon), lat], axis=1), ""
 
 
 #: what per-waypoint altitudes are measured from (:attr:`Route.altitude_reference`)
@@ -82,6 +143,14 @@ class Route:
             one (a plan over levels; negative: a depth).
         altitude_reference: what ``altitudes_m`` are measured from: "home" (above the start, as
             ``altitude_m``) or "msl" (above mean sea level: pressure levels, depths).
+        kind: the vehicle kind (``"fixed-wing"``, ``"auv"``, ``"glider"``; see
+            :data:`windpath.vehicle.model.VEHICLE_KINDS`); underwater kinds use ``depth_m``, not
+            ``altitude_m``, and their speeds are through the water.
+        depth_m: depth below the surface of an underwater vehicle, metres (0 = at the surface).
+        waypoint_vertical_m: optional (n,) altitude above home (aircraft) or depth (underwater)
+            of each waypoint, metres; None flies every waypoint at ``altitude_m`` / ``depth_m``.
+        no_fly_names: how each of ``no_fly`` is named (as in error messages: ``"its name"`` or
+            ``feature 3``, 1-based in its file); empty to number them 1, 2, ...
     """
 
     lat_deg: np.ndarray
@@ -95,6 +164,10 @@ class Route:
     properties: Mapping[str, Any] = field(default_factory=dict)
     altitudes_m: np.ndarray | None = None
     altitude_reference: str = "home"
+    kind: str = "fixed-wing"
+    depth_m: float = 0.0
+    waypoint_vertical_m: np.ndarray | None = None
+    no_fly_names: tuple = ()
 
     def __post_init__(self) -> None:
         lat = np.asarray(self.lat_deg, dtype=np.float64).reshape(-1)
@@ -113,6 +186,7 @@ class Route:
                 "waypoints must have latitude in [-90, 90] and longitude in [-180, 180] degrees "
                 "(are latitude and longitude swapped?)"
             )
+        lat, lon = round_coordinates(lat), round_coordinates(lon)
         for arr in (lat, lon):
             arr.flags.writeable = False
         object.__setattr__(self, "lat_deg", lat)
@@ -144,6 +218,21 @@ class Route:
                 raise InvalidParameterError(f"altitudes_m needs one finite altitude per waypoint ({lat.size}), got {alts.size}")
             alts.flags.writeable = False
             object.__setattr__(self, "altitudes_m", alts)
+        if self.kind not in VEHICLE_KINDS:
+            raise InvalidParameterError(f"kind must be one of {', '.join(VEHICLE_KINDS)}; got {self.kind!r}")
+        object.__setattr__(self, "depth_m", _positive("depth_m", self.depth_m, allow_zero=True))
+        if self.waypoint_vertical_m is not None:
+            vertical = np.asarray(self.waypoint_vertical_m, dtype=np.float64).reshape(-1)
+            if vertical.size != lat.size or not np.all(np.isfinite(vertical) & (vertical >= 0)):
+                raise InvalidParameterError(
+                    f"waypoint_vertical_m needs one non-negative number per waypoint ({lat.size})"
+                )
+            vertical.flags.writeable = False
+            object.__setattr__(self, "waypoint_vertical_m", vertical)
+        names = tuple(str(n) for n in self.no_fly_names)
+        if names and len(names) != len(self.no_fly):
+            raise InvalidParameterError(f"no_fly_names needs one name per zone ({len(self.no_fly)}), got {len(names)}")
+        object.__setattr__(self, "no_fly_names", names)
 
     def waypoint_altitudes_m(self) -> np.ndarray:
         """(n,) altitude of each waypoint, metres (``altitude_m`` everywhere without ``altitudes_m``)."""
@@ -162,6 +251,23 @@ class Route:
         if arr.ndim != 2 or arr.shape[1] != 2:
             raise InvalidParameterError(f"lonlat_deg must have shape (n, 2), got {arr.shape}")
         return cls(lat_deg=arr[:, 1], lon_deg=arr[:, 0], **kwargs)
+
+    @property
+    def medium(self) -> str:
+        """``"air"`` or ``"water"``."""
+        return VEHICLE_KINDS[self.kind]
+
+    def vertical_m(self) -> np.ndarray:
+        """(n,) altitude above home (air) or depth below the surface (water) of each waypoint, metres."""
+        if self.altitudes_m is not None:  # a plan over levels: altitudes (negative below the surface)
+            return self.altitudes_m if self.medium == "air" else 0.0 - self.altitudes_m
+        if self.waypoint_vertical_m is not None:
+            return self.waypoint_vertical_m
+        return np.full(len(self), self.altitude_m if self.medium == "air" else self.depth_m)
+
+    def elevations_m(self) -> np.ndarray:
+        """(n,) height of each waypoint above home (air) or above the surface (water: minus the depth), metres."""
+        return self.vertical_m() if self.medium == "air" else -self.vertical_m()
 
     def __len__(self) -> int:
         return int(self.lat_deg.size)
@@ -191,9 +297,17 @@ class Route:
         return changes
 
     def no_fly_polygons(self) -> list:
-        """The no-fly zones as a flat list of shapely Polygons (MultiPolygons split)."""
-        polygons = []
-        for geom in self.no_fly:
+        """The no-fly zones as a flat list of shapely Polygons (MultiPolygons split, coordinates rounded)."""
+        return [p for _, p in self.named_no_fly_polygons()]
+
+    def named_no_fly_polygons(self) -> list[tuple[str, object]]:
+        """[(``no-fly zone <name>``, Polygon)]: each zone's parts under its one name, coordinates
+        rounded to :data:`COORDINATE_DECIMALS` decimals."""
+        out = []
+        for k, geom in enumerate(self.no_fly):
+            label = f"no-fly zone {self.no_fly_names[k] if self.no_fly_names else k + 1}"
             parts = getattr(geom, "geoms", None)
-            polygons.extend(parts if parts is not None else [geom])
-        return [p for p in polygons if not p.is_empty]
+            for p in parts if parts is not None else [geom]:
+                if not p.is_empty:
+                    out.append((label, shapely.transform(p, round_coordinates)))
+        return out

@@ -21,11 +21,14 @@ import numpy as np
 from windpath.errors import InvalidParameterError, require_positive
 from windpath.vehicle.power import STANDARD_GRAVITY_MPS2, FixedWingPowerModel
 
-__all__ = ["Vehicle", "PAPER_VEHICLE", "DEFAULT_PROPULSIVE_EFFICIENCY"]
+__all__ = ["Vehicle", "PAPER_VEHICLE", "DEFAULT_PROPULSIVE_EFFICIENCY", "VEHICLE_KINDS"]
 
 #: η of a vehicle without a power model (motor × controller × propeller; typical of small electric
 #: airframes, 0.35–0.65 in practice)
 DEFAULT_PROPULSIVE_EFFICIENCY = 0.5
+
+#: each vehicle kind and the medium it moves through
+VEHICLE_KINDS = {"fixed-wing": "air", "auv": "water", "glider": "water"}
 
 
 @dataclass(frozen=True)
@@ -48,6 +51,9 @@ class Vehicle:
             the vehicle cannot change level.
         propulsive_efficiency: η, battery power to thrust power (None: the power model's, else
             :data:`DEFAULT_PROPULSIVE_EFFICIENCY`).
+        kind: what flies: ``"fixed-wing"`` (an aircraft), ``"auv"`` (a propelled underwater
+            vehicle) or ``"glider"`` (a buoyancy-driven underwater glider); it picks the mission
+            files written and the words of the reports (:attr:`medium`).
     """
 
     airspeed_mps: float = 20.0
@@ -62,8 +68,11 @@ class Vehicle:
     climb_rate_mps: float | None = None
     sink_rate_mps: float | None = None
     propulsive_efficiency: float | None = None
+    kind: str = "fixed-wing"
 
     def __post_init__(self) -> None:
+        if self.kind not in VEHICLE_KINDS:
+            raise InvalidParameterError(f"vehicle kind must be one of {', '.join(VEHICLE_KINDS)}; got {self.kind!r}")
         object.__setattr__(self, "airspeed_mps", require_positive("airspeed_mps", self.airspeed_mps))
         object.__setattr__(self, "min_turn_radius_m", require_positive("min_turn_radius_m", self.min_turn_radius_m))
         object.__setattr__(self, "cruise_power_w", require_positive("cruise_power_w", self.cruise_power_w))
@@ -107,6 +116,11 @@ class Vehicle:
         if self.power_model is not None:
             return float(self.power_model.propulsive_efficiency)
         return DEFAULT_PROPULSIVE_EFFICIENCY
+
+    @property
+    def medium(self) -> str:
+        """``"air"`` or ``"water"``: what the vehicle moves through (``airspeed_mps`` is relative to it)."""
+        return VEHICLE_KINDS[self.kind]
 
     @property
     def max_turn_rate_rad_s(self) -> float:
