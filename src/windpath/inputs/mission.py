@@ -111,7 +111,6 @@ class WindSource:
     sigma_speed: str
     sigma_direction: str
     projection: str
-    depth_average_m: tuple[float, float] | None = None
     level_units: str | None = None
     level_kind: str | None = None
     level_label: str | None = None
@@ -120,6 +119,7 @@ class WindSource:
     select: dict = field(default_factory=dict)
     grib_filter: dict = field(default_factory=dict)
     notes: tuple[str, ...] = field(default=())
+    depth_average_m: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -185,10 +185,10 @@ class Mission:
     wind_time_used: str | None = None
     wind_source: WindSource | None = None
     wind_data: WindData | None = field(default=None, repr=False)
-    levels: LevelMissionSettings = field(default_factory=LevelMissionSettings)
     departure_window: tuple[str, str] | None = None
     forecast: MissionForecast | None = field(default=None, repr=False)
     member_winds: tuple[WindField, ...] = field(default=(), repr=False)
+    levels: LevelMissionSettings = field(default_factory=LevelMissionSettings)
 
     @property
     def shape(self) -> tuple[int, int]:

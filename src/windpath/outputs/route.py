@@ -162,12 +162,12 @@ class Route:
     name: str = "windpath route"
     no_fly: tuple = ()
     properties: Mapping[str, Any] = field(default_factory=dict)
-    altitudes_m: np.ndarray | None = None
-    altitude_reference: str = "home"
     kind: str = "fixed-wing"
     depth_m: float = 0.0
     waypoint_vertical_m: np.ndarray | None = None
     no_fly_names: tuple = ()
+    altitudes_m: np.ndarray | None = None
+    altitude_reference: str = "home"
 
     def __post_init__(self) -> None:
         lat = np.asarray(self.lat_deg, dtype=np.float64).reshape(-1)

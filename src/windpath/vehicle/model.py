@@ -64,11 +64,11 @@ class Vehicle:
     power_model: FixedWingPowerModel | None = None
     min_airspeed_mps: float | None = None
     max_airspeed_mps: float | None = None
+    kind: str = "fixed-wing"
     mass_kg: float | None = None
     climb_rate_mps: float | None = None
     sink_rate_mps: float | None = None
     propulsive_efficiency: float | None = None
-    kind: str = "fixed-wing"
 
     def __post_init__(self) -> None:
         if self.kind not in VEHICLE_KINDS:

@@ -103,7 +103,6 @@ class MapLayers:
     no_fly_m: tuple = ()
     grid: object | None = None
     title: str = ""
-    level_changes: tuple = ()
     no_fly_names: tuple = ()
     straight_m: np.ndarray | None = None
     legs: tuple = ()
@@ -111,6 +110,7 @@ class MapLayers:
     extra_routes: tuple = ()
     member_routes_m: tuple = ()
     robust_route_m: np.ndarray | None = None
+    level_changes: tuple = ()
 
     def __post_init__(self) -> None:
         for name in ("path_m", "waypoints_m"):
