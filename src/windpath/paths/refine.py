@@ -70,6 +70,9 @@ _MAX_DEFAULT_VERTICES = 256
 _COARSE_FACTOR = 4
 #: a refined route must be faster than the input by more than this fraction to replace it
 _REL_IMPROVEMENT = 1e-12
+#: the share of the refined route's time its vertices may give up together to be dropped (a
+#: tenth of a millisecond an hour: far below what wind forecasts resolve)
+THIN_REL = 3e-8
 #: obstacle penalty per metre at zero clearance, in units of the still-air pace, raised in these
 #: steps while the route still touches an obstacle
 _PENALTY_STEPS = (1.0, 10.0, 100.0, 1000.0)
@@ -606,7 +609,32 @@ def refine_route(
             spacing, input_clear, False,
         )
     best[0], best[-1] = original[0], original[-1]
+    best, best_time = _thinned(wind, airspeed, best, best_time, geometry)
     return RefinedRoute(
         best, best_time, initial_time, iterations, evaluations, converged, message,
         spacing, route_clear(best, geometry), True,
     )
+
+
+def _thinned(wind: WindField, airspeed: float, points: np.ndarray, time_s: float, geometry):
+    """``points`` without the interior vertices that buy less than THIN_REL of its time together.
+
+    The optimiser leaves a vertex every ``spacing`` metres, also where the route runs straight (a
+    uniform wind) or bends by millimetres (a crosswind of 1e-4 m/s): a pilot's mission wants the
+    bends that matter.  Passes from start to goal drop each vertex whose removal keeps the route
+    clear and within ``time_s · (1 + THIN_REL)``, until a pass drops none.
+    """
+    budget = time_s * (1.0 + THIN_REL)
+    current, current_time = points, time_s
+    dropped = True
+    while dropped and len(current) > 2:
+        dropped = False
+        i = 1
+        while i < len(current) - 1:
+            candidate = np.delete(current, i, axis=0)
+            t = route_time_s(wind, airspeed, candidate)
+            if t <= budget and route_clear(candidate, geometry):
+                current, current_time, dropped = candidate, t, True
+            else:
+                i += 1
+    return current, current_time
