@@ -28,7 +28,7 @@ def plan_calls(monkeypatch):
         return real(problem, settings, **kwargs)
 
     for module in ("windpath.workflows.paper", "windpath.workflows.compare", "windpath.workflows.distributed",
-                   "windpath.workflows.mission", "windpath.workflows.validate", "windpath.cli.export"):
+                   "windpath.workflows.time_axis", "windpath.workflows.validate", "windpath.cli.export"):
         monkeypatch.setattr(f"{module}.plan", recording)
     return calls
 

@@ -203,7 +203,8 @@ def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> 
         f"| path length | {format_value(report['path_distance_m'] / 1000 if report['path_distance_m'] is not None else None, 'km', 2)} |",
         f"| altitude above home | {format_value(report['altitude_above_home_m'], 'm', 0)} |",
         f"| cruise airspeed | {format_value(report['cruise_speed_mps'], 'm/s')} |",
-        f"| solver | {report['solver']['method']} ({report['solver']['backend']}), {report['solver']['iterations']} sweeps"
+        f"| solver | {report['solver']['method']} ({report['solver']['backend']}), {report['solver']['iterations']} "
+        f"{'time levels' if report['solver']['method'] == 'time_expanded' else 'sweeps'}"
         # no wall-clock time: report.md is the same for the same inputs (they are in report.json's timings_s)
         f"{_evaluation_text(report['solver'])}, residual {report['solver']['residual']:.2g}, "
         f"{'converged' if report['solver']['converged'] else 'NOT converged'} |",

@@ -11,8 +11,8 @@ A wind file with several time steps is planned in one of two ways:
   the steps from the departure on, and its policy walked from the departure
   (:func:`~windpath.workflows.time_varying.timed_path`).  The walk's cells become the route
   flown as for any plan (shortcut and refined in the wind each cell has when the aircraft is
-  near it, kept only when no slower through the forecast), and every flight of the plan is
-  timed through the forecast (:func:`~windpath.evaluation.forecast_timing.time_through_forecast`).
+  near it, kept only when no slower through the forecast), and every flight of the plan (each
+  route stage too) is timed through the forecast (:func:`~windpath.evaluation.forecast_timing.time_through_forecast`).
 
 The time-expanded MDP minimises flight time at the cruise airspeed: it serves the time
 objective; the paper and energy objectives plan in one step and say so when the flight spans
@@ -205,16 +205,18 @@ def _time_expanded(
             smooth=settings.smooth, refine=settings.refine, wind_model=model,
         )
         expected = walk.arrival_s - leave
-        flight = _flight(steps, vehicle, route.points_m, leave, expected, model)
-        if route.stage != "grid":
-            grid_stage = _flight(steps, vehicle, route.stages["grid"], leave, expected, model)
-            if not flight.timing.time_s <= grid_stage.timing.time_s:  # never slower through the forecast
-                route = dataclasses.replace(
-                    route, points_m=route.stages["grid"], leg_airspeeds_mps=np.full(len(route.stages["grid"]) - 1,
-                    vehicle.airspeed_mps), stage="grid",
-                    notes=(*route.notes, f"the {route.stage} route was slower through the forecast; the grid route is flown"),
-                )
-                flight = grid_stage
+        # each stage timed again through the forecast; the stage flown must stay no slower than the grid's
+        flights = {name: _flight(steps, vehicle, points, leave, expected, model) for name, points in route.stages.items()}
+        flight = flights[route.stage]
+        if not flight.timing.time_s <= flights["grid"].timing.time_s:
+            notes = (*route.notes, f"the {route.stage} route was slower through the forecast; the grid route is flown")
+            grid = route.stages["grid"]
+            route = dataclasses.replace(
+                route, points_m=grid, leg_airspeeds_mps=np.full(len(grid) - 1, vehicle.airspeed_mps), stage="grid",
+                notes=notes,
+            )
+            flight = flights["grid"]
+        route = dataclasses.replace(route, stage_times_s={name: f.timing.time_s for name, f in flights.items()})
         grid_flight = _flight(steps, vehicle, centres, leave, expected, model)
         straight = _flight(steps, vehicle, np.array([problem.start_m, problem.goal_m]), leave, expected, model)
     route_s = time.perf_counter() - t0
