@@ -320,6 +320,7 @@ def _grib(tmp_path):
 def test_grib_with_several_level_types_defaults_to_the_10_m_wind(tmp_path):
     data = load_wind(_grib(tmp_path))
     assert (data.u_name, data.v_name) == ("u10", "v10")
+    assert data.single_level[1].label == "10 m above ground"
     np.testing.assert_allclose(data.u_mps, 3.0)
     np.testing.assert_allclose(data.v_mps, 4.0)
 

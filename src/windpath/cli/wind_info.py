@@ -53,6 +53,13 @@ def _plan_at_file_resolution(data) -> dict:
     }
 
 
+def _level_dict(data) -> dict | None:
+    info = data.level_info if data.level_info is not None else (data.single_level or (None, None))[1]
+    if info is None:
+        return None
+    return {"value": info.value, "units": info.units, "kind": info.kind, "label": info.label}
+
+
 def wind_summary(data) -> dict:
     """A JSON-ready summary of a :class:`windpath.inputs.windfile.WindData`."""
     x0, x1, y0, y1 = data.extent
@@ -81,12 +88,7 @@ def wind_summary(data) -> dict:
         "sigma_direction_source": data.sigma_direction_source,
         "nan_share": float(data.nan_mask.mean()),
         "plan_at_file_resolution": _plan_at_file_resolution(data),
-        "level": None if data.level_info is None else {
-            "value": data.level_info.value,
-            "units": data.level_info.units,
-            "kind": data.level_info.kind,
-            "label": data.level_info.label,
-        },
+        "level": _level_dict(data),
         "vector_frame": data.vector_frame,
         "grid_layout": data.grid_layout,
         "crs_source": data.crs_source,
@@ -121,11 +123,13 @@ def describe_wind(data) -> list[str]:
         lines.append("time: none")
     else:
         lines.append(f"time: {data.n_times} steps, {data.times[0]} .. {data.times[-1]}; used {data.time_used}")
-    if data.level_name is None:
+    if data.level_name is None and data.single_level is not None:
+        lines.append(f"level: {data.single_level[0]} = {data.single_level[1].label} (one level, no level axis)")
+    elif data.level_name is None:
         lines.append("level: none")
     else:
         label = data.level_info.label if data.level_info is not None else f"{data.level:g}"
-        kind = f"{data.level_info.kind}, " if data.level_info is not None else ""
+        kind = "model levels, " if data.level_info is not None and data.level_info.kind == "model" else ""
         lines.append(
             f"level: {data.level_name} = {label} ({kind}{len(data.levels)} levels: "
             + ", ".join(f"{x:g}" for x in data.levels[:8])

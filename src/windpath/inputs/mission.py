@@ -363,6 +363,8 @@ def load_mission(path) -> Mission:
             lonlat[which] = (float(lon), float(lat))
         else:
             lonlat[which] = None
+    # the level used, or the one level of a field without a level axis (a GRIB 10 m wind)
+    level_info = data.level_info if data.level_info is not None else (data.single_level or (None, None))[1]
     source = WindSource(
         file=str(wind_file),
         u_name=data.u_name,
@@ -377,9 +379,9 @@ def load_mission(path) -> Mission:
         sigma_speed=sources["speed"],
         sigma_direction=sources["direction"],
         projection=grid.description,
-        level_units=None if data.level_info is None else data.level_info.units,
-        level_kind=None if data.level_info is None else data.level_info.kind,
-        level_label=None if data.level_info is None else data.level_info.label,
+        level_units=None if level_info is None else level_info.units,
+        level_kind=None if level_info is None else level_info.kind,
+        level_label=None if level_info is None else level_info.label,
         vector_frame=data.vector_frame,
         grid_layout=data.grid_layout,
         select=dict(data.selected),

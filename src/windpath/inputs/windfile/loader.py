@@ -33,7 +33,7 @@ from windpath.inputs.windfile.axes import (
 from windpath.inputs.windfile.cf import auxiliary_latlon, grid_crs, latlon_disagreement_m
 from windpath.inputs.windfile.components import is_grid_relative, pick_components
 from windpath.inputs.windfile.ensemble import ensemble_mean_and_spread
-from windpath.inputs.windfile.levels import NEAR_SURFACE_HEIGHT_M, match_level
+from windpath.inputs.windfile.levels import NEAR_SURFACE_HEIGHT_M, level_axis, match_level
 from windpath.inputs.windfile.memory import check_fits
 from windpath.inputs.windfile.regrid import grid_angle_rad, nearest_onto, regular_target
 from windpath.inputs.windfile.times import iso, parse_time, select_time
@@ -459,6 +459,21 @@ def _readings(ds, u_var, v_var, departure, level):
     return _Reading(by_u, tu, lu), _Reading(by_v, tv, lv), layout, t_used, all_times, lev, all_levels
 
 
+def _scalar_level(var):
+    """(coordinate name, Level) of a one-value level coordinate (cfgrib's ``heightAboveGround``
+    = 10 of a 10 m wind), or None: the level is then reported though there is no level axis."""
+    for name, coord in var.coords.items():
+        if coord.ndim != 0 or not np.issubdtype(coord.dtype, np.number):
+            continue
+        low = str(name).lower()
+        std = attr(coord, "standard_name")
+        if low.rstrip("0123456789") in N.LEVEL_NAMES or low.startswith(("height", "isobaric", "depth")) or std in (
+            "air_pressure", "height", "depth", "altitude"
+        ):
+            return str(name), level_axis(str(name), [float(coord.values)], dict(coord.attrs))[0]
+    return None
+
+
 def _rotate(u, v, angle_rad):
     """Components along axes turned ``angle_rad`` counter-clockwise from east / north, as east / north."""
     c, s = np.cos(angle_rad), np.sin(angle_rad)
@@ -530,6 +545,7 @@ def wind_from_dataset(
             raise DataError(f"variable {u_name!r} has no points along {dim!r} (a zero-length axis): the file holds no field")
     read_u, read_v, layout, t_used, all_times, lev, all_levels = _readings(ds, u_var, v_var, departure, level)
     by_kind = read_u.by_kind
+    scalar_level = _scalar_level(u_var) if lev is None else None
     n_members = int(u_var.sizes[by_kind["member"]]) if "member" in by_kind else 1
     if isinstance(ensemble, int):
         if "member" not in by_kind:
@@ -628,6 +644,7 @@ def wind_from_dataset(
         sigma_speed_source=sources["speed"],
         sigma_direction_source=sources["direction"],
         crs_wkt=crs,
+        single_level=scalar_level,
         alternatives=tuple(others),
         global_longitude=is_global,
         file_extent=file_extent,

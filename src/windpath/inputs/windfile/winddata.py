@@ -58,6 +58,8 @@ class WindData:
         selected: the (dimension, value) pairs picked by ``select``; grib_filter: the GRIB
             filter keys the file was opened with.
         notes: what the loader did or doubted that a reader should know (one sentence each).
+        single_level: (coordinate name, Level) of a field on one level without a level axis
+            (a GRIB 10 m wind's ``heightAboveGround`` = 10), or None.
     """
 
     u_mps: np.ndarray
@@ -93,6 +95,7 @@ class WindData:
     selected: tuple[tuple[str, object], ...] = field(default=())
     grib_filter: tuple[tuple[str, object], ...] = field(default=())
     notes: tuple[str, ...] = field(default=())
+    single_level: tuple[str, Level] | None = None
 
     def __post_init__(self) -> None:
         u, v = _frozen(self.u_mps), _frozen(self.v_mps)
