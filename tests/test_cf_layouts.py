@@ -494,3 +494,14 @@ def test_malformed_select_and_grib_filter_tables_are_refused(tmp_path, line, fra
     with pytest.raises(DataError) as err:
         load_mission(path)
     assert fragment in str(err.value)
+
+
+def test_several_variables_of_one_standard_name_pair_by_name(tmp_path):
+    ds = geographic(u_name="x_wind_10m", v_name="y_wind_10m", u_attrs={"standard_name": "x_wind"},
+                    v_attrs={"standard_name": "y_wind"})
+    gust = ds["y_wind_10m"] * 3.0
+    ds = xr.Dataset({"y_wind_gust_10m": gust, **ds.data_vars})  # listed first, same standard name
+    ds["x_wind_gust_10m"] = ds["x_wind_10m"] * 3.0
+    data = load_wind(write(ds, tmp_path / "meps.nc"))
+    assert (data.u_name, data.v_name) == ("x_wind_10m", "y_wind_10m")
+    assert ("x_wind_gust_10m", "y_wind_gust_10m") in data.alternatives

@@ -64,8 +64,22 @@ def _north_candidates(ds, name: str, var) -> list[str]:
             if guess in variables:
                 out.append(guess)
     unique = [n for n in dict.fromkeys(out) if n != name]
-    # a partner on the same grid first; one on another grid is kept so the mismatch is named
-    return sorted(unique, key=lambda n: not _compatible(variables[n], var))
+    named = {n.lower() for n in _name_guesses(name)}
+    # a partner on the same grid first, and of those one whose name matches (x_wind_10m with
+    # y_wind_10m, not with y_wind_gust_10m of the same standard name); one on another grid is
+    # kept so that the mismatch is named
+    return sorted(unique, key=lambda n: (not _compatible(variables[n], var), n.lower() not in named))
+
+
+def _name_guesses(name: str) -> list[str]:
+    """Names the northward partner of ``name`` would have by the name tables and parts."""
+    lowered = name.lower()
+    out = [north for east, north in N.NAME_PAIRS if lowered == east]
+    out += [lowered.replace(east, north, 1) for east, north in N.NAME_PARTS if east in lowered]
+    for i in [lowered.find("u"), lowered.rfind("u"), lowered.find("x"), lowered.rfind("x")]:
+        if i >= 0:
+            out.append(lowered[:i] + ("v" if lowered[i] == "u" else "y") + lowered[i + 1 :])
+    return out
 
 
 def _is_east(name: str, var) -> int | None:
