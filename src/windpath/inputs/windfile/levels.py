@@ -58,14 +58,14 @@ class Level:
 
     @property
     def label(self) -> str:
-        """``850 hPa``, ``10 m above ground``, ``5 m depth``, ``-0.983 (s_rho)``."""
+        """``850 hPa``, ``10 m above ground``, ``5 m depth``, ``model level -0.983``."""
         if self.kind == "pressure":
             return f"{self.canonical:g} hPa"
         if self.kind == "height":
             return f"{self.canonical:g} m above ground"
         if self.kind == "depth":
             return f"{self.canonical:g} m depth"
-        return f"{self.value:g}" + (f" {self.units}" if self.units else "")
+        return f"model level {self.value:g}" + (f" {self.units}" if self.units else "")
 
 
 def _kind_and_factor(name: str, attrs: dict) -> tuple[str, float, str]:
