@@ -320,6 +320,7 @@ def _grib(tmp_path):
 def test_grib_with_several_level_types_defaults_to_the_10_m_wind(tmp_path):
     data = load_wind(_grib(tmp_path))
     assert (data.u_name, data.v_name) == ("u10", "v10")
+    assert data.single_level[1].label == "10 m above ground"
     np.testing.assert_allclose(data.u_mps, 3.0)
     np.testing.assert_allclose(data.v_mps, 4.0)
 
@@ -495,3 +496,14 @@ def test_malformed_select_and_grib_filter_tables_are_refused(tmp_path, line, fra
     with pytest.raises(DataError) as err:
         load_mission(path)
     assert fragment in str(err.value)
+
+
+def test_several_variables_of_one_standard_name_pair_by_name(tmp_path):
+    ds = geographic(u_name="x_wind_10m", v_name="y_wind_10m", u_attrs={"standard_name": "x_wind"},
+                    v_attrs={"standard_name": "y_wind"})
+    gust = ds["y_wind_10m"] * 3.0
+    ds = xr.Dataset({"y_wind_gust_10m": gust, **ds.data_vars})  # listed first, same standard name
+    ds["x_wind_gust_10m"] = ds["x_wind_10m"] * 3.0
+    data = load_wind(write(ds, tmp_path / "meps.nc"))
+    assert (data.u_name, data.v_name) == ("x_wind_10m", "y_wind_10m")
+    assert ("x_wind_gust_10m", "y_wind_gust_10m") in data.alternatives
