@@ -35,7 +35,7 @@ from windpath.paths.route import timing_at_airspeeds
 from windpath.solvers.levels import LevelSolution, solve_levels
 from windpath.vehicle.model import Vehicle
 from windpath.vehicle.power import STANDARD_GRAVITY_MPS2
-from windpath.workflows.plan import PlanSettings, _point
+from windpath.workflows.plan import EndpointCells, PlanSettings, _point
 
 __all__ = [
     "LevelMissionSettings",
@@ -51,7 +51,7 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class LevelProblem:
+class LevelProblem(EndpointCells):
     """What to plan over levels.
 
     Attributes:
@@ -85,18 +85,6 @@ class LevelProblem:
     @property
     def wind(self):
         return self.levels.winds[0]
-
-    def cell(self, name: str) -> tuple[int, int]:
-        row, col = self.wind.cell_of(*getattr(self, f"{name}_m"))
-        return int(row), int(col)
-
-    @property
-    def start_cell(self) -> tuple[int, int]:
-        return self.cell("start")
-
-    @property
-    def goal_cell(self) -> tuple[int, int]:
-        return self.cell("goal")
 
     def blocked_levels(self) -> np.ndarray:
         """(L, R, C) obstacle cells of each level."""

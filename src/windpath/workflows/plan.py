@@ -41,7 +41,7 @@ from windpath.solvers import Solution, solve
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 
-__all__ = ["Problem", "PlanSettings", "Plan", "plan"]
+__all__ = ["EndpointCells", "Problem", "PlanSettings", "Plan", "plan"]
 
 
 def _point(name: str, value) -> tuple[float, float]:
@@ -51,8 +51,24 @@ def _point(name: str, value) -> tuple[float, float]:
     return float(arr[0]), float(arr[1])
 
 
+class EndpointCells:
+    """The grid cells of a problem's exact start and goal (``wind``, ``start_m``, ``goal_m``)."""
+
+    def cell(self, name: str) -> tuple[int, int]:
+        row, col = self.wind.cell_of(*getattr(self, f"{name}_m"))
+        return int(row), int(col)
+
+    @property
+    def start_cell(self) -> tuple[int, int]:
+        return self.cell("start")
+
+    @property
+    def goal_cell(self) -> tuple[int, int]:
+        return self.cell("goal")
+
+
 @dataclass(frozen=True)
-class Problem:
+class Problem(EndpointCells):
     """What to plan: a wind, a vehicle, the exact start and goal, and what may not be crossed.
 
     Attributes:
@@ -104,17 +120,6 @@ class Problem:
         """A problem from the start to the goal cell's centre (the paper's experiments)."""
         return cls(wind, vehicle, tuple(wind.cell_centre_m(start)), tuple(wind.cell_centre_m(goal)), blocked)
 
-    def cell(self, name: str) -> tuple[int, int]:
-        row, col = self.wind.cell_of(*getattr(self, f"{name}_m"))
-        return int(row), int(col)
-
-    @property
-    def start_cell(self) -> tuple[int, int]:
-        return self.cell("start")
-
-    @property
-    def goal_cell(self) -> tuple[int, int]:
-        return self.cell("goal")
 
 
 @dataclass(frozen=True)
