@@ -38,6 +38,11 @@ def ddmm(degrees: float) -> str:
     return f"{sign}{whole * 100 + minutes}.{fraction:04d}"
 
 
+def _lon180(lon: float) -> float:
+    """Longitude in [-180, 180): a glider reads no other (a route continued across 180° may run past it)."""
+    return (float(lon) + 180.0) % 360.0 - 180.0
+
+
 def goto_list_name(number: int = GOTO_LIST_NUMBER) -> str:
     """``goto_lNN.ma`` for list ``number`` (0..99)."""
     if not 0 <= int(number) <= 99:
@@ -54,7 +59,7 @@ def goto_list_text(route: Route, *, number: int = GOTO_LIST_NUMBER) -> str:
         f"# {goto_list_name(number)}: {_comment(route.name)}",
         f"# written by windpath: {n} waypoints of the planned route, the goal last;",
         "# longitude then latitude, DDMM.MMMM (degrees x 100 + decimal minutes)",
-        f"# start (deployment point): {ddmm(route.lon_deg[0])} {ddmm(route.lat_deg[0])}",
+        f"# start (deployment point): {ddmm(_lon180(route.lon_deg[0]))} {ddmm(route.lat_deg[0])}",
         "<start:b_arg>",
         "    b_arg: num_legs_to_run(nodim)  -2    # traverse the list once, stop at the last",
         "    b_arg: start_when(enum)         0    # BAW_IMMEDIATELY",
@@ -68,7 +73,7 @@ def goto_list_text(route: Route, *, number: int = GOTO_LIST_NUMBER) -> str:
     ]
     for k in range(1, len(route)):
         label = "goal" if k == n else f"waypoint {k}"
-        lines.append(f"{ddmm(route.lon_deg[k])}  {ddmm(route.lat_deg[k])}  # {label}")
+        lines.append(f"{ddmm(_lon180(route.lon_deg[k]))}  {ddmm(route.lat_deg[k])}  # {label}")
     lines.append("<end:waypoints>")
     return "\n".join(lines) + "\n"
 
