@@ -155,3 +155,24 @@ def test_png_map_of_a_tall_region_is_tall():
     box = fig.axes[0].get_position()
     width, height = fig.get_size_inches()
     assert box.height * height > 2 * box.width * width  # the map's box follows the 30 x 6 region
+
+
+def test_html_map_shows_each_legs_numbers_on_hover():
+    from dataclasses import replace
+
+    from windpath.evaluation.timing import time_along_polyline
+    from windpath.outputs.legs import route_legs
+    from windpath.vehicle.model import Vehicle
+
+    layers = _layers()
+    vehicle = Vehicle()
+    timing = time_along_polyline(layers.wind, vehicle, layers.waypoints_m)
+    legs = route_legs(layers.waypoints_m, timing, vehicle.airspeed_mps, layers.wind, vehicle)
+    assert len(legs) == len(layers.waypoints_m) - 1
+    assert sum(leg.time_s for leg in legs) == pytest.approx(timing.time_s)
+    first = legs[0]
+    assert first.ground_speed_mps == pytest.approx(first.distance_m / first.time_s)
+    html = map_html(replace(layers, legs=legs))
+    for field in ("heading", "airspeed", "ground speed", "leg time", "energy"):
+        assert f'"{field}"' in html, field
+    assert f'"{first.time_s:.0f} s"' in html

@@ -191,3 +191,20 @@ def test_an_aircraft_report_lists_only_the_settings_that_applied(tmp_path):
     doc = json.loads((out / "mission.plan").read_text())
     assert doc["mission"]["vehicleType"] == 1
     assert {it["Altitude"] for it in doc["mission"]["items"] if it["command"] == 16} == {150.0}
+
+
+def test_a_leg_north_in_a_westerly_crabs_into_the_wind_by_the_wind_triangle():
+    from windpath.evaluation.timing import time_along_polyline
+    from windpath.outputs.legs import route_legs
+    from windpath.wind.field import WindField
+
+    wind = WindField.from_speed_direction(np.full((6, 6), 5.0), np.full((6, 6), 90.0), 0.0, 0.0)  # 5 m/s toward the east
+    vehicle = Vehicle(airspeed_mps=20.0)
+    points = np.array([[2000.0, 0.0], [2000.0, 4000.0]])
+    (leg,) = route_legs(points, time_along_polyline(wind, vehicle, points), 20.0, wind, vehicle)
+    ground = np.sqrt(20.0**2 - 5.0**2)  # the crosswind costs speed along the track
+    assert leg.track_deg == pytest.approx(0.0)
+    assert leg.heading_deg == pytest.approx(360.0 - np.degrees(np.arcsin(5.0 / 20.0)))  # 345.5°: nose into the wind
+    assert leg.ground_speed_mps == pytest.approx(ground)
+    assert leg.time_s == pytest.approx(4000.0 / ground)
+    assert leg.energy_wh == pytest.approx(vehicle.cruise_power_w * leg.time_s / 3600.0)

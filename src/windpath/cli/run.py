@@ -47,6 +47,7 @@ def run(case, out: str, method, backend, force: bool, quiet: bool) -> None:
         eff = record["efficiency_pct"]
         click.echo(
             f"{scenario.name}: path {seconds(record['path_time_s'])}, straight line "
-            f"{seconds(record['straight_line_time_s'])}, efficiency {'n/a' if eff is None else f'{eff:.2f} %'}; "
+            f"{seconds(record['straight_line_time_s'])}, efficiency {'n/a' if eff is None else f'{eff:.2f} %'}"
+            f"{' (' + record['comparison'] + ')' if record.get('comparison') else ''}; "
             f"wrote {Path(out) / 'report.md'}"
         )

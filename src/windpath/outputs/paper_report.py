@@ -16,6 +16,7 @@ from windpath.outputs.figures.paper import (
     plot_wind_and_path,
 )
 from windpath.outputs.figures.planners import save_planners_figure
+from windpath.outputs.wording import comparison_text
 from windpath.wind.scenarios import paper_case1_wind
 from windpath.workflows.paper import PAPER_CASE2, CaseResult
 
@@ -67,6 +68,7 @@ def case_to_dict(result: CaseResult) -> dict:
         "straight_line_distance_m": _num(straight.distance_m),
         "straight_line_energy_wh": _num(straight.energy_wh),
         "efficiency_pct": _num(result.efficiency_pct),
+        "comparison": comparison_text(result.efficiency_pct) if path.reached else None,
         "iterations": sol.iterations,
         "converged": sol.converged,
         "residual": _num(sol.residual, 17),
@@ -210,7 +212,8 @@ def case_markdown(record: dict, figures: dict[str, str]) -> str:
         )
     lines += [
         "",
-        f"Efficiency (Eq. 17): **{_fmt(record['efficiency_pct'], ' %', 2)}**. "
+        f"Efficiency (Eq. 17): **{_fmt(record['efficiency_pct'], ' %', 2)}**"
+        f"{': the MDP path is ' + record['comparison'] if record.get('comparison') else ''}. "
         # no wall-clock time here: report.md is the same for the same inputs (solve_s is in report.json)
         f"Value iteration: {record['iterations']} sweeps, residual {_sci(record['residual'])}, "
         f"{'converged' if record['converged'] else 'NOT converged'}.",
