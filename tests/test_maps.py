@@ -176,3 +176,13 @@ def test_html_map_shows_each_legs_numbers_on_hover():
     for field in ("heading", "airspeed", "ground speed", "leg time", "energy"):
         assert f'"{field}"' in html, field
     assert f'"{first.time_s:.0f} s"' in html
+
+
+def test_html_arrow_colours_are_the_png_colour_maps_steps():
+    from matplotlib import colormaps
+    from matplotlib.colors import to_hex
+
+    from windpath.outputs.figures.maps import ARROW_CMAP, ARROW_COLOURS
+
+    n = len(ARROW_COLOURS)
+    assert list(ARROW_COLOURS) == [to_hex(colormaps[ARROW_CMAP]((b + 0.5) / n)) for b in range(n)]

@@ -54,10 +54,12 @@ STRAIGHT_CLASS = "windpath-straight-line"
 LEGEND_ID = "windpath-legend"
 #: the weakest arrow's length as a fraction of the strongest's
 MIN_ARROW_FRACTION = 0.3
-#: colours map.html's arrows are binned into (steps of the same colour map as map.png's)
-ARROW_COLOUR_STEPS = 8
 #: the arrows' colour map (both maps)
 ARROW_CMAP = "viridis"
+#: map.html's arrow colours: viridis at the middles of 8 equal steps of speed (written out, so
+#: map.html needs no matplotlib); a test checks them against matplotlib's colour map
+ARROW_COLOURS = ("#48186a", "#424086", "#33638d", "#26828e", "#1fa088", "#3fbc73", "#84d44b", "#d8e219")
+ARROW_COLOUR_STEPS = len(ARROW_COLOURS)
 #: colours of the map layers (both maps)
 ROUTE_COLOUR = "#e8710a"
 STRAIGHT_COLOUR = "#222222"
@@ -364,9 +366,6 @@ def _blocked_outline_m(layers: MapLayers) -> list:
 def _arrow_lines_lonlat(layers: MapLayers) -> list[tuple[str, list[list[list[float]]]]]:
     """Arrows as polylines of [lat, lon] (shaft tail → tip, then the two barbs of the head),
     grouped by colour: [(hex colour, strokes)] in :data:`ARROW_COLOUR_STEPS` steps of speed."""
-    from matplotlib import colormaps
-    from matplotlib.colors import to_hex
-
     wind = layers.wind
     centre, unit, speed, fraction = layers.arrows()
     if speed.size == 0:
@@ -385,25 +384,21 @@ def _arrow_lines_lonlat(layers: MapLayers) -> list[tuple[str, list[list[list[flo
     lon, lat = layers.to_lonlat(pts[..., 0], pts[..., 1])
     low, high = layers.speed_range()
     level = np.clip(((speed - low) / (high - low) * ARROW_COLOUR_STEPS).astype(int), 0, ARROW_COLOUR_STEPS - 1)
-    cmap = colormaps[ARROW_CMAP]
     out = []
-    for b in range(ARROW_COLOUR_STEPS):
+    for b, colour in enumerate(ARROW_COLOURS):
         idx = np.flatnonzero(level == b)
         if idx.size:
-            colour = to_hex(cmap((b + 0.5) / ARROW_COLOUR_STEPS))
             out.append((colour, [np.stack([lat[i], lon[i]], axis=1).round(7).tolist() for i in idx]))
     return out
 
 
 def _legend_html(layers: MapLayers, zones: list[tuple[str, object]]) -> str:
     """The legend box of map.html: symbols of every layer and the arrows' colour scale."""
-    from matplotlib import colormaps
-    from matplotlib.colors import to_hex
-
     words = layers.words
     low, high = layers.speed_range()
-    cmap = colormaps[ARROW_CMAP]
-    stops = ", ".join(to_hex(cmap(t)) for t in np.linspace(0.0, 1.0, ARROW_COLOUR_STEPS))
+    # hard stops: one band per colour step, as the arrows are coloured
+    n = len(ARROW_COLOURS)
+    stops = ", ".join(f"{c} {100 * b / n:g}% {100 * (b + 1) / n:g}%" for b, c in enumerate(ARROW_COLOURS))
 
     def line(colour, dash="", width=4):
         return (f'<svg width="26" height="10"><line x1="1" y1="5" x2="25" y2="5" stroke="{colour}" '
