@@ -208,3 +208,15 @@ def test_a_leg_north_in_a_westerly_crabs_into_the_wind_by_the_wind_triangle():
     assert leg.ground_speed_mps == pytest.approx(ground)
     assert leg.time_s == pytest.approx(4000.0 / ground)
     assert leg.energy_wh == pytest.approx(vehicle.cruise_power_w * leg.time_s / 3600.0)
+
+
+def test_the_comparison_names_the_zone_the_straight_line_crosses(tmp_path):
+    mission = standin_mission(shape=(12, 12), objective="time")
+    mission = replace(mission, no_fly_names=('"centre square"',))
+    out = tmp_path / "out"
+    write_plan_outputs(plan_mission(mission), mission, out)
+    report = json.loads((out / "report.json").read_text())
+    assert report["comparison"].endswith('than the straight line (which crosses no-fly zone "centre square")')
+    zones = [f["properties"]["name"] for f in json.loads((out / "path.geojson").read_text())["features"]
+             if f["properties"]["role"] == "no-fly"]
+    assert zones == ['no-fly zone "centre square"']

@@ -14,6 +14,7 @@ import math
 from importlib import metadata
 
 import numpy as np
+from shapely.geometry import LineString
 
 from windpath.outputs.kml import xml_text
 from windpath.outputs.route import round_coordinates
@@ -105,12 +106,23 @@ def straight_line_crosses(plan, mission) -> str:
     if not _crosses_blocked(timing, mission.blocked):
         return ""
     found = []
-    for attr, words in (("blocked_no_fly", "a no-fly zone"), ("blocked_no_data", "land or cells without data"),
+    for attr, words in (("blocked_no_fly", _zones_crossed(timing, mission)), ("blocked_no_data", "land or cells without data"),
                         ("blocked_outside", "the edge of the data")):
         mask = getattr(mission, attr, None)
         if mask is not None and _crosses_blocked(timing, mask):
             found.append(words)
     return " and ".join(found) or "obstacle cells"
+
+
+def _zones_crossed(timing, mission) -> str:
+    """``no-fly zone "name"`` (or ``a no-fly zone``) for the zones the straight line crosses."""
+    names = tuple(getattr(mission, "no_fly_names", ()) or ())
+    points = np.asarray(timing.points_m, dtype=float)
+    if not names or len(points) < 2 or not callable(getattr(mission, "no_fly_m", None)):
+        return "a no-fly zone"
+    line = LineString(points[[0, -1]])
+    crossed = [name for name, zone in zip(names, mission.no_fly_m()) if line.intersects(zone)]
+    return " and ".join(f"no-fly zone {name}" for name in crossed) or "a no-fly zone"
 
 
 def plan_comparison_text(plan, mission) -> str:
