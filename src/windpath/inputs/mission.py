@@ -35,6 +35,12 @@ import shapely
 
 from windpath.angles import N_DIRECTIONS
 from windpath.errors import DataError, InvalidParameterError
+from windpath.inputs.forecast_steps import (
+    MissionForecast,
+    check_window_covered,
+    departure_window,
+    load_forecast_steps,
+)
 from windpath.inputs.geo import LocalGrid, lonlat_box, mission_grid, resample_wind
 from windpath.inputs.nofly import (
     NoFlyZone,
@@ -57,7 +63,8 @@ from windpath.inputs.schema import (
     vehicle_settings,
     wind_options,
 )
-from windpath.inputs.windfile.loader import load_wind, parse_time
+from windpath.inputs.windfile.loader import load_wind, load_wind_members, parse_time
+from windpath.inputs.windfile.memory import check_fits
 from windpath.inputs.windfile.winddata import WindData
 from windpath.objectives.energy import EnergyObjective, energy_airspeeds_mps
 from windpath.vehicle.model import Vehicle
@@ -78,6 +85,14 @@ class WindSource:
         sigma_speed, sigma_direction: where σ came from: "ensemble", a variable name,
             "mission" (a value in the mission file) or "none".
         projection: a description of the local frame.
+        level_units, level_kind, level_label: the level used as the file stores it (its axis's
+            units), its kind (pressure, height, depth, model) and in words ("850 hPa",
+            "10 m above ground"), or None without a level.
+        vector_frame: "east_north" or "grid" (components along the projected grid's x / y);
+            grid_layout: "geographic", "projected" or "curvilinear" (resampled).
+        select, grib_filter: the [wind] select and grib_filter tables used (empty when none).
+        notes: what the loader did or doubted (a resampled grid, 2-D latitude / longitude that
+            disagree with the grid mapping ...).
     """
 
     file: str
@@ -93,6 +108,14 @@ class WindSource:
     sigma_speed: str
     sigma_direction: str
     projection: str
+    level_units: str | None = None
+    level_kind: str | None = None
+    level_label: str | None = None
+    vector_frame: str = "east_north"
+    grid_layout: str = "geographic"
+    select: dict = field(default_factory=dict)
+    grib_filter: dict = field(default_factory=dict)
+    notes: tuple[str, ...] = field(default=())
 
 
 @dataclass(frozen=True)
@@ -116,11 +139,19 @@ class Mission:
             -180 .. 180 (file x/y on a projected grid without CRS), for drawing; no_fly_files:
             the file of each; no_fly_names: how messages name each (``"name"`` or ``feature 3``).
         departure: ISO UTC departure time, or None.
+        departure_window: (earliest, latest) ISO UTC times to choose the departure from, or None.
+        forecast: the wind of every forecast step from the departure on, on the planning grid
+            (:class:`~windpath.inputs.forecast_steps.MissionForecast`), or None for a file with
+            one step.
         altitude_m, depth_m: [mission] altitude above home (aircraft) and depth below the surface
             (underwater vehicles), metres, or None where the file gives none.
         wind_time_used: ISO UTC time of the wind step used, or None.
         wind_source: a WindSource.
         wind_data: the field as read, on the file's own grid (for maps).
+        member_winds: with ``[wind] ensemble = "members"``, each member's field on the local
+            grid (σ from the mission's sigma_*_mps values or the file's σ variables, else zero:
+            a member is one outcome); empty otherwise.  ``wind`` is then the members' mean with
+            their spread as σ.
     """
 
     path: str
@@ -149,6 +180,9 @@ class Mission:
     wind_time_used: str | None = None
     wind_source: WindSource | None = None
     wind_data: WindData | None = field(default=None, repr=False)
+    departure_window: tuple[str, str] | None = None
+    forecast: MissionForecast | None = field(default=None, repr=False)
+    member_winds: tuple[WindField, ...] = field(default=(), repr=False)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -247,9 +281,12 @@ def load_mission(path) -> Mission:
     departure = mission_t.get("departure")
     if departure is not None and not isinstance(departure, (str, _dt.datetime, _dt.date)):
         raise DataError(f"[mission] departure must be a date-time such as 2026-12-14T06:00:00Z, got {departure!r}")
+    window = departure_window(mission_t)
     vertical = mission_vertical(mission_t)
     departure_iso = None
-    if departure is not None:
+    if window is not None:
+        departure = window[0]  # the steps are read from the earliest departure on
+    elif departure is not None:
         departure_iso = str(np.datetime_as_string(parse_time(departure), unit="s")) + "Z"
 
     # The local frame and the grid's reach are known before the file is read, so only the
@@ -267,14 +304,19 @@ def load_mission(path) -> Mission:
     region_xy = (xy[:, 0].min() - reach, xy[:, 0].max() + reach, xy[:, 1].min() - reach, xy[:, 1].max() + reach)
     region_lonlat = lonlat_box(grid, region_xy, start_raw[0]) if start_kind == "lonlat" else None
 
-    data = load_wind(
-        wind_file,
-        **load_options,
-        departure=departure,
+    read_region = dict(
         centre_lon=start_raw[0] if start_kind == "lonlat" else None,
         region_lonlat=region_lonlat,
         region_xy=region_xy if start_kind == "xy" else None,
     )
+    member_data: tuple[WindData, ...] = ()
+    if load_options.get("ensemble") == "members":
+        options = {k: v for k, v in load_options.items() if k != "ensemble"}
+        data, member_data = load_wind_members(wind_file, **options, departure=departure, **read_region)
+    else:
+        data = load_wind(wind_file, **load_options, departure=departure, **read_region)
+    if window is not None:
+        check_window_covered(data, window)
 
     # ---- frame and positions
     x0, x1, y0, y1 = data.file_extent
@@ -328,6 +370,12 @@ def load_mission(path) -> Mission:
         if "sigma_direction_deg" in sigma_values:
             sources["direction"] = "mission"
 
+    forecast = load_forecast_steps(
+        data, wind, local.no_data, wind_file, load_options, read_region, grid,
+        departure=departure, sigma_values=sigma_values,
+    )
+    member_winds = _member_winds(member_data, grid, origin_x, origin_y, shape, cell, sigma_values)
+
     # ---- no-fly zones
     zones = _no_fly_zones(no_fly_paths, lonlat=grid.is_geographic or grid.has_lonlat)
     no_fly = no_fly_mask(zones, grid, shape=shape, cell_size_m=cell, origin_x_m=origin_x, origin_y_m=origin_y)
@@ -367,6 +415,14 @@ def load_mission(path) -> Mission:
         sigma_speed=sources["speed"],
         sigma_direction=sources["direction"],
         projection=grid.description,
+        level_units=None if data.level_info is None else data.level_info.units,
+        level_kind=None if data.level_info is None else data.level_info.kind,
+        level_label=None if data.level_info is None else data.level_info.label,
+        vector_frame=data.vector_frame,
+        grid_layout=data.grid_layout,
+        select=dict(data.selected),
+        grib_filter=dict(data.grib_filter),
+        notes=data.notes,
     )
     return Mission(
         path=str(path),
@@ -394,4 +450,29 @@ def load_mission(path) -> Mission:
         wind_time_used=data.time_used,
         wind_source=source,
         wind_data=data,
+        departure_window=window,
+        forecast=forecast,
+        member_winds=member_winds,
     )
+
+
+#: bytes a planning cell of one member holds (u, v and the two σ of its WindField, float64)
+MEMBER_BYTES_PER_CELL = 4 * 8
+
+
+def _member_winds(member_data, grid, origin_x, origin_y, shape, cell, sigma_values) -> tuple[WindField, ...]:
+    """Each member resampled onto the planning grid, with the mission's constant σ (zero where
+    the mission gives none: a member is one outcome, not a distribution)."""
+    if not member_data:
+        return ()
+    check_fits(
+        len(member_data) * shape[0] * shape[1] * MEMBER_BYTES_PER_CELL,
+        f"holding {len(member_data)} ensemble members on a {shape[0]} x {shape[1]} planning grid",
+        "use a larger cell_size_m or a smaller margin_m, or ensemble = \"spread\"",
+    )
+    sigma = (sigma_values.get("sigma_speed_mps", 0.0), sigma_values.get("sigma_direction_deg", 0.0))
+    winds = []
+    for data in member_data:
+        wind = resample_wind(data, grid, origin_x_m=origin_x, origin_y_m=origin_y, shape=shape, cell_size_m=cell).wind
+        winds.append(wind.with_sigma(*sigma) if any(sigma) else wind)
+    return tuple(winds)

@@ -6,6 +6,7 @@ shape (which tables, which keys, what each must be) and nothing of wind grids.
 
 from __future__ import annotations
 
+import datetime as _dt
 import math
 import os
 import tomllib
@@ -21,6 +22,7 @@ from windpath.vehicle.presets import get_preset
 
 __all__ = [
     "ALLOWED_KEYS",
+    "ENSEMBLE_CHOICES",
     "OBJECTIVES",
     "RANGES",
     "PlannerSettings",
@@ -36,6 +38,8 @@ __all__ = [
 ]
 
 OBJECTIVES = ("paper", "time", "energy")
+#: the statistics across ensemble members by which [planner] ensemble_choice picks a route
+ENSEMBLE_CHOICES = ("mean", "p95", "worst")
 
 ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
     "wind": (
@@ -49,9 +53,11 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
         "sigma_direction",
         "sigma_speed_mps",
         "sigma_direction_deg",
+        "select",
+        "grib_filter",
     ),
     "vehicle": ("preset", "name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh", "kind"),
-    "mission": ("name", "start", "goal", "no_fly", "departure", "altitude_m", "depth_m"),
+    "mission": ("name", "start", "goal", "no_fly", "departure", "departure_window", "altitude_m", "depth_m"),
     "planner": (
         "objective",
         "cell_size_m",
@@ -66,6 +72,7 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
         "action_model",
         "method",
         "backend",
+        "ensemble_choice",
     ),
 }
 _POINT_KEYS = (("lat", "lon"), ("x_m", "y_m"))
@@ -183,6 +190,8 @@ class PlannerSettings:
             objective's default ("track").  The paper objective always uses "heading".
         method, backend: the solver and its array backend ("auto": chosen by the MDP; see
             :func:`windpath.solvers.solve`).
+        ensemble_choice: with ``[wind] ensemble = "members"``, the statistic across members by
+            which the route written is chosen: "mean", "p95" (95th percentile) or "worst".
     """
 
     objective: str = "paper"
@@ -198,6 +207,7 @@ class PlannerSettings:
     action_model: str | None = None
     method: str = "auto"
     backend: str = "auto"
+    ensemble_choice: str = "p95"
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -219,6 +229,10 @@ class PlannerSettings:
         for name, choices in (("method", METHOD_CHOICES), ("backend", BACKEND_CHOICES)):
             if getattr(self, name) not in choices:
                 raise InvalidParameterError(f"{name} must be one of {', '.join(choices)}, got {_short(getattr(self, name))}")
+        if self.ensemble_choice not in ENSEMBLE_CHOICES:
+            raise InvalidParameterError(
+                f"ensemble_choice must be one of {', '.join(ENSEMBLE_CHOICES)}, got {_short(self.ensemble_choice)}"
+            )
         if self.action_model is not None and self.action_model not in ("track", "heading"):
             raise InvalidParameterError(f"action_model must be \"track\" or \"heading\", got {_short(self.action_model)}")
         if self.action_model == "track" and self.objective == "paper":
@@ -396,8 +410,10 @@ def wind_options(wind_t: dict, base: Path):
     if level is not None:
         level = check_range("[wind] level", level)
     ensemble = wind_t.get("ensemble", "spread")
-    if isinstance(ensemble, bool) or not (ensemble in ("spread", "mean") or isinstance(ensemble, int)):
-        raise DataError(f'[wind] ensemble must be "spread", "mean" or a member number, got {_short(ensemble)}')
+    if isinstance(ensemble, bool) or not (ensemble in ("spread", "mean", "members") or isinstance(ensemble, int)):
+        raise DataError(
+            f'[wind] ensemble must be "spread", "mean", "members" or a member number, got {_short(ensemble)}'
+        )
     if isinstance(ensemble, int) and not 0 <= ensemble < 1_000_000:
         raise DataError(f"[wind] ensemble = {ensemble} is out of range: a member number is 0 or more")
     options = {
@@ -409,7 +425,28 @@ def wind_options(wind_t: dict, base: Path):
         "ensemble": ensemble,
         "units": wind_t.get("units"),
     }
+    for key, example in (("select", "{ month = 7 }"), ("grib_filter", '{ typeOfLevel = "isobaricInhPa" }')):
+        if key not in wind_t:
+            continue
+        table = wind_t[key]
+        if not isinstance(table, dict) or not table:
+            raise DataError(f"[wind] {key} must be a table such as {key} = {example}, got {_short(table)}")
+        for name, value in table.items():
+            if isinstance(value, bool) or not isinstance(value, (str, int, float, _dt.datetime, _dt.date)):
+                raise DataError(f"[wind] {key}.{name} must be a number, a text or a date, got {_short(value)}")
+        options[key] = {name: _naive_iso(value) for name, value in table.items()}
     return wind_file, options, sigma_values
+
+
+def _naive_iso(value):
+    """A TOML date-time as naive UTC ISO text (other values as they are)."""
+    if isinstance(value, _dt.datetime):
+        if value.tzinfo is not None:
+            value = value.astimezone(_dt.timezone.utc).replace(tzinfo=None)
+        return value.isoformat()
+    if isinstance(value, _dt.date):
+        return value.isoformat()
+    return value
 
 
 def read_mission_toml(path: Path) -> dict:
