@@ -186,3 +186,28 @@ def test_html_arrow_colours_are_the_png_colour_maps_steps():
 
     n = len(ARROW_COLOURS)
     assert list(ARROW_COLOURS) == [to_hex(colormaps[ARROW_CMAP]((b + 0.5) / n)) for b in range(n)]
+
+
+def test_html_arrows_point_true_north_on_a_grid_whose_y_axis_is_not_north():
+    import pyproj
+
+    from windpath.inputs.geo import LocalGrid
+    from windpath.outputs.figures.maps import _arrow_lines_lonlat
+    from windpath.wind.field import WindField
+
+    # UTM zone 56 S, 300 km west of its central meridian (153° E): grid north is about 1.5° off true north
+    grid = LocalGrid.projected(pyproj.CRS.from_epsg(32756).to_wkt())
+    x0, y0 = 200_000.0, 7_000_000.0
+    beta = float(grid.north_bearing_rad(x0, y0))
+    assert abs(np.degrees(beta)) > 1.0
+    shape = (4, 4)
+    # 10 m/s toward true north, written in the grid's own x / y components
+    wind = WindField(np.full(shape, 10 * np.sin(beta)), np.full(shape, 10 * np.cos(beta)), np.zeros(shape), np.zeros(shape),
+                     cell_size_m=1000.0, origin_x_m=x0, origin_y_m=y0)
+    path = wind.cell_centre_m(np.array([[0, 0], [3, 3]]))
+    layers = MapLayers(wind=wind, path_m=path, waypoints_m=path, grid=grid)
+    (_, strokes), = _arrow_lines_lonlat(layers)
+    for stroke in strokes:
+        (lat0, lon0), (lat1, lon1) = stroke[0], stroke[1]  # tail, tip
+        east = (lon1 - lon0) * np.cos(np.radians(lat0))
+        assert abs(np.degrees(np.arctan2(east, lat1 - lat0))) < 0.05

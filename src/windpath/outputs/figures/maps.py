@@ -174,9 +174,12 @@ class MapLayers:
             out.extend((f"no-fly zone {name}", p) for p in _polygons([geom]))
         return out
 
-    def arrows(self):
+    def arrows(self, *, east_north: bool = True):
         """The arrows both maps draw: (centres (k, 2) m, unit directions (k, 2), speeds (k,) m/s,
-        length fractions (k,) in [MIN_ARROW_FRACTION, 1]) of open cells with a nonzero speed."""
+        length fractions (k,) in [MIN_ARROW_FRACTION, 1]) of open cells with a nonzero speed.
+
+        ``east_north``: directions as (east, north) for longitude / latitude axes; False keeps
+        them in the local frame (for arrows drawn in metres and then projected, as map.html's)."""
         wind = self.wind
         r, c = _arrow_cells(wind.shape)
         keep = ~self.blocked[r, c]  # no arrows on land or in cells without data
@@ -188,7 +191,7 @@ class MapLayers:
         vmax = max(float(speed.max()) if speed.size else 0.0, 1e-12)
         fraction = MIN_ARROW_FRACTION + (1.0 - MIN_ARROW_FRACTION) * speed / vmax
         centres = wind.cell_centre_m(np.stack([r, c], axis=1))
-        if self.grid is not None and hasattr(self.grid, "to_east_north") and speed.size:
+        if east_north and self.grid is not None and hasattr(self.grid, "to_east_north") and speed.size:
             # on longitude / latitude axes an arrow is drawn east / north: local-frame vectors (a
             # projected grid's x / y, or the azimuthal frame away from its centre) are turned there
             u, v = self.grid.to_east_north(u, v, centres[:, 0], centres[:, 1])
@@ -395,7 +398,9 @@ def _arrow_lines_lonlat(layers: MapLayers) -> list[tuple[str, list[list[list[flo
     """Arrows as polylines of [lat, lon] (shaft tail → tip, then the two barbs of the head),
     grouped by colour: [(hex colour, strokes)] in :data:`ARROW_COLOUR_STEPS` steps of speed."""
     wind = layers.wind
-    centre, unit, speed, fraction = layers.arrows()
+    # built in the local frame's metres and projected point by point: the projection turns them
+    # to true east / north itself, so the directions stay in the local frame here
+    centre, unit, speed, fraction = layers.arrows(east_north=False)
     if speed.size == 0:
         return []
     step = max(1, math.ceil(max(wind.shape) / MAX_ARROWS_PER_AXIS))
