@@ -34,6 +34,7 @@ from windpath.outputs.report import (
 )
 from windpath.outputs.route import Route, reference_lon, route_lonlat, unwrap_geometry
 from windpath.outputs.slocum import DEFAULT_WAYPOINT_RADIUS_M, goto_list_name, write_goto_list
+from windpath.outputs.wording import comparison_text
 from windpath.progress import NullProgress
 
 __all__ = ["write_plan_outputs", "write_plan_files", "OUTPUT_FILES", "output_files_for"]
@@ -100,8 +101,10 @@ def write_plan_files(plan, mission, folder, *, progress=None, ensemble=None) -> 
         files += list(ENSEMBLE_FIGURES)
     report["files"] = files
     report["skipped"] = skipped
+    # one short line: what the straight line crosses is on the map itself (and in report.md)
     title = (
-        f"{plan.objective} objective: {format_value(plan.time_s, 's', 0)}, {report['comparison']} "
+        f"{plan.objective} objective: {format_value(plan.time_s, 's', 0)}, "
+        f"{comparison_text(plan.efficiency_pct, flyable=bool(plan.straight_line_timing.feasible))} "
         f"({format_value(plan.straight_line_timing.time_s, 's', 0)})"
     )
     layers = MapLayers(
