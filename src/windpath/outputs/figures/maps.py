@@ -54,10 +54,12 @@ STRAIGHT_CLASS = "windpath-straight-line"
 LEGEND_ID = "windpath-legend"
 #: the weakest arrow's length as a fraction of the strongest's
 MIN_ARROW_FRACTION = 0.3
-#: colours map.html's arrows are binned into (steps of the same colour map as map.png's)
-ARROW_COLOUR_STEPS = 8
 #: the arrows' colour map (both maps)
 ARROW_CMAP = "viridis"
+#: map.html's arrow colours: viridis at the middles of 8 equal steps of speed (written out, so
+#: map.html needs no matplotlib); a test checks them against matplotlib's colour map
+ARROW_COLOURS = ("#48186a", "#424086", "#33638d", "#26828e", "#1fa088", "#3fbc73", "#84d44b", "#d8e219")
+ARROW_COLOUR_STEPS = len(ARROW_COLOURS)
 #: colours of the map layers (both maps)
 ROUTE_COLOUR = "#e8710a"
 STRAIGHT_COLOUR = "#222222"
@@ -175,9 +177,12 @@ class MapLayers:
             out.extend((f"no-fly zone {name}", p) for p in _polygons([geom]))
         return out
 
-    def arrows(self):
+    def arrows(self, *, east_north: bool = True):
         """The arrows both maps draw: (centres (k, 2) m, unit directions (k, 2), speeds (k,) m/s,
-        length fractions (k,) in [MIN_ARROW_FRACTION, 1]) of open cells with a nonzero speed."""
+        length fractions (k,) in [MIN_ARROW_FRACTION, 1]) of open cells with a nonzero speed.
+
+        ``east_north``: directions as (east, north) for longitude / latitude axes; False keeps
+        them in the local frame (for arrows drawn in metres and then projected, as map.html's)."""
         wind = self.wind
         r, c = _arrow_cells(wind.shape)
         keep = ~self.blocked[r, c]  # no arrows on land or in cells without data
@@ -189,7 +194,7 @@ class MapLayers:
         vmax = max(float(speed.max()) if speed.size else 0.0, 1e-12)
         fraction = MIN_ARROW_FRACTION + (1.0 - MIN_ARROW_FRACTION) * speed / vmax
         centres = wind.cell_centre_m(np.stack([r, c], axis=1))
-        if self.grid is not None and hasattr(self.grid, "to_east_north") and speed.size:
+        if east_north and self.grid is not None and hasattr(self.grid, "to_east_north") and speed.size:
             # on longitude / latitude axes an arrow is drawn east / north: local-frame vectors (a
             # projected grid's x / y, or the azimuthal frame away from its centre) are turned there
             u, v = self.grid.to_east_north(u, v, centres[:, 0], centres[:, 1])
@@ -399,11 +404,10 @@ def _blocked_outline_m(layers: MapLayers) -> list:
 def _arrow_lines_lonlat(layers: MapLayers) -> list[tuple[str, list[list[list[float]]]]]:
     """Arrows as polylines of [lat, lon] (shaft tail → tip, then the two barbs of the head),
     grouped by colour: [(hex colour, strokes)] in :data:`ARROW_COLOUR_STEPS` steps of speed."""
-    from matplotlib import colormaps
-    from matplotlib.colors import to_hex
-
     wind = layers.wind
-    centre, unit, speed, fraction = layers.arrows()
+    # built in the local frame's metres and projected point by point: the projection turns them
+    # to true east / north itself, so the directions stay in the local frame here
+    centre, unit, speed, fraction = layers.arrows(east_north=False)
     if speed.size == 0:
         return []
     step = max(1, math.ceil(max(wind.shape) / MAX_ARROWS_PER_AXIS))
@@ -420,25 +424,21 @@ def _arrow_lines_lonlat(layers: MapLayers) -> list[tuple[str, list[list[list[flo
     lon, lat = layers.to_lonlat(pts[..., 0], pts[..., 1])
     low, high = layers.speed_range()
     level = np.clip(((speed - low) / (high - low) * ARROW_COLOUR_STEPS).astype(int), 0, ARROW_COLOUR_STEPS - 1)
-    cmap = colormaps[ARROW_CMAP]
     out = []
-    for b in range(ARROW_COLOUR_STEPS):
+    for b, colour in enumerate(ARROW_COLOURS):
         idx = np.flatnonzero(level == b)
         if idx.size:
-            colour = to_hex(cmap((b + 0.5) / ARROW_COLOUR_STEPS))
             out.append((colour, [np.stack([lat[i], lon[i]], axis=1).round(7).tolist() for i in idx]))
     return out
 
 
 def _legend_html(layers: MapLayers, zones: list[tuple[str, object]]) -> str:
     """The legend box of map.html: symbols of every layer and the arrows' colour scale."""
-    from matplotlib import colormaps
-    from matplotlib.colors import to_hex
-
     words = layers.words
     low, high = layers.speed_range()
-    cmap = colormaps[ARROW_CMAP]
-    stops = ", ".join(to_hex(cmap(t)) for t in np.linspace(0.0, 1.0, ARROW_COLOUR_STEPS))
+    # hard stops: one band per colour step, as the arrows are coloured
+    n = len(ARROW_COLOURS)
+    stops = ", ".join(f"{c} {100 * b / n:g}% {100 * (b + 1) / n:g}%" for b, c in enumerate(ARROW_COLOURS))
 
     def line(colour, dash="", width=4):
         return (f'<svg width="26" height="10"><line x1="1" y1="5" x2="25" y2="5" stroke="{colour}" '
