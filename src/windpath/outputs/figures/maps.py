@@ -37,6 +37,8 @@ from windpath.wind.field import WindField
 
 __all__ = ["MapLayers", "map_figure", "map_png_bytes", "map_html", "OFFLINE_NOTE", "ROUTE_CLASS", "STRAIGHT_CLASS", "LEGEND_ID"]
 
+#: resolution of map.png, dots per inch (the figure is made at it)
+MAP_DPI = 120
 #: the note shown on every map.html
 OFFLINE_NOTE = (
     "Background map tiles load from OpenStreetMap and need a network connection; "
@@ -283,7 +285,7 @@ def map_figure(layers: MapLayers):
     step = _mesh_step(wind.shape)
     cx, cy = xy(*_cell_corners_m(wind, step))
     figsize, tall = _figure_size(layers, cx, cy, geo)
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = Figure(figsize=figsize, dpi=MAP_DPI, layout="constrained")
     ax = fig.add_subplot()
     if layers.blocked.any():
         shown = _blocks_any(layers.blocked, step)
@@ -361,10 +363,19 @@ def _draw_ensemble_png(ax, layers: MapLayers, xy) -> None:
         ax.plot(rx, ry, "-", color="tab:red", lw=1.8, zorder=3.8, label="robust route (most visited cells)")
 
 
-def map_png_bytes(layers: MapLayers, *, dpi: int = 120) -> bytes:
-    """``map.png`` as bytes."""
+def map_png_bytes(layers: MapLayers, *, dpi: int = MAP_DPI) -> bytes:
+    """``map.png`` as bytes.
+
+    Laid out once, at the resolution it is written at, then drawn once: a figure that keeps its
+    layout engine is drawn twice by ``savefig`` (once to lay it out), and one made at another dpi
+    measures its text twice.  zlib level 1 writes it about twice as fast as level 6, ~10 % larger.
+    """
+    fig = map_figure(layers)
+    fig.set_dpi(dpi)
+    fig.get_layout_engine().execute(fig)
+    fig.set_layout_engine(None)
     buf = io.BytesIO()
-    map_figure(layers).savefig(buf, format="png", dpi=dpi)
+    fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": 1})
     return buf.getvalue()
 
 
