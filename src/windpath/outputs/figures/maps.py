@@ -657,9 +657,18 @@ def _render_map_html(layers: MapLayers) -> str:
             tooltip=folium.GeoJsonTooltip(fields=fields, aliases=[f"{f}:" for f in fields], sticky=True),
             control=False,
         ).add_to(route_layer)
-    for k, (a, b) in enumerate(zip(wlat, wlon)):
-        folium.CircleMarker([round(float(a), 7), round(float(b), 7)], radius=3, color="black", fill=True, fill_opacity=1.0,
-                            tooltip=f"waypoint {k}: {a:.7f}, {b:.7f}", class_name="windpath-waypoint").add_to(route_layer)
+    # the waypoints as one GeoJSON layer: a folium element (and its tooltip) per waypoint costs a
+    # template compilation each, most of map.html's writing time on a curved route
+    points = {"type": "FeatureCollection", "features": [
+        {"type": "Feature", "geometry": {"type": "Point", "coordinates": [round(float(b), 7), round(float(a), 7)]},
+         "properties": {"waypoint": f"waypoint {k}: {a:.7f}, {b:.7f}"}}
+        for k, (a, b) in enumerate(zip(wlat, wlon))
+    ]}
+    folium.GeoJson(
+        points, name="waypoints", control=False,
+        marker=folium.CircleMarker(radius=3, color="black", fill=True, fill_opacity=1.0, class_name="windpath-waypoint"),
+        tooltip=folium.GeoJsonTooltip(fields=["waypoint"], labels=False),
+    ).add_to(route_layer)
     # circle markers, not folium's default icon markers: those need images from the network
     for name, i, colour in (("start", 0, "green"), ("goal", -1, "red")):
         folium.CircleMarker([round(float(lat[i]), 7), round(float(lon[i]), 7)], radius=9, color="black", weight=2, fill=True,
