@@ -7,15 +7,13 @@ from pathlib import Path
 import click
 
 from windpath.cli.options import Number, SchedulerType, method_options
-from windpath.errors import InvalidParameterError
 from windpath.inputs.mission import load_mission
 from windpath.outputs.level_files import write_level_plan_files
 from windpath.outputs.outdir import exit_on_signal, output_folder
 from windpath.outputs.plan_files import write_plan_files
 from windpath.outputs.report import plan_comparison_text
 from windpath.progress import progress_for
-from windpath.workflows.levels import depth_averaged_mission, level_mission_settings, plan_level_mission
-from windpath.workflows.mission import mission_settings, plan_mission, plan_mission_ensemble
+from windpath.workflows.mission import mission_settings, plan_as_asked
 
 #: most local Dask workers --workers starts
 MAX_WORKERS = 256
@@ -62,28 +60,15 @@ def plan(
         with progress.stage(f"Loading {mission_file.name}"):
             mission = load_mission(mission_file)
         settings = mission_settings(mission, smooth=smooth, refine=refine, method=method, backend=backend)
-        levels = level_mission_settings(mission)  # [mission] altitude_min_m / altitude_max_m / dive_depth_m
-        ensemble = None
-        if levels.over_levels:
-            result = plan_level_mission(mission, settings, progress=progress)
+        outcome = plan_as_asked(mission, settings, scheduler=scheduler, n_workers=workers, progress=progress)
+        result, mission, ensemble = outcome.plan, outcome.mission, outcome.ensemble
+        if outcome.over_levels:
             written = write_level_plan_files(result, mission, stage, progress=progress)
         else:
-            if levels.dive_depth_m is not None:
-                mission = depth_averaged_mission(mission, levels.dive_depth_m)
-            if mission.member_winds:
-                where = "serial" if scheduler is None else (None if scheduler == "local" else scheduler)
-                ensemble = plan_mission_ensemble(mission, settings, scheduler=where, n_workers=workers, progress=progress)
-                result = ensemble.plan
-            elif scheduler is not None:
-                raise InvalidParameterError(
-                    '--scheduler plans the members of an ensemble, but this mission has none: set [wind] ensemble = "members"'
-                )
-            else:
-                result = plan_mission(mission, settings, progress=progress)
             written = write_plan_files(result, mission, stage, progress=progress, ensemble=ensemble)
     for warning in getattr(getattr(result, "time_axis", None), "warnings", ()):  # as in report.json, even with --quiet
         click.echo(f"windpath plan: warning: {warning}", err=True)
-    if not quiet and levels.over_levels:
+    if not quiet and outcome.over_levels:
         alts = result.route.altitudes_m
         click.echo(
             f"{result.objective} over {len(result.problem.levels.altitudes_m)} levels: {result.time_s:.0f} s, "
