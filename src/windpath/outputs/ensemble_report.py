@@ -13,18 +13,15 @@ member (:class:`~windpath.workflows.ensemble.EnsemblePlan`):
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 
+from windpath.outputs.figures.png import DPI, figure_png_bytes
 from windpath.outputs.report import format_value, jsonable
 
 __all__ = ["ENSEMBLE_FIGURES", "ensemble_report", "ensemble_markdown", "ensemble_figures", "visits_png_bytes", "times_png_bytes"]
 
 #: the figures written beside map.png for an ensemble plan
 ENSEMBLE_FIGURES = ("ensemble_visits.png", "ensemble_times.png")
-#: resolution of the figures, dots per inch
-_DPI = 120
 _KM = 1e-3
 
 
@@ -125,14 +122,8 @@ def _figure(width_in: float, height_in: float):
     """A matplotlib Figure and its axes (no pyplot: nothing global, no display needed)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width_in, height_in), dpi=_DPI, layout="constrained")
+    fig = Figure(figsize=(width_in, height_in), dpi=DPI, layout="constrained")
     return fig, fig.add_subplot()
-
-
-def _png(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=_DPI, pil_kwargs={"compress_level": 1})
-    return buf.getvalue()
 
 
 def visits_png_bytes(ensemble) -> bytes:
@@ -156,7 +147,7 @@ def visits_png_bytes(ensemble) -> bytes:
     ax.set_ylabel("y north (km)")
     ax.set_title(f"Members' paths through each cell ({len(ensemble.members)} members)", fontsize=10)
     ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
-    return _png(fig)
+    return figure_png_bytes(fig)
 
 
 def times_png_bytes(ensemble) -> bytes:
@@ -178,7 +169,7 @@ def times_png_bytes(ensemble) -> bytes:
     ax.set_xlabel("flight time in each member (s)")
     ax.set_title(f"Candidate routes across {len(ensemble.members)} members (dots: members)", fontsize=10)
     ax.grid(axis="x", alpha=0.3)
-    return _png(fig)
+    return figure_png_bytes(fig)
 
 
 def ensemble_figures(ensemble) -> dict:

@@ -21,7 +21,6 @@ from __future__ import annotations
 import base64
 import contextlib
 import hashlib
-import io
 import itertools
 import math
 import threading
@@ -31,14 +30,13 @@ from importlib import resources
 import numpy as np
 
 from windpath.errors import DataError, InvalidParameterError
+from windpath.outputs.figures.png import DPI, figure_png_bytes
 from windpath.outputs.route import project_to_lonlat
 from windpath.outputs.wording import format_speed, wording_for
 from windpath.wind.field import WindField
 
 __all__ = ["MapLayers", "map_figure", "map_png_bytes", "map_html", "OFFLINE_NOTE", "ROUTE_CLASS", "STRAIGHT_CLASS", "LEGEND_ID"]
 
-#: resolution of map.png, dots per inch (the figure is made at it)
-MAP_DPI = 120
 #: the note shown on every map.html
 OFFLINE_NOTE = (
     "Background map tiles load from OpenStreetMap and need a network connection; "
@@ -285,7 +283,7 @@ def map_figure(layers: MapLayers):
     step = _mesh_step(wind.shape)
     cx, cy = xy(*_cell_corners_m(wind, step))
     figsize, tall = _figure_size(layers, cx, cy, geo)
-    fig = Figure(figsize=figsize, dpi=MAP_DPI, layout="constrained")
+    fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
     ax = fig.add_subplot()
     if layers.blocked.any():
         shown = _blocks_any(layers.blocked, step)
@@ -363,20 +361,9 @@ def _draw_ensemble_png(ax, layers: MapLayers, xy) -> None:
         ax.plot(rx, ry, "-", color="tab:red", lw=1.8, zorder=3.8, label="robust route (most visited cells)")
 
 
-def map_png_bytes(layers: MapLayers, *, dpi: int = MAP_DPI) -> bytes:
-    """``map.png`` as bytes.
-
-    Laid out once, at the resolution it is written at, then drawn once: a figure that keeps its
-    layout engine is drawn twice by ``savefig`` (once to lay it out), and one made at another dpi
-    measures its text twice.  zlib level 1 writes it about twice as fast as level 6, ~10 % larger.
-    """
-    fig = map_figure(layers)
-    fig.set_dpi(dpi)
-    fig.get_layout_engine().execute(fig)
-    fig.set_layout_engine(None)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": 1})
-    return buf.getvalue()
+def map_png_bytes(layers: MapLayers, *, dpi: int = DPI) -> bytes:
+    """``map.png`` as bytes (:func:`~windpath.outputs.figures.png.figure_png_bytes`)."""
+    return figure_png_bytes(map_figure(layers), dpi)
 
 
 # ---- map.html --------------------------------------------------------------------------------

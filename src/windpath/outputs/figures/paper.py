@@ -19,6 +19,7 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 from matplotlib.transforms import offset_copy  # noqa: E402
 
 from windpath.evaluation.timing import PathTiming  # noqa: E402
+from windpath.outputs.figures.png import DPI, PNG_OPTIONS  # noqa: E402
 from windpath.outputs.figures.style import (  # noqa: E402
     COUNT_CMAP,
     FAILURE_STYLE,
@@ -37,13 +38,6 @@ __all__ = [
 ]
 
 _KM = KM
-#: resolution of the PNGs, dots per inch; figures are made at it, so that laying them out and
-#: rendering them measure the text once, at the same size
-DPI = 120
-#: zlib level of the PNGs: 1 encodes about twice as fast as PIL's default 6, for files ~10 % larger
-_PNG_OPTIONS = {"compress_level": 1}
-
-
 def new_figure(figsize: tuple[float, float], **kwargs):
     """``plt.subplots`` at the PNGs' resolution (:data:`DPI`); returns (figure, axes)."""
     return plt.subplots(figsize=figsize, dpi=DPI, **kwargs)
@@ -57,7 +51,7 @@ def save_png(fig, out_png: Path, *, tight: bool = True) -> Path:
         # has one an extra time to lay it out again: the layout is done, drop the engine
         fig.set_layout_engine(None)
     try:
-        fig.savefig(out_png, dpi=DPI, pil_kwargs=_PNG_OPTIONS)
+        fig.savefig(out_png, dpi=DPI, pil_kwargs=PNG_OPTIONS)
     finally:
         plt.close(fig)
     return out_png

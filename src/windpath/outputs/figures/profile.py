@@ -3,9 +3,9 @@ by the wind along its track (tailwind positive), level changes marked."""
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
+
+from windpath.outputs.figures.png import DPI, figure_png_bytes
 
 __all__ = ["profile_figure", "profile_png_bytes"]
 
@@ -20,7 +20,7 @@ def profile_figure(distance_m, altitude_m, along_track_wind_mps, level_altitudes
     d = np.asarray(distance_m, float) / 1000.0
     z = np.asarray(altitude_m, float)
     wind = np.asarray(along_track_wind_mps, float)
-    fig = Figure(figsize=(9.0, 4.0), layout="constrained")
+    fig = Figure(figsize=(9.0, 4.0), dpi=DPI, layout="constrained")
     ax = fig.add_subplot()
     for level in level_altitudes_m:
         ax.axhline(float(level), color="0.85", lw=0.8, zorder=0)
@@ -49,8 +49,6 @@ def profile_figure(distance_m, altitude_m, along_track_wind_mps, level_altitudes
     return fig
 
 
-def profile_png_bytes(*args, dpi: int = 120, **kwargs) -> bytes:
-    """:func:`profile_figure` as PNG bytes."""
-    buf = io.BytesIO()
-    profile_figure(*args, **kwargs).savefig(buf, format="png", dpi=dpi)
-    return buf.getvalue()
+def profile_png_bytes(*args, dpi: int = DPI, **kwargs) -> bytes:
+    """:func:`profile_figure` as PNG bytes (:func:`~windpath.outputs.figures.png.figure_png_bytes`)."""
+    return figure_png_bytes(profile_figure(*args, **kwargs), dpi)
