@@ -118,8 +118,8 @@ def write_plan_files(plan, mission, folder, *, progress=None, ensemble=None) -> 
         grid=mission.grid if geo else None,
         title=title,
         no_fly_names=tuple(getattr(mission, "no_fly_names", ()) or ()),
-        # the line the plan is compared with: start cell centre to goal cell centre
-        straight_m=np.asarray(plan.path_m, dtype=float)[[0, -1]],
+        # the line the plan is compared with (plan.straight_line_timing): the exact start to the exact goal
+        straight_m=np.array([plan.problem.start_m, plan.problem.goal_m]),
         legs=route_legs(plan.route_m, plan.route_timing, plan.route.leg_airspeeds_mps, mission.wind, vehicle),
         kind=kind,
     )
