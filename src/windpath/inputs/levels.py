@@ -30,14 +30,13 @@ from windpath.errors import DataError
 from windpath.inputs.geo import lonlat_box, resample_wind
 from windpath.inputs.schema import check_range, read_mission_toml, wind_options
 from windpath.inputs.windfile.axes import attr, classify, coord_of
+from windpath.inputs.windfile.levels import level_axis
 from windpath.inputs.windfile.loader import load_wind, open_wind_dataset, wind_from_dataset
 from windpath.vehicle.power import STANDARD_GRAVITY_MPS2, isa_density_kgpm3
 from windpath.wind.field import WindField
 
 __all__ = ["LevelMissionSettings", "LevelWinds", "level_mission_keys", "isa_altitude_m", "level_altitudes", "load_level_winds", "depth_averaged_current"]
 
-_PRESSURE_UNITS = {"pa": 1.0, "hpa": 100.0, "mbar": 100.0, "millibar": 100.0, "mb": 100.0, "kpa": 1000.0}
-_LENGTH_UNITS = {"m": 1.0, "meter": 1.0, "meters": 1.0, "metre": 1.0, "metres": 1.0, "km": 1000.0}
 _W_NAMES = ("w", "wa", "upward_air_velocity")
 _OMEGA_NAMES = ("omega", "wap", "lagrangian_tendency_of_air_pressure")
 _GEOPOTENTIAL_NAMES = ("z", "geopotential", "zg", "gh", "geopotential_height", "hgt")
@@ -116,24 +115,6 @@ class LevelWinds:
         return "home" if self.kind == "height" else "msl"
 
 
-def _kind_and_scale(name: str, coord) -> tuple[str, float]:
-    units = attr(coord, "units").lower() if coord is not None else ""
-    std = attr(coord, "standard_name").lower() if coord is not None else ""
-    positive = attr(coord, "positive").lower() if coord is not None else ""
-    lname = name.lower()
-    if units in _PRESSURE_UNITS or std == "air_pressure" or "pressure" in lname or "isobaric" in lname:
-        return "pressure", _PRESSURE_UNITS.get(units, 100.0)
-    scale = _LENGTH_UNITS.get(units)
-    if std == "depth" or positive == "down" or "depth" in lname:
-        return "depth", scale or 1.0
-    if scale is not None or std in ("height", "altitude") or positive == "up":
-        return "height", scale or 1.0
-    raise DataError(
-        f"the level axis {name!r} has units {units!r}: windpath needs pressure (Pa, hPa), height (m, km) "
-        "or depth (m) to turn levels into altitudes"
-    )
-
-
 def _geopotential_m(ds, var_dims, level_dim, by_kind) -> np.ndarray | None:
     """Mean geopotential altitude (m) of each level over the file's region, or None."""
     for name in ds.data_vars:
@@ -164,16 +145,23 @@ def level_altitudes(ds, u_name: str) -> tuple[str, str, str, np.ndarray, np.ndar
         )
     coord = coord_of(ds, var, dim)
     values = np.asarray(coord.values if coord is not None else np.arange(var.sizes[dim]), dtype=np.float64)
-    kind, scale = _kind_and_scale(dim, coord)
     units = attr(coord, "units") if coord is not None else ""
+    axis = level_axis(dim, values, coord.attrs if coord is not None else {})  # the loader's reading of the axis
+    kind = axis[0].kind if axis else "model"
+    canonical = np.array([lev.canonical for lev in axis])  # hPa for pressure, metres for heights and depths
     if kind == "pressure":
         geo = _geopotential_m(ds, var.dims, dim, by_kind)
         if geo is not None and np.all(np.isfinite(geo)):
             return dim, units, kind, values, geo, "geopotential"
-        return dim, units, kind, values, isa_altitude_m(values * scale), "ISA"
+        return dim, units, kind, values, isa_altitude_m(canonical * 100.0), "ISA"
     if kind == "depth":
-        return dim, units, kind, values, 0.0 - np.abs(values) * scale, "depth"
-    return dim, units, kind, values, values * scale, "height"
+        return dim, units, kind, values, 0.0 - np.abs(canonical), "depth"
+    if kind == "height":
+        return dim, units, kind, values, canonical, "height"
+    raise DataError(
+        f"the level axis {dim!r} has units {units!r}: windpath needs pressure (Pa, hPa), height (m, km) "
+        "or depth (m) to turn levels into altitudes"
+    )
 
 
 def _vertical_name(ds) -> tuple[str | None, bool]:

@@ -75,7 +75,8 @@ def _kind_and_factor(name: str, attrs: dict) -> tuple[str, float, str]:
     std = str(attrs.get("standard_name", "")).strip().lower()
     positive = str(attrs.get("positive", "")).strip().lower()
     low_name = name.lower()
-    if low_units in _PRESSURE_TO_HPA or std in ("air_pressure", "pressure") or low_name in _PRESSURE_NAMES:
+    pressure_name = low_name in _PRESSURE_NAMES or "isobaric" in low_name or "pressure" in low_name  # isobaric1, ...
+    if low_units in _PRESSURE_TO_HPA or std in ("air_pressure", "pressure") or pressure_name:
         factor = _PRESSURE_TO_HPA.get(low_units)
         if factor is None:  # a pressure axis without units: hPa when the values say so
             factor = 1.0
@@ -89,7 +90,7 @@ def _kind_and_factor(name: str, attrs: dict) -> tuple[str, float, str]:
         return "height", factor, "m"
     if std == "depth" or low_name in _DEPTH_NAMES:
         return "depth", 1.0, "m"
-    if std in ("height", "altitude") or low_name in _HEIGHT_NAMES:
+    if std in ("height", "altitude") or low_name in _HEIGHT_NAMES or positive == "up":
         return "height", 1.0, "m"
     return "model", 1.0, units
 
