@@ -39,17 +39,6 @@ class ForecastTiming:
     held_s: float
 
 
-def _bracket(times: np.ndarray, t: float) -> tuple[int, int, float]:
-    """(i, j, w): the wind at ``t`` is (1 − w)·step i + w·step j."""
-    if t <= times[0]:
-        return 0, 0, 0.0
-    if t >= times[-1]:
-        last = len(times) - 1
-        return last, last, 0.0
-    i = int(np.searchsorted(times, t, side="right")) - 1
-    return i, i + 1, float((t - times[i]) / (times[i + 1] - times[i]))
-
-
 def time_through_forecast(
     forecast: WindForecast, vehicle: Vehicle, points_m, departure_s: float, *, wind_model: str = "interpolated"
 ) -> ForecastTiming:
@@ -70,7 +59,7 @@ def time_through_forecast(
     piece_times, piece_speeds = np.empty(lengths.size), np.empty(lengths.size)
 
     def speed_at(p: int, t: float) -> float:
-        i, j, w = _bracket(times, t)
+        i, j, w = forecast.bracket(t)
         used.update(k for k, weight in ((i, 1.0 - w), (j, w)) if weight > 0)
         return float((1.0 - w) * ground_speeds(i)[p] + (w * ground_speeds(j)[p] if w > 0 else 0.0))
 
@@ -84,7 +73,7 @@ def time_through_forecast(
         piece_speeds[p], piece_times[p] = g, length / g
         clock += length / g
     if lengths.size == 0:
-        used.add(_bracket(times, clock)[0])
+        used.add(forecast.bracket(clock)[0])
     cumulative = np.concatenate([[0.0], np.cumsum(piece_times)])
     feasible = bool(np.all(np.isfinite(piece_times)))
     total = float(cumulative[-1]) if feasible else float("inf")

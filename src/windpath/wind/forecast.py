@@ -101,18 +101,26 @@ class WindForecast:
     def max_speed_mps(self) -> float:
         return max(f.max_speed_mps for f in self.fields)
 
+    def bracket(self, time_s: float) -> tuple[int, int, float]:
+        """(i, j, w): the wind at ``time_s`` is (1 − w)·step i + w·step j — the nearest step before
+        the first and after the last (also for an infinite time)."""
+        times = self.times_s
+        if time_s <= times[0]:
+            return 0, 0, 0.0
+        if time_s >= times[-1]:
+            last = len(times) - 1
+            return last, last, 0.0
+        i = int(np.searchsorted(times, time_s, side="right")) - 1
+        return i, i + 1, float((time_s - times[i]) / (times[i + 1] - times[i]))
+
     def at(self, time_s: float) -> WindField:
         """The field at ``time_s``: linear in time between steps, the nearest step outside them."""
         if not np.isfinite(time_s):
             raise InvalidParameterError(f"time_s must be finite, got {time_s}")
-        times = self.times_s
-        if time_s <= times[0]:
-            return self.fields[0]
-        if time_s >= times[-1]:
-            return self.fields[-1]
-        i = int(np.searchsorted(times, time_s, side="right")) - 1
-        w = (time_s - times[i]) / (times[i + 1] - times[i])
-        a, b = self.fields[i], self.fields[i + 1]
+        i, j, w = self.bracket(time_s)
+        if w == 0.0:
+            return self.fields[i]
+        a, b = self.fields[i], self.fields[j]
         return WindField(
             (1 - w) * a.u_mps + w * b.u_mps,
             (1 - w) * a.v_mps + w * b.v_mps,
