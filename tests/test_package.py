@@ -30,7 +30,7 @@ def test_unknown_names_are_attribute_errors():
 
 #: the stages in dependency order: a module may import only from its own stage or earlier ones
 STAGES = (
-    ("errors", "angles", "progress"),
+    ("_version", "errors", "angles", "progress"),
     ("wind",),
     ("vehicle",),
     ("mdp",),

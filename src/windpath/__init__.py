@@ -13,12 +13,8 @@ obstacles) and :class:`PlanSettings` (objective, solver, route stages) and retur
 from __future__ import annotations
 
 import importlib
-from importlib import metadata
 
-try:
-    __version__ = metadata.version("windpath")
-except metadata.PackageNotFoundError:  # a source tree that was never installed
-    __version__ = "0+unknown"
+from windpath._version import __version__
 
 #: public name → module that defines it
 _API = {

@@ -29,10 +29,10 @@ import tempfile
 import threading
 import traceback
 import warnings
-from importlib import metadata
 
 import click
 
+from windpath._version import __version__
 from windpath.errors import WindpathError
 
 __all__ = ["cli", "main", "run", "activity_of", "one_line"]
@@ -116,17 +116,10 @@ def activity_of(err: BaseException) -> str:
     return doing
 
 
-def _version() -> str:
-    try:
-        return metadata.version("windpath")
-    except metadata.PackageNotFoundError:
-        return "unknown"
-
-
 def _write_traceback(err: BaseException, argv: list[str], captured: list) -> str | None:
     """Write the traceback, the command line and the captured warnings to a temp file; its path (None on failure)."""
     lines = [
-        f"windpath {_version()} on Python {platform.python_version()} ({platform.platform()})",
+        f"windpath {__version__} on Python {platform.python_version()} ({platform.platform()})",
         f"at {_dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')}",
         f"command: windpath {' '.join(argv)}",
         f"arguments: {argv!r}",
@@ -268,7 +261,7 @@ class _Group(click.Group):
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(package_name="windpath")
+@click.version_option(version=__version__, prog_name="windpath")
 @click.option("--debug", is_flag=True, help="Print full tracebacks and library warnings instead of one line.")
 def cli(debug: bool) -> None:
     """Plan energy- and time-optimal routes through uncertain wind with MDPs."""

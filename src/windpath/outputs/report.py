@@ -11,11 +11,11 @@ import dataclasses
 import datetime as _dt
 import json
 import math
-from importlib import metadata
 
 import numpy as np
 from shapely.geometry import LineString
 
+from windpath._version import __version__
 from windpath.outputs.kml import xml_text
 from windpath.outputs.route import round_coordinates
 from windpath.outputs.wording import comparison_text, format_speed, wording_for
@@ -79,13 +79,6 @@ def _vehicle_dict(vehicle) -> dict:
     if getattr(vehicle, "medium", "air") == "water":  # the speed of a boat is through the water
         out["water_speed_mps"] = out.pop("airspeed_mps")
     return out
-
-
-def _version() -> str:
-    try:
-        return metadata.version("windpath")
-    except metadata.PackageNotFoundError:  # running from a source tree that is not installed
-        return "unknown"
 
 
 def _crosses_blocked(timing, blocked) -> bool:
@@ -159,7 +152,7 @@ def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: f
     crosses = straight_line_crosses(plan, mission)
     vertical = {"depth_m": depth_m} if water else {"altitude_above_home_m": altitude_m}
     report = jsonable({
-        "windpath_version": _version(),
+        "windpath_version": __version__,
         "mission": mission.path,
         "mission_name": mission.name,
         "reached": plan.reached,
