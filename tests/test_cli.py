@@ -295,6 +295,22 @@ def test_two_identical_plan_runs_write_byte_identical_files(run_cli, tmp_path, m
     assert report["timings_s"]["solve"] > 0  # the wall-clock time is kept, in report.json only
 
 
+def test_figures_drawn_in_child_processes_are_the_bytes_drawn_here(run_cli, tmp_path, monkeypatch):
+    from mission_standin import standin_mission
+    from windpath.outputs.forked import NO_FORK_VARIABLE, can_fork
+
+    if not can_fork():
+        pytest.skip("figures are drawn in forked children only on Linux")
+    monkeypatch.setattr("windpath.cli.plan.load_mission", lambda path: standin_mission())
+    mission = tmp_path / "mission.toml"
+    mission.write_text('[planner]\nobjective = "time"\n')
+    for name, no_fork in (("forked", "0"), ("here", "1")):
+        monkeypatch.setenv(NO_FORK_VARIABLE, no_fork)
+        code, _, err = run_cli("plan", mission, "--out", tmp_path / name, "--quiet")
+        assert code == 0, err
+    assert {"map.png", "map.html"} <= set(_assert_same_files(tmp_path / "forked", tmp_path / "here"))
+
+
 def test_two_identical_scenario_runs_write_byte_identical_files(run_cli, tmp_path):
     for name in ("a", "b"):
         code, _, err = run_cli("run", "paper-case1", "--grid", "10x10", "--out", tmp_path / name, "--quiet")

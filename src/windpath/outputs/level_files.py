@@ -15,15 +15,17 @@ from pathlib import Path
 
 import numpy as np
 
+from windpath._version import __version__
 from windpath.outputs.figures.maps import MapLayers, map_html, map_png_bytes
 from windpath.outputs.figures.profile import profile_png_bytes
+from windpath.outputs.forked import write_files
 from windpath.outputs.geojson import write_geojson
 from windpath.outputs.gpx import write_gpx
 from windpath.outputs.kml import write_kml
 from windpath.outputs.outdir import write_bytes_atomic, write_text_atomic
 from windpath.outputs.qgc_plan import write_qgc_plan
 from windpath.outputs.qgc_wpl import write_qgc_wpl
-from windpath.outputs.report import _version, format_value, jsonable
+from windpath.outputs.report import format_value, jsonable
 from windpath.outputs.route import Route, route_lonlat
 from windpath.progress import NullProgress
 
@@ -56,7 +58,7 @@ def level_plan_report(plan, mission, lonlat=None, lonlat_note: str = "") -> dict
     best_single = min(plan.single_level.values()) if plan.single_level else math.inf
     unit = "s" if plan.objective == "time" else "Wh"
     return jsonable({
-        "windpath_version": _version(),
+        "windpath_version": __version__,
         "mission": mission.path,
         "mission_name": mission.name,
         "reached": plan.reached,
@@ -221,7 +223,5 @@ def write_level_plan_files(plan, mission, folder, *, progress=None) -> list[str]
             "path.gpx": lambda p: write_gpx(waypoint_route, p),
         })
     with progress.stage(f"Writing {len(files)} files", total=len(files)) as bar:
-        for name in files:
-            writers[name](folder / name)
-            bar.advance()
+        write_files(writers, folder, files, forked=("map.png", "profile.png", "map.html"), bar=bar)
     return list(files)

@@ -14,6 +14,7 @@ import numpy as np
 
 from windpath.outputs.ensemble_report import ENSEMBLE_FIGURES, ensemble_figures, ensemble_markdown, ensemble_report
 from windpath.outputs.figures.maps import MapLayers, map_html, map_png_bytes
+from windpath.outputs.forked import write_files
 from windpath.outputs.geojson import write_geojson
 from windpath.outputs.gpx import write_gpx
 from windpath.outputs.kml import write_kml
@@ -48,6 +49,8 @@ OUTPUT_FILES = (
 _LONLAT_FILES = ("map.html", "mission.plan", "mission.waypoints", "path.geojson", "path.kml", "path.gpx",
                  goto_list_name())
 _MAVLINK_FILES = ("mission.plan", "mission.waypoints")
+#: the files drawn (most of the writing time), each in a child process beside the rest
+FIGURE_FILES = ("map.png", "map.html")
 
 
 def output_files_for(kind: str) -> tuple[str, ...]:
@@ -168,9 +171,7 @@ def write_plan_files(plan, mission, folder, *, progress=None, ensemble=None) -> 
         for name, png in ensemble_figures(ensemble).items():
             writers[name] = lambda p, png=png: write_bytes_atomic(p, png())
     with progress.stage(f"Writing {len(files)} files", total=len(files)) as bar:
-        for name in files:
-            writers[name](folder / name)
-            bar.advance()
+        write_files(writers, folder, files, forked=FIGURE_FILES + tuple(ENSEMBLE_FIGURES), bar=bar)
     return list(files)
 
 
