@@ -34,7 +34,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from plan_process import CELL_M, CRS_PROJ4, _child_env, axis_m, wind_rows, windpath_command  # noqa: E402
+from plan_process import CELL_M, CRS_PROJ4, axis_m, child_env, wind_rows, windpath_command  # noqa: E402
 
 TARGET_S = 60.0
 
@@ -117,7 +117,7 @@ def run_plan(mission: Path, out_dir: Path, extra: list[str]) -> dict:
     cmd = [*windpath_command(), "plan", str(mission), "--out", str(out_dir), "--quiet", *extra]
     load = os.getloadavg()[0]
     started = time.perf_counter()
-    done = subprocess.run(cmd, env=_child_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    done = subprocess.run(cmd, env=child_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wall = time.perf_counter() - started
     if done.returncode != 0:
         lines = done.stderr.strip().splitlines()

@@ -20,6 +20,8 @@ import sys
 import tempfile
 import time
 
+from plan_process import child_env  # noqa: E402  (benchmarks/ is this script's folder)
+
 CASES = ("case1", "case2", "case3")
 _COMMAND = "import sys; from windpath.cli.main import main; sys.exit(main(sys.argv[1:]))"
 
@@ -29,7 +31,7 @@ def run_once(out_dir: str, flights: int, seed: int) -> float:
     argv = [sys.executable, "-c", _COMMAND, "paper", "--out", out_dir, "--quiet",
             "--flights", str(flights), "--seed", str(seed)]
     began = time.perf_counter()
-    done = subprocess.run(argv, capture_output=True, text=True, check=False)
+    done = subprocess.run(argv, capture_output=True, text=True, check=False, env=child_env())
     wall = time.perf_counter() - began
     if done.returncode != 0:
         raise RuntimeError(f"windpath paper failed ({done.returncode}): {done.stderr.strip()[-500:]}")

@@ -149,8 +149,12 @@ def write_problem(folder: Path, n: int) -> Path:
 
 
 # ---- running the command ----------------------------------------------------------------------
-def _child_env() -> dict:
+def child_env() -> dict:
+    """This environment for a timed ``windpath`` child, as on a user's machine: this source tree
+    first on the path, and Python's bytecode cache on (``PYTHONDONTWRITEBYTECODE``, set in some
+    containers, would have every run compile windpath's modules again: 0.3 s of a 121² plan)."""
     env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     env["PYTHONPATH"] = os.pathsep.join([str(SRC), *filter(None, [env.get("PYTHONPATH")])])
     return env
 
@@ -188,7 +192,7 @@ def run_plan(mission: Path, out_dir: Path, *, poll_s: float = 0.01, timeout_s: f
     cmd = [*windpath_command(), "plan", str(mission), "--out", str(out_dir), "--quiet"]
     with tempfile.TemporaryFile() as err:
         started = time.perf_counter()
-        child = subprocess.Popen(cmd, env=_child_env(), stdout=subprocess.DEVNULL, stderr=err)
+        child = subprocess.Popen(cmd, env=child_env(), stdout=subprocess.DEVNULL, stderr=err)
         peak = 0.0
         while True:
             hwm = _vm_hwm_mb(child.pid)  # a zombie's status has no VmHWM: keep the last value
@@ -364,7 +368,7 @@ def profile(workdir: Path, n: int = 121, runs: int = 3) -> dict:
     def timed(cmd) -> tuple[float, float, str]:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        done = subprocess.run(cmd, env=_child_env(), capture_output=True, text=True, check=True)
+        done = subprocess.run(cmd, env=child_env(), capture_output=True, text=True, check=True)
         return time.perf_counter() - t0, _cpu_s(before, resource.getrusage(resource.RUSAGE_CHILDREN)), done.stdout
 
     run_plan(mission, out_dir)  # warm the caches

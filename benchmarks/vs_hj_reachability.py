@@ -46,6 +46,7 @@ import numpy as np
 import pyproj
 import xarray as xr
 
+from plan_process import child_env, windpath_command  # noqa: E402  (benchmarks/ is this script's folder)
 from windpath.evaluation.zermelo import shear_polyline_time_s, shear_wind, zermelo_shear
 from windpath.vehicle.model import Vehicle
 from windpath.workflows.validate import planner_route
@@ -116,11 +117,6 @@ margin_m = {SIDE_M}              # the whole file: the grid is trimmed to the da
     return path
 
 
-def _windpath_command() -> list[str]:
-    script = Path(sys.executable).with_name("windpath")
-    return [str(script)] if script.exists() else [sys.executable, "-m", "windpath.cli.main"]
-
-
 def _gap_m(point, target) -> float:
     return float(math.hypot(point[0] - target[0], point[1] - target[1]))
 
@@ -145,12 +141,12 @@ def run_windpath_plan(n: int, work: Path, optimum_s: float, repeats: int = 1) ->
     work.mkdir(parents=True, exist_ok=True)
     mission = write_mission(work / "mission.toml", write_shear_netcdf(work / "shear.nc", n), n)
     out = work / "out"
-    cmd = _windpath_command() + ["plan", str(mission), "--out", str(out), "--quiet"]
+    cmd = windpath_command() + ["plan", str(mission), "--out", str(out), "--quiet"]
     best = math.inf
     for k in range(repeats + 1):
         shutil.rmtree(out, ignore_errors=True)
         t0 = time.perf_counter()
-        done = subprocess.run(cmd, check=False, capture_output=True, text=True)
+        done = subprocess.run(cmd, check=False, capture_output=True, text=True, env=child_env())
         elapsed = time.perf_counter() - t0
         if done.returncode != 0:
             raise RuntimeError(f"windpath plan failed ({done.returncode}): {done.stderr.strip()}")
