@@ -370,3 +370,15 @@ def test_value_floor_bounds_a_cost_that_only_a_rare_escape_ends():
     easy = _bouncing_mdp(0.5, -1e6)
     exact = (2 - 0.5) / 0.5
     assert solve(easy, "value_iteration", tolerance=1e-9).values[0, 1] == pytest.approx(-exact, abs=1e-6)
+
+
+@pytest.mark.parametrize("method", ["gauss_seidel", "policy_iteration"])
+def test_on_sweep_sees_every_improvement_sweep_and_changes_nothing(method):
+    mdp = _time_mdp()
+    calls = []
+    watched = solve(mdp, method, on_sweep=lambda sweeps, residual: calls.append((sweeps, residual)))
+    plain = solve(mdp, method)
+    assert [n for n, _ in calls] == list(range(1, watched.iterations + 1))
+    assert calls[-1][1] == watched.residual <= watched.tolerance
+    assert all(r > watched.tolerance for _, r in calls[:-1])  # it stopped at the first sweep that met the rule
+    np.testing.assert_array_equal(watched.values, plain.values)

@@ -289,22 +289,33 @@ def test_each_route_stage_is_never_slower_and_clears_the_no_fly_zone(objective):
     assert len(stages["shortcut"].route_m) <= len(stages["grid"].route_m)
 
 
-def test_large_plans_show_their_expected_duration_and_small_ones_do_not(monkeypatch):
+def test_large_plans_show_their_expected_duration_and_their_sweeps_and_small_ones_do_not(monkeypatch):
     import contextlib
 
     from windpath.workflows import plan as plan_module
 
-    seen = []
+    seen, notes = [], []
+
+    class Handle:
+        def advance(self, n=1):
+            pass
+
+        def note(self, text):
+            notes.append((seen[-1], text))
 
     class Recorder:
         def stage(self, description, total=None):
             seen.append(description)
-            return contextlib.nullcontext(type("H", (), {"advance": lambda self, n=1: None})())
+            return contextlib.nullcontext(Handle())
 
     mission = standin_mission(objective="time")
-    plan_mission(mission, progress=Recorder())
-    assert not any("about" in s for s in seen)
+    small = plan_mission(mission, progress=Recorder())
+    assert not any("about" in s for s in seen) and notes == []
     monkeypatch.setattr(plan_module, "ESTIMATE_MIN_CELLS", 1)
     seen.clear()
-    plan_mission(mission, progress=Recorder())
+    large = plan_mission(mission, progress=Recorder())
     assert sum("s on a 2-core machine" in s for s in seen) == 2  # building and solving
+    # the solve's bar shows its first sweep (then at most twice a second) against the stopping rule
+    assert notes and all(stage.startswith("Solving") for stage, _ in notes)
+    assert notes[0][1].startswith("sweep 1, largest change ") and notes[0][1].endswith(f"(stops at {mission.planner.tolerance:g} s)")
+    assert np.array_equal(large.path.cells, small.path.cells)  # watching changes nothing

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import importlib
 
-from windpath._version import __version__
+from windpath._version import __version__ as __version__  # re-exported
 
 #: public name → module that defines it
 _API = {

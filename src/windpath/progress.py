@@ -1,7 +1,7 @@
 """Progress bars for long work (loading, solving, simulating, writing), shown only to a person.
 
 The library reports progress through a small interface — ``progress.stage(description, total)``
-is a context manager yielding a handle with ``advance(n)`` — and never prints.  The command line
+is a context manager yielding a handle with ``advance(n)`` and ``note(text)`` — and never prints.  The command line
 picks the implementation: :class:`RichProgress` (rich bars on stderr) when stderr is a terminal,
 :class:`NullProgress` otherwise or with ``--quiet``, so logs and pipes stay clean.
 """
@@ -18,6 +18,9 @@ __all__ = ["Progress", "StageHandle", "NullProgress", "RichProgress", "progress_
 class StageHandle(Protocol):
     def advance(self, n: float = 1) -> None: ...
 
+    def note(self, text: str) -> None:
+        """Show ``text`` after the stage's description (replacing the last note), e.g. a solver's sweeps."""
+
 
 class Progress(Protocol):
     """What long-running library functions accept as ``progress=``."""
@@ -28,6 +31,9 @@ class Progress(Protocol):
 
 class _NullStage:
     def advance(self, n: float = 1) -> None:
+        pass
+
+    def note(self, text: str) -> None:
         pass
 
 
@@ -48,11 +54,14 @@ class NullProgress:
 
 
 class _RichStage:
-    def __init__(self, bar, task) -> None:
-        self._bar, self._task = bar, task
+    def __init__(self, bar, task, description: str) -> None:
+        self._bar, self._task, self._description = bar, task, description
 
     def advance(self, n: float = 1) -> None:
         self._bar.advance(self._task, n)
+
+    def note(self, text: str) -> None:
+        self._bar.update(self._task, description=f"{self._description}: {text}" if text else self._description)
 
 
 class RichProgress:
@@ -89,7 +98,7 @@ class RichProgress:
     def stage(self, description: str, total: float | None = None) -> Iterator[StageHandle]:
         task = self._bar.add_task(description, total=total)
         try:
-            yield _RichStage(self._bar, task)
+            yield _RichStage(self._bar, task, description)
         finally:
             done = total if total is not None else 1
             self._bar.update(task, total=done, completed=done)

@@ -36,6 +36,7 @@ __all__ = [
     "SolverChoice",
     "choose_method",
     "choose_threads",
+    "resolve_choice",
     "gauss_seidel",
     "policy_iteration",
     "shortest_path_costs",

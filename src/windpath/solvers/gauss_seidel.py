@@ -12,6 +12,7 @@ shortest-path values (:mod:`~windpath.solvers.shortest_path`).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -37,6 +38,7 @@ def gauss_seidel(
     initial: np.ndarray | None = None,
     start: str = "auto",
     threads: int | None = None,
+    on_sweep: Callable[[int, float], None] | None = None,
 ) -> Solution:
     """Solve ``mdp`` by in-place sweeps in alternating orders.
 
@@ -45,7 +47,7 @@ def gauss_seidel(
     values when ``initial`` is not given.  The policy is greedy with respect to the values
     returned.  ``threads`` (None: the free cores, see :mod:`~windpath.solvers.threads`) run the
     sweeps' row blocks side by side and the parallel start and greedy step; the answer does not
-    depend on it.
+    depend on it.  ``on_sweep(sweeps, residual)`` is called after every sweep (for progress).
     """
     check_stopping(tolerance, max_iter)
     threads = check_threads(threads, mdp.n_states)
@@ -53,10 +55,10 @@ def gauss_seidel(
     load_kernels()  # compile (or load from the cache) outside the solver's timing
     shortest_path.load_kernels()
     with numba_threads(threads):
-        return _gauss_seidel(mdp, tolerance, max_iter, initial, start, threads, start_name)
+        return _gauss_seidel(mdp, tolerance, max_iter, initial, start, threads, start_name, on_sweep)
 
 
-def _gauss_seidel(mdp, tolerance, max_iter, initial, start, threads, start_name) -> Solution:
+def _gauss_seidel(mdp, tolerance, max_iter, initial, start, threads, start_name, on_sweep) -> Solution:
     started = time.perf_counter()
     vpad = padded_values(mdp, start_values(mdp, initial, start))
     fixed = mdp.terminal_mask()
@@ -71,6 +73,8 @@ def _gauss_seidel(mdp, tolerance, max_iter, initial, start, threads, start_name)
             floor=mdp.value_floor,
         )
         iterations += 1
+        if on_sweep is not None:
+            on_sweep(iterations, residual)
         if residual <= tolerance:
             break
     return greedy_solution(

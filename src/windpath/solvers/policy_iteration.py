@@ -12,6 +12,7 @@ answer satisfies the same stopping rule as value iteration.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -44,6 +45,7 @@ def policy_iteration(
     evaluation_sweeps: int = 8,
     improvement: str = "gauss_seidel",
     threads: int | None = None,
+    on_sweep: Callable[[int, float], None] | None = None,
 ) -> Solution:
     """Solve ``mdp`` by modified policy iteration.
 
@@ -56,6 +58,8 @@ def policy_iteration(
             (synchronous, multi-threaded) improvement sweeps.
         threads: threads of the parallel kernels (None: the free cores, see
             :mod:`~windpath.solvers.threads`); the answer does not depend on it.
+        on_sweep: called as ``on_sweep(improvement_sweeps, residual)`` after every improvement
+            sweep (for progress).
     """
     check_stopping(tolerance, max_iter)
     if int(evaluation_sweeps) != evaluation_sweeps or evaluation_sweeps < 0:
@@ -68,12 +72,13 @@ def policy_iteration(
     shortest_path.load_kernels()
     with numba_threads(threads):
         return _policy_iteration(
-            mdp, tolerance, max_iter, initial, start, int(evaluation_sweeps), improvement, threads, start_name
+            mdp, tolerance, max_iter, initial, start, int(evaluation_sweeps), improvement, threads, start_name,
+            on_sweep,
         )
 
 
 def _policy_iteration(
-    mdp, tolerance, max_iter, initial, start, evaluation_sweeps, improvement, threads, start_name
+    mdp, tolerance, max_iter, initial, start, evaluation_sweeps, improvement, threads, start_name, on_sweep
 ) -> Solution:
     started = time.perf_counter()
     vpad = padded_values(mdp, start_values(mdp, initial, start))
@@ -102,6 +107,8 @@ def _policy_iteration(
                 p_policy, r_policy, floor=mdp.value_floor,
             )
         iterations += 1
+        if on_sweep is not None:
+            on_sweep(iterations, residual)
         if residual <= tolerance:
             break
         if improvement == "jacobi":

@@ -37,7 +37,7 @@ from windpath.objectives import Objective, TimeObjective, as_objective
 from windpath.paths.route import FlownRoute, flown_route, timing_at_airspeeds
 from windpath.paths.walk import GridPath, most_likely_path
 from windpath.progress import NullProgress
-from windpath.solvers import Solution, solve
+from windpath.solvers import Solution, resolve_choice, solve
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 
@@ -301,6 +301,42 @@ SOLVE_S_PER_CELL = 0.7e-6
 ESTIMATE_MIN_CELLS = 1 << 20
 
 
+#: solvers that report each sweep (``on_sweep``), and how often a large plan's bar shows it
+SWEEP_REPORTING = ("gauss_seidel", "policy_iteration")
+SWEEP_NOTE_EVERY_S = 0.5
+_UNITS = {"time": "s", "energy": "Wh"}
+
+
+def _sweep_note(bar, unit: str, tolerance: float):
+    """An ``on_sweep`` that shows on ``bar`` (at most every SWEEP_NOTE_EVERY_S) the sweeps so far,
+    the largest change of the last one against the stopping rule, and the time left if the
+    changes keep shrinking at their mean rate since the first note (single sweeps' changes jump
+    with the sweep order; the long-run rate does not): how far a long solve is from done."""
+    first: list = []  # time, sweeps and residual at the first note
+    shown = [-math.inf]
+    unit = f" {unit}" if unit else ""
+
+    def on_sweep(sweeps: int, residual: float) -> None:
+        now = time.perf_counter()
+        if now - shown[0] < SWEEP_NOTE_EVERY_S:
+            return
+        shown[0] = now
+        text = f"sweep {sweeps}, largest change {residual:.3g}{unit} (stops at {tolerance:g}{unit})"
+        if not first:
+            first.extend((now, sweeps, residual))
+        elif residual > tolerance and sweeps > first[1]:
+            t0, n0, r0 = first
+            shrink = (residual / r0) ** (1.0 / (sweeps - n0)) if r0 > 0 else 0.0
+            if shrink < 1.0:
+                left_s = math.log(residual / tolerance) / -math.log(max(shrink, 1e-300)) * (now - t0) / (sweeps - n0)
+                text += f", about {left_s:.0f} s left" if left_s >= 1 else ""
+            else:
+                text += ", not converging yet"
+        bar.note(text)
+
+    return on_sweep
+
+
 def _about(cells: int, n_actions: int, per_cell_s: float) -> str:
     """"; about N s …" for a large grid, "" for a small one."""
     if cells < ESTIMATE_MIN_CELLS:
@@ -333,9 +369,12 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
     with progress.stage(
         f"Solving ({objective.name} objective, {mdp.shape[0]} x {mdp.shape[1]} cells"
         f"{_about(cells, mdp.transitions.shape[1], SOLVE_S_PER_CELL)})"
-    ):
+    ) as bar:
+        report = {}  # a large grid's bar shows the sweeps: a slow solve is seen to progress
+        if cells >= ESTIMATE_MIN_CELLS and resolve_choice(mdp, settings.method, settings.backend).method in SWEEP_REPORTING:
+            report["on_sweep"] = _sweep_note(bar, _UNITS.get(objective.name, ""), settings.tolerance)
         solution = solve(
-            mdp, settings.method, settings.backend, tolerance=settings.tolerance, max_iter=settings.max_iter
+            mdp, settings.method, settings.backend, tolerance=settings.tolerance, max_iter=settings.max_iter, **report
         )
     timings["solve"] = solution.solve_s
     t0 = time.perf_counter()
