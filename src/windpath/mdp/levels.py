@@ -84,39 +84,49 @@ class LevelMDP:
         return level, row
 
     def level_values(self, stacked: np.ndarray) -> np.ndarray:
-        """(L, R, C) view of a (rows, C) stacked array, separator rows dropped."""
-        rows, cols = self.level_shape
-        padded = np.concatenate([stacked, np.zeros((1, cols), stacked.dtype)])
-        return padded.reshape(self.n_levels, rows + 1, cols)[:, :rows]
+        """(L, R, …) view of a (rows, …) stacked array, separator rows dropped (… : C, or 8, C with
+        the heading in the state)."""
+        rows = self.level_shape[0]
+        padded = np.concatenate([stacked, np.zeros((1, *stacked.shape[1:]), stacked.dtype)])
+        return padded.reshape(self.n_levels, rows + 1, *stacked.shape[1:])[:, :rows]
 
     def stacked(self, per_level: np.ndarray, fill) -> np.ndarray:
-        """(rows, C) stack of an (L, R, C) array, ``fill`` on the separator rows."""
-        rows, cols = self.level_shape
-        out = np.full((self.n_levels, rows + 1, cols), fill, dtype=np.asarray(per_level).dtype)
+        """(rows, …) stack of an (L, R, …) array, ``fill`` on the separator rows."""
+        per_level = np.asarray(per_level)
+        rows = self.level_shape[0]
+        out = np.full((self.n_levels, rows + 1, *per_level.shape[2:]), fill, dtype=per_level.dtype)
         out[:, :rows] = per_level
-        return out.reshape(-1, cols)[:-1]
+        return out.reshape(-1, *per_level.shape[2:])[:-1]
 
     def vertical_rewards(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The level-change action's reward in every state for stacked ``values`` (None: no level
         change yet), and what it does: (L, R, C) rewards and :data:`CLIMB` / :data:`DESCEND` /
-        :data:`ARRIVE` / ``NONE`` choices."""
+        :data:`ARRIVE` / ``NONE`` choices.  Stacked (rows, 8, C) values, with the heading in the
+        state, give (L, R, 8, C): a level change keeps the heading."""
         L = self.n_levels
         rows, cols = self.level_shape
-        up = np.full((L, rows, cols), -np.inf)
-        down = np.full((L, rows, cols), -np.inf)
+        heading_axis = values is not None and np.ndim(values) == 3
+
+        def per_state(a: np.ndarray) -> np.ndarray:
+            return a[:, :, None, :] if heading_axis else a
+
+        shape = (L, rows, *np.shape(values)[1:]) if heading_axis else (L, rows, cols)
+        up = np.full(shape, -np.inf)
+        down = np.full(shape, -np.inf)
         if values is not None:
             v = self.level_values(values)
-            blocked = self.level_values(self.mdp.blocked)
+            blocked = per_state(self.level_values(self.mdp.blocked))
+            up_cost, down_cost = per_state(self.up_cost), per_state(self.down_cost)
             with np.errstate(invalid="ignore"):
-                up[:-1] = np.where(blocked[1:], -np.inf, v[1:] - self.up_cost[:-1])
-                down[1:] = np.where(blocked[:-1], -np.inf, v[:-1] - self.down_cost[1:])
+                up[:-1] = np.where(blocked[1:], -np.inf, v[1:] - up_cost[:-1])
+                down[1:] = np.where(blocked[:-1], -np.inf, v[:-1] - down_cost[1:])
         best = np.maximum(up, down)
         choice = np.where(up >= down, CLIMB, DESCEND).astype(np.int8)
         choice[~np.isfinite(best)] = NONE
         gr, gc = self.goal_cell
         others = np.arange(L) != self.goal_level
-        best[others, gr, gc] = self.mdp.goal_value
-        choice[others, gr, gc] = ARRIVE
+        best[others, gr, ..., gc] = self.mdp.goal_value
+        choice[others, gr, ..., gc] = ARRIVE
         return best, choice
 
     def vertical_closure(self, values: np.ndarray) -> np.ndarray:

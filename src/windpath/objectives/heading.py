@@ -50,8 +50,15 @@ __all__ = [
     "max_turn_steps",
     "turn_energy_wh",
     "build_heading_mdp",
+    "check_heading_objective",
+    "heading_q_values",
+    "heading_reachable",
+    "heading_state_index",
     "heading_value_iteration",
     "heading_most_likely_path",
+    "iterate_heading_values",
+    "turn_table",
+    "walk_heading_policy",
 ]
 
 
@@ -102,7 +109,8 @@ class HeadingMDP:
     Attributes:
         base: the cell :class:`GridMDP` (transitions, leg rewards, goal, fail value, speeds).
         allowed: (8, A) bool, whether heading h may take action a.
-        turn_costs: (8, A) float64 ≥ 0, the cost (objective units) of turning from h to action a.
+        turn_costs: (8, A) float64 ≥ 0, the cost (objective units) of turning from h to action a,
+            or (rows, 8, A): one table per row (the levels of a stack, each at its own air density).
         max_turn_steps: the turn limit in 45° steps.
     """
 
@@ -113,10 +121,14 @@ class HeadingMDP:
 
     def __post_init__(self) -> None:
         shape = (N_DIRECTIONS, self.base.n_actions)
-        if np.shape(self.allowed) != shape or np.shape(self.turn_costs) != shape:
-            raise InvalidParameterError(f"allowed and turn_costs must have shape {shape}")
-        if np.any(~np.isfinite(self.turn_costs)) or np.any(np.asarray(self.turn_costs) < 0):
+        costs = np.asarray(self.turn_costs, dtype=np.float64)
+        if np.shape(self.allowed) != shape or costs.shape not in (shape, (self.base.shape[0], *shape)):
+            raise InvalidParameterError(
+                f"allowed must have shape {shape} and turn_costs {shape} or {(self.base.shape[0], *shape)}"
+            )
+        if np.any(~np.isfinite(costs)) or np.any(costs < 0):
             raise InvalidParameterError("turn costs must be finite and non-negative")
+        object.__setattr__(self, "turn_costs", costs)
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -149,6 +161,36 @@ class HeadingPath:
     reason: str
 
 
+def turn_table(
+    base: GridMDP,
+    vehicle: Vehicle,
+    steps: int,
+    turn_cost_per_rad: float | None = None,
+    n_horizontal: int | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(allowed, turn_costs), each (8, A), of the first ``n_horizontal`` actions of ``base`` (default
+    all: legs toward direction a mod 8) under a limit of ``steps`` 45° steps (module doc); the actions
+    after them are not legs (a level change): not allowed here, cost 0."""
+    if turn_cost_per_rad is not None and not (math.isfinite(turn_cost_per_rad) and turn_cost_per_rad >= 0):
+        raise InvalidParameterError(f"turn_cost_per_rad must be a non-negative number, got {turn_cost_per_rad}")
+    n_actions = base.n_actions
+    legs = n_actions if n_horizontal is None else int(n_horizontal)
+    direction = np.arange(legs) % N_DIRECTIONS
+    turn = np.abs((direction[None, :] - np.arange(N_DIRECTIONS)[:, None] + 4) % N_DIRECTIONS - 4)  # (8, legs) steps
+    allowed = np.zeros((N_DIRECTIONS, n_actions), bool)
+    costs = np.zeros((N_DIRECTIONS, n_actions))
+    allowed[:, :legs] = turn <= steps
+    turn_rad = turn * (math.pi / 4)
+    if turn_cost_per_rad is not None:
+        costs[:, :legs] = turn_cost_per_rad * turn_rad
+    elif base.objective == "energy":
+        speeds = base.action_speeds_mps
+        for h in range(N_DIRECTIONS):
+            for a in range(legs):
+                costs[h, a] = turn_energy_wh(vehicle, float(speeds[a]), float(turn_rad[h, a]))
+    return allowed, costs
+
+
 def build_heading_mdp(
     base: GridMDP,
     vehicle: Vehicle,
@@ -158,33 +200,29 @@ def build_heading_mdp(
     turn_cost_per_rad: float | None = None,
 ) -> HeadingMDP:
     """Add the heading to ``base`` (a time or energy MDP): turn limit and turn cost (module doc)."""
+    check_heading_objective(base)
+    steps = max_turn_steps(cell_size_m, vehicle.min_turn_radius_m, max_turn_deg)
+    allowed, costs = turn_table(base, vehicle, steps, turn_cost_per_rad)
+    return HeadingMDP(base=base, allowed=allowed, turn_costs=costs, max_turn_steps=steps)
+
+
+def check_heading_objective(base: GridMDP) -> None:
+    """Raise unless ``base`` is a time or energy MDP (the objectives a heading state is built on)."""
     if base.objective not in ("time", "energy"):
         raise InvalidParameterError(f"heading in the state needs a time or energy MDP, got {base.objective!r}")
-    steps = max_turn_steps(cell_size_m, vehicle.min_turn_radius_m, max_turn_deg)
-    n_actions = base.n_actions
-    direction = np.arange(n_actions) % N_DIRECTIONS
-    turn = np.abs((direction[None, :] - np.arange(N_DIRECTIONS)[:, None] + 4) % N_DIRECTIONS - 4)  # (8, A) steps
-    allowed = turn <= steps
-    turn_rad = turn * (math.pi / 4)
-    if turn_cost_per_rad is not None:
-        if not (math.isfinite(turn_cost_per_rad) and turn_cost_per_rad >= 0):
-            raise InvalidParameterError(f"turn_cost_per_rad must be a non-negative number, got {turn_cost_per_rad}")
-        costs = turn_cost_per_rad * turn_rad
-    elif base.objective == "energy":
-        speeds = base.action_speeds_mps
-        costs = np.array(
-            [
-                [turn_energy_wh(vehicle, float(speeds[a]), float(turn_rad[h, a])) for a in range(n_actions)]
-                for h in range(N_DIRECTIONS)
-            ]
-        )
-    else:
-        costs = np.zeros_like(turn_rad)
-    return HeadingMDP(base=base, allowed=allowed, turn_costs=np.asarray(costs, float), max_turn_steps=steps)
 
 
-def _heading_reachable(mdp: HeadingMDP) -> np.ndarray:
-    """(rows, 8, cols) bool: states from which an allowed action sequence can reach the goal."""
+def heading_state_index(mdp: HeadingMDP, row, heading, col):
+    """Flat index of (row, heading, col) states in a C-ordered (rows, 8, cols) array."""
+    return (np.asarray(row) * N_DIRECTIONS + np.asarray(heading)) * mdp.base.shape[1] + np.asarray(col)
+
+
+def heading_reachable(mdp: HeadingMDP, goal_cells=None, extra_edges=None) -> np.ndarray:
+    """(rows, 8, cols) bool: states from which an allowed action sequence can reach the goal.
+
+    ``goal_cells``: the cells reached in every heading (default: the goal); ``extra_edges``:
+    (from, to) flat state indices (:func:`heading_state_index`) of moves other than legs.
+    """
     base = mdp.base
     rows, n_actions, _, cols = base.transitions.shape
     enter = (base.transitions > 0) & np.isfinite(base.rewards)[:, :, None, :]  # (rows, A, k, cols)
@@ -196,16 +234,20 @@ def _heading_reachable(mdp: HeadingMDP) -> np.ndarray:
         inside = (nr >= 0) & (nr < rows) & (nc >= 0) & (nc < cols)
         ok = can[:, :, k, :] & inside & ~base.blocked[:, None, :]
         ok[inside] &= ~base.blocked[nr[inside], nc[inside]]
-        src.append(((nr * N_DIRECTIONS + k) * cols + nc)[ok])  # reversed edges
-        dst.append(((r_idx * N_DIRECTIONS + h_idx) * cols + c_idx)[ok])
+        src.append(heading_state_index(mdp, nr, k, nc)[ok])  # reversed edges
+        dst.append(heading_state_index(mdp, r_idx, h_idx, c_idx)[ok])
+    if extra_edges is not None:
+        src.append(np.asarray(extra_edges[1], np.int64))
+        dst.append(np.asarray(extra_edges[0], np.int64))
     n = rows * N_DIRECTIONS * cols
     s, d = np.concatenate(src), np.concatenate(dst)
-    goal_states = [(base.goal[0] * N_DIRECTIONS + h) * cols + base.goal[1] for h in range(N_DIRECTIONS)]
+    goals = [base.goal] if goal_cells is None else list(goal_cells)
+    goal_states = [int(heading_state_index(mdp, r, h, c)) for r, c in goals for h in range(N_DIRECTIONS)]
     # a virtual root joined to every goal heading
     graph = sp.csr_matrix(
         (
-            np.ones(s.size + N_DIRECTIONS),
-            (np.concatenate([s, np.full(N_DIRECTIONS, n)]), np.concatenate([d, goal_states])),
+            np.ones(s.size + len(goal_states)),
+            (np.concatenate([s, np.full(len(goal_states), n)]), np.concatenate([d, goal_states])),
         ),
         shape=(n + 1, n + 1),
     )
@@ -233,7 +275,8 @@ def heading_q_values(mdp: HeadingMDP, values: np.ndarray) -> np.ndarray:
     neighbour = _neighbour_values(values, base.fail_value)
     expected = np.einsum("rakc,rkc->rac", base.transitions.astype(np.float64), neighbour)
     q_cell = base.rewards + base.discount * expected  # (rows, A, cols); −inf stays −inf
-    q = q_cell[:, None, :, :] - mdp.turn_costs[None, :, :, None]
+    costs = mdp.turn_costs if mdp.turn_costs.ndim == 3 else mdp.turn_costs[None]
+    q = q_cell[:, None, :, :] - costs[:, :, :, None]
     return np.where(mdp.allowed[None, :, :, None], q, -np.inf)
 
 
@@ -243,35 +286,51 @@ def heading_value_iteration(mdp: HeadingMDP, *, tolerance: float = 1e-6, max_ite
     Raises:
         UnreachableGoalError: no state but the goal's can reach the goal.
     """
+    return iterate_heading_values(
+        mdp, lambda values: heading_q_values(mdp, values), heading_reachable(mdp), [mdp.base.goal],
+        tolerance=tolerance, max_iter=max_iter,
+    )
+
+
+def iterate_heading_values(
+    mdp: HeadingMDP, q_values, reach: np.ndarray, goal_cells, *, tolerance: float, max_iter: int,
+    method: str = "heading_value_iteration",
+) -> HeadingSolution:
+    """Synchronous value iteration over (rows, 8, cols) states from zero (above the optimum of a cost).
+
+    ``q_values(values)`` gives Q (rows, 8, A, cols); ``reach`` the states that can reach the goal
+    (the others, and obstacles, hold the fail value); ``goal_cells`` the cells worth the goal value
+    in every heading.
+    """
     if not (np.isfinite(tolerance) and tolerance > 0):
         raise InvalidParameterError(f"tolerance must be a positive number, got {tolerance}")
     if int(max_iter) != max_iter or max_iter < 1:
         raise InvalidParameterError(f"max_iter must be a positive integer, got {max_iter}")
     base = mdp.base
-    rows, n_h, cols = mdp.shape
-    reach = _heading_reachable(mdp)
-    fixed = np.broadcast_to(base.terminal_mask()[:, None, :], mdp.shape)
+    blocked = np.broadcast_to(base.blocked[:, None, :], mdp.shape)
+    fixed = blocked.copy()
+    for r, c in goal_cells:
+        fixed[r, :, c] = True
     live = reach & ~fixed
     if not live.any():
         raise UnreachableGoalError(
             f"no (cell, heading) state can reach the goal {list(base.goal)} within the turn limit"
         )
     values = np.zeros(mdp.shape)
-    values[~reach] = base.fail_value
-    values[np.broadcast_to(base.blocked[:, None, :], mdp.shape)] = base.fail_value
-    values[base.goal[0], :, base.goal[1]] = base.goal_value
+    values[~reach | blocked] = base.fail_value
+    for r, c in goal_cells:
+        values[r, :, c] = base.goal_value
     start = time.perf_counter()
     residual, iterations = np.inf, 0
     while iterations < max_iter:
-        best = heading_q_values(mdp, values).max(axis=2)
+        best = q_values(values).max(axis=2)
         new = np.where(live, best, values)
         residual = float(np.max(np.abs(new - values)))
         values = new
         iterations += 1
         if residual <= tolerance:
             break
-    q = heading_q_values(mdp, values)
-    policy = np.where(live, np.argmax(q, axis=2), -1).astype(np.int64)
+    policy = np.where(live, np.argmax(q_values(values), axis=2), -1).astype(np.int64)
     return HeadingSolution(
         values=values,
         policy=policy,
@@ -279,6 +338,7 @@ def heading_value_iteration(mdp: HeadingMDP, *, tolerance: float = 1e-6, max_ite
         residual=residual,
         converged=bool(residual <= tolerance),
         solve_s=time.perf_counter() - start,
+        method=method,
     )
 
 
@@ -289,25 +349,44 @@ def heading_most_likely_path(
 
     ``start_heading`` None starts with the best heading at the start cell (free initial heading).
     """
+    start = mdp.base.check_cell("start", start)
+    return walk_heading_policy(mdp, solution, start, start_heading, [mdp.base.goal])
+
+
+def walk_heading_policy(
+    mdp: HeadingMDP, solution: HeadingSolution, start: tuple[int, int], start_heading: int | None, goal_cells,
+    other_move=None,
+) -> HeadingPath:
+    """The walk of :func:`heading_most_likely_path` from ``start`` until it enters one of ``goal_cells``.
+
+    ``other_move(cell, heading, action)`` gives the next cell of an action that is not a leg (the
+    heading kept), or None where there is none; without it every action is a leg.
+    """
     base = mdp.base
-    start = base.check_cell("start", start)
     if start_heading is None:
         start_heading = int(np.argmax(solution.values[start[0], :, start[1]]))
     if not (0 <= int(start_heading) < N_DIRECTIONS):
         raise InvalidParameterError(f"start_heading must be a direction index 0..7, got {start_heading}")
     rows, cols = base.shape
+    goals = {tuple(int(x) for x in g) for g in goal_cells}
     cell, heading = start, int(start_heading)
     cells, headings, actions = [cell], [heading], []
     seen = {(cell, heading)}
-    reason = "goal" if cell == base.goal else ""
+    reason = "goal" if cell in goals else ""
     while not reason:
         a = int(solution.policy[cell[0], heading, cell[1]])
         if a < 0:
             reason = "no available action"
             break
-        k = int(np.argmax(base.transitions[cell[0], a, :, cell[1]]))
-        nxt = (cell[0] + int(NEIGHBOUR_OFFSETS[k, 0]), cell[1] + int(NEIGHBOUR_OFFSETS[k, 1]))
         actions.append(a)
+        k = heading
+        nxt = None if other_move is None else other_move(cell, heading, a)
+        if nxt is None:
+            if not np.any(base.transitions[cell[0], a, :, cell[1]]):
+                reason = "no available action"
+                break
+            k = int(np.argmax(base.transitions[cell[0], a, :, cell[1]]))
+            nxt = (cell[0] + int(NEIGHBOUR_OFFSETS[k, 0]), cell[1] + int(NEIGHBOUR_OFFSETS[k, 1]))
         if not (0 <= nxt[0] < rows and 0 <= nxt[1] < cols):
             reason = "left the grid"
             break
@@ -321,7 +400,7 @@ def heading_most_likely_path(
         cells.append(cell)
         headings.append(heading)
         seen.add((cell, heading))
-        if cell == base.goal:
+        if cell in goals:
             reason = "goal"
     return HeadingPath(
         cells=np.array(cells, dtype=np.int64).reshape(-1, 2),
