@@ -16,7 +16,7 @@ from windpath.errors import InvalidParameterError
 from windpath.mdp.levels import ARRIVE, CLIMB, DESCEND, LevelMDP
 from windpath.solvers.levels import LevelSolution
 
-__all__ = ["LevelPath", "most_likely_level_path"]
+__all__ = ["LevelPath", "check_level_start", "most_likely_level_path"]
 
 
 @dataclass(frozen=True)
@@ -28,12 +28,15 @@ class LevelPath:
         reached: True when the walk ends on the goal cell (of any level).
         reason: "goal", "left the grid", "entered an obstacle", "no available action" or "policy cycles".
         actions: (n − 1,) the action taken in each state but the last (``A − 1``: level change).
+        headings: (n,) the heading (0..7, N..NW) of each state, with the heading in the state
+            (:mod:`windpath.objectives.heading_levels`); None otherwise.
     """
 
     states: np.ndarray
     reached: bool
     reason: str
     actions: np.ndarray
+    headings: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.states)
@@ -51,8 +54,8 @@ class LevelPath:
         return int(np.count_nonzero(np.diff(self.levels)))
 
 
-def most_likely_level_path(level_mdp: LevelMDP, solution: LevelSolution, start_level: int, start_cell) -> LevelPath:
-    """Follow ``solution``'s policy from (start_level, start_cell) (module docstring)."""
+def check_level_start(level_mdp: LevelMDP, start_level: int, start_cell) -> tuple[int, tuple[int, int]]:
+    """(level, (row, col)) of a start, checked: a level of the stack, a cell of the grid, no obstacle."""
     L = level_mdp.n_levels
     rows, cols = level_mdp.level_shape
     if not (0 <= int(start_level) < L):
@@ -62,6 +65,14 @@ def most_likely_level_path(level_mdp: LevelMDP, solution: LevelSolution, start_l
         raise InvalidParameterError(f"start [row, col] = [{row}, {col}] is outside the {rows} x {cols} grid")
     if level_mdp.mdp.blocked[level_mdp.stacked_row(level, row), col]:
         raise InvalidParameterError(f"the start [{row}, {col}] lies in an obstacle cell of level {level}")
+    return level, (row, col)
+
+
+def most_likely_level_path(level_mdp: LevelMDP, solution: LevelSolution, start_level: int, start_cell) -> LevelPath:
+    """Follow ``solution``'s policy from (start_level, start_cell) (module docstring)."""
+    L = level_mdp.n_levels
+    rows, cols = level_mdp.level_shape
+    level, (row, col) = check_level_start(level_mdp, start_level, start_cell)
     vertical = level_mdp.vertical_action
     goal = level_mdp.goal_cell
     states = [(level, row, col)]
