@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from windpath.errors import InvalidParameterError
+from windpath.inputs.levels import LevelWinds
 from windpath.objectives import EnergyObjective, TimeObjective, build_time_mdp
 from windpath.objectives.heading import (
     build_heading_mdp,
@@ -27,6 +28,8 @@ from windpath.vehicle.model import Vehicle
 from windpath.vehicle.presets import get_preset
 from windpath.wind.field import WindField
 from windpath.wind.scenarios import paper_case1_wind
+from windpath.workflows.levels import LevelProblem, plan_levels
+from windpath.workflows.plan import PlanSettings
 
 CELL_M = 100.0
 AIRSPEED, TAILWIND = 10.0, 5.0
@@ -150,3 +153,28 @@ def test_bad_heading_settings_name_what_to_fix():
     lm = build_level_mdp([_wind(0.0)] * 2, (0.0, 100.0), _vehicle(), (1, 49))
     with pytest.raises(InvalidParameterError, match="too small for a turn radius"):
         build_heading_level_mdp(lm, _vehicle(min_turn_radius_m=400.0), CELL_M)
+
+
+def test_plan_over_levels_with_the_heading_in_the_state_adds_the_turn_to_the_hand_computed_climb():
+    rows, cols = 3, 50
+    winds = (_wind(0.0), _wind(TAILWIND))
+    levels = LevelWinds(
+        winds=winds, altitudes_m=np.array([100.0, 100.0 + DH_M]), level_values=np.arange(2.0), level_name="height",
+        level_units="m", kind="height", altitude_source="height", no_data=np.zeros((2, rows, cols), bool),
+    )
+    problem = LevelProblem(levels=levels, vehicle=_vehicle(), start_m=tuple(winds[0].cell_centre_m((1, 0))),
+                           goal_m=tuple(winds[0].cell_centre_m((1, cols - 1))))
+    settings = PlanSettings(objective=TimeObjective(**SHARP))
+    north = HeadingInState(turn_cost_per_rad=10.0, start_heading=0)  # the goal lies east: one 90° turn
+    plan = plan_levels(problem, settings, heading=north)
+    distance = (cols - 1) * CELL_M
+    flown_s = DH_M / CLIMB_MPS + distance / (AIRSPEED + TAILWIND)
+    assert plan.heading_solution is not None and plan.path.headings[0] == 0 and plan.path.headings[-1] == EAST
+    assert plan.expected_cost == pytest.approx(flown_s + 10.0 * math.pi / 2, rel=1e-6)
+    assert plan.route.leg_kinds == ("climb", "level") and plan.route.time_s == pytest.approx(flown_s, rel=1e-9)
+    # held at the lower level the same turn is flown: its single-level cost, by hand
+    assert plan.single_level[0] == pytest.approx(distance / AIRSPEED + 10.0 * math.pi / 2, rel=1e-6)
+    # a free start heading needs no turn: the plan over levels without the heading in the state
+    free = plan_levels(problem, settings, heading=HeadingInState(turn_cost_per_rad=10.0))
+    assert free.path.headings[0] == EAST
+    assert free.expected_cost == pytest.approx(plan_levels(problem, settings).expected_cost, rel=1e-9)

@@ -208,3 +208,37 @@ def _level_dataset(level_name, values, attrs):
 def test_levels_become_altitudes_by_their_units(name, values, attrs, kind, altitudes):
     _, _, found_kind, _, found, _ = level_altitudes(_level_dataset(name, values, attrs), "u")
     assert found_kind == kind and found == pytest.approx(altitudes)
+
+
+def test_heading_in_state_plans_the_levels_with_turns_limited_and_reports_them(tmp_path):
+    from windpath.outputs.level_files import level_plan_report
+    from windpath.workflows.mission import plan_as_asked
+
+    wind = _pressure_file(tmp_path, [0.0, 10.0, -30.0])
+    path = _mission(tmp_path, wind)
+    path.write_text(path.read_text() + "heading_in_state = true\nmax_turn_deg = 45.0\n")
+    mission = load_mission(path)
+    plan = plan_as_asked(mission).plan
+    plain = plan_as_asked(load_mission(_mission(tmp_path, wind))).plan
+    assert plan.heading_solution is not None and plain.heading_solution is None
+    turns = np.abs((np.diff(plan.path.headings) + 4) % 8 - 4)
+    assert plan.reached and turns.max(initial=0) <= 1 and plan.route.level_changes == 1  # it climbs as before
+    # the free start heading points east along the route: the turn limit and cost (none for time) change nothing
+    assert plan.expected_cost == pytest.approx(plain.expected_cost, rel=1e-6)
+    report = level_plan_report(plan, mission)
+    assert report["heading_in_state"]["max_turn_deg"] == 45.0 and report["solver"]["method"] == "heading_level_value_iteration"
+    assert level_plan_report(plain, mission)["heading_in_state"] is None
+
+
+@pytest.mark.parametrize("levels, planner, message", [
+    ("", "", r"heading_in_state plans over the wind's levels: set \[mission\] altitude_min_m"),
+    ("altitude_max_m = 2000.0\n", "max_turn_deg = 30.0\n", r"max_turn_deg = 30 is out of range"),
+    ("altitude_max_m = 2000.0\n", 'objective = "paper"\n', r'heading_in_state takes the "time" or "energy"'),
+])
+def test_heading_in_state_needs_levels_a_cost_objective_and_a_turn_limit_in_range(tmp_path, levels, planner, message):
+    wind = _pressure_file(tmp_path, [0.0, 10.0, -30.0])
+    path = _mission(tmp_path, wind, levels)
+    text = path.read_text().replace('objective = "time"\n', "")
+    path.write_text(text + "heading_in_state = true\n" + (planner or 'objective = "time"\n'))
+    with pytest.raises(DataError, match=message):
+        load_mission(path)

@@ -280,6 +280,9 @@ def load_mission(path) -> Mission:
     planner = planner_settings(planner_t)
     name = mission_name(mission_t, path.stem)
     levels = level_mission_keys(mission_t)
+    if planner.heading_in_state and not levels.over_levels:
+        raise DataError("[planner] heading_in_state plans over the wind's levels: set [mission] altitude_min_m "
+                        "and altitude_max_m, or drop heading_in_state")
     no_fly_paths = _no_fly_paths(mission_t, base)
     start_kind, start_raw = point_setting(mission_t, "start")
     goal_kind, goal_raw = point_setting(mission_t, "goal")

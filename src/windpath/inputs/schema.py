@@ -15,6 +15,7 @@ from pathlib import Path
 
 from windpath.errors import DataError, InvalidParameterError
 from windpath.objectives import OBJECTIVES as OBJECTIVE_SETTINGS
+from windpath.objectives.heading_levels import HeadingInState
 from windpath.objectives.paper import PaperObjective
 from windpath.solvers import BACKEND_CHOICES, METHOD_CHOICES
 from windpath.vehicle.model import Vehicle
@@ -75,6 +76,8 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
         "method",
         "backend",
         "ensemble_choice",
+        "heading_in_state",
+        "max_turn_deg",
     ),
 }
 _POINT_KEYS = (("lat", "lon"), ("x_m", "y_m"))
@@ -120,6 +123,7 @@ RANGES: dict[str, Range] = {
     "[planner] max_wind_mps": Range(0.0, 150.0, "m/s"),
     "[planner] tolerance": Range(0.0, 1e12, "the objective's units"),
     "[planner] max_iter": Range(1.0, 1e9, "sweeps", low_closed=True),
+    "[planner] max_turn_deg": Range(45.0, 180.0, "degrees", low_closed=True),
     "[vehicle] mass_kg": Range(0.0, 1e6, "kg"),
     "[vehicle] climb_rate_mps": Range(0.0, 300.0, "m/s"),
     "[vehicle] sink_rate_mps": Range(0.0, 300.0, "m/s"),
@@ -201,6 +205,10 @@ class PlannerSettings:
             :func:`windpath.solvers.solve`).
         ensemble_choice: with ``[wind] ensemble = "members"``, the statistic across members by
             which the route written is chosen: "mean", "p95" (95th percentile) or "worst".
+        heading_in_state: over levels, plan with the heading in the state: turns limited by the
+            vehicle's turn radius and by ``max_turn_deg`` per cell, the energy of each turn counted
+            (:mod:`windpath.objectives.heading_levels`; time or energy objective).
+        max_turn_deg: the largest turn per cell with ``heading_in_state``, degrees in [45, 180].
     """
 
     objective: str = "paper"
@@ -217,6 +225,8 @@ class PlannerSettings:
     method: str = "auto"
     backend: str = "auto"
     ensemble_choice: str = "p95"
+    heading_in_state: bool = False
+    max_turn_deg: float = 90.0
 
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
@@ -246,6 +256,12 @@ class PlannerSettings:
             raise InvalidParameterError(f"action_model must be \"track\" or \"heading\", got {_short(self.action_model)}")
         if self.action_model == "track" and self.objective == "paper":
             raise InvalidParameterError('the paper objective flies the "heading" model only: drop action_model or use time/energy')
+        if not isinstance(self.heading_in_state, bool):
+            raise InvalidParameterError(f"heading_in_state must be true or false, got {_short(self.heading_in_state)}")
+        if self.heading_in_state and self.objective == "paper":
+            raise InvalidParameterError('heading_in_state takes the "time" or "energy" objective, not "paper"')
+        turn = check_range("max_turn_deg", self.max_turn_deg, "[planner] max_turn_deg", InvalidParameterError)
+        object.__setattr__(self, "max_turn_deg", turn)
 
     @property
     def discount(self) -> float:
@@ -260,6 +276,10 @@ class PlannerSettings:
             return self.paper_objective()
         model = {} if self.action_model is None else {"action_model": self.action_model}
         return OBJECTIVE_SETTINGS[self.objective](discount=self.discount, **model)
+
+    def heading_settings(self) -> HeadingInState | None:
+        """The heading in the state these settings ask for (:attr:`heading_in_state`), or None."""
+        return HeadingInState(max_turn_deg=self.max_turn_deg) if self.heading_in_state else None
 
     def paper_objective(self):
         """The settings as a :class:`windpath.objectives.paper.PaperObjective` (γ = 0.95 unless set)."""

@@ -87,6 +87,7 @@ def level_plan_report(plan, mission, lonlat=None, lonlat_note: str = "") -> dict
             "vertical_air": levels.vertical_source if plan.problem.use_vertical_air else None,
         },
         "altitude_profile": profile,
+        "heading_in_state": _heading_report(plan),
         "timings_s": plan.timings_s,
         "solver": {
             "method": sol.solution.method,
@@ -109,6 +110,15 @@ def level_plan_report(plan, mission, lonlat=None, lonlat_note: str = "") -> dict
     })
 
 
+def _heading_report(plan) -> dict | None:
+    """The heading in the state of ``plan`` (None without): the turn limit and the headings flown."""
+    if plan.heading_mdp is None:
+        return None
+    steps = plan.heading_mdp.heading.max_turn_steps
+    return {"max_turn_deg": 45.0 * steps, "start_heading_deg": 45.0 * int(plan.path.headings[0]),
+            "headings_deg": [45.0 * int(h) for h in plan.path.headings]}
+
+
 def level_report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> str:
     lv = report["levels"]
     unit = report["expected_cost_unit"]
@@ -128,6 +138,12 @@ def level_report_markdown(report: dict, files: list[str], skipped: dict[str, str
         f"| best single level | {format_value(report['best_single_level_expected_cost'], unit, 2)} |",
         f"| solver | {report['solver']['method']}, {report['solver']['solves']} solves, {report['solver']['sweeps']} "
         f"sweeps, {'converged' if report['solver']['converged'] else 'NOT converged'} |",
+    ]
+    heading = report.get("heading_in_state")
+    if heading is not None:
+        lines.append(f"| heading in the state | turns of at most {heading['max_turn_deg']:g}° per cell, "
+                     f"starting on {heading['start_heading_deg']:g}° |")
+    lines += [
         "",
         "## Levels", "",
         "| level | file value | altitude (m) | expected cost holding it |",

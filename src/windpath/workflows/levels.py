@@ -29,6 +29,14 @@ from windpath.errors import DataError, InvalidParameterError, UnreachableGoalErr
 from windpath.evaluation.timing import PathTiming, time_along_polyline
 from windpath.inputs.levels import LevelMissionSettings, LevelWinds, depth_averaged_current, load_level_winds
 from windpath.mdp.levels import LevelMDP
+from windpath.objectives.heading_levels import (
+    HeadingInState,
+    HeadingLevelMDP,
+    HeadingLevelSolution,
+    build_heading_level_mdp,
+    heading_level_value_iteration,
+    most_likely_heading_level_path,
+)
 from windpath.objectives.levels import build_level_mdp, level_vehicle, power_floor_w, vertical_costs
 from windpath.paths.levels import LevelPath, most_likely_level_path
 from windpath.paths.route import timing_at_airspeeds
@@ -162,6 +170,10 @@ class LevelPlan:
             level (climbing or descending to it at the start), inf where it cannot reach.
         straight_line_timing: the straight line at the start level.
         timings_s: seconds of each step.
+        heading_mdp, heading_solution: with the heading in the state
+            (:mod:`windpath.objectives.heading_levels`), its MDP and solution over (level, cell,
+            heading); ``solution`` then holds the best heading of every state, ``path`` the
+            headings flown and ``single_level`` each level held from the start heading.  None otherwise.
     """
 
     problem: LevelProblem
@@ -173,6 +185,8 @@ class LevelPlan:
     single_level: dict
     straight_line_timing: PathTiming
     timings_s: dict = field(default_factory=dict)
+    heading_mdp: HeadingLevelMDP | None = None
+    heading_solution: HeadingLevelSolution | None = None
 
     @property
     def objective(self) -> str:
@@ -192,8 +206,12 @@ class LevelPlan:
 
     @property
     def expected_cost(self) -> float:
-        """The objective's expected cost from the start (seconds or Wh)."""
+        """The objective's expected cost from the start (seconds or Wh; with the heading in the state,
+        from the start heading)."""
         s = self.problem
+        if self.heading_solution is not None:
+            r, c = s.start_cell
+            return -float(self.heading_solution.values[s.start_level, r, self.path.headings[0], c])
         return -float(self.solution.values[s.start_level][s.start_cell])
 
     def require_reached(self) -> "LevelPlan":
@@ -318,8 +336,13 @@ def _fly(problem: LevelProblem, level_mdp: LevelMDP, path: LevelPath, speeds_of_
     )
 
 
-def plan_levels(problem: LevelProblem, settings: PlanSettings = PlanSettings(), *, progress=None) -> LevelPlan:
-    """Plan ``problem`` over its levels (module docstring).
+def plan_levels(
+    problem: LevelProblem, settings: PlanSettings = PlanSettings(), *, heading: HeadingInState | None = None,
+    progress=None,
+) -> LevelPlan:
+    """Plan ``problem`` over its levels (module docstring); ``heading`` keeps the heading in the
+    state, turns limited (:mod:`windpath.objectives.heading_levels`; solved by value iteration,
+    ``settings.method`` and ``backend`` aside).
 
     Raises:
         InvalidParameterError: an objective other than time or energy; bad settings.
@@ -333,10 +356,22 @@ def plan_levels(problem: LevelProblem, settings: PlanSettings = PlanSettings(), 
         list(levels.winds), levels.altitudes_m, problem.vehicle, problem.goal_cell, settings.objective,
         blocked=problem.blocked_levels(), vertical_mps=w,
     )
+    heading_mdp = heading_solution = None
+    if heading is not None:
+        heading_mdp = build_heading_level_mdp(level_mdp, problem.vehicle, problem.wind.cell_size_m,
+                                              max_turn_deg=heading.max_turn_deg,
+                                              turn_cost_per_rad=heading.turn_cost_per_rad)
     timings["build"] = time.perf_counter() - t0
-    solution = solve_levels(level_mdp, settings.method, settings.backend, tolerance=settings.tolerance,
-                            max_iter=settings.max_iter)
-    timings["solve"] = solution.solve_s
+    if heading_mdp is None:
+        solution = solve_levels(level_mdp, settings.method, settings.backend, tolerance=settings.tolerance,
+                                max_iter=settings.max_iter)
+        held = solution.held_values
+    else:
+        stop = dict(tolerance=settings.tolerance, max_iter=settings.max_iter)
+        heading_solution = heading_level_value_iteration(heading_mdp, **stop)
+        solution = heading_solution.as_level_solution(level_mdp, settings.tolerance)
+        held_headings = heading_level_value_iteration(heading_mdp, level_changes=False, **stop).values
+    timings["solve"] = time.perf_counter() - t0 - timings["build"]
     t0 = time.perf_counter()
     start_value = solution.values[problem.start_level][problem.start_cell]
     if start_value <= level_mdp.mdp.value_floor:
@@ -345,20 +380,25 @@ def plan_levels(problem: LevelProblem, settings: PlanSettings = PlanSettings(), 
             f"reaches the goal {list(problem.goal_cell)}: the wind or current is stronger than the vehicle at every "
             "level on every way there — widen the altitude range, move the start or goal, or fly faster"
         )
-    path = most_likely_level_path(level_mdp, solution, problem.start_level, problem.start_cell)
+    if heading_mdp is None:
+        path = most_likely_level_path(level_mdp, solution, problem.start_level, problem.start_cell)
+    else:
+        path = most_likely_heading_level_path(heading_mdp, heading_solution, problem.start_level, problem.start_cell,
+                                              heading.start_heading)
+        held = held_headings[:, :, path.headings[0], :]  # each level held from the start heading
     timings["walk"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     route = None
     if path.reached:
         route = _fly(problem, level_mdp, path, level_mdp.mdp.action_speeds_mps, settings.wind_model)
     timings["route"] = time.perf_counter() - t0
-    held = solution.held_values
     single = {lev: _held_level_cost(level_mdp, held, lev, problem) for lev in range(level_mdp.n_levels)}
     timings["single_levels"] = time.perf_counter() - t0 - timings["route"]
     start_wind = levels.winds[problem.start_level]
     straight = time_along_polyline(start_wind, level_vehicle(problem.vehicle, levels.altitudes_m[problem.start_level]),
                                    np.array([problem.start_m, problem.goal_m]), wind_model=settings.wind_model)
-    return LevelPlan(problem, settings, level_mdp, solution, path, route, single, straight, timings)
+    return LevelPlan(problem, settings, level_mdp, solution, path, route, single, straight, timings,
+                     heading_mdp, heading_solution)
 
 
 def _held_level_cost(level_mdp: LevelMDP, held: np.ndarray, level: int, problem: LevelProblem) -> float:
@@ -427,5 +467,8 @@ def depth_averaged_mission(mission, dive_depth_m: float):
 
 
 def plan_level_mission(mission, settings: PlanSettings, *, progress=None) -> LevelPlan:
-    """Plan ``mission`` over its levels; a route that flies (:meth:`LevelPlan.require_reached`)."""
-    return plan_levels(mission_level_problem(mission), settings, progress=progress).require_reached()
+    """Plan ``mission`` over its levels, with the heading in the state where its [planner] asks; a
+    route that flies (:meth:`LevelPlan.require_reached`)."""
+    planner = getattr(mission, "planner", None)
+    heading = planner.heading_settings() if planner is not None else None
+    return plan_levels(mission_level_problem(mission), settings, heading=heading, progress=progress).require_reached()
