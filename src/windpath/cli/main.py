@@ -55,6 +55,7 @@ ACTIVITIES: dict[str, str] = {
     "solvers.time_expanded": "solving the time-varying MDP",
     "objectives": "building the MDP",
     "objectives.heading": "solving the heading MDP",
+    "objectives.heading_levels": "solving the heading MDP over levels",
     "mdp": "building the MDP",
     "paths": "extracting the path",
     "paths.robust": "planning the robust path",

@@ -25,6 +25,9 @@ metres) is neglected.
 
 Solver: synchronous value iteration, vectorised in numpy over (rows, 8 headings, cols).  States
 from which no allowed sequence of actions reaches the goal get the fail value (as in the cell MDP).
+
+Over the forecast's levels the same pieces (turn table, Q of the legs, reachability, value
+iteration, walk) run on the stacked level MDP: :mod:`windpath.objectives.heading_levels`.
 """
 
 from __future__ import annotations
