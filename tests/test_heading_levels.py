@@ -20,9 +20,9 @@ from windpath.objectives.heading_levels import (
     HeadingInState,
     build_heading_level_mdp,
     heading_level_value_iteration,
-    most_likely_heading_level_path,
 )
 from windpath.objectives.levels import build_level_mdp, level_vehicle
+from windpath.paths.levels import most_likely_heading_level_path
 from windpath.solvers.levels import solve_levels
 from windpath.vehicle.model import Vehicle
 from windpath.vehicle.presets import get_preset

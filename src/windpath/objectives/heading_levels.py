@@ -28,7 +28,7 @@ import numpy as np
 
 from windpath.angles import N_DIRECTIONS
 from windpath.errors import InvalidParameterError
-from windpath.mdp.levels import CLIMB, DESCEND, LevelMDP
+from windpath.mdp.levels import LevelMDP
 from windpath.objectives.heading import (
     HeadingMDP,
     HeadingSolution,
@@ -39,10 +39,8 @@ from windpath.objectives.heading import (
     iterate_heading_values,
     max_turn_steps,
     turn_table,
-    walk_heading_policy,
 )
 from windpath.objectives.levels import level_vehicle
-from windpath.paths.levels import LevelPath, check_level_start
 from windpath.solvers.levels import LevelSolution
 from windpath.solvers.result import Solution
 from windpath.vehicle.model import Vehicle
@@ -54,7 +52,6 @@ __all__ = [
     "build_heading_level_mdp",
     "heading_level_q_values",
     "heading_level_value_iteration",
-    "most_likely_heading_level_path",
 ]
 
 
@@ -236,33 +233,4 @@ def heading_level_value_iteration(
         vertical_choice=choice,
         stacked=stacked,
         level_changes=level_changes,
-    )
-
-
-def most_likely_heading_level_path(
-    mdp: HeadingLevelMDP, solution: HeadingLevelSolution, start_level: int, start_cell, start_heading: int | None = None
-) -> LevelPath:
-    """Follow ``solution``'s policy from (start_level, start_cell, start_heading; None: the best
-    heading there), each leg to its most likely neighbour, each level change over the cell; the
-    :class:`~windpath.paths.levels.LevelPath` with the heading of every state."""
-    lm = mdp.levels
-    level, (row, col) = check_level_start(lm, start_level, start_cell)
-    rows = lm.level_shape[0]
-    vertical = lm.vertical_action
-    choice = lm.stacked(solution.vertical_choice, 0)
-
-    def level_change(cell, heading, action):
-        if action != vertical or choice[cell[0], heading, cell[1]] not in (CLIMB, DESCEND):
-            return None
-        return cell[0] + int(choice[cell[0], heading, cell[1]]) * (rows + 1), cell[1]
-
-    walk = walk_heading_policy(mdp.heading, solution.stacked, (lm.stacked_row(level, row), col), start_heading,
-                               mdp.goal_cells(), level_change)
-    levels, cell_rows = np.divmod(walk.cells[:, 0], rows + 1)
-    return LevelPath(
-        states=np.column_stack([levels, cell_rows, walk.cells[:, 1]]).astype(np.int64),
-        reached=walk.reached,
-        reason=walk.reason,
-        actions=walk.actions,
-        headings=walk.headings,
     )

@@ -14,9 +14,11 @@ import numpy as np
 from windpath.angles import NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError
 from windpath.mdp.levels import ARRIVE, CLIMB, DESCEND, LevelMDP
+from windpath.objectives.heading import walk_heading_policy
+from windpath.objectives.heading_levels import HeadingLevelMDP, HeadingLevelSolution
 from windpath.solvers.levels import LevelSolution
 
-__all__ = ["LevelPath", "check_level_start", "most_likely_level_path"]
+__all__ = ["LevelPath", "check_level_start", "most_likely_heading_level_path", "most_likely_level_path"]
 
 
 @dataclass(frozen=True)
@@ -118,4 +120,33 @@ def most_likely_level_path(level_mdp: LevelMDP, solution: LevelSolution, start_l
         reached=reason == "goal",
         reason=reason,
         actions=np.array(actions, dtype=np.int64),
+    )
+
+
+def most_likely_heading_level_path(
+    mdp: HeadingLevelMDP, solution: HeadingLevelSolution, start_level: int, start_cell, start_heading: int | None = None
+) -> LevelPath:
+    """Follow ``solution``'s policy from (start_level, start_cell, start_heading; None: the best
+    heading there), each leg to its most likely neighbour, each level change over the cell; the
+    :class:`~windpath.paths.levels.LevelPath` with the heading of every state."""
+    lm = mdp.levels
+    level, (row, col) = check_level_start(lm, start_level, start_cell)
+    rows = lm.level_shape[0]
+    vertical = lm.vertical_action
+    choice = lm.stacked(solution.vertical_choice, 0)
+
+    def level_change(cell, heading, action):
+        if action != vertical or choice[cell[0], heading, cell[1]] not in (CLIMB, DESCEND):
+            return None
+        return cell[0] + int(choice[cell[0], heading, cell[1]]) * (rows + 1), cell[1]
+
+    walk = walk_heading_policy(mdp.heading, solution.stacked, (lm.stacked_row(level, row), col), start_heading,
+                               mdp.goal_cells(), level_change)
+    levels, cell_rows = np.divmod(walk.cells[:, 0], rows + 1)
+    return LevelPath(
+        states=np.column_stack([levels, cell_rows, walk.cells[:, 1]]).astype(np.int64),
+        reached=walk.reached,
+        reason=walk.reason,
+        actions=walk.actions,
+        headings=walk.headings,
     )

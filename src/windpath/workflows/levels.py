@@ -35,10 +35,9 @@ from windpath.objectives.heading_levels import (
     HeadingLevelSolution,
     build_heading_level_mdp,
     heading_level_value_iteration,
-    most_likely_heading_level_path,
 )
 from windpath.objectives.levels import build_level_mdp, level_vehicle, power_floor_w, vertical_costs
-from windpath.paths.levels import LevelPath, most_likely_level_path
+from windpath.paths.levels import LevelPath, most_likely_heading_level_path, most_likely_level_path
 from windpath.paths.route import timing_at_airspeeds
 from windpath.solvers.levels import LevelSolution, solve_levels
 from windpath.vehicle.model import Vehicle
