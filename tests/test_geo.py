@@ -8,6 +8,7 @@ import pytest
 
 from cf_files import geographic, linear_u, linear_v, write
 from windpath.errors import DataError
+from windpath.inputs import geo
 from windpath.inputs.geo import LocalGrid, mission_grid, resample_wind
 from windpath.inputs.windfile import WindData, load_wind
 from windpath.inputs.windfile.memory import MachineMemory
@@ -170,3 +171,39 @@ def test_resampling_a_projected_grid_needs_no_rotation():
     xx, _ = local.wind.cell_centres_m()
     np.testing.assert_allclose(local.wind.u_mps, xx / 1000.0)
     np.testing.assert_allclose(local.wind.v_mps, 1.0)
+
+
+def _max_turn_rad(axes, reference) -> float:
+    ex, ey, nx, ny = (np.asarray(a) for a in axes)
+    rex, rey, rnx, rny = (np.asarray(a) for a in reference)
+    east = np.arctan2(ex * rey - ey * rex, ex * rex + ey * rey)
+    north = np.arctan2(nx * rny - ny * rnx, nx * rnx + ny * rny)
+    return float(np.max(np.abs([east, north])))
+
+
+def test_a_large_mesh_gets_east_and_north_from_a_lattice_within_a_ten_thousandth_of_a_radian(monkeypatch):
+    # a 2000 km LAEA grid (convergence of several degrees across it), mesh made "large" here
+    monkeypatch.setattr(geo, "MESH_AXES_EXACT_POINTS", 100)
+    monkeypatch.setattr(geo, "MESH_AXES_NODES", 17)
+    crs = pyproj.CRS.from_proj4("+proj=laea +lat_0=-27.5 +lon_0=153.0 +datum=WGS84 +units=m +no_defs")
+    grid = LocalGrid(is_geographic=False, source_crs_wkt=crs.to_wkt())
+    x = np.linspace(-1.0e6, 1.0e6, 97)
+    y = np.linspace(-0.8e6, 1.2e6, 83)
+    mesh = grid.east_north_axes_on_mesh(x, y)
+    exact = grid.east_north_axes(*np.meshgrid(x, y))
+    assert mesh[0].shape == (83, 97)
+    assert not np.array_equal(mesh[0], exact[0])  # interpolated, not projected point by point
+    assert _max_turn_rad(mesh, exact) < geo.MESH_AXES_TOLERANCE_RAD
+    turn = np.degrees(np.abs(np.arctan2(exact[2], exact[3])).max())
+    assert turn > 3.0  # a grid whose north really turns
+
+
+def test_a_mesh_over_a_pole_takes_every_point_exactly(monkeypatch):
+    monkeypatch.setattr(geo, "MESH_AXES_EXACT_POINTS", 100)
+    monkeypatch.setattr(geo, "MESH_AXES_NODES", 9)
+    grid = LocalGrid(is_geographic=True, lon0_deg=10.0, lat0_deg=88.0)
+    x = np.linspace(-500e3, 500e3, 41)
+    mesh = grid.east_north_axes_on_mesh(x, x)
+    exact = grid.east_north_axes(*np.meshgrid(x, x))
+    for a, b in zip(mesh, exact):
+        np.testing.assert_array_equal(a, b)

@@ -240,6 +240,30 @@ class LocalGrid:
         n_len, e_len = np.hypot(nx, ny), np.hypot(ex, ey)
         return ex / e_len, ey / e_len, nx / n_len, ny / n_len
 
+    def east_north_axes_on_mesh(self, x_m, y_m):
+        """:meth:`east_north_axes` at the mesh of the 1-D axes ``x_m`` (C,) and ``y_m`` (R,):
+        four (R, C) arrays.
+
+        A mesh of more than :data:`MESH_AXES_EXACT_POINTS` points takes them exactly at a lattice
+        of at most :data:`MESH_AXES_NODES` x :data:`MESH_AXES_NODES` of its points (its first and
+        last rows and columns among them) and bilinearly in between, renormalised: the directions
+        of east and north turn smoothly across a projection (the meridian convergence), and
+        projecting all of a 4096² grid's 16.7 M points would take 10 s and 1.6 GB.  The lattice
+        is checked at the midpoints of its intervals: where the interpolated directions are off
+        by more than :data:`MESH_AXES_TOLERANCE_RAD` there (near a pole), every point is taken
+        exactly.
+        """
+        x_m, y_m = np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
+        if x_m.size * y_m.size <= MESH_AXES_EXACT_POINTS:
+            return self.east_north_axes(*np.meshgrid(x_m, y_m))
+        ix, iy = _lattice(x_m.size), _lattice(y_m.size)
+        coarse = self.east_north_axes(*np.meshgrid(x_m[ix], y_m[iy]))
+        mid_x, mid_y = (ix[:-1] + ix[1:]) // 2, (iy[:-1] + iy[1:]) // 2
+        exact = self.east_north_axes(*np.meshgrid(x_m[mid_x], y_m[mid_y]))
+        if _turn_rad(_interpolate(coarse, ix, iy, mid_x, mid_y), exact) > MESH_AXES_TOLERANCE_RAD:
+            return self.east_north_axes(*np.meshgrid(x_m, y_m))
+        return _interpolate(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
+
     def to_east_north(self, u, v, x_m, y_m):
         """(east, north) components of local-frame vectors (u along x, v along y) at local points:
         what a map in longitude / latitude or a report in compass terms shows.  The identity on
@@ -281,6 +305,57 @@ class LocalWind:
     def blocked(self) -> np.ndarray:
         """(rows, cols) cells the planner must treat as obstacles."""
         return self.no_data | self.outside
+
+
+#: meshes of at most this many points get their east / north axes exactly at every point
+MESH_AXES_EXACT_POINTS = 1 << 18
+#: lattice nodes per axis from which a larger mesh's axes are interpolated
+MESH_AXES_NODES = 129
+
+
+def _lattice(n: int) -> np.ndarray:
+    """Indices of at most MESH_AXES_NODES points of an axis of n, its first and last included."""
+    return np.unique(np.linspace(0, n - 1, min(n, MESH_AXES_NODES)).round().astype(np.int64))
+
+
+#: the most an interpolated east or north direction may be off at the lattice's check points: above
+#: the noise of the exact directions themselves (finite differences over 11 m steps of projected
+#: coordinates, good to about 5e-5 rad on a continental grid), and 0.006°, far below what a wind
+#: forecast's direction means
+MESH_AXES_TOLERANCE_RAD = 1e-4
+
+
+def _bracket(nodes: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each index in ``at``, the lattice interval it lies in (into ``nodes``) and its weight
+    toward that interval's upper node."""
+    k = np.clip(np.searchsorted(nodes, at, side="right") - 1, 0, nodes.size - 2)
+    return k, (at - nodes[k]) / (nodes[k + 1] - nodes[k])
+
+
+def _interpolate(coarse, ix, iy, at_x, at_y):
+    """Unit (east_x, east_y, north_x, north_y) at the mesh of indices at_y x at_x, bilinear between
+    the lattice ``coarse`` (four arrays at the mesh iy x ix), renormalised."""
+    (cx, wx), (cy, wy) = _bracket(ix, at_x), _bracket(iy, at_y)
+    out = []
+    for a in coarse:
+        rows = a[cy] * (1.0 - wy)[:, None] + a[cy + 1] * wy[:, None]  # (len(at_y), nodes in x): small
+        full = rows[:, cx] * (1.0 - wx)
+        full += rows[:, cx + 1] * wx
+        out.append(full)
+    for a, b in (out[:2], out[2:]):
+        length = np.hypot(a, b)
+        a /= length
+        b /= length
+    return tuple(out)
+
+
+def _turn_rad(axes, reference) -> float:
+    """The largest angle (radians) between the east, or the north, directions of two axis sets."""
+    ex, ey, nx, ny = axes
+    rx_e, ry_e, rx_n, ry_n = reference
+    east = np.abs(np.arctan2(ex * ry_e - ey * rx_e, ex * rx_e + ey * ry_e))
+    north = np.abs(np.arctan2(nx * ry_n - ny * rx_n, nx * rx_n + ny * ry_n))
+    return float(max(np.nanmax(east), np.nanmax(north)))
 
 
 def _source_points(data: WindData, grid: LocalGrid, x_m, y_m):
@@ -417,7 +492,7 @@ def resample_wind(
     if grid.is_geographic or (data.vector_frame == "east_north" and grid.source_crs_wkt is not None):
         # Carry the vector on the local images of true east and north, keeping its speed (on a
         # projected frame, east / north components turn into the grid's x / y).
-        ex, ey, nx, ny = grid.east_north_axes(xx, yy)
+        ex, ey, nx, ny = grid.east_north_axes_on_mesh(x, y)
         u_local = u * ex + v * nx
         v_local = u * ey + v * ny
         with np.errstate(invalid="ignore", divide="ignore"):
