@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from windpath.angles import bearing_rad
 from windpath.errors import InvalidParameterError
@@ -57,21 +58,54 @@ class PathTiming:
     ground_speed_mps: np.ndarray
 
 
-def _cut_leg(wind: WindField, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
-    """Parameters t in [0, 1] where the leg p0→p1 crosses cell boundaries (with 0 and 1)."""
+@njit(cache=True)
+def _leg_cuts(a0, a1, b0, b1, ox, oy, h):
+    """Sorted distinct parameters t in [0, 1] where the leg (a0, b0) → (a1, b1) crosses the
+    boundaries between cells of side h centred at ox + i·h, oy + j·h (0 and 1 included)."""
     cuts = [0.0, 1.0]
-    h = wind.cell_size_m
-    for axis, origin in ((0, wind.origin_x_m), (1, wind.origin_y_m)):
-        a, b = p0[axis], p1[axis]
+    for a, b, origin in ((a0, a1, ox), (b0, b1, oy)):
         if a == b:
             continue
-        lo, hi = sorted((a, b))
+        lo, hi = min(a, b), max(a, b)
         first = np.ceil((lo - origin) / h - 0.5)
         last = np.floor((hi - origin) / h - 0.5)
-        boundaries = origin + (np.arange(first, last + 1) + 0.5) * h
-        cuts.extend(((boundaries - a) / (b - a)).tolist())
-    t = np.unique(np.clip(cuts, 0.0, 1.0))
-    return t
+        for i in range(int(last - first) + 1):
+            cuts.append(((origin + (first + i + 0.5) * h) - a) / (b - a))
+    t = np.minimum(np.maximum(np.array(cuts), 0.0), 1.0)
+    t.sort()
+    keep = np.ones(t.size, np.bool_)
+    keep[1:] = t[1:] != t[:-1]
+    return t[keep]
+
+
+@njit(cache=True)
+def _cut_polyline(points, ox, oy, h):
+    """The polyline's pieces between the cell boundaries it crosses.
+
+    Legs whose ends are equal to numpy's ``allclose`` are skipped.  Returns the piece boundaries
+    (m + 1, 2) (the first point, then each piece's end), the pieces' midpoints (m, 2) and the
+    leg (m,) each piece lies on.
+    """
+    bounds = [points[0].copy()]
+    mids = []
+    legs = []
+    for k in range(points.shape[0] - 1):
+        x0, y0, x1, y1 = points[k, 0], points[k, 1], points[k + 1, 0], points[k + 1, 1]
+        if abs(x0 - x1) <= 1e-8 + 1e-5 * abs(x1) and abs(y0 - y1) <= 1e-8 + 1e-5 * abs(y1):
+            continue
+        t = _leg_cuts(x0, x1, y0, y1, ox, oy, h)
+        px, py = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
+        for i in range(t.size - 1):
+            mids.append(np.array([0.5 * (px[i] + px[i + 1]), 0.5 * (py[i] + py[i + 1])]))
+            bounds.append(np.array([px[i + 1], py[i + 1]]))
+            legs.append(k)
+    out_bounds = np.empty((len(bounds), 2))
+    for i in range(len(bounds)):
+        out_bounds[i] = bounds[i]
+    out_mids = np.empty((len(mids), 2))
+    for i in range(len(mids)):
+        out_mids[i] = mids[i]
+    return out_bounds, out_mids, np.array(legs, dtype=np.int64)
 
 
 #: the models of the wind between cell centres (module docstring)
@@ -82,31 +116,24 @@ def time_along_polyline(wind: WindField, vehicle: Vehicle, points_m, *, wind_mod
     """Fly the polyline ``points_m`` ((n, 2) x, y in metres) through ``wind`` at the vehicle's airspeed."""
     if wind_model not in WIND_MODELS:
         raise InvalidParameterError(f"wind_model must be one of {', '.join(WIND_MODELS)}, got {wind_model!r}")
-    points = np.asarray(points_m, dtype=np.float64).reshape(-1, 2)
-    bounds, cells, speeds = [points[0]], [], []
+    points = np.ascontiguousarray(points_m, dtype=np.float64).reshape(-1, 2)
+    bounds_arr, mids, leg = _cut_polyline(points, wind.origin_x_m, wind.origin_y_m, wind.cell_size_m)
     rows, cols = wind.shape
-    for p0, p1 in zip(points[:-1], points[1:]):
-        if np.allclose(p0, p1):
-            continue
-        t = _cut_leg(wind, p0, p1)
-        pieces = p0 + t[:, None] * (p1 - p0)
-        mids = 0.5 * (pieces[:-1] + pieces[1:])
-        row, col = wind.cell_of(mids[:, 0], mids[:, 1])
-        inside = (row >= 0) & (row < rows) & (col >= 0) & (col < cols)
-        rr, cc = np.clip(row, 0, rows - 1), np.clip(col, 0, cols - 1)
-        if wind_model == "cells":
-            track = bearing_rad(p1[0] - p0[0], p1[1] - p0[1])
-            g = track_ground_speed(wind.u_mps[rr, cc], wind.v_mps[rr, cc], track, vehicle.airspeed_mps)
-        else:
-            with np.errstate(divide="ignore"):
-                g = np.hypot(*np.diff(pieces, axis=0).T) / leg_times_s(wind, vehicle.airspeed_mps, pieces)
-            g = np.where(g > 0, g, np.nan)
-        speeds.append(np.where(inside, g, np.nan))
-        cells.append(np.stack([row, col], axis=1))
-        bounds.extend(pieces[1:])
-    bounds_arr = np.array(bounds)
+    row, col = wind.cell_of(mids[:, 0], mids[:, 1])
+    inside = (row >= 0) & (row < rows) & (col >= 0) & (col < cols)
+    rr, cc = np.clip(row, 0, rows - 1), np.clip(col, 0, cols - 1)
+    if wind_model == "cells":
+        d = np.diff(points, axis=0)[leg]
+        g = track_ground_speed(wind.u_mps[rr, cc], wind.v_mps[rr, cc], bearing_rad(d[:, 0], d[:, 1]), vehicle.airspeed_mps)
+    elif len(bounds_arr) > 1:
+        with np.errstate(divide="ignore"):
+            g = np.hypot(*np.diff(bounds_arr, axis=0).T) / leg_times_s(wind, vehicle.airspeed_mps, bounds_arr)
+        g = np.where(g > 0, g, np.nan)
+    else:
+        g = np.zeros(0)
+    speed = np.where(inside, g, np.nan)
+    cells = np.stack([row, col], axis=1)
     seg_len = np.hypot(*np.diff(bounds_arr, axis=0).T) if len(bounds_arr) > 1 else np.zeros(0)
-    speed = np.concatenate(speeds) if speeds else np.zeros(0)
     feasible = bool(np.all(np.isfinite(speed)))
     seg_time = seg_len / speed if feasible else np.full_like(seg_len, np.inf)
     cum_t = np.concatenate([[0.0], np.cumsum(seg_time)])
@@ -120,7 +147,7 @@ def time_along_polyline(wind: WindField, vehicle: Vehicle, points_m, *, wind_mod
         points_m=bounds_arr,
         cumulative_time_s=cum_t,
         cumulative_distance_m=cum_d,
-        cells=np.concatenate(cells) if cells else np.zeros((0, 2), np.int64),
+        cells=cells,
         ground_speed_mps=speed,
     )
 

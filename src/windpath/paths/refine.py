@@ -48,6 +48,7 @@ from windpath.evaluation.interpolated import (
     check_airspeed,
     check_points,
     evaluate_route,
+    leg_times_s,
     route_time_s,
 )
 from windpath.evaluation.interpolated import load_kernels as load_time_kernels
@@ -622,19 +623,31 @@ def _thinned(wind: WindField, airspeed: float, points: np.ndarray, time_s: float
     The optimiser leaves a vertex every ``spacing`` metres, also where the route runs straight (a
     uniform wind) or bends by millimetres (a crosswind of 1e-4 m/s): a pilot's mission wants the
     bends that matter.  Passes from start to goal drop each vertex whose removal keeps the route
-    clear and within ``time_s · (1 + THIN_REL)``, until a pass drops none.
+    clear and within ``time_s · (1 + THIN_REL)``, until a pass drops none.  In a steady wind a
+    route's time is the sum of its legs' (the same quadrature, leg by leg), so a candidate costs
+    the one new leg, and, on a clear route, only that leg is checked against the obstacles.
     """
     budget = time_s * (1.0 + THIN_REL)
-    current, current_time = points, time_s
+    current = points
+    legs = list(leg_times_s(wind, airspeed, current))
+    current_time = math.fsum(legs)
+    clear = route_clear(current, geometry)
     dropped = True
     while dropped and len(current) > 2:
         dropped = False
         i = 1
         while i < len(current) - 1:
-            candidate = np.delete(current, i, axis=0)
-            t = route_time_s(wind, airspeed, candidate)
-            if t <= budget and route_clear(candidate, geometry):
-                current, current_time, dropped = candidate, t, True
-            else:
-                i += 1
-    return current, current_time
+            joined = current[[i - 1, i + 1]]
+            leg = float(leg_times_s(wind, airspeed, joined)[0])
+            t = current_time - legs[i - 1] - legs[i] + leg
+            if t <= budget:
+                candidate = np.delete(current, i, axis=0)
+                ok = route_clear(joined, geometry) if clear else route_clear(candidate, geometry)
+                if ok:
+                    current, current_time, clear, dropped = candidate, t, True, True
+                    legs[i - 1:i + 1] = [leg]
+                    continue
+            i += 1
+    if current is points:
+        return points, time_s
+    return current, route_time_s(wind, airspeed, current)  # the sum again, in one pass: no drift
