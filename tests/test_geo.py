@@ -207,3 +207,17 @@ def test_a_mesh_over_a_pole_takes_every_point_exactly(monkeypatch):
     exact = grid.east_north_axes(*np.meshgrid(x, x))
     for a, b in zip(mesh, exact):
         np.testing.assert_array_equal(a, b)
+
+
+def test_members_on_one_mesh_share_its_lattice(monkeypatch):
+    monkeypatch.setattr(geo, "MESH_AXES_EXACT_POINTS", 100)
+    crs = pyproj.CRS.from_proj4("+proj=laea +lat_0=-27.5 +lon_0=153.0 +datum=WGS84 +units=m +no_defs")
+    grid = LocalGrid(is_geographic=False, source_crs_wkt=crs.to_wkt())
+    x, y = np.linspace(-2e5, 2e5, 31), np.linspace(0.0, 3e5, 29)
+    first = grid.east_north_axes_on_mesh(x, y)
+    calls = []
+    monkeypatch.setattr(LocalGrid, "east_north_axes", lambda self, *a: calls.append(a) or None)
+    again = grid.east_north_axes_on_mesh(x, y)  # no projection at all: from the kept lattice
+    assert calls == []
+    for a, b in zip(first, again):
+        np.testing.assert_array_equal(a, b)

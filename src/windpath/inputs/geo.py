@@ -126,6 +126,8 @@ class LocalGrid:
     source_crs_wkt: str | None = None
     _to_local: object = field(default=None, repr=False, compare=False)
     _from_local: object = field(default=None, repr=False, compare=False)
+    #: the lattices of :meth:`east_north_axes_on_mesh`, by mesh (an ensemble's members share one)
+    _mesh_lattices: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         import pyproj
@@ -251,17 +253,25 @@ class LocalGrid:
         projecting all of a 4096² grid's 16.7 M points would take 10 s and 1.6 GB.  The lattice
         is checked at the midpoints of its intervals: where the interpolated directions are off
         by more than :data:`MESH_AXES_TOLERANCE_RAD` there (near a pole), every point is taken
-        exactly.
+        exactly.  The lattice is kept for the next call on the same mesh (an ensemble's members).
         """
         x_m, y_m = np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
         if x_m.size * y_m.size <= MESH_AXES_EXACT_POINTS:
             return self.east_north_axes(*np.meshgrid(x_m, y_m))
-        ix, iy = _lattice(x_m.size), _lattice(y_m.size)
-        coarse = self.east_north_axes(*np.meshgrid(x_m[ix], y_m[iy]))
-        mid_x, mid_y = (ix[:-1] + ix[1:]) // 2, (iy[:-1] + iy[1:]) // 2
-        exact = self.east_north_axes(*np.meshgrid(x_m[mid_x], y_m[mid_y]))
-        if _turn_rad(_interpolate(coarse, ix, iy, mid_x, mid_y), exact) > MESH_AXES_TOLERANCE_RAD:
+        key = (x_m.tobytes(), y_m.tobytes())
+        if key not in self._mesh_lattices:
+            if len(self._mesh_lattices) >= MESH_LATTICES_KEPT:
+                self._mesh_lattices.clear()
+            ix, iy = _lattice(x_m.size), _lattice(y_m.size)
+            coarse = self.east_north_axes(*np.meshgrid(x_m[ix], y_m[iy]))
+            mid_x, mid_y = (ix[:-1] + ix[1:]) // 2, (iy[:-1] + iy[1:]) // 2
+            exact = self.east_north_axes(*np.meshgrid(x_m[mid_x], y_m[mid_y]))
+            smooth = _turn_rad(_interpolate(coarse, ix, iy, mid_x, mid_y), exact) <= MESH_AXES_TOLERANCE_RAD
+            self._mesh_lattices[key] = (coarse, ix, iy) if smooth else None
+        lattice = self._mesh_lattices[key]
+        if lattice is None:
             return self.east_north_axes(*np.meshgrid(x_m, y_m))
+        coarse, ix, iy = lattice
         return _interpolate(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
 
     def to_east_north(self, u, v, x_m, y_m):
@@ -307,8 +317,11 @@ class LocalWind:
         return self.no_data | self.outside
 
 
-#: meshes of at most this many points get their east / north axes exactly at every point
-MESH_AXES_EXACT_POINTS = 1 << 18
+#: meshes of at most this many points get their east / north axes exactly at every point (a
+#: larger one's lattice and its check points are at most 33 k points)
+MESH_AXES_EXACT_POINTS = 1 << 16
+#: lattices a LocalGrid keeps (one per mesh it has resampled onto; at most 0.5 MB each)
+MESH_LATTICES_KEPT = 4
 #: lattice nodes per axis from which a larger mesh's axes are interpolated
 MESH_AXES_NODES = 129
 
