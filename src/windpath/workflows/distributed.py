@@ -7,7 +7,7 @@ runs them: the serial loop, a ``LocalCluster`` with any number of workers, or an
 
 Where the work runs (``scheduler``):
     * ``None`` — a ``dask.distributed.LocalCluster`` started for the call (``n_workers`` processes,
-      one thread each) and closed afterwards;
+      one thread each, their numba kernels sharing the cores) and closed afterwards;
     * ``"serial"`` — a plain loop in this process (no Dask), the reference;
     * an address such as ``"tcp://10.0.0.5:8786"`` — an existing cluster's scheduler;
     * a ``distributed.Client`` — used as it is (not closed).
@@ -130,8 +130,11 @@ def _client(scheduler, n_workers: int | None) -> Iterator[Any]:
         workers = n_workers if n_workers is not None else min(4, os.cpu_count() or 1)
         if int(workers) != workers or workers < 1:
             raise InvalidParameterError(f"n_workers must be a positive integer, got {n_workers}")
-        with LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                          dashboard_address=":0") as cluster, Client(cluster) as client:
+        # each worker's numba kernels get their share of the cores, not all of them each: two
+        # workers of two threads on two cores ran no faster than one process
+        share = max(1, (os.cpu_count() or 1) // int(workers))
+        with LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, dashboard_address=":0",
+                          env={"NUMBA_NUM_THREADS": str(share)}) as cluster, Client(cluster) as client:
             yield client
         return
     if isinstance(scheduler, str):
