@@ -149,11 +149,13 @@ class LevelMDP:
                 break
         return self.stacked(v, self.mdp.fail_value)
 
-    def with_vertical(self, values: np.ndarray | None) -> tuple[GridMDP, np.ndarray]:
+    def with_vertical(self, values: np.ndarray | None, into: np.ndarray | None = None) -> tuple[GridMDP, np.ndarray]:
         """The stacked GridMDP whose level-change rewards come from ``values`` (module docstring),
-        and the (L, R, C) choices; the transition masses are shared, not copied."""
+        and the (L, R, C) choices; the transition masses are shared, not copied.  ``into``: the
+        rewards of an MDP an earlier call returned, to be overwritten (that MDP is then this
+        one: a solve refreshing the level changes needs no copy of every reward each time)."""
         best, choice = self.vertical_rewards(values)
-        rewards = self.mdp.rewards.copy()
+        rewards = self.mdp.rewards.copy() if into is None else into
         rewards[:, self.vertical_action, :] = self.stacked(best, -np.inf)
         return dataclasses.replace(self.mdp, rewards=rewards), choice
 

@@ -88,10 +88,11 @@ def solve_levels(
     converged = False
     initial = level_mdp.initial
     held = None
+    mdp = None  # the stacked MDP, its level-change rewards refreshed in place
     while solves < max_solves and sweeps < max_iter:
         if values is not None:
             values = level_mdp.vertical_closure(values)
-        mdp, choice = level_mdp.with_vertical(values)
+        mdp, choice = level_mdp.with_vertical(values, into=None if mdp is None else mdp.rewards)
         kwargs = {"tolerance": tolerance, "max_iter": max_iter if values is None else int(refresh_sweeps)}
         start = values if values is not None else initial
         if start is not None:

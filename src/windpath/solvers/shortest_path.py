@@ -146,8 +146,10 @@ def _dijkstra_to_goal(likely, rewards, blocked, goal_row, goal_col):
 
 def supports_shortest_path(mdp: GridMDP) -> bool:
     """True for cost objectives: γ = 1 and no positive reward (so Dijkstra's costs are ≥ 0)."""
-    finite = mdp.rewards[np.isfinite(mdp.rewards)]
-    return mdp.discount == 1.0 and bool(np.all(finite <= 0.0))
+    if mdp.discount != 1.0:
+        return False
+    r = mdp.rewards
+    return not bool(np.any((r > 0.0) & (r < np.inf)))  # finite positive rewards (−inf: no action)
 
 
 def shortest_path_costs(mdp: GridMDP) -> np.ndarray:
