@@ -295,10 +295,13 @@ def test_two_identical_plan_runs_write_byte_identical_files(run_cli, tmp_path, m
     assert report["timings_s"]["solve"] > 0  # the wall-clock time is kept, in report.json only
 
 
+@pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")  # the suite loads JAX elsewhere
 def test_figures_drawn_in_child_processes_are_the_bytes_drawn_here(run_cli, tmp_path, monkeypatch):
     from mission_standin import standin_mission
+    from windpath.outputs import forked
     from windpath.outputs.forked import NO_FORK_VARIABLE, can_fork
 
+    monkeypatch.setattr(forked, "FORK_UNSAFE_MODULES", ())  # the suite loads JAX elsewhere
     if not can_fork():
         pytest.skip("figures are drawn in forked children only on Linux")
     monkeypatch.setattr("windpath.cli.plan.load_mission", lambda path: standin_mission())

@@ -2,15 +2,27 @@
 
 import os
 import signal
+import sys
 import time
+import types
 
 import pytest
 
 from windpath.errors import DataError, OutputError
+from windpath.outputs import forked
 from windpath.outputs.forked import NO_FORK_VARIABLE, can_fork, write_files
 from windpath.outputs.outdir import Interrupted
 
-pytestmark = pytest.mark.skipif(not can_fork(), reason="writers are forked only on Linux")
+pytestmark = [
+    pytest.mark.skipif(not sys.platform.startswith("linux"), reason="writers are forked only on Linux"),
+    # the suite loads JAX elsewhere; these children only write a few bytes
+    pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning"),
+]
+
+
+@pytest.fixture(autouse=True)
+def _fork_despite_the_suites_imports(monkeypatch):
+    monkeypatch.setattr(forked, "FORK_UNSAFE_MODULES", ())
 
 
 def _pid_writer(path):
@@ -42,6 +54,15 @@ def test_forked_writers_run_in_children_and_the_others_here(tmp_path):
     assert len({pids["a.txt"], pids["b.txt"], pids["c.txt"], os.getpid()}) == 4  # three children
     assert bar.n == 4
     assert not any(_alive(pids[name]) for name in ("a.txt", "b.txt", "c.txt"))  # all reaped
+
+
+def test_a_loaded_fork_unsafe_library_keeps_the_writers_here(tmp_path, monkeypatch):
+    assert can_fork()
+    monkeypatch.setattr(forked, "FORK_UNSAFE_MODULES", ("windpath_test_threaded_runtime",))
+    monkeypatch.setitem(sys.modules, "windpath_test_threaded_runtime", types.ModuleType("windpath_test_threaded_runtime"))
+    assert not can_fork()
+    write_files({"a.txt": _pid_writer}, tmp_path, ["a.txt"], forked=("a.txt",))
+    assert int((tmp_path / "a.txt").read_text()) == os.getpid()
 
 
 def test_without_fork_every_writer_runs_here(tmp_path, monkeypatch):

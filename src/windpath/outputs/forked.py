@@ -16,7 +16,8 @@ children finished, those left are killed and reaped.
 
 Forking needs :func:`os.fork` and a process whose other threads (numba's pool, a progress bar)
 hold nothing the child uses: so only on Linux (macOS system libraries are not safe to use in a
-forked child); elsewhere, or with ``WINDPATH_NO_FORK=1``, the writers run in order here.  The
+forked child) and not once JAX is loaded; elsewhere, or with ``WINDPATH_NO_FORK=1``, the writers
+run in order here.  The
 files are the same bytes either way (a test checks).
 """
 
@@ -38,12 +39,17 @@ __all__ = ["can_fork", "write_files"]
 
 #: set to a non-empty value other than "0" to run every writer in this process
 NO_FORK_VARIABLE = "WINDPATH_NO_FORK"
+#: libraries whose threads make a forked child unsafe (JAX's runtime warns of deadlocks): once one
+#: is loaded (``--backend jax``), the writers run here
+FORK_UNSAFE_MODULES = ("jax",)
 
 
 def can_fork() -> bool:
-    """Whether :func:`write_files` may fork here: Linux, ``os.fork`` present, not switched off."""
+    """Whether :func:`write_files` may fork here: Linux, ``os.fork`` present, not switched off,
+    no library of :data:`FORK_UNSAFE_MODULES` loaded."""
     off = os.environ.get(NO_FORK_VARIABLE, "").strip() not in ("", "0")
-    return sys.platform.startswith("linux") and hasattr(os, "fork") and not off
+    unsafe = any(name in sys.modules for name in FORK_UNSAFE_MODULES)
+    return sys.platform.startswith("linux") and hasattr(os, "fork") and not off and not unsafe
 
 
 def _cores() -> int:
