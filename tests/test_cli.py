@@ -314,6 +314,22 @@ def test_figures_drawn_in_child_processes_are_the_bytes_drawn_here(run_cli, tmp_
     assert {"map.png", "map.html"} <= set(_assert_same_files(tmp_path / "forked", tmp_path / "here"))
 
 
+@pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")  # the suite loads JAX elsewhere
+def test_paper_figures_drawn_in_child_processes_are_the_bytes_drawn_here(run_cli, tmp_path, monkeypatch):
+    from windpath.outputs import forked
+    from windpath.outputs.forked import NO_FORK_VARIABLE, can_fork
+
+    monkeypatch.setattr(forked, "FORK_UNSAFE_MODULES", ())
+    if not can_fork():
+        pytest.skip("figures are drawn in forked children only on Linux")
+    for name, no_fork in (("forked", "0"), ("here", "1")):
+        monkeypatch.setenv(NO_FORK_VARIABLE, no_fork)
+        code, _, err = run_cli("run", "paper-case3", "--grid", "10x10", "--out", tmp_path / name, "--quiet")
+        assert code == 0, err
+    pngs = [n for n in _assert_same_files(tmp_path / "forked", tmp_path / "here") if n.endswith(".png")]
+    assert len(pngs) >= 3  # wind and path, visit counts, displacement (and the planners)
+
+
 def test_two_identical_scenario_runs_write_byte_identical_files(run_cli, tmp_path):
     for name in ("a", "b"):
         code, _, err = run_cli("run", "paper-case1", "--grid", "10x10", "--out", tmp_path / name, "--quiet")

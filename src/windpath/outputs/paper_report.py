@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
@@ -16,11 +17,12 @@ from windpath.outputs.figures.paper import (
     plot_wind_and_path,
 )
 from windpath.outputs.figures.planners import save_planners_figure
+from windpath.outputs.forked import write_files
 from windpath.outputs.wording import comparison_text
 from windpath.wind.scenarios import paper_case1_wind
 from windpath.workflows.paper import PAPER_CASE2, CaseResult
 
-__all__ = ["case_to_dict", "write_json", "paper_markdown", "case_markdown"]
+__all__ = ["case_figures", "case_markdown", "case_to_dict", "paper_markdown", "write_case_figures", "write_json"]
 
 
 def _num(x: float | None, digits: int = 3):
@@ -292,9 +294,9 @@ def _reversed_region(sc):
     return "wind reversed (Case 2's disc)", dot < 0
 
 
-def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[str, str]:
-    """Write one experiment's PNGs into ``folder``; returns {caption: file name}."""
-
+def case_figures(result: CaseResult, prefix: str) -> tuple[dict[str, str], dict[str, Callable[[Path], object]]]:
+    """One experiment's PNGs: ({caption: file name}, {file name: a writer of that file at a path});
+    the writers are independent of one another (see :func:`windpath.outputs.forked.write_files`)."""
     sc = result.scenario
     label = sc.name.replace("paper-", "Case ").replace("case", "")
     region = _reversed_region(sc)
@@ -307,21 +309,23 @@ def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[st
     if result.robust is not None:
         perturbed = [p.cells for p in result.robust.paths if p.reached]
         paths["robust"] = result.robust.robust.cells
-    figures = {}
-    name = f"{prefix}_wind_path.png"
+    figures, writers = {}, {}
     what = "MDP path" if result.robust is None else f"MDP path, {len(perturbed)} perturbed plans, robust path"
-    plot_wind_and_path(
-        sc.wind, sc.start, sc.goal, folder / name, paths=paths,
-        failure=None if reached else result.plan.path.cells, perturbed=perturbed, region=region,
-        title=f"{label}: wind field and {what}{field}" if reached
-        else f"{label}: the policy fails ({result.plan.path.reason}); its walk until failure",
+    title = (f"{label}: wind field and {what}{field}" if reached
+             else f"{label}: the policy fails ({result.plan.path.reason}); its walk until failure")
+    failure = None if reached else result.plan.path.cells
+    name = f"{prefix}_wind_path.png"
+    writers[name] = lambda path: plot_wind_and_path(
+        sc.wind, sc.start, sc.goal, path, paths=paths, failure=failure, perturbed=perturbed, region=region,
+        title=title,
     )
     figures[f"{label}: wind field and path"] = name
     if result.robust is not None:
+        robust = result.robust
         name = f"{prefix}_visits.png"
-        plot_visit_counts(
-            sc.wind, result.robust.visit_counts, result.robust.robust.cells, sc.start, sc.goal, folder / name,
-            title=f"{label}: cells visited by the {result.robust.n_reached} plans over ζσ perturbations",
+        writers[name] = lambda path: plot_visit_counts(
+            sc.wind, robust.visit_counts, robust.robust.cells, sc.start, sc.goal, path,
+            title=f"{label}: cells visited by the {robust.n_reached} plans over ζσ perturbations",
         )
         figures[f"{label}: visit counts and robust path"] = name
     timings = {"paper_mdp": result.path_timing} if result.path_timing is not None else {}
@@ -329,14 +333,24 @@ def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[st
     if result.robust_timing is not None:
         timings["robust"] = result.robust_timing
     name = f"{prefix}_displacement.png"
-    plot_displacement(timings, folder / name, title=f"{label}: distance flown against time (cf. Fig. 11)")
+    writers[name] = lambda path: plot_displacement(
+        timings, path, title=f"{label}: distance flown against time (cf. Fig. 11)"
+    )
     figures[f"{label}: displacement against time"] = name
     if result.planners is not None:
-
+        planners = result.planners
         name = f"{prefix}_planners.png"
-        save_planners_figure(
-            folder / name, sc.wind, result.planners, sc.start, sc.goal, region=region,
+        writers[name] = lambda path: save_planners_figure(
+            path, sc.wind, planners, sc.start, sc.goal, region=region,
             title=f"{label}: planners' paths and one simulated flight each{field}",
         )
         figures[f"{label}: planners compared"] = name
+    return figures, writers
+
+
+def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[str, str]:
+    """Write one experiment's PNGs into ``folder`` (figures in forked children where
+    :func:`~windpath.outputs.forked.can_fork`); returns {caption: file name}."""
+    figures, writers = case_figures(result, prefix)
+    write_files(writers, Path(folder), list(writers), forked=tuple(writers))
     return figures
