@@ -266,7 +266,10 @@ class LocalGrid:
             coarse = self.east_north_axes(*np.meshgrid(x_m[ix], y_m[iy]))
             mid_x, mid_y = (ix[:-1] + ix[1:]) // 2, (iy[:-1] + iy[1:]) // 2
             exact = self.east_north_axes(*np.meshgrid(x_m[mid_x], y_m[mid_y]))
-            smooth = _turn_rad(_interpolate(coarse, ix, iy, mid_x, mid_y), exact) <= MESH_AXES_TOLERANCE_RAD
+            # a node off the projection (NaN) would blur into its neighbours: exact points there
+            smooth = all(np.isfinite(a).all() for a in (*coarse, *exact)) and (
+                _turn_rad(_interpolate(coarse, ix, iy, mid_x, mid_y), exact) <= MESH_AXES_TOLERANCE_RAD
+            )
             self._mesh_lattices[key] = (coarse, ix, iy) if smooth else None
         lattice = self._mesh_lattices[key]
         if lattice is None:
@@ -331,10 +334,10 @@ def _lattice(n: int) -> np.ndarray:
     return np.unique(np.linspace(0, n - 1, min(n, MESH_AXES_NODES)).round().astype(np.int64))
 
 
-#: the most an interpolated east or north direction may be off at the lattice's check points: above
-#: the noise of the exact directions themselves (finite differences over 11 m steps of projected
-#: coordinates, good to about 5e-5 rad on a continental grid), and 0.006°, far below what a wind
-#: forecast's direction means
+#: the most an interpolated east or north direction may be off at the lattice's check points:
+#: 0.006°, far below what a forecast's wind direction means, and above what the lattice misses on a
+#: continental grid (at most 3.4e-5 rad on the 4096 km LAEA benchmark grid; the exact directions are
+#: themselves finite differences over 11 m steps)
 MESH_AXES_TOLERANCE_RAD = 1e-4
 
 
