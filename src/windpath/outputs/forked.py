@@ -34,6 +34,7 @@ from pathlib import Path
 from windpath.errors import OutputError
 from windpath.outputs.outdir import SIGNALS, Interrupted
 from windpath.progress import StageHandle
+from windpath.solvers.threads import available_cores
 
 __all__ = ["can_fork", "write_files"]
 
@@ -50,13 +51,6 @@ def can_fork() -> bool:
     off = os.environ.get(NO_FORK_VARIABLE, "").strip() not in ("", "0")
     unsafe = any(name in sys.modules for name in FORK_UNSAFE_MODULES)
     return sys.platform.startswith("linux") and hasattr(os, "fork") and not off and not unsafe
-
-
-def _cores() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):
-        return max(1, os.cpu_count() or 1)
 
 
 def write_files(
@@ -81,7 +75,7 @@ def write_files(
     queue = [name for name in names if name in forked] if can_fork() else []
     here = [name for name in names if name not in queue]
     running: dict[int, tuple[str, int]] = {}  # pid -> (file name, read end of its result pipe)
-    slots = _cores()
+    slots = available_cores()
     try:
         while queue and len(running) < slots:
             name = queue.pop(0)

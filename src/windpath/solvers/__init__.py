@@ -36,7 +36,6 @@ __all__ = [
     "SolverChoice",
     "choose_method",
     "choose_threads",
-    "resolve_choice",
     "gauss_seidel",
     "policy_iteration",
     "shortest_path_costs",
@@ -83,14 +82,21 @@ def resolve_choice(mdp: GridMDP, method: str = "auto", backend: str = "auto", **
     return choice
 
 
-def solve(mdp: GridMDP, method: str = "auto", backend: str = "auto", **kwargs) -> Solution:
+#: methods that call an ``on_sweep(sweeps, residual)`` after every (improvement) sweep
+SWEEP_REPORTING = ("gauss_seidel", "policy_iteration")
+
+
+def solve(mdp: GridMDP, method: str = "auto", backend: str = "auto", *, on_sweep=None, **kwargs) -> Solution:
     """Solve ``mdp``: by the method :func:`choose_method` picks ("auto"), or the one named.
 
     ``method``: "auto", "value_iteration", "gauss_seidel", "policy_iteration"; ``backend``:
     "auto", "numba", "numpy", "jax" (other than numba: value iteration only).  ``kwargs`` go to
     the solver: ``tolerance`` (stop after the first full sweep that changes no value by more),
     ``max_iter``, ``initial``, ``threads``; ``start`` (gauss_seidel, policy_iteration);
-    ``evaluation_sweeps`` (policy_iteration).  The :class:`Solution` names what ran.
+    ``evaluation_sweeps`` (policy_iteration).  ``on_sweep``: for progress, given to the method
+    run if it is one of :data:`SWEEP_REPORTING` (value iteration's loop runs in its backend and
+    reports nothing).  The :class:`Solution` names what ran.
     """
     choice = resolve_choice(mdp, method, backend, **kwargs)
-    return METHODS[choice.method](mdp, **choice.kwargs)
+    report = {"on_sweep": on_sweep} if on_sweep is not None and choice.method in SWEEP_REPORTING else {}
+    return METHODS[choice.method](mdp, **choice.kwargs, **report)

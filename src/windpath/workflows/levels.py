@@ -468,6 +468,5 @@ def depth_averaged_mission(mission, dive_depth_m: float):
 def plan_level_mission(mission, settings: PlanSettings, *, progress=None) -> LevelPlan:
     """Plan ``mission`` over its levels, with the heading in the state where its [planner] asks; a
     route that flies (:meth:`LevelPlan.require_reached`)."""
-    planner = getattr(mission, "planner", None)
-    heading = planner.heading_settings() if planner is not None else None
+    heading = mission.planner.heading_settings()
     return plan_levels(mission_level_problem(mission), settings, heading=heading, progress=progress).require_reached()

@@ -37,7 +37,7 @@ from windpath.objectives import Objective, TimeObjective, as_objective
 from windpath.paths.route import FlownRoute, flown_route, timing_at_airspeeds
 from windpath.paths.walk import GridPath, most_likely_path
 from windpath.progress import NullProgress
-from windpath.solvers import Solution, resolve_choice, solve
+from windpath.solvers import Solution, solve
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 
@@ -301,8 +301,7 @@ SOLVE_S_PER_CELL = 0.7e-6
 ESTIMATE_MIN_CELLS = 1 << 20
 
 
-#: solvers that report each sweep (``on_sweep``), and how often a large plan's bar shows it
-SWEEP_REPORTING = ("gauss_seidel", "policy_iteration")
+#: how often a large plan's bar shows its solver's sweeps
 SWEEP_NOTE_EVERY_S = 0.5
 _UNITS = {"time": "s", "energy": "Wh"}
 
@@ -370,11 +369,11 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
         f"Solving ({objective.name} objective, {mdp.shape[0]} x {mdp.shape[1]} cells"
         f"{_about(cells, mdp.transitions.shape[1], SOLVE_S_PER_CELL)})"
     ) as bar:
-        report = {}  # a large grid's bar shows the sweeps: a slow solve is seen to progress
-        if cells >= ESTIMATE_MIN_CELLS and resolve_choice(mdp, settings.method, settings.backend).method in SWEEP_REPORTING:
-            report["on_sweep"] = _sweep_note(bar, _UNITS.get(objective.name, ""), settings.tolerance)
+        # a large grid's bar shows the sweeps: a slow solve is seen to progress
+        watch = _sweep_note(bar, _UNITS.get(objective.name, ""), settings.tolerance) if cells >= ESTIMATE_MIN_CELLS else None
         solution = solve(
-            mdp, settings.method, settings.backend, tolerance=settings.tolerance, max_iter=settings.max_iter, **report
+            mdp, settings.method, settings.backend, tolerance=settings.tolerance, max_iter=settings.max_iter,
+            on_sweep=watch,
         )
     timings["solve"] = solution.solve_s
     t0 = time.perf_counter()
