@@ -8,6 +8,7 @@ import pytest
 from windpath.angles import DIRECTION_BEARINGS_RAD, NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.mdp import kernels
+from windpath.mdp.grid import arrival_mask
 from windpath.mdp.legs import leg_lengths_m, neighbour_leg_times
 from windpath.mdp.transitions import sector_masses
 from windpath.objectives.cost_mdp import (
@@ -173,7 +174,8 @@ def test_sector_mass_kernel_matches_numpy_sector_masses(sigma_deg):
         assert out.sum() == pytest.approx(1.0, abs=1e-14)
 
 
-def test_compiled_reachability_matches_graph_search():
+@pytest.mark.parametrize("radius_cells", [0, 2])
+def test_compiled_reachability_matches_graph_search(radius_cells):
     wind = _random_wind(8)
     blocked = _blocked(8)
     mdp = build_cost_mdp_reference(
@@ -181,14 +183,18 @@ def test_compiled_reachability_matches_graph_search():
         sigma_omega_deg=20.0, leg_cost=lambda speed, legs: legs, fail_cost=None, discount=1.0, blocked=blocked,
         objective="time",
     )
+    rows, cols = wind.shape
+    r, c = np.mgrid[:rows, :cols]
+    arrival = arrival_mask(wind.shape, GOAL, np.hypot(r - GOAL[0], c - GOAL[1]) <= radius_cells, blocked)
     rewards = mdp.rewards.copy()
-    ref = goal_reachable(mdp.transitions, rewards, GOAL, blocked)
+    ref = goal_reachable(mdp.transitions, rewards, arrival, blocked)
     got = kernels.reachable_from_goal(
-        mdp.transitions, rewards, GOAL[0], GOAL[1], blocked,
+        mdp.transitions, rewards, arrival, blocked,
         np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0]), np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1]),
     )
     np.testing.assert_array_equal(got, ref)
-    assert 1 < got.sum() < got.size  # some cells reach the goal, some do not
+    assert np.all(got[arrival])  # every arrival cell reaches itself
+    assert arrival.sum() < got.sum() < got.size  # some cells reach the arrival cells, some do not
 
 
 @pytest.mark.parametrize("sigma_deg", [0.5, 20.0, 90.0])

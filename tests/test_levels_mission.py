@@ -126,6 +126,13 @@ def test_dive_depth_and_an_altitude_range_together_are_refused(tmp_path):
         load_mission(_mission(tmp_path, wind, "altitude_max_m = 2000.0\ndive_depth_m = 100.0\n"))
 
 
+def test_an_arrival_radius_over_levels_is_refused_and_a_plan_over_levels_flies_to_the_point(tmp_path):
+    wind = _pressure_file(tmp_path, [0.0, 0.0, 0.0])
+    with pytest.raises(DataError, match="arrival_radius_m is not taken by a plan over levels"):
+        load_mission(_mission(tmp_path, wind, "altitude_min_m = 0.0\naltitude_max_m = 2000.0\narrival_radius_m = 500.0\n"))
+    assert load_mission(_mission(tmp_path, wind)).arrival_radius_m == 0.0
+
+
 def test_an_altitude_range_upside_down_is_refused_when_the_mission_loads(tmp_path):
     wind = _pressure_file(tmp_path, [0.0, 0.0, 0.0])
     with pytest.raises(DataError, match="altitude_min_m .* is above altitude_max_m"):

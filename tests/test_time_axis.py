@@ -205,3 +205,14 @@ def test_a_departure_window_needs_the_time_objective(tmp_path, run_cli):
     window = 'departure_window = { earliest = 2026-12-14T00:00:00Z, latest = 2026-12-14T01:00:00Z }'
     code, _, err = run_cli("plan", _files(tmp_path, RAMP, mission=window, objective="paper"), "--out", tmp_path / "o")
     assert code == 2 and err.count("\n") == 1 and 'needs objective = "time"' in err
+
+
+def test_a_plan_through_the_forecast_ends_at_its_arrival_radius(tmp_path):
+    radius = 6_000.0
+    mission = load_mission(_files(tmp_path, RAMP, mission=f"arrival_radius_m = {radius}"))
+    result = plan_mission(mission)
+    assert result.time_axis.planner == "time-expanded"
+    assert np.hypot(*np.subtract(result.route_m[-1], mission.goal_xy_m)) == pytest.approx(radius, rel=1e-9)
+    # by hand, as above, with the last 6 km not flown (all of them at V + 10 m/s)
+    expected = 1800.0 + (_distance(mission) - radius - AIRSPEED * 1800.0) / (AIRSPEED + 10.0)
+    assert result.time_s == pytest.approx(expected, rel=2e-3)

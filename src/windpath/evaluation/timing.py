@@ -126,7 +126,7 @@ def time_along_polyline(wind: WindField, vehicle: Vehicle, points_m, *, wind_mod
         d = np.diff(points, axis=0)[leg]
         g = track_ground_speed(wind.u_mps[rr, cc], wind.v_mps[rr, cc], bearing_rad(d[:, 0], d[:, 1]), vehicle.airspeed_mps)
     elif len(bounds_arr) > 1:
-        with np.errstate(divide="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore"):  # a zero-length piece: NaN, refused below
             g = np.hypot(*np.diff(bounds_arr, axis=0).T) / leg_times_s(wind, vehicle.airspeed_mps, bounds_arr)
         g = np.where(g > 0, g, np.nan)
     else:

@@ -55,6 +55,7 @@ from windpath.inputs.schema import (
     ALLOWED_KEYS,
     OBJECTIVES,
     PlannerSettings,
+    arrival_radius,
     mission_name,
     mission_vertical,
     planner_settings,
@@ -149,6 +150,9 @@ class Mission:
             one step.
         altitude_m, depth_m: [mission] altitude above home (aircraft) and depth below the surface
             (underwater vehicles), metres, or None where the file gives none.
+        arrival_radius_m: [mission] arrival_radius_m: the flight has arrived once this close to
+            the goal, metres (default: the vehicle kind's,
+            :data:`~windpath.vehicle.model.DEFAULT_ARRIVAL_RADIUS_M`).
         wind_time_used: ISO UTC time of the wind step used, or None.
         wind_source: a WindSource.
         wind_data: the field as read, on the file's own grid (for maps).
@@ -189,6 +193,7 @@ class Mission:
     forecast: MissionForecast | None = field(default=None, repr=False)
     member_winds: tuple[WindField, ...] = field(default=(), repr=False)
     levels: LevelMissionSettings = field(default_factory=LevelMissionSettings)
+    arrival_radius_m: float = 0.0
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -283,6 +288,11 @@ def load_mission(path) -> Mission:
     if planner.heading_in_state and not levels.over_levels:
         raise DataError("[planner] heading_in_state plans over the wind's levels: set [mission] altitude_min_m "
                         "and altitude_max_m, or drop heading_in_state")
+    if levels.over_levels and "arrival_radius_m" in mission_t:
+        raise DataError("[mission] arrival_radius_m is not taken by a plan over levels, which flies to the goal point "
+                        "itself: drop arrival_radius_m, or plan at one level")
+    # over levels the route ends at the goal point; elsewhere within the arrival radius
+    arrival = 0.0 if levels.over_levels else arrival_radius(mission_t, vehicle)
     no_fly_paths = _no_fly_paths(mission_t, base)
     start_kind, start_raw = point_setting(mission_t, "start")
     goal_kind, goal_raw = point_setting(mission_t, "goal")
@@ -466,6 +476,7 @@ def load_mission(path) -> Mission:
         departure_window=window,
         forecast=forecast,
         member_winds=member_winds,
+        arrival_radius_m=arrival,
     )
 
 

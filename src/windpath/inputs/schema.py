@@ -23,6 +23,7 @@ from windpath.vehicle.presets import get_preset
 
 __all__ = [
     "ALLOWED_KEYS",
+    "arrival_radius",
     "ENSEMBLE_CHOICES",
     "OBJECTIVES",
     "RANGES",
@@ -60,7 +61,7 @@ ALLOWED_KEYS: dict[str, tuple[str, ...]] = {
     "vehicle": ("preset", "name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh", "kind",
                 "mass_kg", "climb_rate_mps", "sink_rate_mps"),
     "mission": ("name", "start", "goal", "no_fly", "departure", "departure_window", "altitude_m", "depth_m",
-                "altitude_min_m", "altitude_max_m", "start_altitude_m", "dive_depth_m"),
+                "altitude_min_m", "altitude_max_m", "start_altitude_m", "dive_depth_m", "arrival_radius_m"),
     "planner": (
         "objective",
         "cell_size_m",
@@ -114,6 +115,7 @@ RANGES: dict[str, Range] = {
     "[vehicle] battery_wh": Range(0.0, math.inf, "Wh; inf for no limit"),
     "[mission] altitude_m": Range(0.0, 1e5, "m above home"),
     "[mission] depth_m": Range(0.0, 11000.0, "m below the surface", low_closed=True),
+    "[mission] arrival_radius_m": Range(0.0, 1e6, "m from the goal", low_closed=True),
     "[planner] cell_size_m": Range(0.01, 1e6, "m", low_closed=True),
     "[planner] margin_m": Range(0.0, 2e7, "m", low_closed=True),
     "[planner] gamma": Range(0.0, 1.0, "a discount, no unit"),
@@ -374,6 +376,14 @@ def vehicle_settings(table: dict) -> Vehicle:
         return replace(base, **overrides)
     except InvalidParameterError as exc:
         raise DataError(f"[vehicle]: {exc}") from exc
+
+
+def arrival_radius(mission: dict, vehicle) -> float:
+    """[mission] arrival_radius_m, checked, or the vehicle kind's default
+    (:data:`~windpath.vehicle.model.DEFAULT_ARRIVAL_RADIUS_M`)."""
+    if "arrival_radius_m" not in mission:
+        return vehicle.default_arrival_radius_m
+    return check_range("[mission] arrival_radius_m", mission["arrival_radius_m"])
 
 
 def mission_vertical(mission: dict) -> dict:

@@ -7,7 +7,9 @@ N..NW).  The column axis is contiguous, which is what the solver's sweep reads. 
 ever built for solving; :func:`to_sparse` gives the generic (A·S) × S form for other toolkits.
 
 Terminal states and the edge rule:
-    * the goal cell is absorbing and worth ``goal_value`` (the goal reward);
+    * the goal cell is absorbing and worth ``goal_value`` (the goal reward), and so is every
+      other *arrival* cell: those within a mission's arrival radius of the goal point, as a
+      ground station accepts a waypoint once within its acceptance radius;
     * mass that would enter a neighbour off the grid, or an obstacle cell, *leaves the domain*:
       the flight ends there as a failure worth ``fail_value``.  Paths that do this are reported
       as not reaching the goal, never silently clipped to the grid.
@@ -27,7 +29,7 @@ import scipy.sparse as sp
 from windpath.angles import N_DIRECTIONS, NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError
 
-__all__ = ["GridMDP", "to_sparse", "neighbour_cell"]
+__all__ = ["GridMDP", "arrival_mask", "to_sparse", "neighbour_cell"]
 
 
 def _check_cell(name: str, cell, shape) -> tuple[int, int]:
@@ -55,7 +57,7 @@ class GridMDP:
             ``-inf`` marks an action that is not available there.
         discount: γ in (0, 1]; γ = 1 only for cost objectives where every policy that matters
             reaches a terminal state.
-        goal: (row, col) of the absorbing goal cell.
+        goal: (row, col) of the absorbing goal cell (the cell of the goal point).
         goal_value: value of being at the goal (the terminal reward).
         fail_value: value of leaving the grid or entering an obstacle.
         blocked: (rows, cols) bool, obstacle cells (no-fly zones, land for an AUV).
@@ -66,6 +68,9 @@ class GridMDP:
             Without it, a cell whose only way out is a transition of tiny probability (a glider
             against a current that outruns it) has an expected cost of 10¹¹ s or more, which
             value iteration approaches by ever-smaller steps and no stopping rule reaches.
+        arrival: (rows, cols) bool, the absorbing cells worth ``goal_value``: the goal cell and,
+            with an arrival radius, the other free cells whose centres lie within it (default:
+            the goal cell alone).
     """
 
     transitions: np.ndarray
@@ -78,6 +83,7 @@ class GridMDP:
     objective: str = "paper"
     action_speeds_mps: np.ndarray = field(default=None)  # type: ignore[assignment]
     value_floor: float = -np.inf
+    arrival: np.ndarray = field(default=None)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         t = self.transitions
@@ -99,6 +105,18 @@ class GridMDP:
         if blocked[self.goal]:
             raise InvalidParameterError(f"the goal {list(self.goal)} lies in an obstacle cell")
         object.__setattr__(self, "blocked", blocked)
+        if self.arrival is None:
+            arrival = np.zeros((rows, cols), bool)
+            arrival[self.goal] = True
+        else:
+            arrival = np.asarray(self.arrival, bool)
+            if arrival.shape != (rows, cols):
+                raise InvalidParameterError(f"arrival must have shape {(rows, cols)}, got {arrival.shape}")
+            if not arrival[self.goal]:
+                raise InvalidParameterError(f"the arrival cells must include the goal cell {list(self.goal)}")
+            if np.any(arrival & blocked):
+                raise InvalidParameterError("no arrival cell may lie in an obstacle cell")
+        object.__setattr__(self, "arrival", arrival)
         speeds = (
             np.full(n_actions, np.nan) if self.action_speeds_mps is None else np.asarray(self.action_speeds_mps, float)
         )
@@ -135,10 +153,24 @@ class GridMDP:
         return row, col
 
     def terminal_mask(self) -> np.ndarray:
-        """(rows, cols) bool: cells whose value is fixed (goal and obstacles)."""
-        mask = self.blocked.copy()
-        mask[self.goal] = True
-        return mask
+        """(rows, cols) bool: cells whose value is fixed (arrival cells and obstacles)."""
+        return self.blocked | self.arrival
+
+    def arrived(self, cell) -> bool:
+        """True when ``cell`` (row, col) is one of the arrival cells."""
+        return bool(self.arrival[int(cell[0]), int(cell[1])])
+
+
+def arrival_mask(shape, goal, arrival=None, blocked=None) -> np.ndarray:
+    """(rows, cols) bool arrival cells: ``arrival`` (cells that count as arriving) with the goal
+    cell always among them and obstacle cells never; just the goal cell when ``arrival`` is None."""
+    mask = np.zeros(shape, bool) if arrival is None else np.array(arrival, bool)
+    if mask.shape != tuple(shape):
+        raise InvalidParameterError(f"arrival must have shape {tuple(shape)}, got {mask.shape}")
+    if blocked is not None:
+        mask &= ~np.asarray(blocked, bool)
+    mask[int(goal[0]), int(goal[1])] = True
+    return mask
 
 
 def neighbour_cell(cell, k: int) -> tuple[int, int]:
@@ -155,12 +187,12 @@ def to_sparse(mdp: GridMDP) -> tuple[sp.csr_matrix, np.ndarray]:
     into the reward of the transitions that reach it, and the goal becomes an absorbing state of
     value 0:
 
-        R[a, s] = r(s, a) + γ·(Σ_{k→goal} P_k·goal_value + Σ_{k→off grid or obstacle} P_k·fail_value)
+        R[a, s] = r(s, a) + γ·(Σ_{k→arrival} P_k·goal_value + Σ_{k→off grid or obstacle} P_k·fail_value)
 
-    and the mass of those transitions is redirected to the goal state.  Obstacle cells and the goal
+    and the mass of those transitions is redirected to the goal state.  Obstacle and arrival cells
     self-loop with reward 0; an unavailable action self-loops with reward ``fail_value·(1−γ)``…
     scaled so that taking it forever is worth exactly ``fail_value``.  Value iteration on (P, R)
-    then gives windpath's values on every cell that is neither goal nor obstacle.
+    then gives windpath's values on every cell that is neither an arrival cell nor an obstacle.
     """
     rows, n_actions, _, cols = mdp.transitions.shape
     n_states = rows * cols
@@ -183,7 +215,9 @@ def to_sparse(mdp: GridMDP) -> tuple[sp.csr_matrix, np.ndarray]:
             target = np.where(inside, nr * cols + nc, goal_state)
             target_blocked = np.ones(n_states, bool)
             target_blocked[inside] = mdp.blocked[nr[inside], nc[inside]]
-            to_goal = inside & (target == goal_state)
+            to_goal = np.zeros(n_states, bool)
+            to_goal[inside] = mdp.arrival[nr[inside], nc[inside]]
+            target = np.where(to_goal, goal_state, target)
             extra += np.where(to_goal, mass * mdp.goal_value, 0.0)
             extra += np.where(target_blocked, mass * mdp.fail_value, 0.0)
             target = np.where(target_blocked, goal_state, target)

@@ -334,19 +334,25 @@ def fill_cost_rows(
 
 
 @njit(cache=True)
-def reachable_from_goal(transitions, rewards, goal_row, goal_col, blocked, d_row, d_col):
-    """(rows, cols) bool: cells from which available actions can reach the goal (as cost_mdp.goal_reachable).
+def reachable_from_goal(transitions, rewards, arrival, blocked, d_row, d_col):
+    """(rows, cols) bool: cells from which available actions can reach an arrival cell (as
+    cost_mdp.goal_reachable).
 
-    A breadth-first search backwards from the goal over the stencil: cell s is a predecessor of
-    cell t = s + offset_k when some available action of s puts mass on neighbour k and neither
-    cell is blocked.
+    A breadth-first search backwards from the arrival cells (``arrival``: (rows, cols) bool) over
+    the stencil: cell s is a predecessor of cell t = s + offset_k when some available action of s
+    puts mass on neighbour k and neither cell is blocked.
     """
     rows, n_actions, _, cols = transitions.shape
     reach = np.zeros((rows, cols), np.bool_)
     queue = np.empty(rows * cols, np.int64)
-    reach[goal_row, goal_col] = True
-    queue[0] = goal_row * cols + goal_col
-    head, tail = 0, 1
+    tail = 0
+    for r in range(rows):
+        for c in range(cols):
+            if arrival[r, c]:
+                reach[r, c] = True
+                queue[tail] = r * cols + c
+                tail += 1
+    head = 0
     while head < tail:
         t = queue[head]
         head += 1

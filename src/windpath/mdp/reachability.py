@@ -15,8 +15,9 @@ from windpath.mdp.grid import GridMDP
 __all__ = ["goal_reachable", "reachable_mask", "require_reachable", "unreachable_reason", "start_wind_reason", "cut_off_by_obstacles"]
 
 
-def goal_reachable(transitions: np.ndarray, rewards: np.ndarray, goal, blocked: np.ndarray) -> np.ndarray:
-    """(rows, cols) bool: cells from which some sequence of available actions can reach the goal."""
+def goal_reachable(transitions: np.ndarray, rewards: np.ndarray, arrival: np.ndarray, blocked: np.ndarray) -> np.ndarray:
+    """(rows, cols) bool: cells from which some sequence of available actions can reach one of the
+    ``arrival`` cells ((rows, cols) bool; :func:`~windpath.mdp.grid.arrival_mask`)."""
     rows, n_actions, _, cols = transitions.shape
     can_enter = np.any((transitions > 0) & np.isfinite(rewards)[:, :, None, :], axis=1)  # (rows, k, cols)
     r_idx, c_idx = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
@@ -29,17 +30,20 @@ def goal_reachable(transitions: np.ndarray, rewards: np.ndarray, goal, blocked: 
         # reversed edge: neighbour -> cell, so a search from the goal finds cells that reach it
         src.append((nr * cols + nc)[ok])
         dst.append((r_idx * cols + c_idx)[ok])
+    # one extra node, n, leads to every arrival cell: a search from it starts at all of them
     n = rows * cols
+    src.append(np.full(int(np.count_nonzero(arrival)), n))
+    dst.append(np.flatnonzero(np.asarray(arrival, bool)))
     src_all, dst_all = np.concatenate(src), np.concatenate(dst)
-    graph = sp.csr_matrix((np.ones(src_all.size), (src_all, dst_all)), shape=(n, n))
-    order = breadth_first_order(graph, goal[0] * cols + goal[1], directed=True, return_predecessors=False)
-    mask = np.zeros(n, bool)
+    graph = sp.csr_matrix((np.ones(src_all.size), (src_all, dst_all)), shape=(n + 1, n + 1))
+    order = breadth_first_order(graph, n, directed=True, return_predecessors=False)
+    mask = np.zeros(n + 1, bool)
     mask[order] = True
-    return mask.reshape(rows, cols)
+    return mask[:n].reshape(rows, cols)
 
 
 def reachable_mask(mdp: GridMDP) -> np.ndarray:
-    """(rows, cols) bool: cells from which some sequence of available actions reaches the goal.
+    """(rows, cols) bool: cells from which some sequence of available actions reaches an arrival cell.
 
     A compiled breadth-first search over the stencil (:func:`windpath.mdp.kernels.reachable_from_goal`);
     :func:`goal_reachable` is the same search by scipy's sparse graphs, the reference the tests
@@ -48,21 +52,23 @@ def reachable_mask(mdp: GridMDP) -> np.ndarray:
     mask = kernels.reachable_from_goal(
         mdp.transitions,
         np.ascontiguousarray(mdp.rewards),
-        int(mdp.goal[0]),
-        int(mdp.goal[1]),
+        np.ascontiguousarray(mdp.arrival),
         np.ascontiguousarray(mdp.blocked),
         np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0]),
         np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1]),
     )
-    mask[mdp.goal] = True
-    return mask
+    return mask | mdp.arrival
 
 
 def cut_off_by_obstacles(blocked: np.ndarray, start, goal) -> bool:
-    """True when no chain of free 8-neighbours joins ``start`` to ``goal``, whatever the wind:
-    land, missing data or no-fly zones wall the goal off."""
+    """True when no chain of free 8-neighbours joins ``start`` to ``goal`` — a (row, col), or a
+    (rows, cols) bool mask of arrival cells — whatever the wind: land, missing data or no-fly
+    zones wall the goal off."""
     labels, _ = ndi.label(~np.asarray(blocked, bool), structure=np.ones((3, 3), bool))
-    return labels[tuple(start)] == 0 or labels[tuple(start)] != labels[tuple(goal)]
+    here = labels[tuple(start)]
+    goal = np.asarray(goal)
+    targets = labels[goal] if goal.dtype == bool else labels[tuple(goal)]
+    return here == 0 or not np.any(targets == here)
 
 
 def _offered_at(mdp: GridMDP, cell) -> np.ndarray:
@@ -104,7 +110,7 @@ def unreachable_reason(mdp: GridMDP, start, wind_speed_mps: float | None = None)
     if reason:
         return reason
     speeds = np.unique(mdp.action_speeds_mps[np.isfinite(mdp.action_speeds_mps)])
-    if cut_off_by_obstacles(mdp.blocked, start, mdp.goal):
+    if cut_off_by_obstacles(mdp.blocked, start, mdp.arrival):
         return (
             f"the goal {list(mdp.goal)} is cut off from the start {list(start)} by obstacles (land, cells "
             "without data or no-fly zones) on the planning grid: no way around them; move the start or "

@@ -14,7 +14,7 @@ import numpy as np
 
 from windpath.angles import N_DIRECTIONS
 from windpath.errors import InvalidParameterError
-from windpath.mdp.grid import GridMDP
+from windpath.mdp.grid import GridMDP, arrival_mask
 from windpath.mdp.kernels import leg_times
 from windpath.wind.field import WindField
 
@@ -75,8 +75,11 @@ def expected_leg_rewards(transitions: np.ndarray, leg_times_s: np.ndarray) -> np
     return rewards
 
 
-def slice_mdp(transitions: np.ndarray, leg_times_s: np.ndarray, goal, fail_value: float, blocked=None) -> GridMDP:
-    """The steady time MDP of one slice: rewards = −expected leg time, γ = 1, goal worth 0."""
+def slice_mdp(transitions: np.ndarray, leg_times_s: np.ndarray, goal, fail_value: float, blocked=None,
+              arrival=None) -> GridMDP:
+    """The steady time MDP of one slice: rewards = −expected leg time, γ = 1, goal (and the other
+    ``arrival`` cells) worth 0."""
+    rows, cols = transitions.shape[0], transitions.shape[3]
     return GridMDP(
         transitions=transitions,
         rewards=expected_leg_rewards(transitions, leg_times_s),
@@ -86,4 +89,5 @@ def slice_mdp(transitions: np.ndarray, leg_times_s: np.ndarray, goal, fail_value
         fail_value=float(fail_value),
         blocked=blocked,
         objective="time",
+        arrival=None if arrival is None else arrival_mask((rows, cols), goal, arrival, blocked),
     )

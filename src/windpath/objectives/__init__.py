@@ -39,7 +39,7 @@ class Objective(Protocol):
     is_cost: ClassVar[bool]
     discount: float
 
-    def build(self, wind, vehicle, goal, blocked=None) -> GridMDP: ...
+    def build(self, wind, vehicle, goal, blocked=None, arrival=None) -> GridMDP: ...
 
     def check_solution(self, mdp, solution, start, vehicle) -> None: ...
 
@@ -71,9 +71,10 @@ def as_objective(objective=None) -> Objective:
     return objective
 
 
-def build_mdp(wind, vehicle, goal, objective=None, blocked=None) -> GridMDP:
-    """The MDP of ``objective`` (see :func:`as_objective`) on ``wind`` toward ``goal``."""
-    return as_objective(objective).build(wind, vehicle, tuple(goal), blocked)
+def build_mdp(wind, vehicle, goal, objective=None, blocked=None, arrival=None) -> GridMDP:
+    """The MDP of ``objective`` (see :func:`as_objective`) on ``wind`` toward ``goal`` (and the
+    ``arrival`` cells, a (rows, cols) bool mask, when given)."""
+    return as_objective(objective).build(wind, vehicle, tuple(goal), blocked, arrival)
 
 
 __all__ = [

@@ -38,7 +38,7 @@ import numpy as np
 from windpath.angles import DIRECTION_BEARINGS_RAD, N_DIRECTIONS, NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.mdp import kernels
-from windpath.mdp.grid import GridMDP
+from windpath.mdp.grid import GridMDP, arrival_mask
 from windpath.mdp.legs import neighbour_leg_times
 from windpath.mdp.reachability import goal_reachable
 from windpath.mdp.transitions import heading_transitions_reference, sector_masses
@@ -183,7 +183,8 @@ def too_strong_wind_cells(wind: WindField, airspeed_mps: float, limit: int = 5) 
     return idx[order][:limit].tolist()
 
 
-def _check_goal_blocked(wind: WindField, goal, blocked) -> tuple[tuple[int, int], np.ndarray]:
+def _check_goal_blocked(wind: WindField, goal, blocked, arrival=None) -> tuple[tuple[int, int], np.ndarray, np.ndarray]:
+    """The goal cell, the (rows, cols) obstacle mask and the arrival mask, checked."""
     rows, cols = wind.shape
     if not (0 <= int(goal[0]) < rows and 0 <= int(goal[1]) < cols):
         raise InvalidParameterError(f"goal [row, col] = {list(goal)} is outside the {rows} x {cols} grid")
@@ -191,13 +192,11 @@ def _check_goal_blocked(wind: WindField, goal, blocked) -> tuple[tuple[int, int]
     blocked_arr = np.zeros((rows, cols), bool) if blocked is None else np.asarray(blocked, bool)
     if blocked_arr.shape != (rows, cols):
         raise InvalidParameterError(f"blocked must have shape {(rows, cols)}, got {blocked_arr.shape}")
-    return goal, blocked_arr
+    return goal, blocked_arr, arrival_mask((rows, cols), goal, arrival, blocked_arr)
 
 
-def _require_reach(reach: np.ndarray, goal, wind: WindField, airspeeds_mps: np.ndarray) -> None:
-    others = reach.copy()
-    others[goal] = False
-    if not others.any():
+def _require_reach(reach: np.ndarray, arrival: np.ndarray, goal, wind: WindField, airspeeds_mps: np.ndarray) -> None:
+    if not np.any(reach & ~arrival):
         strong = too_strong_wind_cells(wind, float(np.max(airspeeds_mps)))
         hint = f"; the wind is not below the airspeed in cells {strong}" if strong else ""
         raise UnreachableGoalError(
@@ -206,11 +205,11 @@ def _require_reach(reach: np.ndarray, goal, wind: WindField, airspeeds_mps: np.n
         )
 
 
-def _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, still_leg, fail_cost, discount,
-            objective, mask_unreachable=True) -> GridMDP:
+def _finish(wind, transitions, rewards, reach, goal, arrival, blocked_arr, airspeeds_mps, still_leg, fail_cost,
+            discount, objective, mask_unreachable=True) -> GridMDP:
     if mask_unreachable:
-        _require_reach(reach, goal, wind, airspeeds_mps)
-        reach[goal] = True
+        _require_reach(reach, arrival, goal, wind, airspeeds_mps)
+        reach |= arrival
         for a in range(rewards.shape[1]):  # one action at a time: no full-size mask
             rewards[:, a, :][~reach] = -np.inf
     if fail_cost is None:
@@ -227,6 +226,7 @@ def _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps,
         objective=objective,
         action_speeds_mps=np.repeat(np.asarray(airspeeds_mps, float), N_DIRECTIONS),
         value_floor=-float(fail_cost),  # a cost is never worth more than failing
+        arrival=arrival,
     )
 
 
@@ -250,6 +250,7 @@ def build_cost_mdp(
     objective: str,
     block_cells: int = BLOCK_CELLS,
     mask_unreachable: bool = True,
+    arrival: np.ndarray | None = None,
 ) -> GridMDP:
     """A :class:`GridMDP` with A = 8·len(airspeeds) actions whose rewards are −expected leg cost.
 
@@ -259,11 +260,12 @@ def build_cost_mdp(
     float64 rewards; the same model as :func:`build_cost_mdp_reference` (to float32 rounding).
     Raises :class:`UnreachableGoalError` when no cell can reach the goal.  ``mask_unreachable``
     False keeps the actions of cells that cannot reach the goal on this grid (and raises nothing):
-    one level of a stack, whose cells may reach the goal through another level.
+    one level of a stack, whose cells may reach the goal through another level.  ``arrival``:
+    (rows, cols) bool cells that count as arriving besides the goal cell (an arrival radius), or None.
     """
 
     rows, cols = wind.shape
-    goal, blocked_arr = _check_goal_blocked(wind, goal, blocked)
+    goal, blocked_arr, arrival = _check_goal_blocked(wind, goal, blocked, arrival)
     if int(block_cells) != block_cells or block_cells < 1:
         raise InvalidParameterError(f"block_cells must be a positive integer, got {block_cells}")
     block_rows = min(rows, max(1, int(block_cells) // cols))
@@ -297,11 +299,11 @@ def build_cost_mdp(
                 transitions[r0:r1, actions], rewards[r0:r1, actions],
             )
     reach = (
-        kernels.reachable_from_goal(transitions, rewards, goal[0], goal[1], blocked_arr, d_row, d_col)
+        kernels.reachable_from_goal(transitions, rewards, arrival, blocked_arr, d_row, d_col)
         if mask_unreachable else None
     )
     still_leg = still_air_leg_cost(leg_cost, airspeeds_mps, wind.cell_size_m)
-    return _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, still_leg, fail_cost,
+    return _finish(wind, transitions, rewards, reach, goal, arrival, blocked_arr, airspeeds_mps, still_leg, fail_cost,
                    discount, objective, mask_unreachable)
 
 
@@ -319,13 +321,14 @@ def build_cost_mdp_reference(
     discount: float,
     blocked: np.ndarray | None,
     objective: str,
+    arrival: np.ndarray | None = None,
 ) -> GridMDP:
     """:func:`build_cost_mdp` in whole-grid numpy (float64 temporaries of the full stencil's size).
 
     The reference the compiled builder is tested against; ``leg_cost`` gets the whole grid's leg times.
     """
     rows, cols = wind.shape
-    goal, blocked_arr = _check_goal_blocked(wind, goal, blocked)
+    goal, blocked_arr, arrival = _check_goal_blocked(wind, goal, blocked, arrival)
     n_speeds = len(airspeeds_mps)
     transitions = np.empty((rows, N_DIRECTIONS * n_speeds, N_DIRECTIONS, cols), np.float32)
     rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols))
@@ -334,7 +337,7 @@ def build_cost_mdp_reference(
         cost = leg_cost(float(speed), neighbour_leg_times(wind, float(speed)))
         block = slice(i * N_DIRECTIONS, (i + 1) * N_DIRECTIONS)
         transitions[:, block], rewards[:, block] = expected_leg_cost(masses, offered, cost)
-    reach = goal_reachable(transitions, rewards, goal, blocked_arr)
+    reach = goal_reachable(transitions, rewards, arrival, blocked_arr)
     still_leg = still_air_leg_cost(leg_cost, airspeeds_mps, wind.cell_size_m)
-    return _finish(wind, transitions, rewards, reach, goal, blocked_arr, airspeeds_mps, still_leg, fail_cost,
+    return _finish(wind, transitions, rewards, reach, goal, arrival, blocked_arr, airspeeds_mps, still_leg, fail_cost,
                    discount, objective)

@@ -62,9 +62,9 @@ class EnergyObjective:
     airspeeds_mps: tuple[float, ...] | None = None
     n_airspeeds: int = 5
 
-    def build(self, wind: WindField, vehicle: Vehicle, goal, blocked=None) -> GridMDP:
+    def build(self, wind: WindField, vehicle: Vehicle, goal, blocked=None, arrival=None) -> GridMDP:
         """The MDP of these settings (:func:`build_energy_mdp`)."""
-        return build_energy_mdp(wind, vehicle, goal, self, blocked)
+        return build_energy_mdp(wind, vehicle, goal, self, blocked, arrival)
 
     def check_solution(self, mdp, solution, start, vehicle) -> None:
         """Raise :class:`~windpath.errors.UnreachableGoalError` when no route from ``start`` fits the
@@ -103,6 +103,7 @@ def build_energy_mdp(
     goal,
     objective: EnergyObjective = EnergyObjective(),
     blocked: np.ndarray | None = None,
+    arrival: np.ndarray | None = None,
 ) -> GridMDP:
     """The stochastic-shortest-path MDP of expected battery energy (Wh) to ``goal``.
 
@@ -126,6 +127,7 @@ def build_energy_mdp(
         fail_cost=objective.fail_cost_wh,
         discount=objective.discount,
         blocked=blocked,
+        arrival=arrival,
         objective="energy",
     )
 

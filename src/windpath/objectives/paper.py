@@ -19,7 +19,7 @@ import numpy as np
 
 from windpath.angles import N_DIRECTIONS
 from windpath.errors import InvalidParameterError
-from windpath.mdp.grid import GridMDP
+from windpath.mdp.grid import GridMDP, arrival_mask
 from windpath.mdp.transitions import heading_transitions
 from windpath.mdp.uncertainty import derived_heading_transitions
 from windpath.vehicle.model import Vehicle
@@ -51,9 +51,9 @@ class PaperObjective:
     goal_reward: float = 1000.0
     sigma_omega_deg: float = 20.0
 
-    def build(self, wind: WindField, vehicle: Vehicle, goal, blocked=None) -> GridMDP:
+    def build(self, wind: WindField, vehicle: Vehicle, goal, blocked=None, arrival=None) -> GridMDP:
         """The MDP of these settings (:func:`build_paper_mdp`)."""
-        return build_paper_mdp(wind, vehicle, goal, self, blocked)
+        return build_paper_mdp(wind, vehicle, goal, self, blocked, arrival)
 
     def check_solution(self, mdp, solution, start, vehicle) -> None:
         """Raise :class:`~windpath.errors.UnreachableGoalError` when the solved MDP shows that no route from
@@ -89,8 +89,10 @@ def build_paper_mdp(
     goal: tuple[int, int],
     objective: PaperObjective = PaperObjective(),
     blocked: np.ndarray | None = None,
+    arrival: np.ndarray | None = None,
 ) -> GridMDP:
-    """The MDP of Section III: heading actions (Eq. 9–12) and the Eq. 13 reward."""
+    """The MDP of Section III: heading actions (Eq. 9–12) and the Eq. 13 reward; ``arrival``: cells
+    that earn the goal reward besides the goal cell (an arrival radius; the paper has none)."""
     rows, cols = wind.shape
     if not (0 <= goal[0] < rows and 0 <= goal[1] < cols):
         raise InvalidParameterError(
@@ -111,14 +113,15 @@ def build_paper_mdp(
         blocked=blocked,
         objective="paper",
         action_speeds_mps=np.full(N_DIRECTIONS, vehicle.airspeed_mps),
+        arrival=None if arrival is None else arrival_mask((rows, cols), goal, arrival, blocked),
     )
 
 
-def paper_mdp_with_wind_sigma(wind: WindField, vehicle: Vehicle, goal, objective=None, blocked=None):
+def paper_mdp_with_wind_sigma(wind: WindField, vehicle: Vehicle, goal, objective=None, blocked=None, arrival=None):
     """The paper's MDP (Eq. 13 reward, γ, goal reward) with σ_ω from the wind's σ instead of a constant.
 
     Everything but the transitions is :func:`~windpath.objectives.paper.build_paper_mdp`'s; the
     objective's ``sigma_omega_deg`` is not used.
     """
-    mdp = build_paper_mdp(wind, vehicle, goal, PaperObjective() if objective is None else objective, blocked)
+    mdp = build_paper_mdp(wind, vehicle, goal, PaperObjective() if objective is None else objective, blocked, arrival)
     return dataclasses.replace(mdp, transitions=derived_heading_transitions(wind, vehicle))

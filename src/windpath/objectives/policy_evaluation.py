@@ -34,7 +34,7 @@ def evaluate_policy(mdp: GridMDP, policy: np.ndarray) -> np.ndarray:
     if np.any((policy < -1) | (policy >= mdp.n_actions)):
         raise InvalidParameterError(f"policy actions must lie in -1..{mdp.n_actions - 1}")
     values = np.full((rows, cols), mdp.fail_value)
-    values[mdp.goal] = mdp.goal_value
+    values[mdp.arrival] = mdp.goal_value
     a = np.where(policy >= 0, policy, 0)
     r_idx, c_idx = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
     reward = mdp.rewards[r_idx, a, c_idx]

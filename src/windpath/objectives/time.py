@@ -63,9 +63,9 @@ class TimeObjective:
     discount: float = 1.0
     airspeeds_mps: tuple[float, ...] | None = None
 
-    def build(self, wind: WindField, vehicle: Vehicle, goal, blocked=None) -> GridMDP:
+    def build(self, wind: WindField, vehicle: Vehicle, goal, blocked=None, arrival=None) -> GridMDP:
         """The MDP of these settings (:func:`build_time_mdp`)."""
-        return build_time_mdp(wind, vehicle, goal, self, blocked)
+        return build_time_mdp(wind, vehicle, goal, self, blocked, arrival)
 
     def check_solution(self, mdp, solution, start, vehicle) -> None:
         """Raise :class:`~windpath.errors.UnreachableGoalError` when the solved MDP shows that no route from
@@ -95,6 +95,7 @@ def build_time_mdp(
     goal,
     objective: TimeObjective = TimeObjective(),
     blocked: np.ndarray | None = None,
+    arrival: np.ndarray | None = None,
 ) -> GridMDP:
     """The stochastic-shortest-path MDP of expected flight time (seconds) to ``goal``.
 
@@ -113,5 +114,6 @@ def build_time_mdp(
         fail_cost=objective.fail_cost_s,
         discount=objective.discount,
         blocked=blocked,
+        arrival=arrival,
         objective="time",
     )

@@ -10,8 +10,6 @@ import dataclasses
 import json
 from pathlib import Path
 
-import numpy as np
-
 from windpath.outputs.ensemble_report import ENSEMBLE_FIGURES, ensemble_figures, ensemble_markdown, ensemble_report
 from windpath.outputs.figures.maps import MapLayers, map_html, map_png_bytes
 from windpath.outputs.forked import write_files
@@ -122,7 +120,7 @@ def write_plan_files(plan, mission, folder, *, progress=None, ensemble=None) -> 
         title=title,
         no_fly_names=tuple(getattr(mission, "no_fly_names", ()) or ()),
         # the line the plan is compared with (plan.straight_line_timing): the exact start to the exact goal
-        straight_m=np.array([plan.problem.start_m, plan.problem.goal_m]),
+        straight_m=plan.problem.straight_m,
         legs=route_legs(plan.route_m, plan.route_timing, plan.route.leg_airspeeds_mps, mission.wind, vehicle),
         kind=kind,
     )

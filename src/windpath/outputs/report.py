@@ -192,6 +192,9 @@ def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: f
         "goal_xy_m": list(mission.goal_xy_m),
         "start_lonlat": _rounded(mission.start_lonlat),
         "goal_lonlat": _rounded(mission.goal_lonlat),
+        # the route ends where it comes this close to the goal (0: at the goal itself)
+        "arrival_radius_m": float(plan.problem.arrival_radius_m),
+        "end_distance_to_goal_m": float(np.hypot(*(np.asarray(route.points_m[-1]) - mission.goal_xy_m))),
         "vehicle_kind": words.kind,
         "medium": words.medium,
         **vertical,
@@ -250,6 +253,14 @@ def format_value(value, unit: str = "", digits: int = 1) -> str:
     return f"{number:.{digits}f}{(' ' + unit) if unit else ''}"
 
 
+def _arrival_text(report: dict) -> str:
+    """", within 100 m (ends 100.0 m from it)" when the route arrives within a radius, else ""."""
+    radius = report.get("arrival_radius_m") or 0.0
+    if not radius:
+        return ""
+    return f", within {radius:g} m (the route ends {format_value(report.get('end_distance_to_goal_m'), 'm')} from it)"
+
+
 def _evaluation_text(solver: dict) -> str:
     n = solver.get("evaluation_sweeps") or 0
     return f" + {n} policy-evaluation sweeps" if n else ""
@@ -279,7 +290,8 @@ def report_markdown(report: dict, files: list[str], skipped: dict[str, str]) -> 
         "",
         "| quantity | value |",
         "| --- | --- |",
-        f"| reached the goal | {'yes' if report['reached'] else 'no'} |",
+        f"| reached the goal | {'yes' if report['reached'] else 'no'}"
+        f"{_arrival_text(report)} |",
         f"| {travel} time along the route ({report['route_stage']}) | {format_value(report['path_time_s'], 's')} |",
         *([f"| {travel} time along the grid path | {format_value(report['grid_path_time_s'], 's')} |"] if report["smoothed"] else []),
         f"| {travel} time along the straight line | {format_value(report['straight_line_time_s'], 's')} |",

@@ -18,6 +18,7 @@ from __future__ import annotations
 from windpath.errors import InvalidParameterError
 from windpath.outputs.outdir import write_text_atomic
 from windpath.outputs.route import Route
+from windpath.vehicle.model import DEFAULT_ARRIVAL_RADIUS_M
 
 __all__ = ["GOTO_LIST_NUMBER", "DEFAULT_WAYPOINT_RADIUS_M", "ddmm", "goto_list_text", "goto_list_name", "write_goto_list"]
 
@@ -25,7 +26,7 @@ __all__ = ["GOTO_LIST_NUMBER", "DEFAULT_WAYPOINT_RADIUS_M", "ddmm", "goto_list_t
 GOTO_LIST_NUMBER = 10
 #: distance at which a glider counts a waypoint reached when the route gives none, metres (a glider
 #: surfaces and fixes its position only every few hundred metres)
-DEFAULT_WAYPOINT_RADIUS_M = 100.0
+DEFAULT_WAYPOINT_RADIUS_M = DEFAULT_ARRIVAL_RADIUS_M["glider"]
 _TENTHOUSANDTHS = 10_000  # of a minute
 
 

@@ -20,18 +20,24 @@ diagonal legs do at corners) and touches no no-fly polygon at all (local metres,
 The loader blocks every cell whose square touches a zone, so a polygon never reaches the edge of
 the blocked area, and a route that keeps out of blocked squares keeps off the polygons too; the
 polygons are checked all the same.  A stage that is not clear is refused and the previous one kept.
+
+With an arrival radius every stage ends where it first comes within that distance of the goal
+(:func:`~windpath.paths.arrival.clip_at_arrival`): the rest of it is never flown.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import shapely
+from scipy.optimize import minimize_scalar
 
 from windpath.errors import InvalidParameterError
 from windpath.evaluation.timing import PathTiming, time_along_polyline
+from windpath.paths.arrival import clip_at_arrival
 from windpath.paths.refine import blocked_geometry, refine_route
 from windpath.paths.smoothing import smooth_path
 from windpath.paths.waypoints import simplify_path
@@ -53,7 +59,8 @@ class FlownRoute:
 
     Attributes:
         points_m: (m, 2) the route's vertices (x, y), metres: the exact start first, the exact
-            goal last, turning points and airspeed changes between.
+            goal last (or, with an arrival radius, the point where the route reaches it),
+            turning points and airspeed changes between.
         leg_airspeeds_mps: (m − 1,) the airspeed of each leg.
         stage: the stage flown ("grid", "shortcut" or "refined").
         stages: stage name → (k, 2) its polyline, for every stage computed (research and
@@ -181,6 +188,7 @@ def flown_route(
     smooth: bool = True,
     refine: bool = True,
     wind_model: str = "interpolated",
+    arrival_radius_m: float = 0.0,
 ) -> FlownRoute:
     """The route flown along the grid path ``cells`` (module docstring).
 
@@ -193,11 +201,16 @@ def flown_route(
             local metres, or None.
         smooth, refine: which stages to try after the grid stage.
         wind_model: the wind between cell centres in which stages are timed and compared.
+        arrival_radius_m: every stage ends where it first comes this close to the goal, metres.
     """
     blocked = np.zeros(wind.shape, bool) if blocked is None else np.asarray(blocked, bool)
     clear = _clearance_check(wind, blocked, no_fly)
 
-    points, speeds = _exact_ends(grid_points_m, leg_speeds_mps, start_m, goal_m, clear)
+    def arrived(candidate: np.ndarray, candidate_speeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        clipped, n_legs = clip_at_arrival(candidate, goal_m, arrival_radius_m)
+        return clipped, candidate_speeds[:n_legs]
+
+    points, speeds = arrived(*_exact_ends(grid_points_m, leg_speeds_mps, start_m, goal_m, clear))
     stages = {"grid": points}
     times = {"grid": timing_at_airspeeds(wind, vehicle, points, speeds, wind_model=wind_model).time_s}
     stage, notes = "grid", []
@@ -205,6 +218,7 @@ def flown_route(
 
     def accept(name: str, candidate: np.ndarray, candidate_speeds: np.ndarray) -> None:
         nonlocal points, speeds, stage
+        candidate, candidate_speeds = arrived(candidate, candidate_speeds)
         t = timing_at_airspeeds(wind, vehicle, candidate, candidate_speeds, wind_model=wind_model).time_s
         stages[name], times[name] = candidate, t
         if not clear(candidate):
@@ -239,4 +253,38 @@ def flown_route(
             pieces.append(refined[1:])
             piece_speeds.extend([speed] * (len(refined) - 1))
         accept("refined", np.concatenate(pieces), np.asarray(piece_speeds, float))
+        if arrival_radius_m > 0 and stage == "refined":
+            # the refined route ends where the grid path entered the circle; the best point on
+            # it lies elsewhere: slide the end along the circle, then refine the last run to it
+            for _ in range(ARRIVAL_SLIDE_ROUNDS):
+                slid = _slide_end(wind, vehicle, points, speeds, goal_m, arrival_radius_m, wind_model)
+                i0, _, speed = _speed_runs(speeds)[-1]
+                run = refine_route(wind, speed, slid[i0:], blocked=blocked, obstacles=no_fly).points_m
+                accept("refined", np.concatenate([slid[: i0 + 1], run[1:]]),
+                       np.concatenate([speeds[:i0], np.full(len(run) - 1, speed)]))
     return FlownRoute(points, speeds, stage, stages, times, tuple(notes))
+
+
+#: rounds of sliding a refined route's end along the arrival circle and refining to it
+ARRIVAL_SLIDE_ROUNDS = 2
+
+
+def _slide_end(wind, vehicle, points, speeds, goal_m, radius_m: float, wind_model: str) -> np.ndarray:
+    """``points`` with the last vertex moved along the circle of ``radius_m`` about ``goal_m`` to
+    where the route is quickest (the other vertices fixed; a bounded search over the half circle
+    facing the route's end)."""
+    goal = np.asarray(goal_m, float)
+    phi0 = math.atan2(points[-1, 1] - goal[1], points[-1, 0] - goal[0])
+
+    def at(phi: float) -> np.ndarray:
+        moved = points.copy()
+        moved[-1] = goal + radius_m * np.array([math.cos(phi), math.sin(phi)])
+        return moved
+
+    def time_s(phi: float) -> float:
+        t = timing_at_airspeeds(wind, vehicle, at(phi), speeds, wind_model=wind_model).time_s
+        return t if math.isfinite(t) else 1e300
+
+    best = minimize_scalar(time_s, bounds=(phi0 - math.pi / 2, phi0 + math.pi / 2), method="bounded",
+                           options={"xatol": 1e-7})
+    return at(float(best.x)) if best.fun < time_s(phi0) else points

@@ -45,14 +45,15 @@ class GridPath:
 
 
 def most_likely_path(mdp: GridMDP, solution: Solution, start, *, max_steps: int | None = None) -> GridPath:
-    """Follow the policy from ``start``, each step to the most probable neighbour."""
+    """Follow the policy from ``start``, each step to the most probable neighbour, until it enters an
+    arrival cell (``reached``) or cannot go on (``reason`` says why)."""
     start = mdp.check_cell("start", start)
     rows, cols = mdp.shape
     max_steps = rows * cols if max_steps is None else int(max_steps)
     cells = [start]
     actions: list[int] = []
     seen = {start}
-    reason = "goal" if start == mdp.goal else ""
+    reason = "goal" if mdp.arrived(start) else ""
     cell = start
     while not reason:
         a = int(solution.policy[cell])
@@ -74,7 +75,7 @@ def most_likely_path(mdp: GridMDP, solution: Solution, start, *, max_steps: int 
         cells.append(nxt)
         seen.add(nxt)
         cell = nxt
-        if cell == mdp.goal:
+        if mdp.arrived(cell):
             reason = "goal"
     return GridPath(
         cells=np.array(cells, dtype=np.int64).reshape(-1, 2),

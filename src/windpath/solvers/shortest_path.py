@@ -102,18 +102,22 @@ def _heap_pop(keys, items, size):
 
 
 @njit(cache=True)
-def _dijkstra_to_goal(likely, rewards, blocked, goal_row, goal_col):
+def _dijkstra_to_goal(likely, rewards, blocked, arrival):
     rows, n_actions, cols = likely.shape
     n_nb = _D_ROW.size
     dist = np.full((rows, cols), np.inf)
     done = np.zeros((rows, cols), np.bool_)
-    dist[goal_row, goal_col] = 0.0
     # lazy deletion: a cell may sit in the heap once per improvement of its distance; the heap
     # holds about the frontier, so it starts small and doubles when full
-    capacity = 4 * (rows + cols) + 1024
+    capacity = 4 * (rows + cols) + 1024 + 2 * int(arrival.sum())
     keys = np.empty(capacity)
     items = np.empty(capacity, np.int64)
-    size = _heap_push(keys, items, 0, 0.0, goal_row * cols + goal_col)
+    size = 0
+    for r in range(rows):  # every arrival cell is a source at distance 0
+        for c in range(cols):
+            if arrival[r, c]:
+                dist[r, c] = 0.0
+                size = _heap_push(keys, items, size, 0.0, r * cols + c)
     while size > 0:
         d, s, size = _heap_pop(keys, items, size)
         r = s // cols
@@ -160,7 +164,7 @@ def shortest_path_costs(mdp: GridMDP) -> np.ndarray:
             f"objective); this MDP ({mdp.objective!r}) has discount {mdp.discount} or positive rewards"
         )
     rewards = np.ascontiguousarray(mdp.rewards)
-    return _dijkstra_to_goal(likely_neighbours(mdp), rewards, mdp.blocked, mdp.goal[0], mdp.goal[1])
+    return _dijkstra_to_goal(likely_neighbours(mdp), rewards, mdp.blocked, mdp.arrival)
 
 
 def shortest_path_values(mdp: GridMDP, *, max_sweeps: int = 200) -> np.ndarray:
@@ -179,7 +183,7 @@ def shortest_path_values(mdp: GridMDP, *, max_sweeps: int = 200) -> np.ndarray:
     values = np.where(np.isfinite(cost), mdp.goal_value - cost, mdp.fail_value)
     values = np.maximum(values, mdp.fail_value)  # never start below the value of giving up
     values[mdp.blocked] = mdp.fail_value
-    values[mdp.goal] = mdp.goal_value
+    values[mdp.arrival] = mdp.goal_value
     return values
 
 
@@ -223,7 +227,7 @@ def relaxation_values(mdp: GridMDP, *, max_sweeps: int = 200, tolerance: float =
     likely = likely_neighbours(mdp)
     rewards = np.ascontiguousarray(mdp.rewards)
     values = np.full(mdp.shape, mdp.fail_value)
-    values[mdp.goal] = mdp.goal_value
+    values[mdp.arrival] = mdp.goal_value
     rows, cols = mdp.shape
     vpad = np.full((rows + 2, cols + 2), mdp.fail_value)
     vpad[1:-1, 1:-1] = values
@@ -241,5 +245,5 @@ def load_kernels() -> None:
     """Compile the Dijkstra kernels (or load them from numba's cache) once per process."""
     rewards = np.zeros((1, 1, 1))
     likely = _likely_neighbours(np.zeros((1, 1, 8, 1), np.float32), rewards)
-    _dijkstra_to_goal(likely, rewards, np.zeros((1, 1), np.bool_), 0, 0)
+    _dijkstra_to_goal(likely, rewards, np.zeros((1, 1), np.bool_), np.ones((1, 1), np.bool_))
     _relaxation_sweep(likely, rewards, np.zeros((3, 3)), 1.0, np.zeros((1, 1), np.bool_), 0.0, 1, 1)

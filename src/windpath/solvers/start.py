@@ -30,7 +30,7 @@ def initial_values(mdp: GridMDP, initial: np.ndarray | None = None) -> np.ndarra
     if not np.all(np.isfinite(values)):
         raise InvalidParameterError("initial values must be finite")
     values[mdp.blocked] = mdp.fail_value
-    values[mdp.goal] = mdp.goal_value
+    values[mdp.arrival] = mdp.goal_value
     return values
 
 

@@ -53,7 +53,8 @@ class TimeExpandedSolution:
         policy: (L, rows, cols) int8: heading action 0..7, ``WAIT_ACTION`` (8), or −1 (terminal / none).
         steady_values: (rows, cols) values after the last level (last forecast field held).
         dt_s: Δt between levels.
-        goal, blocked, fail_value: as the slice MDPs.
+        goal, blocked, fail_value, arrival: as the slice MDPs (``arrival``: (rows, cols) bool cells
+            that count as arrived, the goal's among them).
         airspeed_mps, spread, allow_wait: the model's settings.
         solve_s: wall-clock seconds of the backward pass.
     """
@@ -70,6 +71,13 @@ class TimeExpandedSolution:
     spread: float
     allow_wait: bool
     solve_s: float
+    arrival: np.ndarray = None  # type: ignore[assignment]
+
+    def arrived(self, cell) -> bool:
+        """True when ``cell`` (row, col) counts as arrived."""
+        if self.arrival is None:
+            return tuple(int(c) for c in cell) == self.goal
+        return bool(self.arrival[int(cell[0]), int(cell[1])])
 
     def value_at(self, cell, time_s: float) -> float:
         """V(cell, time_s), linear in time between levels (the steady value past the last)."""
@@ -90,7 +98,7 @@ def min_leg_time_s(forecast: WindForecast, airspeed_mps: float) -> float:
 
 
 @njit(parallel=True, cache=True)
-def _backward_level(j, transitions, leg_times, values, steady, dt, fixed, blocked, goal_r, goal_c,
+def _backward_level(j, transitions, leg_times, values, steady, dt, fixed, blocked, arrival,
                     goal_value, fail_value, allow_wait, policy):
     """Fill values[j] and policy[j] from the later levels (and ``steady`` past the last)."""
     n_levels, rows, cols = values.shape
@@ -98,7 +106,7 @@ def _backward_level(j, transitions, leg_times, values, steady, dt, fixed, blocke
     for r in prange(rows):
         for c in range(cols):
             if fixed[r, c]:
-                values[j, r, c] = goal_value if (r == goal_r and c == goal_c) else fail_value
+                values[j, r, c] = goal_value if arrival[r, c] else fail_value
                 policy[j, r, c] = -1
                 continue
             best = -np.inf
@@ -116,7 +124,7 @@ def _backward_level(j, transitions, leg_times, values, steady, dt, fixed, blocke
                     nc = c + _D_COL[k]
                     if nr < 0 or nr >= rows or nc < 0 or nc >= cols or blocked[nr, nc]:
                         v = fail_value
-                    elif nr == goal_r and nc == goal_c:
+                    elif arrival[nr, nc]:
                         v = goal_value
                     else:
                         x = j + tau / dt
@@ -155,6 +163,7 @@ def solve_time_expanded(
     fail_cost_s: float | None = None,
     blocked: np.ndarray | None = None,
     tolerance: float = 1e-6,
+    arrival: np.ndarray | None = None,
 ) -> TimeExpandedSolution:
     """Backward induction over levels t_0 = ``start_s`` … ``end_s`` (default: the forecast's span).
 
@@ -168,6 +177,7 @@ def solve_time_expanded(
         fail_cost_s: seconds charged for leaving the grid / entering an obstacle; default
             2 × cells × the slowest flyable leg of the forecast steps.
         tolerance: for the steady solve after the last level.
+        arrival: (rows, cols) bool cells that count as arrived besides the goal's, or None.
     """
     spread = check_spread(spread)
     rows, cols = forecast.shape
@@ -196,7 +206,7 @@ def solve_time_expanded(
         )
         fail_cost_s = 2.0 * rows * cols * max(slowest, dt)
     fail_value = -float(fail_cost_s)
-    steady_mdp = slice_mdp(last_p, last_tau, goal, fail_value, blocked_arr)  # validates goal, blocked
+    steady_mdp = slice_mdp(last_p, last_tau, goal, fail_value, blocked_arr, arrival)  # validates goal, blocked
     started = time.perf_counter()
     steady_solution = gauss_seidel(steady_mdp, tolerance=tolerance)
     steady = steady_solution.values
@@ -206,7 +216,7 @@ def solve_time_expanded(
     fixed = steady_mdp.terminal_mask()
     for j in range(n_levels - 2, -1, -1):
         p, tau = track_slice(forecast.at(level_times[j]), vehicle.airspeed_mps, spread)
-        _backward_level(j, p, tau, values, steady, dt, fixed, blocked_arr, goal[0], goal[1], 0.0,
+        _backward_level(j, p, tau, values, steady, dt, fixed, blocked_arr, steady_mdp.arrival, 0.0,
                         fail_value, bool(allow_wait), policy)
     policy[-1] = steady_solution.policy.astype(np.int8)  # the last level acts as in the steady MDP
     if not np.any(values[:, ~fixed] > fail_value):
@@ -226,4 +236,5 @@ def solve_time_expanded(
         spread=spread,
         allow_wait=bool(allow_wait),
         solve_s=time.perf_counter() - started,
+        arrival=steady_mdp.arrival,
     )

@@ -30,6 +30,12 @@ DEFAULT_PROPULSIVE_EFFICIENCY = 0.5
 #: each vehicle kind and the medium it moves through
 VEHICLE_KINDS = {"fixed-wing": "air", "auv": "water", "glider": "water"}
 
+#: the distance from the goal at which a mission of each kind has arrived when it names none,
+#: metres: a glider fixes its position only when it surfaces, every few hundred metres, and
+#: counts a waypoint reached within 100 m (Slocum's usual ``list_when_wpt_dist``); an aircraft
+#: or a propelled AUV flies to the point itself
+DEFAULT_ARRIVAL_RADIUS_M = {"fixed-wing": 0.0, "auv": 0.0, "glider": 100.0}
+
 
 @dataclass(frozen=True)
 class Vehicle:
@@ -116,6 +122,12 @@ class Vehicle:
         if self.power_model is not None:
             return float(self.power_model.propulsive_efficiency)
         return DEFAULT_PROPULSIVE_EFFICIENCY
+
+    @property
+    def default_arrival_radius_m(self) -> float:
+        """The arrival radius of this kind of vehicle when a mission names none, metres
+        (:data:`DEFAULT_ARRIVAL_RADIUS_M`)."""
+        return DEFAULT_ARRIVAL_RADIUS_M[self.kind]
 
     @property
     def medium(self) -> str:

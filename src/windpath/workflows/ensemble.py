@@ -346,6 +346,7 @@ def plan_ensemble(
             problem.wind, vehicle, centres, speeds, problem.start_m, problem.goal_m,
             cells=robust.cells, blocked=mean_plan.mdp.blocked, no_fly=problem.no_fly,
             smooth=settings.smooth, refine=settings.refine, wind_model=model,
+            arrival_radius_m=problem.arrival_radius_m,
         )
     timings["robust"] = time.perf_counter() - t0
 

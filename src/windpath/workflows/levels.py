@@ -395,7 +395,7 @@ def plan_levels(
     timings["single_levels"] = time.perf_counter() - t0 - timings["route"]
     start_wind = levels.winds[problem.start_level]
     straight = time_along_polyline(start_wind, level_vehicle(problem.vehicle, levels.altitudes_m[problem.start_level]),
-                                   np.array([problem.start_m, problem.goal_m]), wind_model=settings.wind_model)
+                                   problem.straight_m, wind_model=settings.wind_model)
     return LevelPlan(problem, settings, level_mdp, solution, path, route, single, straight, timings,
                      heading_mdp, heading_solution)
 

@@ -34,6 +34,7 @@ def mission_problem(mission: Mission) -> Problem:
         goal_m=mission.goal_xy_m,
         blocked=mission.blocked,
         no_fly=shapely.union_all(mission.no_fly_m()) if mission.no_fly else None,
+        arrival_radius_m=mission.arrival_radius_m,
     )
 
 

@@ -23,6 +23,7 @@ commands that must write a route.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -31,9 +32,10 @@ import numpy as np
 
 from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.evaluation.timing import WIND_MODELS, PathTiming, efficiency_pct, time_along_polyline
-from windpath.mdp.grid import GridMDP
+from windpath.mdp.grid import GridMDP, arrival_mask
 from windpath.mdp.reachability import require_reachable, start_wind_reason, unreachable_reason
 from windpath.objectives import Objective, TimeObjective, as_objective
+from windpath.paths.arrival import straight_to_arrival
 from windpath.paths.route import FlownRoute, flown_route, timing_at_airspeeds
 from windpath.paths.walk import GridPath, most_likely_path
 from windpath.progress import NullProgress
@@ -54,6 +56,9 @@ def _point(name: str, value) -> tuple[float, float]:
 class EndpointCells:
     """The grid cells of a problem's exact start and goal (``wind``, ``start_m``, ``goal_m``)."""
 
+    #: the route ends where it first comes this close to the goal, metres (0: at the goal)
+    arrival_radius_m: float = 0.0
+
     def cell(self, name: str) -> tuple[int, int]:
         row, col = self.wind.cell_of(*getattr(self, f"{name}_m"))
         return int(row), int(col)
@@ -65,6 +70,12 @@ class EndpointCells:
     @property
     def goal_cell(self) -> tuple[int, int]:
         return self.cell("goal")
+
+    @property
+    def straight_m(self) -> np.ndarray:
+        """(2, 2) the straight line every route is compared with: from the exact start to the
+        goal, or to where it first comes within the arrival radius."""
+        return straight_to_arrival(self.start_m, self.goal_m, self.arrival_radius_m)
 
 
 @dataclass(frozen=True)
@@ -79,6 +90,10 @@ class Problem(EndpointCells):
         blocked: (rows, cols) bool obstacle cells (land, no data, no-fly zones), or None.
         no_fly: a shapely geometry of no-fly polygons in the same metres (the exact shapes the
             route must not touch, beyond their cells), or None.
+        arrival_radius_m: the flight has arrived once within this distance of the goal, metres
+            (a ground station's acceptance radius): the MDP's arrival cells are the free cells
+            whose centres lie within it, besides the goal's own cell, and the route ends where
+            it first comes this close.  0: at the goal point itself.
     """
 
     wind: WindField
@@ -87,6 +102,7 @@ class Problem(EndpointCells):
     goal_m: tuple[float, float]
     blocked: np.ndarray | None = None
     no_fly: object = None
+    arrival_radius_m: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start_m", _point("start", self.start_m))
@@ -108,6 +124,30 @@ class Problem(EndpointCells):
                 f"the start and the goal fall in the same cell {list(self.start_cell)}; "
                 "move them apart or use a smaller cell size"
             )
+        radius = float(self.arrival_radius_m)
+        if not (math.isfinite(radius) and radius >= 0):
+            raise InvalidParameterError(f"arrival_radius_m must be a distance of 0 m or more, got {self.arrival_radius_m}")
+        object.__setattr__(self, "arrival_radius_m", radius)
+        distance = math.dist(self.start_m, self.goal_m)
+        if radius > 0 and (distance <= radius or self.arrival[self.start_cell]):
+            raise InvalidParameterError(
+                f"the start lies {distance:.4g} m from the goal, within the arrival radius of {radius:.4g} m "
+                "(or in a cell that counts as arrived): there is nothing to plan; use a smaller arrival_radius_m"
+            )
+
+    @functools.cached_property
+    def arrival(self) -> np.ndarray | None:
+        """(rows, cols) bool arrival cells (:attr:`arrival_radius_m`), or None for the goal cell alone."""
+        if self.arrival_radius_m <= 0:
+            return None
+        wind, (rows, cols) = self.wind, self.wind.shape
+        reach = int(math.ceil(self.arrival_radius_m / wind.cell_size_m)) + 1  # cells each way
+        (r0, r1), (c0, c1) = ((max(0, g - reach), min(n, g + reach + 1)) for g, n in zip(self.goal_cell, (rows, cols)))
+        y = wind.origin_y_m + np.arange(r0, r1)[:, None] * wind.cell_size_m
+        x = wind.origin_x_m + np.arange(c0, c1)[None, :] * wind.cell_size_m
+        near = np.zeros((rows, cols), bool)
+        near[r0:r1, c0:c1] = np.hypot(x - self.goal_m[0], y - self.goal_m[1]) <= self.arrival_radius_m
+        return arrival_mask(wind.shape, self.goal_cell, near, self.blocked)
 
     @property
     def start_wind_mps(self) -> float:
@@ -360,7 +400,7 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
         f"Building the {objective.name} MDP ({wind.shape[0]} x {wind.shape[1]} cells"
         f"{_about(cells, 8, BUILD_S_PER_CELL)})"  # per airspeed: the energy objective builds several
     ):
-        mdp = objective.build(wind, vehicle, problem.goal_cell, problem.blocked)
+        mdp = objective.build(wind, vehicle, problem.goal_cell, problem.blocked, problem.arrival)
     start = mdp.check_cell("start", problem.start_cell)
     if objective.is_cost:
         require_reachable(mdp, start, problem.start_wind_mps)
@@ -387,7 +427,7 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
     path = most_likely_path(mdp, solution, start)
     timings["walk"] = time.perf_counter() - t0
     model = settings.wind_model
-    straight = time_along_polyline(wind, vehicle, np.array([problem.start_m, problem.goal_m]), wind_model=model)
+    straight = time_along_polyline(wind, vehicle, problem.straight_m, wind_model=model)
     route = route_timing = grid_timing = None
     if path.reached:
         t0 = time.perf_counter()
@@ -399,6 +439,7 @@ def plan(problem: Problem, settings: PlanSettings = PlanSettings(), *, progress=
                 wind, vehicle, centres, speeds, problem.start_m, problem.goal_m,
                 cells=path.cells, blocked=mdp.blocked, no_fly=problem.no_fly,
                 smooth=settings.smooth, refine=settings.refine, wind_model=model,
+                arrival_radius_m=problem.arrival_radius_m,
             )
             route_timing = timing_at_airspeeds(wind, vehicle, route.points_m, route.leg_airspeeds_mps, wind_model=model)
         timings["route"] = time.perf_counter() - t0

@@ -180,7 +180,7 @@ def _time_expanded(
     with progress.stage(f"Solving through {len(forecast.fields)} forecast steps ({rows} x {cols} cells)"):
         solution = solve_time_expanded(
             forecast, vehicle, problem.goal_cell, start_s=start_s, end_s=max(end_s, start_s),
-            allow_wait=False, blocked=blocked, tolerance=settings.tolerance,
+            allow_wait=False, blocked=blocked, tolerance=settings.tolerance, arrival=problem.arrival,
         )
     solve_s = time.perf_counter() - t0
     leave = best_departure(solution, problem.start_cell, window_s) if window_s is not None else start_s
@@ -203,6 +203,7 @@ def _time_expanded(
             _as_flown_wind(forecast, centres, walk.times_s), vehicle, centres, speeds, problem.start_m, problem.goal_m,
             cells=walk.cells, blocked=blocked, no_fly=problem.no_fly,
             smooth=settings.smooth, refine=settings.refine, wind_model=model,
+            arrival_radius_m=problem.arrival_radius_m,
         )
         expected = walk.arrival_s - leave
         # each stage timed again through the forecast; the stage flown must stay no slower than the grid's
@@ -218,13 +219,13 @@ def _time_expanded(
             flight = flights["grid"]
         route = dataclasses.replace(route, stage_times_s={name: f.timing.time_s for name, f in flights.items()})
         grid_flight = _flight(steps, vehicle, centres, leave, expected, model)
-        straight = _flight(steps, vehicle, np.array([problem.start_m, problem.goal_m]), leave, expected, model)
+        straight = _flight(steps, vehicle, problem.straight_m, leave, expected, model)
     route_s = time.perf_counter() - t0
     j = min(int(round((leave - solution.level_times_s[0]) / solution.dt_s)), len(solution.level_times_s) - 1)
     if first is not None:
         mdp = first.mdp
     else:
-        mdp = settings.objective.build(forecast.at(leave), vehicle, problem.goal_cell, blocked)
+        mdp = settings.objective.build(forecast.at(leave), vehicle, problem.goal_cell, blocked, problem.arrival)
     result = Plan(
         problem=problem,
         settings=settings,
@@ -295,7 +296,9 @@ def plan_through_time(mission: Mission, problem: Problem, settings: PlanSettings
     elif not through:
         return _one_step(first, mission, departure_s, [])
     blocked = problem.blocked
-    if failure is not None and blocked is not None and cut_off_by_obstacles(blocked, problem.start_cell, problem.goal_cell):
+    if failure is not None and blocked is not None and cut_off_by_obstacles(
+        blocked, problem.start_cell, problem.goal_cell if problem.arrival is None else problem.arrival
+    ):
         raise failure  # walled off whatever the wind: no later step can open a way
     try:
         return _time_expanded(mission, problem, settings, steps, departure_s, first, progress)

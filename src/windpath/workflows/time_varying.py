@@ -85,7 +85,7 @@ def timed_path(
     max_steps = 4 * rows * cols + n_levels if max_steps is None else int(max_steps)
     cell, clock = start, float(departure_s)
     cells, times, actions = [cell], [clock], []
-    reason = "goal" if cell == solution.goal else ""
+    reason = "goal" if solution.arrived(cell) else ""
     wait = 0.0
     while not reason:
         if len(actions) >= max_steps:
@@ -117,7 +117,7 @@ def timed_path(
         cells.append(nxt)
         times.append(clock)
         cell = nxt
-        if cell == solution.goal:
+        if solution.arrived(cell):
             reason = "goal"
     return TimedPath(
         cells=np.array(cells, dtype=np.int64).reshape(-1, 2),
