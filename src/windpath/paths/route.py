@@ -216,10 +216,14 @@ def flown_route(
     stage, notes = "grid", []
     runs = _speed_runs(speeds)
 
-    def accept(name: str, candidate: np.ndarray, candidate_speeds: np.ndarray) -> None:
+    def accept(name: str, candidate: np.ndarray, candidate_speeds: np.ndarray, *, retry: bool = False) -> None:
+        """Keep ``candidate`` as stage ``name`` when it is clear and no slower; ``retry``: a second
+        try at a stage already kept, dropped without a note when it does not hold."""
         nonlocal points, speeds, stage
         candidate, candidate_speeds = arrived(candidate, candidate_speeds)
         t = timing_at_airspeeds(wind, vehicle, candidate, candidate_speeds, wind_model=wind_model).time_s
+        if retry and not (clear(candidate) and t <= times[stage] * (1 + _REL_TOL)):
+            return
         stages[name], times[name] = candidate, t
         if not clear(candidate):
             notes.append(f"the {name} route touched an obstacle; the {stage} route is flown")
@@ -261,7 +265,7 @@ def flown_route(
                 i0, _, speed = _speed_runs(speeds)[-1]
                 run = refine_route(wind, speed, slid[i0:], blocked=blocked, obstacles=no_fly).points_m
                 accept("refined", np.concatenate([slid[: i0 + 1], run[1:]]),
-                       np.concatenate([speeds[:i0], np.full(len(run) - 1, speed)]))
+                       np.concatenate([speeds[:i0], np.full(len(run) - 1, speed)]), retry=True)
     return FlownRoute(points, speeds, stage, stages, times, tuple(notes))
 
 
