@@ -119,7 +119,8 @@ def write_plan_files(plan, mission, folder, *, progress=None, ensemble=None) -> 
         grid=mission.grid if geo else None,
         title=title,
         no_fly_names=tuple(getattr(mission, "no_fly_names", ()) or ()),
-        # the line the plan is compared with (plan.straight_line_timing): the exact start to the exact goal
+        # the line the plan is compared with (plan.straight_line_timing): the exact start to the goal
+        # (or to its arrival circle)
         straight_m=plan.problem.straight_m,
         legs=route_legs(plan.route_m, plan.route_timing, plan.route.leg_airspeeds_mps, mission.wind, vehicle),
         kind=kind,
