@@ -221,3 +221,34 @@ def test_members_on_one_mesh_share_its_lattice(monkeypatch):
     assert calls == []
     for a, b in zip(first, again):
         np.testing.assert_array_equal(a, b)
+
+
+def _ground_error_m(lonlat, exact) -> float:
+    d_lon = np.radians((lonlat[0] - exact[0] + 180.0) % 360.0 - 180.0) * np.cos(np.radians(exact[1]))
+    return float((6_371_008.8 * np.hypot(d_lon, np.radians(lonlat[1] - exact[1]))).max())
+
+
+@pytest.mark.parametrize("lon0", [153.0, 179.9])  # the second grid straddles the antimeridian
+def test_a_large_mesh_gets_its_longitudes_and_latitudes_from_a_lattice_within_half_a_metre(monkeypatch, lon0):
+    monkeypatch.setattr(geo, "MESH_AXES_EXACT_POINTS", 100)
+    grid = LocalGrid(is_geographic=True, lon0_deg=lon0, lat0_deg=-27.5)
+    x = np.linspace(-150e3, 150e3, 301)
+    y = np.linspace(-100e3, 120e3, 223)
+    lon, lat = grid.to_source_on_mesh(x, y)
+    exact = grid.to_source(*np.meshgrid(x, y))
+    assert lon.shape == (223, 301)
+    assert not np.array_equal(lat, exact[1])  # interpolated, not projected point by point
+    assert _ground_error_m((lon, lat), exact) < geo.MESH_SOURCE_TOLERANCE_M
+    assert np.all((lon >= -180.0) & (lon < 180.0))
+
+
+def test_a_mesh_too_coarse_for_its_lattice_is_projected_point_by_point(monkeypatch):
+    monkeypatch.setattr(geo, "MESH_AXES_EXACT_POINTS", 100)
+    monkeypatch.setattr(geo, "MESH_AXES_NODES", 3)
+    monkeypatch.setattr(geo, "MESH_SOURCE_SPACING_M", 1e9)  # three nodes across 3000 km: metres off
+    grid = LocalGrid(is_geographic=True, lon0_deg=10.0, lat0_deg=60.0)
+    x = np.linspace(-1.5e6, 1.5e6, 61)
+    lon, lat = grid.to_source_on_mesh(x, x)
+    exact = grid.to_source(*np.meshgrid(x, x))
+    np.testing.assert_array_equal(lon, exact[0])
+    np.testing.assert_array_equal(lat, exact[1])

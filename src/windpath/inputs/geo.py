@@ -277,6 +277,44 @@ class LocalGrid:
         coarse, ix, iy = lattice
         return _interpolate(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
 
+    def to_source_on_mesh(self, x_m, y_m):
+        """:meth:`to_source` at the mesh of the 1-D axes ``x_m`` (C,) and ``y_m`` (R,): two (R, C)
+        arrays.
+
+        On a geographic frame, a mesh of more than :data:`MESH_AXES_EXACT_POINTS` points is
+        projected exactly at a lattice of its points (:func:`_source_lattice`: nodes at most
+        :data:`MESH_SOURCE_SPACING_M` apart, its first and last rows and columns among them) and
+        bilinearly in between (longitudes unwrapped across ±180°): projecting every centre of a
+        3.3-million-cell grid took 2.9 s a time.  The lattice is checked at the midpoints of its
+        intervals: where an interpolated centre lies more than :data:`MESH_SOURCE_TOLERANCE_M`
+        from its exact position there, every point is projected.  Kept for the next call on the
+        same mesh.
+        """
+        x_m, y_m = np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
+        if not self.is_geographic or x_m.size * y_m.size <= MESH_AXES_EXACT_POINTS:
+            return self.to_source(*np.meshgrid(x_m, y_m))
+        key = ("source", x_m.tobytes(), y_m.tobytes())
+        if key not in self._mesh_lattices:
+            if len(self._mesh_lattices) >= MESH_LATTICES_KEPT:
+                self._mesh_lattices.clear()
+            ix, iy = _source_lattice(x_m), _source_lattice(y_m)
+            lon, lat = self.to_lonlat(*np.meshgrid(x_m[ix], y_m[iy]))
+            lon = np.unwrap(np.unwrap(lon, period=360.0, axis=1), period=360.0, axis=0)
+            mid_x, mid_y = (ix[:-1] + ix[1:]) // 2, (iy[:-1] + iy[1:]) // 2
+            exact_lon, exact_lat = self.to_lonlat(*np.meshgrid(x_m[mid_x], y_m[mid_y]))
+            near_lon, near_lat = _bilinear_lattice((lon, lat), ix, iy, mid_x, mid_y)
+            d_lon = np.radians((near_lon - exact_lon + 180.0) % 360.0 - 180.0) * np.cos(np.radians(exact_lat))
+            error_m = _EARTH_RADIUS_M * np.hypot(d_lon, np.radians(near_lat - exact_lat))
+            smooth = bool(np.isfinite(lon).all() and np.isfinite(lat).all() and np.isfinite(error_m).all()
+                          and error_m.max() <= MESH_SOURCE_TOLERANCE_M)
+            self._mesh_lattices[key] = ((lon, lat), ix, iy) if smooth else None
+        lattice = self._mesh_lattices[key]
+        if lattice is None:
+            return self.to_source(*np.meshgrid(x_m, y_m))
+        coarse, ix, iy = lattice
+        lon, lat = _bilinear_lattice(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
+        return (lon + 180.0) % 360.0 - 180.0, lat
+
     def to_east_north(self, u, v, x_m, y_m):
         """(east, north) components of local-frame vectors (u along x, v along y) at local points:
         what a map in longitude / latitude or a report in compass terms shows.  The identity on
@@ -329,9 +367,27 @@ MESH_LATTICES_KEPT = 4
 MESH_AXES_NODES = 129
 
 
-def _lattice(n: int) -> np.ndarray:
-    """Indices of at most MESH_AXES_NODES points of an axis of n, its first and last included."""
-    return np.unique(np.linspace(0, n - 1, min(n, MESH_AXES_NODES)).round().astype(np.int64))
+#: the most apart the lattice nodes of a mesh's longitudes and latitudes lie, metres: their
+#: bilinear error grows as the spacing squared over the earth's radius (0.3 m at 4 km)
+MESH_SOURCE_SPACING_M = 4000.0
+#: the most an interpolated cell centre may lie from its exact longitude / latitude at the
+#: lattice's check points, metres: far below any planning cell or file's grid spacing
+MESH_SOURCE_TOLERANCE_M = 0.5
+_EARTH_RADIUS_M = 6_371_008.8
+
+
+def _lattice(n: int, nodes: int | None = None) -> np.ndarray:
+    """Indices of at most ``nodes`` (default MESH_AXES_NODES) points of an axis of n, its first
+    and last included."""
+    nodes = MESH_AXES_NODES if nodes is None else nodes
+    return np.unique(np.linspace(0, n - 1, min(n, nodes)).round().astype(np.int64))
+
+
+def _source_lattice(axis_m: np.ndarray) -> np.ndarray:
+    """Lattice indices along a mesh axis for :meth:`LocalGrid.to_source_on_mesh`: at least
+    MESH_AXES_NODES, and no two nodes more than MESH_SOURCE_SPACING_M apart."""
+    extent = float(axis_m[-1] - axis_m[0]) if axis_m.size > 1 else 0.0
+    return _lattice(axis_m.size, max(MESH_AXES_NODES, int(np.ceil(abs(extent) / MESH_SOURCE_SPACING_M)) + 1))
 
 
 #: the most an interpolated east or north direction may be off at the lattice's check points:
@@ -348,9 +404,9 @@ def _bracket(nodes: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return k, (at - nodes[k]) / (nodes[k + 1] - nodes[k])
 
 
-def _interpolate(coarse, ix, iy, at_x, at_y):
-    """Unit (east_x, east_y, north_x, north_y) at the mesh of indices at_y x at_x, bilinear between
-    the lattice ``coarse`` (four arrays at the mesh iy x ix), renormalised."""
+def _bilinear_lattice(coarse, ix, iy, at_x, at_y) -> list[np.ndarray]:
+    """Each array of ``coarse`` (given at the mesh of indices iy x ix) at the mesh of indices
+    at_y x at_x, bilinear between the lattice's nodes."""
     (cx, wx), (cy, wy) = _bracket(ix, at_x), _bracket(iy, at_y)
     out = []
     for a in coarse:
@@ -358,6 +414,13 @@ def _interpolate(coarse, ix, iy, at_x, at_y):
         full = rows[:, cx] * (1.0 - wx)
         full += rows[:, cx + 1] * wx
         out.append(full)
+    return out
+
+
+def _interpolate(coarse, ix, iy, at_x, at_y):
+    """Unit (east_x, east_y, north_x, north_y) at the mesh of indices at_y x at_x, bilinear between
+    the lattice ``coarse`` (four arrays at the mesh iy x ix), renormalised."""
+    out = _bilinear_lattice(coarse, ix, iy, at_x, at_y)
     for a, b in (out[:2], out[2:]):
         length = np.hypot(a, b)
         a /= length
@@ -375,7 +438,8 @@ def _turn_rad(axes, reference) -> float:
 
 
 def _source_points(data: WindData, grid: LocalGrid, x_m, y_m):
-    sx, sy = grid.to_source(x_m, y_m)
+    """The file's coordinates of the mesh of the local axes ``x_m`` (C,) and ``y_m`` (R,)."""
+    sx, sy = grid.to_source_on_mesh(x_m, y_m)
     if data.is_geographic:
         sx = data.wrap_lon(sx)
     return sx, sy
@@ -429,8 +493,7 @@ def mission_grid(
     rows, cols = max(rows, 2), max(cols, 2)
     x = origin[0] + np.arange(cols) * cell_size_m
     y = origin[1] + np.arange(rows) * cell_size_m
-    xx, yy = np.meshgrid(x, y)
-    inside = data.contains(*_source_points(data, grid, xx, yy))
+    inside = data.contains(*_source_points(data, grid, x, y))
     keep_rows = np.flatnonzero(inside.any(axis=1))
     keep_cols = np.flatnonzero(inside.any(axis=0))
     if keep_rows.size < 2 or keep_cols.size < 2:
@@ -496,8 +559,7 @@ def resample_wind(
     rows, cols = shape
     x = origin_x_m + np.arange(cols) * cell_size_m
     y = origin_y_m + np.arange(rows) * cell_size_m
-    xx, yy = np.meshgrid(x, y)
-    sx, sy = _source_points(data, grid, xx, yy)
+    sx, sy = _source_points(data, grid, x, y)
     outside = ~data.contains(sx, sy)
     given = [f for f in (data.sigma_speed_mps, data.sigma_direction_deg) if f is not None]
     u, v, *sigmas = bilinear(data.y, data.x, [data.u_mps, data.v_mps, *given], sy, sx)
