@@ -74,7 +74,7 @@ def write_ensemble(path, members, *, member_dim: str = "number", crs: bool = Fal
 
 
 def write_mission(folder, members, *, choice: str | None = None, ensemble: str = "members",
-                  objective: str = "time", extra_planner: str = "", crs: bool = False) -> str:
+                  objective: str = "time", extra_planner: str = "", crs: bool = False, extra_mission: str = "") -> str:
     """An ensemble file and a mission planning it member by member in ``folder``; the mission's path."""
     wind = write_ensemble(folder / "ensemble.nc", members, crs=crs)
     planner = f'objective = "{objective}"\ncell_size_m = 1000.0\nmargin_m = 12000.0\n'
@@ -84,7 +84,7 @@ def write_mission(folder, members, *, choice: str | None = None, ensemble: str =
         f'[wind]\nfile = "{wind}"\nensemble = "{ensemble}"\n\n'
         f"[vehicle]\nairspeed_mps = {AIRSPEED_MPS}\n\n"
         f"[mission]\nstart = {{ x_m = {START_M[0]}, y_m = {START_M[1]} }}\n"
-        f"goal = {{ x_m = {GOAL_M[0]}, y_m = {GOAL_M[1]} }}\n\n"
+        f"goal = {{ x_m = {GOAL_M[0]}, y_m = {GOAL_M[1]} }}\n{extra_mission}\n"
         f"[planner]\n{planner}{extra_planner}"
     )
     path = folder / "mission.toml"

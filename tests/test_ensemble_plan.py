@@ -92,6 +92,20 @@ def test_half_the_members_with_a_headwind_the_p95_choice_flies_round_it(split):
     assert "95th-percentile" in split.why and chosen.label in split.why
 
 
+def test_with_an_arrival_radius_every_candidate_ends_on_the_circle_and_is_timed_to_it(tmp_path):
+    radius = 3000.0
+    members = [headwind_member(), calm_member()] * 2
+    mission = load_mission(write_mission(tmp_path, members, extra_mission=f"arrival_radius_m = {radius}\n"))
+    result = plan_mission_ensemble(mission)
+    for name in ("robust", "mean_field", result.chosen):
+        end = result.candidate(name).route.points_m[-1]
+        assert np.hypot(*(end - np.asarray(GOAL_M))) == pytest.approx(radius, rel=1e-9)
+    robust = result.candidate("robust")
+    flown = STRAIGHT_M - radius
+    np.testing.assert_allclose(robust.times_s, [flown / (AIRSPEED_MPS - HEADWIND_MPS), flown / AIRSPEED_MPS] * 2,
+                               rtol=1e-9)
+
+
 def test_ensemble_choice_changes_the_route_only_where_the_statistics_differ(split):
     detour = choose(split.candidates, "p95")
     straight = choose(split.candidates, "mean")

@@ -60,3 +60,19 @@ def test_case3_plans_21_fields_and_builds_a_connected_robust_path():
     assert path_is_connected(robust)
     assert tuple(robust[0]) == result.scenario.start and tuple(robust[-1]) == result.scenario.goal
     assert result.robust.visit_counts.max() <= result.robust.n_reached
+
+
+def test_robust_path_ends_at_the_visited_arrival_cell_when_no_plan_reached_the_goal_cell():
+    # three members arrive within the radius, each at another cell of the circle, none at its centre
+    goal = (2, 8)
+    paths = [_path([(2, c) for c in range(0, 7)]), _path([(2, c) for c in range(0, 6)] + [(1, 6)]),
+             _path([(2, c) for c in range(0, 6)] + [(3, 6)])]
+    counts = visit_counts((5, 10), paths)
+    arrival = np.zeros((5, 10), bool)
+    arrival[[1, 2, 3], 6] = True
+    arrival[goal] = True
+    with pytest.raises(UnreachableGoalError):
+        robust_path(counts, (2, 0), goal)  # the centre alone: no plan went there
+    robust = robust_path(counts, (2, 0), goal, arrival)
+    assert tuple(robust.cells[-1]) == (2, 6)  # the arrival cell every member's path passes nearest
+    assert path_is_connected(robust.cells) and robust.cells[0].tolist() == [2, 0]

@@ -61,11 +61,18 @@ def visit_counts(shape: tuple[int, int], paths) -> np.ndarray:
     return counts
 
 
-def robust_path(counts: np.ndarray, start, goal) -> GridPath:
-    """The cheapest connected path through visited cells (see the module docstring)."""
+def robust_path(counts: np.ndarray, start, goal, arrival: np.ndarray | None = None) -> GridPath:
+    """The cheapest connected path through visited cells (see the module docstring), from
+    ``start`` to ``goal`` or, given ``arrival`` ((rows, cols) bool arrival cells), to the visited
+    arrival cell it reaches most cheaply."""
     rows, cols = counts.shape
     n_paths = int(counts.max())
-    if counts[tuple(start)] == 0 or counts[tuple(goal)] == 0:
+    targets = np.zeros((rows, cols), bool)
+    targets[tuple(goal)] = True
+    if arrival is not None:
+        targets |= np.asarray(arrival, bool)
+    targets &= counts > 0
+    if counts[tuple(start)] == 0 or not targets.any():
         raise UnreachableGoalError("no perturbed plan reached the goal, so there is no robust path")
     visited = counts > 0
     index = np.arange(rows * cols).reshape(rows, cols)
@@ -83,9 +90,11 @@ def robust_path(counts: np.ndarray, start, goal) -> GridPath:
         (np.concatenate(weight).astype(float), (np.concatenate(src), np.concatenate(dst))),
         shape=(rows * cols, rows * cols),
     )
-    s, g = index[tuple(start)], index[tuple(goal)]
-    _, predecessors = dijkstra(graph, indices=s, return_predecessors=True)
-    if predecessors[g] < 0 and s != g:  # cannot happen when a reaching path exists; kept as a guard
+    s = index[tuple(start)]
+    distance, predecessors = dijkstra(graph, indices=s, return_predecessors=True)
+    candidates = index[targets]
+    g = int(candidates[np.argmin(distance[candidates])])
+    if not np.isfinite(distance[g]):  # cannot happen when a reaching path exists; kept as a guard
         raise UnreachableGoalError("the visited cells do not connect start and goal")
     chain = [g]
     while chain[-1] != s:

@@ -339,7 +339,7 @@ def plan_ensemble(
     t0 = time.perf_counter()
     with progress.stage("Flying the robust route through the most visited cells"):
         counts = visit_counts(problem.wind.shape, [p.path for p in reaching])
-        robust = robust_path(counts, problem.start_cell, problem.goal_cell)
+        robust = robust_path(counts, problem.start_cell, problem.goal_cell, problem.arrival)
         centres = problem.wind.cell_centre_m(robust.cells)
         speeds = np.full(len(centres) - 1, vehicle.airspeed_mps)
         robust_route = flown_route(
