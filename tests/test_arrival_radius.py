@@ -258,6 +258,8 @@ def test_a_glider_mission_arrives_within_its_kinds_default_radius_and_says_so(tm
     assert report["arrival_radius_m"] == DEFAULT_ARRIVAL_RADIUS_M["glider"] == 100.0
     assert report["end_distance_to_goal_m"] == pytest.approx(100.0, abs=1e-6)
     assert "within 100 m" in (tmp_path / "out" / "report.md").read_text()
+    html = (tmp_path / "out" / "map.html").read_text()
+    assert "windpath-arrival" in html and "within 100 m of the goal" in html  # the circle is drawn
 
 
 def test_a_missions_arrival_radius_is_read_and_checked(tmp_path, run_cli):

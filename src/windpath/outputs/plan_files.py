@@ -122,6 +122,8 @@ def write_plan_files(plan, mission, folder, *, progress=None, ensemble=None) -> 
         # the line the plan is compared with (plan.straight_line_timing): the exact start to the goal
         # (or to its arrival circle)
         straight_m=plan.problem.straight_m,
+        goal_m=plan.problem.goal_m,
+        arrival_radius_m=plan.problem.arrival_radius_m,
         legs=route_legs(plan.route_m, plan.route_timing, plan.route.leg_airspeeds_mps, mission.wind, vehicle),
         kind=kind,
     )

@@ -95,6 +95,9 @@ class MapLayers:
             (an ensemble's members' own routes; one layer each in map.html).
         robust_route_m: optional (k, 2) metres, an ensemble's robust route, drawn over the
             members' routes when it is not the route flown.
+        goal_m: (x, y) metres of the goal point, marked as the goal (None: the route's last point).
+        arrival_radius_m: the circle about the goal within which the flight has arrived, drawn
+            dashed when positive.
     """
 
     wind: WindField
@@ -113,6 +116,8 @@ class MapLayers:
     member_routes_m: tuple = ()
     robust_route_m: np.ndarray | None = None
     level_changes: tuple = ()
+    goal_m: tuple | None = None
+    arrival_radius_m: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("path_m", "waypoints_m"):
@@ -139,6 +144,16 @@ class MapLayers:
         )
         if self.robust_route_m is not None:
             object.__setattr__(self, "robust_route_m", np.asarray(self.robust_route_m, np.float64))
+        goal = self.waypoints_m[-1] if self.goal_m is None else np.asarray(self.goal_m, np.float64)
+        object.__setattr__(self, "goal_m", (float(goal[0]), float(goal[1])))
+        object.__setattr__(self, "arrival_radius_m", float(self.arrival_radius_m))
+
+    def arrival_circle_m(self, n: int = 97) -> np.ndarray | None:
+        """(n, 2) the arrival circle about the goal (x, y) metres, closed; None without a radius."""
+        if not self.arrival_radius_m > 0:
+            return None
+        angle = np.linspace(0.0, 2.0 * np.pi, n)
+        return np.asarray(self.goal_m) + self.arrival_radius_m * np.stack([np.cos(angle), np.sin(angle)], axis=1)
 
     @property
     def has_lonlat(self) -> bool:
@@ -328,7 +343,13 @@ def map_figure(layers: MapLayers):
         ax.plot(lx, ly, "D", color="tab:purple", ms=8, mec="black", zorder=6, label="level change" if k == 0 else None)
         ax.annotate(label, (float(lx), float(ly)), textcoords="offset points", xytext=(6, 6), fontsize=8, zorder=7)
     ax.plot(px[0], py[0], "^", color="tab:green", ms=12, mec="black", zorder=6, label="start")
-    ax.plot(px[-1], py[-1], "*", color="tab:red", ms=16, mec="black", zorder=6, label="goal")
+    gx, gy = xy(np.array([layers.goal_m[0]]), np.array([layers.goal_m[1]]))
+    ax.plot(gx, gy, "*", color="tab:red", ms=16, mec="black", zorder=6, label="goal")
+    circle = layers.arrival_circle_m()
+    if circle is not None:
+        cx_, cy_ = xy(circle[:, 0], circle[:, 1])
+        ax.plot(cx_, cy_, "--", color="tab:red", lw=1.2, zorder=5,
+                label=f"arrival circle ({layers.arrival_radius_m:g} m)")
     if geo:
         mid_lat = float(np.nanmean(cy))
         ax.set_aspect(1.0 / max(math.cos(math.radians(mid_lat)), 1e-6))
@@ -453,6 +474,8 @@ def _legend_html(layers: MapLayers, zones: list[tuple[str, object]]) -> str:
     ]
     if layers.straight_m is not None:
         rows.append((line(STRAIGHT_COLOUR, "6 4", 2), "straight line (compared with)"))
+    if layers.arrival_radius_m > 0:
+        rows.append((line("red", "4 3", 2), f"arrival circle ({layers.arrival_radius_m:g} m)"))
     if not layers.route_is_grid_path:
         rows.append((line("#333", "2 3", 2), "grid path (cells)"))
     for label, _ in layers.extra_routes:
@@ -656,9 +679,16 @@ def _render_map_html(layers: MapLayers) -> str:
         marker=folium.CircleMarker(radius=3, color="black", fill=True, fill_opacity=1.0, class_name="windpath-waypoint"),
         tooltip=folium.GeoJsonTooltip(fields=["waypoint"], labels=False),
     ).add_to(route_layer)
+    circle = layers.arrival_circle_m()
+    if circle is not None:
+        clon, clat = layers.to_lonlat(circle[:, 0], circle[:, 1])
+        folium.PolyLine(np.stack([clat, clon], axis=1).round(7).tolist(), color="red", weight=2, dash_array="4 3",
+                        tooltip=f"arrival circle: within {layers.arrival_radius_m:g} m of the goal",
+                        class_name="windpath-arrival").add_to(route_layer)
+    glon, glat = layers.to_lonlat(np.array([layers.goal_m[0]]), np.array([layers.goal_m[1]]))
     # circle markers, not folium's default icon markers: those need images from the network
-    for name, i, colour in (("start", 0, "green"), ("goal", -1, "red")):
-        folium.CircleMarker([round(float(lat[i]), 7), round(float(lon[i]), 7)], radius=9, color="black", weight=2, fill=True,
+    for name, (a, b), colour in (("start", (lat[0], lon[0]), "green"), ("goal", (glat[0], glon[0]), "red")):
+        folium.CircleMarker([round(float(a), 7), round(float(b), 7)], radius=9, color="black", weight=2, fill=True,
                             fill_color=colour, fill_opacity=0.9, tooltip=name,
                             class_name=f"windpath-{name}").add_to(route_layer)
     fmap.get_root().html.add_child(_Markup(_legend_html(layers, zones)))
