@@ -268,7 +268,8 @@ def test_a_missions_arrival_radius_is_read_and_checked(tmp_path, run_cli):
     assert code == 0, err
     report = json.loads((tmp_path / "out" / "report.json").read_text())
     assert report["end_distance_to_goal_m"] == pytest.approx(400.0, abs=1e-6)
-    for bad in ("arrival_radius_m = -5.0", "arrival_radius_m = nan", 'arrival_radius_m = "far"'):
+    for bad in ("arrival_radius_m = -5.0", "arrival_radius_m = nan", 'arrival_radius_m = "far"',
+                "arrival_radius_m = 20000.0"):  # the start lies about 9 km from the goal
         code, out, err = run_cli("plan", write_glider_mission(tmp_path, extra=bad), "--out", tmp_path / "bad")
         assert code == 2 and len(err.strip().splitlines()) == 1 and "arrival_radius_m" in err
         assert not (tmp_path / "bad").exists()

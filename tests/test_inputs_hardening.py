@@ -506,7 +506,7 @@ _VALID = {
 _KEYS = [
     ("wind", k) for k in ("file", "u", "v", "units", "level", "ensemble", "sigma_speed_mps", "sigma_direction_deg")
 ] + [("vehicle", k) for k in ("preset", "name", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh")] + [
-    ("mission", k) for k in ("name", "start", "goal", "no_fly", "departure")
+    ("mission", k) for k in ("name", "start", "goal", "no_fly", "departure", "arrival_radius_m")
 ] + [("planner", k) for k in ("objective", "margin_m", "gamma", "goal_reward", "sigma_omega_deg", "max_wind_mps",
                               "tolerance", "max_iter", "action_model", "cell_size_m")]
 _toml_scalars = st.one_of(_numbers, st.booleans(), st.text(max_size=10))

@@ -367,6 +367,12 @@ def load_mission(path) -> Mission:
                 raise DataError(
                     f"{which} (x {x:g} m, y {y:g} m) is outside the wind data (x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g})"
                 )
+    distance = float(np.hypot(goal_m[0] - start_m[0], goal_m[1] - start_m[1]))
+    if arrival > 0 and distance <= arrival:
+        raise DataError(
+            f"[mission] arrival_radius_m = {arrival:g} m reaches the start, {distance:.4g} m from the goal: there is "
+            "nothing to plan; use a smaller arrival_radius_m"
+        )
 
     try:
         origin_x, origin_y, shape = mission_grid(
