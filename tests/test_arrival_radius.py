@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 from cf_files import geographic, write
 from windpath.angles import NEIGHBOUR_OFFSETS
+from windpath.cli.main import main
 from windpath.errors import InvalidParameterError
 from windpath.mdp.grid import arrival_mask, to_sparse
 from windpath.objectives import PaperObjective, TimeObjective, build_paper_mdp, build_time_mdp
@@ -273,3 +274,18 @@ def test_a_missions_arrival_radius_is_read_and_checked(tmp_path, run_cli):
         code, out, err = run_cli("plan", write_glider_mission(tmp_path, extra=bad), "--out", tmp_path / "bad")
         assert code == 2 and len(err.strip().splitlines()) == 1 and "arrival_radius_m" in err
         assert not (tmp_path / "bad").exists()
+
+
+@settings(max_examples=15, deadline=None, derandomize=True, database=None)
+@given(radius=st.one_of(st.just(0.0), st.floats(1.0, 9_000.0), st.floats(9_000.0, 1e6)))
+def test_any_arrival_radius_plans_to_its_circle_or_is_one_line_refused(tmp_path_factory, radius):
+    folder = tmp_path_factory.mktemp("radius")
+    mission = write_glider_mission(folder, extra=f"arrival_radius_m = {radius!r}")
+    code = main(["plan", str(mission), "--out", str(folder / "out")])
+    if code == 2:  # the circle reaches the start
+        assert not (folder / "out").exists()
+        return
+    assert code == 0
+    report = json.loads((folder / "out" / "report.json").read_text())
+    assert report["end_distance_to_goal_m"] == pytest.approx(radius, rel=1e-9, abs=1e-6)
+    assert report["path_time_s"] <= report["grid_path_time_s"] * (1 + 1e-12)
