@@ -19,6 +19,7 @@ from windpath.cli.main import main
 from windpath.errors import InvalidParameterError
 from windpath.mdp.grid import arrival_mask, to_sparse
 from windpath.objectives import PaperObjective, TimeObjective, build_paper_mdp, build_time_mdp
+from windpath.objectives.heading import build_heading_mdp, heading_most_likely_path, heading_value_iteration
 from windpath.paths.arrival import clip_at_arrival, straight_to_arrival
 from windpath.paths.walk import most_likely_path
 from windpath.solvers import value_iteration
@@ -113,6 +114,18 @@ def test_the_walk_stops_at_the_first_arrival_cell():
     path = most_likely_path(mdp, value_iteration(mdp), (2, 1))
     assert path.reached and tuple(path.cells[-1]) == (2, 8)  # two cells short of the goal
     assert not mdp.arrival[tuple(path.cells[:-1].T)].any()
+
+
+def test_with_free_turns_the_heading_mdp_arrives_where_the_cell_mdp_does():
+    wind = WindField(np.full((7, 12), 3.0), np.full((7, 12), -1.0), cell_size_m=1000.0)
+    goal = (3, 10)
+    base = build_time_mdp(wind, Vehicle(airspeed_mps=AIRSPEED), goal, arrival=_disc(wind.shape, goal, 2.0))
+    hmdp = build_heading_mdp(base, Vehicle(airspeed_mps=AIRSPEED, min_turn_radius_m=10.0), 1000.0, max_turn_deg=None)
+    cell = value_iteration(base, tolerance=1e-10)
+    heading = heading_value_iteration(hmdp, tolerance=1e-10)
+    np.testing.assert_allclose(heading.values, np.broadcast_to(cell.values[:, None, :], heading.values.shape), rtol=1e-9)
+    path = heading_most_likely_path(hmdp, heading, (3, 1))
+    assert path.reached and base.arrival[tuple(path.cells[-1])] and tuple(path.cells[-1]) != goal
 
 
 def test_an_arrival_mask_that_misses_the_goal_or_covers_an_obstacle_is_refused():

@@ -220,10 +220,15 @@ def heading_state_index(mdp: HeadingMDP, row, heading, col):
     return (np.asarray(row) * N_DIRECTIONS + np.asarray(heading)) * mdp.base.shape[1] + np.asarray(col)
 
 
+def _arrival_cells(base) -> list[tuple[int, int]]:
+    """The (row, col) of every arrival cell of the 2-D MDP ``base`` (its goal's among them)."""
+    return [(int(r), int(c)) for r, c in np.argwhere(base.arrival)]
+
+
 def heading_reachable(mdp: HeadingMDP, goal_cells=None, extra_edges=None) -> np.ndarray:
     """(rows, 8, cols) bool: states from which an allowed action sequence can reach the goal.
 
-    ``goal_cells``: the cells reached in every heading (default: the goal); ``extra_edges``:
+    ``goal_cells``: the cells reached in every heading (default: the base MDP's arrival cells); ``extra_edges``:
     (from, to) flat state indices (:func:`heading_state_index`) of moves other than legs.
     """
     base = mdp.base
@@ -244,7 +249,7 @@ def heading_reachable(mdp: HeadingMDP, goal_cells=None, extra_edges=None) -> np.
         dst.append(np.asarray(extra_edges[0], np.int64))
     n = rows * N_DIRECTIONS * cols
     s, d = np.concatenate(src), np.concatenate(dst)
-    goals = [base.goal] if goal_cells is None else list(goal_cells)
+    goals = _arrival_cells(base) if goal_cells is None else list(goal_cells)
     goal_states = [int(heading_state_index(mdp, r, h, c)) for r, c in goals for h in range(N_DIRECTIONS)]
     # a virtual root joined to every goal heading
     graph = sp.csr_matrix(
@@ -290,7 +295,7 @@ def heading_value_iteration(mdp: HeadingMDP, *, tolerance: float = 1e-6, max_ite
         UnreachableGoalError: no state but the goal's can reach the goal.
     """
     return iterate_heading_values(
-        mdp, lambda values: heading_q_values(mdp, values), heading_reachable(mdp), [mdp.base.goal],
+        mdp, lambda values: heading_q_values(mdp, values), heading_reachable(mdp), _arrival_cells(mdp.base),
         tolerance=tolerance, max_iter=max_iter,
     )
 
@@ -353,7 +358,7 @@ def heading_most_likely_path(
     ``start_heading`` None starts with the best heading at the start cell (free initial heading).
     """
     start = mdp.base.check_cell("start", start)
-    return walk_heading_policy(mdp, solution, start, start_heading, [mdp.base.goal])
+    return walk_heading_policy(mdp, solution, start, start_heading, _arrival_cells(mdp.base))
 
 
 def walk_heading_policy(
