@@ -106,8 +106,7 @@ class GridMDP:
             raise InvalidParameterError(f"the goal {list(self.goal)} lies in an obstacle cell")
         object.__setattr__(self, "blocked", blocked)
         if self.arrival is None:
-            arrival = np.zeros((rows, cols), bool)
-            arrival[self.goal] = True
+            arrival = arrival_mask((rows, cols), self.goal)
         else:
             arrival = np.asarray(self.arrival, bool)
             if arrival.shape != (rows, cols):

@@ -60,15 +60,12 @@ def reachable_mask(mdp: GridMDP) -> np.ndarray:
     return mask | mdp.arrival
 
 
-def cut_off_by_obstacles(blocked: np.ndarray, start, goal) -> bool:
-    """True when no chain of free 8-neighbours joins ``start`` to ``goal`` — a (row, col), or a
-    (rows, cols) bool mask of arrival cells — whatever the wind: land, missing data or no-fly
-    zones wall the goal off."""
+def cut_off_by_obstacles(blocked: np.ndarray, start, arrival: np.ndarray) -> bool:
+    """True when no chain of free 8-neighbours joins ``start`` to any of the ``arrival`` cells
+    ((rows, cols) bool), whatever the wind: land, missing data or no-fly zones wall the goal off."""
     labels, _ = ndi.label(~np.asarray(blocked, bool), structure=np.ones((3, 3), bool))
     here = labels[tuple(start)]
-    goal = np.asarray(goal)
-    targets = labels[goal] if goal.dtype == bool else labels[tuple(goal)]
-    return here == 0 or not np.any(targets == here)
+    return here == 0 or not np.any(labels[np.asarray(arrival, bool)] == here)
 
 
 def _offered_at(mdp: GridMDP, cell) -> np.ndarray:

@@ -71,12 +71,10 @@ class TimeExpandedSolution:
     spread: float
     allow_wait: bool
     solve_s: float
-    arrival: np.ndarray = None  # type: ignore[assignment]
+    arrival: np.ndarray
 
     def arrived(self, cell) -> bool:
         """True when ``cell`` (row, col) counts as arrived."""
-        if self.arrival is None:
-            return tuple(int(c) for c in cell) == self.goal
         return bool(self.arrival[int(cell[0]), int(cell[1])])
 
     def value_at(self, cell, time_s: float) -> float:

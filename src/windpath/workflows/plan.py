@@ -136,10 +136,10 @@ class Problem(EndpointCells):
             )
 
     @functools.cached_property
-    def arrival(self) -> np.ndarray | None:
-        """(rows, cols) bool arrival cells (:attr:`arrival_radius_m`), or None for the goal cell alone."""
+    def arrival(self) -> np.ndarray:
+        """(rows, cols) bool arrival cells (:attr:`arrival_radius_m`): the goal cell alone without a radius."""
         if self.arrival_radius_m <= 0:
-            return None
+            return arrival_mask(self.wind.shape, self.goal_cell)
         wind, (rows, cols) = self.wind, self.wind.shape
         reach = int(math.ceil(self.arrival_radius_m / wind.cell_size_m)) + 1  # cells each way
         (r0, r1), (c0, c1) = ((max(0, g - reach), min(n, g + reach + 1)) for g, n in zip(self.goal_cell, (rows, cols)))

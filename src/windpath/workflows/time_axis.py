@@ -296,9 +296,7 @@ def plan_through_time(mission: Mission, problem: Problem, settings: PlanSettings
     elif not through:
         return _one_step(first, mission, departure_s, [])
     blocked = problem.blocked
-    if failure is not None and blocked is not None and cut_off_by_obstacles(
-        blocked, problem.start_cell, problem.goal_cell if problem.arrival is None else problem.arrival
-    ):
+    if failure is not None and blocked is not None and cut_off_by_obstacles(blocked, problem.start_cell, problem.arrival):
         raise failure  # walled off whatever the wind: no later step can open a way
     try:
         return _time_expanded(mission, problem, settings, steps, departure_s, first, progress)
