@@ -258,10 +258,8 @@ class LocalGrid:
         x_m, y_m = np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
         if x_m.size * y_m.size <= MESH_AXES_EXACT_POINTS:
             return self.east_north_axes(*np.meshgrid(x_m, y_m))
-        key = (x_m.tobytes(), y_m.tobytes())
-        if key not in self._mesh_lattices:
-            if len(self._mesh_lattices) >= MESH_LATTICES_KEPT:
-                self._mesh_lattices.clear()
+
+        def make():
             ix, iy = _lattice(x_m.size), _lattice(y_m.size)
             coarse = self.east_north_axes(*np.meshgrid(x_m[ix], y_m[iy]))
             mid_x, mid_y = (ix[:-1] + ix[1:]) // 2, (iy[:-1] + iy[1:]) // 2
@@ -270,8 +268,9 @@ class LocalGrid:
             smooth = all(np.isfinite(a).all() for a in (*coarse, *exact)) and (
                 _turn_rad(_interpolate(coarse, ix, iy, mid_x, mid_y), exact) <= MESH_AXES_TOLERANCE_RAD
             )
-            self._mesh_lattices[key] = (coarse, ix, iy) if smooth else None
-        lattice = self._mesh_lattices[key]
+            return (coarse, ix, iy) if smooth else None
+
+        lattice = self._kept_lattice((x_m.tobytes(), y_m.tobytes()), make)
         if lattice is None:
             return self.east_north_axes(*np.meshgrid(x_m, y_m))
         coarse, ix, iy = lattice
@@ -293,10 +292,8 @@ class LocalGrid:
         x_m, y_m = np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
         if not self.is_geographic or x_m.size * y_m.size <= MESH_AXES_EXACT_POINTS:
             return self.to_source(*np.meshgrid(x_m, y_m))
-        key = ("source", x_m.tobytes(), y_m.tobytes())
-        if key not in self._mesh_lattices:
-            if len(self._mesh_lattices) >= MESH_LATTICES_KEPT:
-                self._mesh_lattices.clear()
+
+        def make():
             ix, iy = _source_lattice(x_m), _source_lattice(y_m)
             lon, lat = self.to_lonlat(*np.meshgrid(x_m[ix], y_m[iy]))
             lon = np.unwrap(np.unwrap(lon, period=360.0, axis=1), period=360.0, axis=0)
@@ -307,13 +304,23 @@ class LocalGrid:
             error_m = _EARTH_RADIUS_M * np.hypot(d_lon, np.radians(near_lat - exact_lat))
             smooth = bool(np.isfinite(lon).all() and np.isfinite(lat).all() and np.isfinite(error_m).all()
                           and error_m.max() <= MESH_SOURCE_TOLERANCE_M)
-            self._mesh_lattices[key] = ((lon, lat), ix, iy) if smooth else None
-        lattice = self._mesh_lattices[key]
+            return ((lon, lat), ix, iy) if smooth else None
+
+        lattice = self._kept_lattice(("source", x_m.tobytes(), y_m.tobytes()), make)
         if lattice is None:
             return self.to_source(*np.meshgrid(x_m, y_m))
         coarse, ix, iy = lattice
         lon, lat = _bilinear_lattice(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
         return (lon + 180.0) % 360.0 - 180.0, lat
+
+    def _kept_lattice(self, key, make):
+        """The lattice kept under ``key``, made by ``make()`` the first time (None: take every point
+        exactly); at most MESH_LATTICES_KEPT are kept."""
+        if key not in self._mesh_lattices:
+            if len(self._mesh_lattices) >= MESH_LATTICES_KEPT:
+                self._mesh_lattices.clear()
+            self._mesh_lattices[key] = make()
+        return self._mesh_lattices[key]
 
     def to_east_north(self, u, v, x_m, y_m):
         """(east, north) components of local-frame vectors (u along x, v along y) at local points:
@@ -361,7 +368,8 @@ class LocalWind:
 #: meshes of at most this many points get their east / north axes exactly at every point (a
 #: larger one's lattice and its check points are at most 33 k points)
 MESH_AXES_EXACT_POINTS = 1 << 16
-#: lattices a LocalGrid keeps (one per mesh it has resampled onto; at most 0.5 MB each)
+#: lattices a LocalGrid keeps (east / north axes and cell positions of each mesh it has resampled onto;
+#: at most 0.5 MB each for the axes, 17 MB for the positions of a 4000 km grid's 4 km nodes)
 MESH_LATTICES_KEPT = 4
 #: lattice nodes per axis from which a larger mesh's axes are interpolated
 MESH_AXES_NODES = 129
