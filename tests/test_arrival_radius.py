@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cf_files import geographic, write
-from windpath.angles import NEIGHBOUR_OFFSETS
+from exact_mdp import exact_optimum
 from windpath.cli.main import main
 from windpath.errors import InvalidParameterError
 from windpath.mdp.grid import arrival_mask, to_sparse
@@ -41,36 +41,6 @@ def _disc(shape, goal, radius_cells) -> np.ndarray:
     return np.hypot(r - goal[0], c - goal[1]) <= radius_cells
 
 
-def _exact_values(mdp) -> np.ndarray:
-    """Policy iteration with dense linear solves, every arrival cell fixed at the goal value."""
-    rows, n_actions, _, cols = mdp.transitions.shape
-    n = rows * cols
-    p = np.zeros((n_actions, n, n + 1))  # state n: off the grid
-    for r in range(rows):
-        for c in range(cols):
-            for a in range(n_actions):
-                for k, (dr, dc) in enumerate(NEIGHBOUR_OFFSETS):
-                    rr, cc = r + dr, c + dc
-                    inside = 0 <= rr < rows and 0 <= cc < cols
-                    p[a, r * cols + c, rr * cols + cc if inside else n] += mdp.transitions[r, a, k, c]
-    rew = mdp.rewards.transpose(1, 0, 2).reshape(n_actions, n)
-    terminal = mdp.terminal_mask().ravel()
-    fixed = np.append(np.where(mdp.arrival.ravel(), mdp.goal_value, mdp.fail_value), mdp.fail_value)
-    free = ~terminal
-    policy = np.zeros(n, dtype=int)
-    for _ in range(100):
-        p_pi, r_pi = p[policy, np.arange(n)], rew[policy, np.arange(n)]
-        a_mat = np.eye(n)[free][:, free] - mdp.discount * p_pi[free][:, np.r_[free, False]]
-        b = r_pi[free] + mdp.discount * p_pi[free][:, np.r_[terminal, True]] @ fixed[np.r_[terminal, True]]
-        v = fixed.copy()
-        v[:n][free] = np.linalg.solve(a_mat, b)
-        new = (rew + mdp.discount * p @ v).argmax(axis=0)
-        if np.array_equal(new[free], policy[free]):
-            return v[:n].reshape(rows, cols)
-        policy = new
-    raise AssertionError("policy iteration did not stabilise")
-
-
 # ---- the MDP ---------------------------------------------------------------------------------
 
 
@@ -82,7 +52,7 @@ def test_arrival_cells_are_worth_the_goal_value_in_the_exact_optimum_and_in_pymd
     assert mdp.arrival.sum() == 5 and mdp.arrival[goal]
     solution = value_iteration(mdp, tolerance=1e-11)
     free = ~mdp.terminal_mask()
-    np.testing.assert_allclose(solution.values[free], _exact_values(mdp)[free], atol=1e-8)
+    np.testing.assert_allclose(solution.values[free], exact_optimum(mdp)[0].reshape(mdp.shape)[free], atol=1e-8)
     assert np.all(solution.values[mdp.arrival] == mdp.goal_value)
     # the single-goal MDP's values are lower: the other four cells no longer arrive
     single = value_iteration(dataclasses.replace(mdp, arrival=None), tolerance=1e-11)

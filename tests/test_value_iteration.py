@@ -3,7 +3,7 @@ import warnings
 import numpy as np
 import pytest
 
-from windpath.angles import NEIGHBOUR_OFFSETS
+from exact_mdp import exact_optimum
 from windpath.errors import InvalidParameterError
 from windpath.mdp.grid import to_sparse
 from windpath.objectives import PaperObjective, build_paper_mdp
@@ -18,49 +18,10 @@ def _small_mdp(goal_reward=200.0, gamma=0.9):
     return build_paper_mdp(wind, Vehicle(), (3, 4), PaperObjective(goal_reward=goal_reward, discount=gamma))
 
 
-def _dense(mdp):
-    """Dense P (A, S, S + 1) and R (A, S) read straight off the stencil; state S is 'off the grid'."""
-    rows, n_actions, _, cols = mdp.transitions.shape
-    n = rows * cols
-    p = np.zeros((n_actions, n, n + 1))
-    for r in range(rows):
-        for c in range(cols):
-            for a in range(n_actions):
-                for k, (dr, dc) in enumerate(NEIGHBOUR_OFFSETS):
-                    rr, cc = r + dr, c + dc
-                    inside = 0 <= rr < rows and 0 <= cc < cols
-                    p[a, r * cols + c, rr * cols + cc if inside else n] += mdp.transitions[r, a, k, c]
-    return p, mdp.rewards.transpose(1, 0, 2).reshape(n_actions, n)
-
-
-def _exact_optimum(mdp):
-    """Policy iteration with exact linear solves: the optimal values to machine precision."""
-    p, r = _dense(mdp)
-    n = r.shape[1]
-    free = ~mdp.terminal_mask().ravel()
-    fixed_v = np.where(mdp.terminal_mask().ravel(), mdp.fail_value, 0.0)
-    fixed_v[mdp.goal[0] * mdp.shape[1] + mdp.goal[1]] = mdp.goal_value
-    fixed_v = np.append(fixed_v, mdp.fail_value)
-    policy = np.zeros(n, dtype=int)
-    for _ in range(100):
-        p_pi = p[policy, np.arange(n)]  # (S, S + 1)
-        r_pi = r[policy, np.arange(n)]
-        a_mat = np.eye(n)[free][:, free] - mdp.discount * p_pi[free][:, np.r_[free, False]]
-        b = r_pi[free] + mdp.discount * p_pi[free][:, np.r_[~free, True]] @ fixed_v[np.r_[~free, True]]
-        v = fixed_v.copy()
-        v[:n][free] = np.linalg.solve(a_mat, b)
-        q = r + mdp.discount * p @ v
-        new = q.argmax(axis=0)
-        if np.array_equal(new[free], policy[free]):
-            return v[:n], policy
-        policy = new
-    raise AssertionError("policy iteration did not stabilise")
-
-
 def test_value_iteration_equals_the_exact_optimum_of_a_small_mdp():
     mdp = _small_mdp()
     sol = value_iteration(mdp, tolerance=1e-11)
-    exact_v, exact_pi = _exact_optimum(mdp)
+    exact_v, exact_pi = exact_optimum(mdp)
     free = ~mdp.terminal_mask().ravel()
     assert sol.converged
     np.testing.assert_allclose(sol.values.ravel()[free], exact_v[free], atol=1e-8)
