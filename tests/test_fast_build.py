@@ -1,5 +1,6 @@
 """The compiled block-by-block cost-MDP builder against the whole-grid numpy reference."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -10,6 +11,7 @@ from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.mdp import kernels
 from windpath.mdp.grid import arrival_mask
 from windpath.mdp.legs import leg_lengths_m, neighbour_leg_times
+from windpath.mdp.reachability import reachable_mask
 from windpath.mdp.transitions import sector_masses
 from windpath.objectives.cost_mdp import (
     build_cost_mdp,
@@ -172,6 +174,31 @@ def test_sector_mass_kernel_matches_numpy_sector_masses(sigma_deg):
         kernels.sector_masses_one(mean, sigma, DIRECTION_BEARINGS_RAD, out)
         np.testing.assert_allclose(out, want, rtol=0, atol=1e-13)
         assert out.sum() == pytest.approx(1.0, abs=1e-14)
+
+
+@pytest.mark.parametrize("sigma_deg", [0.01, 2.0, 2.3, 20.0, 60.0, 150.0, 1000.0])
+def test_centred_sector_masses_match_numpy_sector_masses_about_each_sector_centre(sigma_deg):
+    sigma = math.radians(sigma_deg)
+    out = np.empty(5)
+    kernels.centred_sector_masses(sigma, out)
+    for a, mean in enumerate(DIRECTION_BEARINGS_RAD):
+        offset = (np.arange(8) - a) % 8
+        got = out[np.minimum(offset, 8 - offset)]
+        np.testing.assert_allclose(got, sector_masses(mean, sigma), rtol=0, atol=1e-14)
+    assert out[0] + out[4] + 2 * out[1:4].sum() == pytest.approx(1.0, abs=1e-14)
+
+
+def test_built_mdp_keeps_its_reachable_cells_and_a_replaced_one_searches_afresh():
+    wind = _random_wind(9)
+    mdp = build_time_mdp(wind, VEHICLE, GOAL, TimeObjective(airspeeds_mps=(8.0,)), _blocked(9))
+    fresh = goal_reachable(mdp.transitions, mdp.rewards, mdp.arrival, mdp.blocked) | mdp.arrival
+    assert mdp.reachable_cells is not None and 0 < fresh.sum() < fresh.size
+    np.testing.assert_array_equal(reachable_mask(mdp), fresh)
+    rewards = mdp.rewards.copy()
+    rewards[:] = -np.inf  # no action anywhere: only the arrival cells reach themselves
+    bare = dataclasses.replace(mdp, rewards=rewards)
+    assert bare.reachable_cells is None
+    np.testing.assert_array_equal(reachable_mask(bare), mdp.arrival)
 
 
 @pytest.mark.parametrize("radius_cells", [0, 2])

@@ -23,7 +23,7 @@ from numba import njit, prange
 from windpath.angles import DIRECTION_BEARINGS_RAD, NEIGHBOUR_OFFSETS
 from windpath.mdp.legs import leg_lengths_m
 
-__all__ = ["TAIL_Z", "atan2_poly", "sector_masses_one", "heading_rows", "leg_times", "leg_times_rows", "fill_cost_rows", "reachable_from_goal"]
+__all__ = ["TAIL_Z", "atan2_poly", "sector_masses_one", "centred_sector_masses", "heading_rows", "leg_times", "leg_times_rows", "fill_cost_rows", "reachable_from_goal"]
 
 #: beyond this many σ a normal tail holds < 1e-23: such sector edges are not evaluated
 TAIL_Z = 10.0
@@ -216,6 +216,40 @@ def sector_masses_one(mean, sigma, bearings, out):
         out[k] /= total
 
 
+@njit(cache=True)
+def centred_sector_masses(sigma, out):
+    """Wrapped-normal masses into ``out`` (5,) of a sector whose centre lies j·π/4 from the mean,
+    j = 0..4 (sectors j and 8 − j are mirror images and hold the same mass).
+
+    The track model's mean is a sector's own centre, so these 5 numbers give all 8 masses, and
+    the normal's symmetry halves the work: unwrapped sector i ≥ 1 (centred i·π/4, between the
+    edges (2i ∓ 1)·π/8) and its mirror −i land on offsets ±i (mod 8), so each is the difference
+    of two upper-tail probabilities at positive edges, one ``erfc`` per edge within
+    :data:`TAIL_Z` σ (a single one for σ below 2°).  The same masses as
+    :func:`sector_masses_one` at a sector's centre, normalised over the 8 sectors alike.
+    """
+    scale = _SQRT_HALF / sigma
+    limit = TAIL_Z * sigma
+    for j in range(5):
+        out[j] = 0.0
+    tail = 0.5 * math.erfc(_HALF_SECTOR * scale) if _HALF_SECTOR <= limit else 0.0  # P(X > π/8)
+    out[0] = 1.0 - 2.0 * tail  # the central sector, [−π/8, π/8]
+    i = 1
+    while tail > 0.0:
+        edge = (2 * i + 1) * _HALF_SECTOR
+        beyond = 0.5 * math.erfc(edge * scale) if edge <= limit else 0.0
+        d = i & 7
+        if d == 0 or d == 4:
+            out[d] += 2.0 * (tail - beyond)  # sector i and its mirror −i share offset 0 or 4
+        else:
+            out[d if d < 4 else 8 - d] += tail - beyond  # one to offset d, one to 8 − d
+        tail = beyond
+        i += 1
+    total = out[0] + out[4] + 2.0 * (out[1] + out[2] + out[3])
+    for j in range(5):
+        out[j] /= total
+
+
 @njit(parallel=True, cache=True)
 def heading_rows(u, v, airspeed, sigma, te, tn, bearings, out):
     """The paper's heading transitions (Eq. 9–12) into ``out`` (rows, 8, 8, cols) float32, as transitions.heading_transitions_reference."""
@@ -271,16 +305,27 @@ def fill_cost_rows(
         px = np.empty(n * n)
         py = np.empty(n * n)
         mass = np.empty(8)
+        centred = np.empty(5)
+        cos_node = np.empty(n)
+        sin_node = np.empty(n)
+        last_s_dir = math.nan
+        if not heading_model and not sigma_from_wind:
+            centred_sector_masses(sigma_fixed, centred)  # one σ: the same 8 masses, turned, for every action
         for c in range(cols):
             # the wind's speed and direction exactly as WindField.speed_mps / radians(direction_deg)
             speed = math.hypot(u[r, c], v[r, c])
             direction = (_bearing(u[r, c], v[r, c]) * _DEG_PER_RAD) * _RAD_PER_DEG
             if sigma_from_wind:
                 s_dir = sigma_direction_deg[r, c] * _RAD_PER_DEG
-                for j in range(n):
-                    d = direction + s_dir * nodes[j]
-                    sin_dir[j] = math.sin(d)
-                    cos_dir[j] = math.cos(d)
+                if s_dir != last_s_dir:  # a σ of direction shared by many cells needs its turns once
+                    for j in range(n):
+                        cos_node[j] = math.cos(s_dir * nodes[j])
+                        sin_node[j] = math.sin(s_dir * nodes[j])
+                    last_s_dir = s_dir
+                sin_d, cos_d = math.sin(direction), math.cos(direction)
+                for j in range(n):  # sin and cos of direction + s_dir·node_j by the angle-sum rule
+                    sin_dir[j] = sin_d * cos_node[j] + cos_d * sin_node[j]
+                    cos_dir[j] = cos_d * cos_node[j] - sin_d * sin_node[j]
                 for q in range(n * n):  # point q = (speed node q // n, direction node q % n)
                     s = speed + sigma_speed[r, c] * nodes[q // n]
                     px[q] = s * sin_dir[q % n]
@@ -301,9 +346,12 @@ def fill_cost_rows(
                         # the crab angle that holds track a in the mean wind (wind_triangle.heading_for_track)
                         holdable = math.isfinite(_ground_speed(u[r, c], v[r, c], te[a], tn[a], airspeed))
                         if holdable:
-                            cross = u[r, c] * tn[a] - v[r, c] * te[a]
-                            heading = bearings[a] - math.asin(cross / airspeed)  # sin/cos need no wrap
-                            ax, ay = airspeed * math.sin(heading), airspeed * math.cos(heading)
+                            # heading ψ = θ_a − asin(t), t = cross / V: sin ψ and cos ψ by the
+                            # angle-difference rule, with cos(asin t) = √(1 − t²)
+                            t = (u[r, c] * tn[a] - v[r, c] * te[a]) / airspeed
+                            along = math.sqrt(max(0.0, 1.0 - t * t))
+                            ax = airspeed * (te[a] * along - tn[a] * t)
+                            ay = airspeed * (tn[a] * along + te[a] * t)
                 if not sigma_from_wind:
                     sigma = sigma_fixed
                 elif holdable:
@@ -312,7 +360,15 @@ def fill_cost_rows(
                         sigma = floor
                 else:
                     sigma = floor  # the track cannot be held: σ is NaN in the reference, then floored
-                sector_masses_one(mean, sigma, bearings, mass)
+                if heading_model:
+                    sector_masses_one(mean, sigma, bearings, mass)
+                else:
+                    # the mean is sector a's centre: sector k lies |k − a| (mod 8) sectors from it
+                    if sigma_from_wind:
+                        centred_sector_masses(sigma, centred)
+                    for k in range(8):
+                        d = (k - a) & 7
+                        mass[k] = centred[d if d <= 4 else 8 - d]
                 total = 0.0
                 for k in range(8):
                     if math.isfinite(cost[i, k, c]):
