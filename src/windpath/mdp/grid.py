@@ -29,7 +29,7 @@ import scipy.sparse as sp
 from windpath.angles import N_DIRECTIONS, NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError
 
-__all__ = ["GridMDP", "arrival_mask", "to_sparse", "neighbour_cell"]
+__all__ = ["GridMDP", "arrival_mask", "remember_reachable", "to_sparse", "neighbour_cell"]
 
 
 def _check_cell(name: str, cell, shape) -> tuple[int, int]:
@@ -84,6 +84,10 @@ class GridMDP:
     action_speeds_mps: np.ndarray = field(default=None)  # type: ignore[assignment]
     value_floor: float = -np.inf
     arrival: np.ndarray = field(default=None)  # type: ignore[assignment]
+    #: (rows, cols) bool cells that reach an arrival cell, when the builder found them on the way
+    #: (:func:`remember_reachable`); not an init field, so ``dataclasses.replace`` (new rewards or
+    #: transitions) drops it and :func:`~windpath.mdp.reachability.reachable_mask` searches afresh
+    reachable_cells: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         t = self.transitions
@@ -158,6 +162,17 @@ class GridMDP:
     def arrived(self, cell) -> bool:
         """True when ``cell`` (row, col) is one of the arrival cells."""
         return bool(self.arrival[int(cell[0]), int(cell[1])])
+
+
+def remember_reachable(mdp: GridMDP, reachable: np.ndarray) -> GridMDP:
+    """``mdp`` holding ``reachable`` ((rows, cols) bool, arrival cells included) as the cells that
+    reach an arrival cell: the builder's own search, which the plan's start check then reuses."""
+    reachable = np.asarray(reachable, bool)
+    if reachable.shape != mdp.shape or not np.all(reachable[mdp.arrival]):
+        raise InvalidParameterError("reachable must be a (rows, cols) mask that holds every arrival cell")
+    reachable.flags.writeable = False
+    object.__setattr__(mdp, "reachable_cells", reachable)
+    return mdp
 
 
 def arrival_mask(shape, goal, arrival=None, blocked=None) -> np.ndarray:

@@ -47,8 +47,10 @@ def reachable_mask(mdp: GridMDP) -> np.ndarray:
 
     A compiled breadth-first search over the stencil (:func:`windpath.mdp.kernels.reachable_from_goal`);
     :func:`goal_reachable` is the same search by scipy's sparse graphs, the reference the tests
-    compare it with.
+    compare it with.  The builder's own search, when it kept one (:func:`~windpath.mdp.grid.remember_reachable`).
     """
+    if mdp.reachable_cells is not None:
+        return mdp.reachable_cells
     mask = kernels.reachable_from_goal(
         mdp.transitions,
         np.ascontiguousarray(mdp.rewards),

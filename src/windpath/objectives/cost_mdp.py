@@ -38,7 +38,7 @@ import numpy as np
 from windpath.angles import DIRECTION_BEARINGS_RAD, N_DIRECTIONS, NEIGHBOUR_OFFSETS
 from windpath.errors import InvalidParameterError, UnreachableGoalError
 from windpath.mdp import kernels
-from windpath.mdp.grid import GridMDP, arrival_mask
+from windpath.mdp.grid import GridMDP, arrival_mask, remember_reachable
 from windpath.mdp.legs import neighbour_leg_times
 from windpath.mdp.reachability import goal_reachable
 from windpath.mdp.transitions import heading_transitions_reference, sector_masses
@@ -215,7 +215,7 @@ def _finish(wind, transitions, rewards, reach, goal, arrival, blocked_arr, airsp
     if fail_cost is None:
         rows, cols = wind.shape
         fail_cost = FAIL_COST_FACTOR * rows * cols * max(still_leg, 1e-9)
-    return GridMDP(
+    mdp = GridMDP(
         transitions=transitions,
         rewards=rewards,
         discount=discount,
@@ -228,6 +228,7 @@ def _finish(wind, transitions, rewards, reach, goal, arrival, blocked_arr, airsp
         value_floor=-float(fail_cost),  # a cost is never worth more than failing
         arrival=arrival,
     )
+    return remember_reachable(mdp, reach) if mask_unreachable else mdp
 
 
 #: cells per row block of the compiled builder (its leg-time temporaries are 2 × 64 B per cell)
