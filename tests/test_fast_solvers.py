@@ -1,6 +1,7 @@
 """The fast solvers against plain value iteration, exact solutions and an independent Dijkstra."""
 
 import dataclasses
+import importlib
 
 import numba
 import numpy as np
@@ -32,6 +33,8 @@ from windpath.solvers.kernels import (
     bellman_sweep,
     evaluation_sweep,
     gauss_seidel_sweep,
+    indexed_evaluation_sweep,
+    policy_stencil,
     q_values,
     stream_sum,
     sweep_blocks,
@@ -285,6 +288,39 @@ def test_evaluation_sweep_is_the_in_place_sweep_of_the_one_action_stencil(rng, r
     np.testing.assert_allclose(out, ref, rtol=1e-13, atol=1e-12)
     assert res == pytest.approx(res_ref, rel=1e-12)
     assert np.all(out[1:-1, 1:-1][~np.isfinite(mdp.rewards[:, 0]) & ~fixed] == mdp.fail_value)
+
+
+@pytest.mark.parametrize("row_step, col_step", [(1, 1), (-1, -1), (1, -1), (-1, 1)])
+def test_indexed_evaluation_sweep_equals_the_sweep_of_the_gathered_stencil_bit_for_bit(rng, row_step, col_step):
+    mdp = _random_mdp(rng, 140, 130, n_actions=5)  # large enough for the two row blocks
+    policy = rng.integers(-1, mdp.n_actions, size=mdp.shape)
+    policy[:, 40:90] = 2  # long runs of one action, as a greedy policy has, and short ones
+    rows, _, _, cols = mdp.transitions.shape
+    p_policy, r_policy = np.empty((rows, 1, 8, cols), np.float32), np.empty((rows, 1, cols))
+    policy_stencil(mdp.transitions, mdp.rewards, policy, p_policy, r_policy)
+    start = padded_values(mdp, rng.normal(size=mdp.shape) * 10)
+    fixed = mdp.terminal_mask()
+    gathered, indexed = start.copy(), start.copy()
+    for _ in range(3):
+        want = evaluation_sweep(p_policy, r_policy, gathered, mdp.discount, fixed, mdp.fail_value, row_step, col_step)
+        got = indexed_evaluation_sweep(mdp.transitions, mdp.rewards, policy, indexed, mdp.discount, fixed,
+                                       mdp.fail_value, row_step, col_step)
+        assert got == want
+    assert np.array_equal(indexed, gathered) and not np.array_equal(indexed, start)
+
+
+def test_policy_iteration_without_the_gathered_stencil_gives_the_same_answer(monkeypatch):
+    pi = importlib.import_module("windpath.solvers.policy_iteration")  # the package exports the function by that name
+    mdp = _time_mdp(shape=(130, 140), goal=(100, 120), spread=0.15)
+    gathered = policy_iteration(mdp, tolerance=1e-8)
+    monkeypatch.setattr(pi, "GATHER_MAX_BYTES", 0)  # as on a grid too large to copy the stencil
+    for improvement in ("gauss_seidel", "jacobi"):
+        indexed = policy_iteration(mdp, tolerance=1e-8, improvement=improvement)
+        assert indexed.converged
+        if improvement == "gauss_seidel":
+            assert np.array_equal(indexed.values, gathered.values) and np.array_equal(indexed.policy, gathered.policy)
+            assert (indexed.iterations, indexed.evaluation_sweeps) == (gathered.iterations, gathered.evaluation_sweeps)
+        np.testing.assert_allclose(indexed.values, gathered.values, atol=1e-5)
 
 
 def _dijkstra_values(mdp):

@@ -265,8 +265,8 @@ def test_a_mission_across_the_antimeridian_reads_only_its_region_of_a_global_fil
     text = text.replace("cell_size_m = 2000.0", "cell_size_m = 5000.0")
     m = load_mission(_mission(tmp_path, text))
     assert not m.blocked.any()
-    assert m.wind_data.shape[1] < 20  # a few degrees of longitude, not 360
-    assert m.wind_data.x[0] < 180.0 < m.wind_data.x[-1]
+    assert m.wind_source.read_shape[1] < 20  # a few degrees of longitude, not 360
+    assert m.wind_source.read_extent[0] < 180.0 < m.wind_source.read_extent[1]
     # Goal east of start across the date line: its x is ~160 km east.
     assert 150e3 < m.goal_xy_m[0] - m.start_xy_m[0] < 170e3
     np.testing.assert_allclose(m.wind.speed_mps, 5.0)

@@ -97,6 +97,8 @@ class WindSource:
         select, grib_filter: the [wind] select and grib_filter tables used (empty when none).
         notes: what the loader did or doubted (a resampled grid, 2-D latitude / longitude that
             disagree with the grid mapping ...).
+        read_shape, read_extent: the part of the file read, in its own coordinates: (ny, nx)
+            points and (x first, x last, y first, y last) (degrees on a geographic file), or None.
     """
 
     file: str
@@ -121,6 +123,8 @@ class WindSource:
     grib_filter: dict = field(default_factory=dict)
     notes: tuple[str, ...] = field(default=())
     depth_average_m: tuple[float, float] | None = None
+    read_shape: tuple[int, int] | None = None
+    read_extent: tuple[float, float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -155,7 +159,6 @@ class Mission:
             :data:`~windpath.vehicle.model.DEFAULT_ARRIVAL_RADIUS_M`).
         wind_time_used: ISO UTC time of the wind step used, or None.
         wind_source: a WindSource.
-        wind_data: the field as read, on the file's own grid (for maps).
         levels: the [mission] altitude keys of a plan over levels (:mod:`windpath.inputs.levels`).
         member_winds: with ``[wind] ensemble = "members"``, each member's field on the local
             grid (σ from the mission's sigma_*_mps values or the file's σ variables, else zero:
@@ -188,7 +191,6 @@ class Mission:
     depth_m: float | None = None
     wind_time_used: str | None = None
     wind_source: WindSource | None = None
-    wind_data: WindData | None = field(default=None, repr=False)
     departure_window: tuple[str, str] | None = None
     forecast: MissionForecast | None = field(default=None, repr=False)
     member_winds: tuple[WindField, ...] = field(default=(), repr=False)
@@ -451,6 +453,8 @@ def load_mission(path) -> Mission:
         select=dict(data.selected),
         grib_filter=dict(data.grib_filter),
         notes=data.notes,
+        read_shape=(int(data.y.size), int(data.x.size)),
+        read_extent=(float(data.x[0]), float(data.x[-1]), float(data.y[0]), float(data.y[-1])),
     )
     return Mission(
         path=str(path),
@@ -477,7 +481,6 @@ def load_mission(path) -> Mission:
         **vertical,
         wind_time_used=data.time_used,
         wind_source=source,
-        wind_data=data,
         levels=levels,
         departure_window=window,
         forecast=forecast,

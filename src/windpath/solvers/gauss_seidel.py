@@ -20,7 +20,7 @@ from windpath.mdp.grid import GridMDP
 from windpath.solvers import shortest_path
 from windpath.solvers.kernels import gauss_seidel_sweep, load_kernels
 from windpath.solvers.result import Solution, greedy_solution
-from windpath.solvers.start import padded_values, resolve_start, start_values
+from windpath.solvers.start import padded_start, resolve_start
 from windpath.solvers.threads import check_threads, numba_threads
 from windpath.solvers.value_iteration import check_stopping
 
@@ -60,7 +60,7 @@ def gauss_seidel(
 
 def _gauss_seidel(mdp, tolerance, max_iter, initial, start, threads, start_name, on_sweep) -> Solution:
     started = time.perf_counter()
-    vpad = padded_values(mdp, start_values(mdp, initial, start))
+    vpad = padded_start(mdp, initial, start)
     fixed = mdp.terminal_mask()
     rewards = np.ascontiguousarray(mdp.rewards)
     policy = np.full(mdp.shape, -1, dtype=np.int64)

@@ -335,6 +335,84 @@ def evaluation_sweep(p_policy, r_policy, vpad, discount, fixed, fail_value, row_
                               bounds)
 
 
+@njit(inline="always", fastmath=FASTMATH)
+def _indexed_block(transitions, rewards, policy, vpad, discount, fixed, fail_value, floor, row_step, col_step, lo, hi,
+                   south, north):
+    """Rows lo..hi−1 of :func:`indexed_evaluation_sweep` (edge rows beyond the block from ``south``, ``north``)."""
+    cols = transitions.shape[3]
+    partial = np.empty(cols)
+    t_prev = np.empty(cols)
+    k_prev = 6 if col_step > 0 else 2
+    residual = 0.0
+    for i in range(hi - lo):
+        r = lo + i if row_step > 0 else hi - 1 - i
+        vN = north if r == hi - 1 else vpad[r + 2]
+        vC = vpad[r + 1]
+        vS = south if r == lo else vpad[r]
+        act = policy[r]
+        # a greedy policy keeps one action over long runs of a row: each run is one vectorised
+        # loop over contiguous masses, as the gathered sweep's whole row is
+        c0 = 0
+        while c0 < cols:
+            a = act[c0]
+            c1 = c0 + 1
+            while c1 < cols and act[c1] == a:
+                c1 += 1
+            if a < 0:  # no action: fixed or failed (the sequential pass tells which)
+                for c in range(c0, c1):
+                    partial[c] = -np.inf
+                    t_prev[c] = 0.0
+            else:
+                t = transitions[r, a]
+                rw = rewards[r, a]
+                if col_step > 0:
+                    for c in range(c0, c1):
+                        partial[c] = rw[c] + discount * _without_west(t, vN, vC, vS, c, c)
+                else:
+                    for c in range(c0, c1):
+                        partial[c] = rw[c] + discount * _without_east(t, vN, vC, vS, c, c)
+                for c in range(c0, c1):
+                    t_prev[c] = t[k_prev, c]
+            c0 = c1
+        held = fixed[r]
+        for j in range(cols):
+            c = j if col_step > 0 else cols - 1 - j
+            old = vC[c + 1]
+            new = partial[c] + discount * t_prev[c] * vC[c + 1 - col_step]
+            new = fail_value if new == -np.inf else (new if new > floor else floor)
+            new = old if held[c] else new
+            vC[c + 1] = new
+            change = abs(new - old)
+            residual = change if change > residual else residual
+    return residual
+
+
+@njit(parallel=True, cache=True, fastmath=FASTMATH)
+def _indexed_blocks(transitions, rewards, policy, vpad, discount, fixed, fail_value, floor, row_step, col_step, bounds):
+    south, north = _block_edges(vpad, bounds)
+    n_blocks = bounds.size - 1
+    residual = np.zeros(n_blocks)
+    for b in prange(n_blocks):
+        residual[b] = _indexed_block(transitions, rewards, policy, vpad, discount, fixed, fail_value, floor, row_step,
+                                     col_step, bounds[b], bounds[b + 1], south[b], north[b])
+    return residual.max()
+
+
+def indexed_evaluation_sweep(transitions, rewards, policy, vpad, discount, fixed, fail_value, row_step, col_step,
+                             floor=-np.inf):
+    """:func:`evaluation_sweep` of ``policy`` (rows, cols) read straight from the full stencil.
+
+    The same update, in the same order and row blocks, as the sweep of the gathered stencil
+    (:func:`policy_stencil`), so the values agree to the last bit of the summation order; it
+    needs no copy of the policy's masses (rows · 8 · cols float32: 512 MB on a 4096² grid) and
+    reads each cell's masses where its action left them.
+    """
+    rows, _, _, cols = transitions.shape
+    bounds = sweep_blocks(rows, cols)
+    return _indexed_blocks(transitions, rewards, policy, vpad, discount, fixed, fail_value, float(floor), row_step,
+                           col_step, bounds)
+
+
 @njit(parallel=True, cache=True)
 def policy_stencil(transitions, rewards, policy, p_out, r_out):
     """Gather the masses and rewards of one action per cell: p_out (rows, 1, 8, cols), r_out (rows, 1, cols).

@@ -152,8 +152,11 @@ def supports_shortest_path(mdp: GridMDP) -> bool:
     """True for cost objectives: γ = 1 and no positive reward (so Dijkstra's costs are ≥ 0)."""
     if mdp.discount != 1.0:
         return False
-    r = mdp.rewards
-    return not bool(np.any((r > 0.0) & (r < np.inf)))  # finite positive rewards (−inf: no action)
+    for a in range(mdp.n_actions):  # one action at a time: temporaries of one value per cell
+        r = mdp.rewards[:, a, :]
+        if np.any((r > 0.0) & (r < np.inf)):  # a finite positive reward (−inf: no action)
+            return False
+    return True
 
 
 def shortest_path_costs(mdp: GridMDP) -> np.ndarray:
@@ -226,18 +229,18 @@ def relaxation_values(mdp: GridMDP, *, max_sweeps: int = 200, tolerance: float =
     """
     likely = likely_neighbours(mdp)
     rewards = np.ascontiguousarray(mdp.rewards)
-    values = np.full(mdp.shape, mdp.fail_value)
-    values[mdp.arrival] = mdp.goal_value
     rows, cols = mdp.shape
     vpad = np.full((rows + 2, cols + 2), mdp.fail_value)
-    vpad[1:-1, 1:-1] = values
+    vpad[1:-1, 1:-1][mdp.arrival] = mdp.goal_value
     fixed = mdp.terminal_mask()
     orders = ((1, 1), (-1, -1), (1, -1), (-1, 1))  # as windpath.solvers.gauss_seidel.SWEEP_ORDERS
+    converged = False
     for sweep in range(int(max_sweeps)):
         row_step, col_step = orders[sweep % len(orders)]
         if _relaxation_sweep(likely, rewards, vpad, mdp.discount, fixed, mdp.fail_value, row_step, col_step) <= tolerance:
-            return vpad[1:-1, 1:-1].copy(), True
-    return vpad[1:-1, 1:-1].copy(), False
+            converged = True
+            break
+    return vpad[1:-1, 1:-1], converged  # a view: no second copy of a large grid's values
 
 
 @functools.cache

@@ -17,7 +17,7 @@ from windpath.errors import InvalidParameterError
 from windpath.mdp.grid import GridMDP
 from windpath.solvers.shortest_path import shortest_path_values, supports_shortest_path
 
-__all__ = ["START_CHOICES", "initial_values", "padded_values", "resolve_start", "start_values"]
+__all__ = ["START_CHOICES", "initial_values", "padded_start", "padded_values", "resolve_start", "start_values"]
 
 START_CHOICES = ("auto", "zero", "fail", "shortest_path")
 
@@ -40,6 +40,27 @@ def padded_values(mdp: GridMDP, values: np.ndarray) -> np.ndarray:
     vpad = np.full((rows + 2, cols + 2), mdp.fail_value)
     vpad[1:-1, 1:-1] = values
     return vpad
+
+
+def padded_start(mdp: GridMDP, initial: np.ndarray | None, start: str) -> np.ndarray:
+    """``padded_values(mdp, start_values(mdp, initial, start))``, the frame a solver sweeps.
+
+    The shortest-path start's sweeps already run on such a frame (fail value on the border), so
+    it is taken as it is instead of copied: one (rows + 2, cols + 2) array less at the solver's
+    start (128 MB on a 4096² grid).
+    """
+    values = start_values(mdp, initial, start)
+    frame = values.base
+    rows, cols = mdp.shape
+    if (
+        resolve_start(mdp, initial, start) == "shortest_path"  # values of our own making, never a caller's
+        and isinstance(frame, np.ndarray)
+        and frame.shape == (rows + 2, cols + 2)
+        and np.shares_memory(frame[1:-1, 1:-1], values)
+        and frame.dtype == np.float64
+    ):
+        return frame
+    return padded_values(mdp, values)
 
 
 def resolve_start(mdp: GridMDP, initial: np.ndarray | None, start: str) -> str:

@@ -19,9 +19,22 @@ __all__ = ["WindField"]
 
 
 def _as_grid(name: str, value, shape: tuple[int, int] | None) -> np.ndarray:
+    """A read-only float64 (rows, cols) array of ``value``, checked finite.
+
+    A copy, so that the caller's array can change without changing the field, except where no
+    copy is needed: one value for every cell (a scalar, or a broadcast one) stays a read-only
+    broadcast view that holds no memory (a mission's σ over a 4096² grid would be 128 MB), and
+    a read-only array that owns its memory (another field's) is shared.
+    """
     arr = np.asarray(value, dtype=np.float64)
     if shape is not None and arr.ndim == 0:
-        arr = np.full(shape, float(arr))
+        arr = np.broadcast_to(arr, shape)
+    if arr.ndim == 2 and arr.size and not any(arr.strides):  # one value, broadcast
+        if not np.isfinite(arr.flat[0]):
+            raise InvalidParameterError(f"{name} is not finite at cell [row, col] = [0, 0]")
+        if shape is not None and arr.shape != shape:
+            raise InvalidParameterError(f"{name} has shape {arr.shape} but the wind grid is {shape}")
+        return np.broadcast_to(np.array(arr.flat[0]), arr.shape)  # read-only, on a value of its own
     if arr.ndim != 2:
         raise InvalidParameterError(f"{name} must be a 2-D (rows, cols) array, got shape {arr.shape}")
     if shape is not None and arr.shape != shape:
@@ -29,6 +42,8 @@ def _as_grid(name: str, value, shape: tuple[int, int] | None) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
         raise InvalidParameterError(f"{name} is not finite at cell [row, col] = {bad.tolist()}")
+    if arr.flags.owndata and not arr.flags.writeable:
+        return arr  # frozen where it was made (by another field): nobody can change it under us
     arr = arr.copy()
     arr.flags.writeable = False
     return arr
