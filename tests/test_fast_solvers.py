@@ -33,12 +33,14 @@ from windpath.solvers.kernels import (
     bellman_sweep,
     evaluation_sweep,
     gauss_seidel_sweep,
+    greedy_policy,
     indexed_evaluation_sweep,
     policy_stencil,
     q_values,
     stream_sum,
     sweep_blocks,
 )
+from windpath.solvers.result import _interior_in_place
 from windpath.solvers.shortest_path import relaxation_values
 from windpath.solvers.start import initial_values, padded_values
 from windpath.vehicle.model import Vehicle
@@ -77,6 +79,26 @@ def test_fused_sweep_matches_the_numpy_q_array_reference(rng, shape):
     np.testing.assert_allclose(out[1:-1, 1:-1][free], best[free], rtol=1e-12)
     expected_policy = np.where(np.isfinite(q.max(axis=1)), q.argmax(axis=1), -1)
     assert np.array_equal(policy[free], expected_policy[free])
+
+
+@pytest.mark.parametrize("shape", [(7, 9), (130, 131)])  # one thread, and the parallel kernel
+def test_greedy_policy_is_the_policy_of_a_bellman_sweep(rng, shape):
+    mdp = _random_mdp(rng, *shape)
+    vpad = padded_values(mdp, rng.normal(size=mdp.shape))
+    fixed = mdp.terminal_mask()
+    want = np.zeros(mdp.shape, np.int64)
+    bellman_sweep(mdp.transitions, mdp.rewards, vpad, mdp.discount, fixed, mdp.fail_value, vpad.copy(), want)
+    got = np.zeros(mdp.shape, np.int64)
+    greedy_policy(mdp.transitions, mdp.rewards, vpad, mdp.discount, fixed, got)
+    assert np.array_equal(got, want) and (got == -1).any() and (got >= 0).any()
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (2, 3), (5, 1), (300, 2), (64, 65)])
+def test_solution_values_moved_to_the_front_of_the_padded_frame_are_its_interior(rng, shape):
+    vpad = rng.normal(size=(shape[0] + 2, shape[1] + 2))
+    want = vpad[1:-1, 1:-1].copy()
+    got = _interior_in_place(vpad)
+    assert got.flags.c_contiguous and np.shares_memory(got, vpad) and np.array_equal(got, want)
 
 
 def _corridor(cols=12):

@@ -136,8 +136,8 @@ def test_mission_grid_is_trimmed_to_the_data(tmp_path):
 def test_a_grid_whose_plan_exceeds_memory_is_refused_with_the_estimate(tmp_path):
     data = _data(tmp_path=tmp_path)
     grid = LocalGrid.centred_between((152.0, -27.0), (154.0, -28.0))
-    # 300 km wide, 100 km tall of 200 m cells: 501 rows x 1501 columns, 416 bytes each with 8 actions
-    need = 501 * 1501 * (8 * (8 * 4 + 8) + 12 * 8)
+    # 300 km wide, 100 km tall of 200 m cells: 501 rows x 1501 columns, 368 bytes each with 8 actions
+    need = 501 * 1501 * (8 * (8 * 4 + 4) + 10 * 8)
     with pytest.raises(DataError, match=rf"501 x 1501 plan \(8 actions\) needs about {need / 1e6:.0f} MB.*larger cell_size_m"):
         mission_grid(data, grid, [(-1e5, 0.0), (1e5, 0.0)], 200.0, 50e3, memory=MachineMemory(200 * 10**6, 10**9))
     _, _, shape = mission_grid(data, grid, [(-1e5, 0.0), (1e5, 0.0)], 200.0, 50e3, memory=MachineMemory(400 * 10**6, 10**9))

@@ -75,7 +75,7 @@ def test_deterministic_heading_values_equal_dijkstra_over_cell_heading_states():
                     if 0 <= nr < rows and 0 <= nc < cols:
                         src.append(_state(nr, a, nc, cols))  # reversed: distances to the goal
                         dst.append(_state(r, h, c, cols))
-                        w.append(-base.rewards[r, a, c] + 30.0 * turn * math.pi / 4)
+                        w.append(-float(base.rewards[r, a, c]) + 30.0 * turn * math.pi / 4)
     n = rows * N_DIRECTIONS * cols
     graph = sp.csr_matrix((w, (src, dst)), shape=(n, n))
     goals = [_state(base.goal[0], h, base.goal[1], cols) for h in range(N_DIRECTIONS)]

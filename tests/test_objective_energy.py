@@ -63,7 +63,8 @@ def test_constant_throttle_energy_is_time_times_power():
     time = value_iteration(build_time_mdp(wind, paper, (6, 4), TimeObjective()), tolerance=1e-10).values
     # the fail cost scales the same way, so every cell agrees
     assert energy_mdp.fail_value == pytest.approx(build_time_mdp(wind, paper, (6, 4)).fail_value * 200.0 / 3600.0)
-    np.testing.assert_allclose(energy, time * paper.cruise_power_w / 3600.0, rtol=1e-8)
+    # each MDP stores its expected leg costs in float32: they agree to its rounding
+    np.testing.assert_allclose(energy, time * paper.cruise_power_w / 3600.0, rtol=2.5e-7)
 
 
 def test_action_speeds_list_eight_directions_per_airspeed():

@@ -30,8 +30,12 @@ def test_zero_wind_time_is_octile_distance_over_airspeed():
     values = value_iteration(mdp, tolerance=1e-9).values
     r, c = np.mgrid[0:7, 0:9]
     dr, dc = np.abs(r - goal[0]), np.abs(c - goal[1])
-    octile = (np.maximum(dr, dc) - np.minimum(dr, dc)) * H + np.minimum(dr, dc) * H * math.sqrt(2)
-    np.testing.assert_allclose(-values, octile / V, rtol=1e-12, atol=1e-9)
+    n_straight, n_diagonal = np.maximum(dr, dc) - np.minimum(dr, dc), np.minimum(dr, dc)
+    octile = (n_straight * H + n_diagonal * H * math.sqrt(2)) / V
+    # exactly the legs' sum, each leg's time as the MDP stores it (float32, 7 digits)
+    legs = n_straight * float(np.float32(H / V)) + n_diagonal * float(np.float32(H * math.sqrt(2) / V))
+    np.testing.assert_allclose(-values, legs, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(-values, octile, rtol=1e-7)
 
 
 @pytest.mark.parametrize("action_model", ["track", "heading"])
@@ -66,7 +70,7 @@ def test_zero_sigma_track_plan_equals_dijkstra_in_a_varying_wind():
                 if 0 <= nr < rows and 0 <= nc < cols and np.isfinite(legs[r, k, c]):
                     src.append(nr * cols + nc)  # reversed graph: distances *to* the goal
                     dst.append(r * cols + c)
-                    w.append(legs[r, k, c])
+                    w.append(float(np.float32(legs[r, k, c])))  # as the MDP stores it
     graph = sp.csr_matrix((w, (src, dst)), shape=(rows * cols, rows * cols))
     dist = dijkstra(graph, indices=goal[0] * cols + goal[1]).reshape(rows, cols)
     reach = np.isfinite(dist)

@@ -41,15 +41,15 @@ __all__ = [
     "resample_wind",
 ]
 
-#: Bytes per planning cell besides the stencil: the WindField's u, v and two σ (4 float64), the
-#: resampling's coordinates and interpolated fields (about 4 float64 more at their peak), the
-#: solver's values, padded values and next values (3 float64) and its policy (int64), and the
-#: mission's masks; measured peak resident memory of plans agrees to about 10 % (docs in
-#: :func:`plan_memory_bytes`).
-PLAN_BYTES_PER_CELL = 12 * 8
+#: Bytes per planning cell besides the stencil: the WindField's u and v (2 float64; a mission's
+#: single σ holds none), the solver's padded values, its policy and the shortest-path start's
+#: frame (3 float64 at their peak), the masks, and the float64 rewards the paper objective keeps
+#: (4 bytes more per action than the stencil's float32 below).  The time objective's 4096² plan
+#: peaked at 46 bytes a cell beyond its stencil (docs in :func:`plan_memory_bytes`).
+PLAN_BYTES_PER_CELL = 10 * 8
 #: Bytes per cell and action of the MDP: transitions float32 (rows, A, 8, cols) and rewards
-#: float64 (rows, A, cols) (see windpath.mdp.GridMDP and windpath.objectives.cost_mdp).
-STENCIL_BYTES_PER_ACTION = N_DIRECTIONS * 4 + 8
+#: float32 (rows, A, cols) (see windpath.mdp.GridMDP and windpath.objectives.cost_mdp).
+STENCIL_BYTES_PER_ACTION = N_DIRECTIONS * 4 + 4
 #: Bytes per cell of mission_grid's own arrays on the untrimmed grid (coordinates and masks).
 GRID_BYTES_PER_CELL = 6 * 8
 #: No grid beyond this many cells is sized (its count alone would overflow an index).
@@ -59,10 +59,11 @@ MAX_GRID_CELLS = 1e12
 def plan_memory_bytes(shape, n_actions: int = N_DIRECTIONS) -> int:
     """Estimated peak memory (bytes) of building and solving the MDP of a (rows, cols) grid.
 
-    ``rows·cols·(A·(8·4 + 8) + 96)``: the float32 stencil (rows, A, 8, cols), the float64
-    rewards (rows, A, cols) and 12 float64 of wind, resampling and solver arrays per cell.  With
-    the 8 actions of the time and paper objectives that is 416 bytes a cell (7.0 GB for
-    4096 x 4096); the energy objective offers 8 actions per airspeed.
+    ``rows·cols·(A·(8·4 + 4) + 80)``: the float32 stencil (rows, A, 8, cols) and rewards
+    (rows, A, cols), and 10 float64 of wind and solver arrays per cell.  With the 8 actions of
+    the time and paper objectives that is 368 bytes a cell (6.2 GB for 4096 x 4096, whose whole
+    ``windpath plan`` process peaked at 5.8 GB, the interpreter and libraries included); the
+    energy objective offers 8 actions per airspeed.
     """
     rows, cols = (float(n) for n in shape)
     if int(n_actions) != n_actions or n_actions < 1:

@@ -53,8 +53,12 @@ class GridMDP:
     Attributes:
         transitions: (rows, A, 8, cols) float32, P(enter neighbour k | cell, action a);
             sums to 1 over k for every available action.
-        rewards: (rows, A, cols) float64, expected immediate reward of action a in the cell;
-            ``-inf`` marks an action that is not available there.
+        rewards: (rows, A, cols) float32 or float64 (other dtypes are converted to float64),
+            expected immediate reward of action a in the cell; ``-inf`` marks an action that is
+            not available there.  The cost objectives store float32, the masses' precision
+            (7 digits, finer than any forecast; the solvers sum in float64), which saves 512 MB
+            on a 4096² grid; level stacks keep float64, as their level-change rewards carry
+            values that an iteration refines to the solver's tolerance.
         discount: γ in (0, 1]; γ = 1 only for cost objectives where every policy that matters
             reaches a terminal state.
         goal: (row, col) of the absorbing goal cell (the cell of the goal point).
@@ -96,10 +100,14 @@ class GridMDP:
                 f"transitions must be float32 of shape (rows, A, 8, cols), got {t.dtype} {t.shape}"
             )
         rows, n_actions, _, cols = t.shape
-        if self.rewards.shape != (rows, n_actions, cols):
+        rewards = np.asarray(self.rewards)
+        if rewards.dtype not in (np.float32, np.float64):
+            rewards = rewards.astype(np.float64)
+        if rewards.shape != (rows, n_actions, cols):
             raise InvalidParameterError(
-                f"rewards must have shape {(rows, n_actions, cols)}, got {self.rewards.shape}"
+                f"rewards must have shape {(rows, n_actions, cols)}, got {rewards.shape}"
             )
+        object.__setattr__(self, "rewards", rewards)
         if not (0.0 < self.discount <= 1.0):
             raise InvalidParameterError(f"discount gamma must be in (0, 1], got {self.discount}")
         object.__setattr__(self, "goal", _check_cell("goal", self.goal, (rows, cols)))

@@ -5,7 +5,7 @@ functions of :mod:`windpath.mdp.legs`, :mod:`windpath.mdp.transitions`,
 :mod:`windpath.mdp.uncertainty` and :mod:`windpath.objectives.cost_mdp` compute over the
 whole grid at once: leg times along the 8 tracks, σ_ω of the ground-track bearing by the same
 Gauss–Hermite quadrature, the wrapped-normal sector masses, the dropping of mass on unflyable legs
-and the expected leg cost.  They write float32 transitions and float64 rewards straight into
+and the expected leg cost.  They write float32 transitions and rewards straight into
 (views of) the final arrays, so memory beyond the MDP itself stays at a block of leg times.
 
 The normal CDF is ``erfc`` (accurate in both tails); a sector whose two edges lie more than

@@ -258,7 +258,7 @@ def build_cost_mdp(
     ``leg_cost(V, leg_times_s)`` turns the (rows', 8, cols) leg times at airspeed V of a block of
     rows into leg costs.  Built a block of about ``block_cells`` cells at a time by the compiled
     kernels of :mod:`windpath.mdp.kernels`, straight into the final float32 transitions and
-    float64 rewards; the same model as :func:`build_cost_mdp_reference` (to float32 rounding).
+    rewards; the same model as :func:`build_cost_mdp_reference` (to float32 rounding).
     Raises :class:`UnreachableGoalError` when no cell can reach the goal.  ``mask_unreachable``
     False keeps the actions of cells that cannot reach the goal on this grid (and raises nothing):
     one level of a stack, whose cells may reach the goal through another level.  ``arrival``:
@@ -272,7 +272,7 @@ def build_cost_mdp(
     block_rows = min(rows, max(1, int(block_cells) // cols))
     n_speeds = len(airspeeds_mps)
     transitions = np.empty((rows, N_DIRECTIONS * n_speeds, N_DIRECTIONS, cols), np.float32)
-    rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols))
+    rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols), np.float32)
     u = np.ascontiguousarray(wind.u_mps, dtype=np.float64)
     v = np.ascontiguousarray(wind.v_mps, dtype=np.float64)
     sigma_speed = np.ascontiguousarray(wind.sigma_speed_mps, dtype=np.float64)
@@ -332,7 +332,7 @@ def build_cost_mdp_reference(
     goal, blocked_arr, arrival = _check_goal_blocked(wind, goal, blocked, arrival)
     n_speeds = len(airspeeds_mps)
     transitions = np.empty((rows, N_DIRECTIONS * n_speeds, N_DIRECTIONS, cols), np.float32)
-    rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols))
+    rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols), np.float32)
     for i, speed in enumerate(airspeeds_mps):
         masses, offered = action_masses(wind, float(speed), action_model, sigma_source, sigma_omega_deg, vehicle)
         cost = leg_cost(float(speed), neighbour_leg_times(wind, float(speed)))

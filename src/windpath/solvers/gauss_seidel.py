@@ -52,8 +52,8 @@ def gauss_seidel(
     check_stopping(tolerance, max_iter)
     threads = check_threads(threads, mdp.n_states)
     start_name = resolve_start(mdp, initial, start)
-    load_kernels()  # compile (or load from the cache) outside the solver's timing
-    shortest_path.load_kernels()
+    load_kernels(mdp.rewards.dtype.type)  # compile (or load from the cache) outside the solver's timing
+    shortest_path.load_kernels(mdp.rewards.dtype.type)
     with numba_threads(threads):
         return _gauss_seidel(mdp, tolerance, max_iter, initial, start, threads, start_name, on_sweep)
 

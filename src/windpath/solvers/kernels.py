@@ -78,11 +78,9 @@ def _without_east(t, vN, vC, vS, tc, vc):
 
 
 @njit(inline="always", fastmath=FASTMATH)
-def _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, floor, vpad_out, policy):
-    """Update row r into vpad_out and policy; returns the row's max |ΔV|."""
+def _row_best(r, transitions, rewards, vpad, discount, best, best_a):
+    """The largest Q of each cell of row r into ``best`` (cols,) and its action into ``best_a`` (−1: none)."""
     _, n_actions, _, cols = transitions.shape
-    best = np.empty(cols)
-    best_a = np.empty(cols, np.int64)
     vN = vpad[r + 2]
     vC = vpad[r + 1]
     vS = vpad[r]
@@ -97,6 +95,16 @@ def _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, flo
             better = q > best[c]
             best[c] = q if better else best[c]
             best_a[c] = a if better else best_a[c]
+
+
+@njit(inline="always", fastmath=FASTMATH)
+def _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, floor, vpad_out, policy):
+    """Update row r into vpad_out and policy; returns the row's max |ΔV|."""
+    cols = transitions.shape[3]
+    best = np.empty(cols)
+    best_a = np.empty(cols, np.int64)
+    _row_best(r, transitions, rewards, vpad, discount, best, best_a)
+    vC = vpad[r + 1]
     res = 0.0
     for c in range(cols):
         old = vC[c + 1]
@@ -140,7 +148,7 @@ def _bellman_sweep_serial(transitions, rewards, vpad, discount, fixed, fail_valu
 def bellman_sweep(transitions, rewards, vpad, discount, fixed, fail_value, vpad_out, policy, floor=-np.inf):
     """One Jacobi sweep: vpad_out ← max_a [r + γ Σ_k P_k V(neighbour k)]; returns max |ΔV|.
 
-    transitions (rows, A, 8, cols) float32; rewards (rows, A, cols) float64; vpad, vpad_out
+    transitions (rows, A, 8, cols) float32; rewards (rows, A, cols) float32 or float64; vpad, vpad_out
     (rows+2, cols+2) float64; fixed (rows, cols) bool — cells whose value is held (goal,
     obstacles); policy (rows, cols) int64 is written.  Rows are independent and run in parallel
     (on one thread for small grids), so the result does not depend on the number of threads.
@@ -149,6 +157,37 @@ def bellman_sweep(transitions, rewards, vpad, discount, fixed, fail_value, vpad_
     rows, _, _, cols = transitions.shape
     kernel = _bellman_sweep_parallel if rows * cols >= PARALLEL_MIN_CELLS else _bellman_sweep_serial
     return kernel(transitions, rewards, vpad, discount, fixed, fail_value, float(floor), vpad_out, policy)
+
+
+@njit(parallel=True, cache=True, fastmath=FASTMATH)
+def _greedy_policy_parallel(transitions, rewards, vpad, discount, fixed, policy):
+    rows, _, _, cols = transitions.shape
+    for r in prange(rows):
+        best = np.empty(cols)
+        best_a = np.empty(cols, np.int64)
+        _row_best(r, transitions, rewards, vpad, discount, best, best_a)
+        for c in range(cols):
+            policy[r, c] = -1 if fixed[r, c] else best_a[c]
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def _greedy_policy_serial(transitions, rewards, vpad, discount, fixed, policy):
+    rows, _, _, cols = transitions.shape
+    best = np.empty(cols)
+    best_a = np.empty(cols, np.int64)
+    for r in range(rows):
+        _row_best(r, transitions, rewards, vpad, discount, best, best_a)
+        for c in range(cols):
+            policy[r, c] = -1 if fixed[r, c] else best_a[c]
+
+
+def greedy_policy(transitions, rewards, vpad, discount, fixed, policy) -> None:
+    """The policy of :func:`bellman_sweep` for the values ``vpad`` into ``policy`` (rows, cols) int64,
+    without the sweep's second frame of values: the Q maximiser of each cell (first on ties), −1
+    where the cell is fixed or has no action."""
+    rows, _, _, cols = transitions.shape
+    kernel = _greedy_policy_parallel if rows * cols >= PARALLEL_MIN_CELLS else _greedy_policy_serial
+    kernel(transitions, rewards, vpad, discount, fixed, policy)
 
 
 #: rows of the grid are split into this many blocks for the in-place sweeps (on grids of at least
@@ -465,15 +504,18 @@ def stream_sum(x):
 
 
 @functools.cache
-def load_kernels() -> None:
-    """Compile every kernel (or load it from numba's cache) once per process, outside any timing."""
+def load_kernels(rewards_dtype=np.float64) -> None:
+    """Compile every kernel (or load it from numba's cache) once per process and rewards dtype
+    (float32 or float64, :class:`~windpath.mdp.grid.GridMDP`), outside any timing."""
     t = np.zeros((1, 1, 8, 1), np.float32)
-    r = np.zeros((1, 1, 1))
+    r = np.zeros((1, 1, 1), rewards_dtype)
     v = np.zeros((3, 3))
     fixed = np.zeros((1, 1), np.bool_)
     policy = np.zeros((1, 1), np.int64)
     _bellman_sweep_parallel(t, r, v, 0.5, fixed, 0.0, -np.inf, v.copy(), policy)
     _bellman_sweep_serial(t, r, v, 0.5, fixed, 0.0, -np.inf, v.copy(), policy)
+    _greedy_policy_parallel(t, r, v, 0.5, fixed, policy)
+    _greedy_policy_serial(t, r, v, 0.5, fixed, policy)
     gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy)
     gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy, t.copy(), r.copy())
     policy_stencil(t, r, policy, t.copy(), r.copy())

@@ -78,8 +78,8 @@ def policy_iteration(
         raise InvalidParameterError(f"improvement must be 'gauss_seidel' or 'jacobi', got {improvement!r}")
     threads = check_threads(threads, mdp.n_states)
     start_name = resolve_start(mdp, initial, start)
-    load_kernels()  # compile (or load from the cache) outside the solver's timing
-    shortest_path.load_kernels()
+    load_kernels(mdp.rewards.dtype.type)  # compile (or load from the cache) outside the solver's timing
+    shortest_path.load_kernels(mdp.rewards.dtype.type)
     with numba_threads(threads):
         return _policy_iteration(
             mdp, tolerance, max_iter, initial, start, int(evaluation_sweeps), improvement, threads, start_name,

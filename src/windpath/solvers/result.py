@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from windpath.solvers.kernels import bellman_sweep
+from windpath.solvers.kernels import greedy_policy
 
 __all__ = ["Solution", "greedy_solution"]
 
@@ -48,6 +48,21 @@ class Solution:
     start: str = "zero"
 
 
+def _interior_in_place(vpad: np.ndarray) -> np.ndarray:
+    """The (rows, cols) interior of the C-contiguous padded frame ``vpad``, moved row by row to the
+    front of the frame's own buffer and returned as a contiguous view of it: the solution's values
+    without a second grid of float64 (128 MB at 4096²) beside the frame.  ``vpad`` is overwritten.
+
+    Row r moves from offset (r + 1)(cols + 2) + 1 to r·cols, never past a row not yet moved.
+    """
+    rows, cols = vpad.shape[0] - 2, vpad.shape[1] - 2
+    flat = vpad.reshape(-1)  # a view: the frame is C-contiguous
+    for r in range(rows):
+        src = (r + 1) * (cols + 2) + 1
+        flat[r * cols : (r + 1) * cols] = flat[src : src + cols]  # numpy copies overlapping slices safely
+    return flat[: rows * cols].reshape(rows, cols)
+
+
 def greedy_solution(
     mdp, rewards: np.ndarray, vpad: np.ndarray, policy: np.ndarray, *, iterations: int, residual: float,
     tolerance: float, started: float, method: str, evaluation_sweeps: int = 0, threads: int = 1,
@@ -55,14 +70,12 @@ def greedy_solution(
 ) -> Solution:
     """The :class:`Solution` of padded values ``vpad``, its ``policy`` made greedy for them (Eq. 16).
 
-    ``started`` is the ``time.perf_counter()`` reading when the solve began.
+    ``started`` is the ``time.perf_counter()`` reading when the solve began.  ``vpad`` is used up:
+    the values are moved to the front of its own buffer (:func:`_interior_in_place`).
     """
-    bellman_sweep(
-        mdp.transitions, rewards, vpad, mdp.discount, mdp.terminal_mask(), mdp.fail_value, vpad.copy(), policy,
-        floor=mdp.value_floor,
-    )
+    greedy_policy(mdp.transitions, rewards, vpad, mdp.discount, mdp.terminal_mask(), policy)
     return Solution(
-        values=vpad[1:-1, 1:-1].copy(),
+        values=_interior_in_place(vpad),
         policy=policy,
         iterations=iterations,
         residual=float(residual),

@@ -244,9 +244,9 @@ def relaxation_values(mdp: GridMDP, *, max_sweeps: int = 200, tolerance: float =
 
 
 @functools.cache
-def load_kernels() -> None:
-    """Compile the Dijkstra kernels (or load them from numba's cache) once per process."""
-    rewards = np.zeros((1, 1, 1))
+def load_kernels(rewards_dtype=np.float64) -> None:
+    """Compile the Dijkstra kernels (or load them from numba's cache) once per process and rewards dtype."""
+    rewards = np.zeros((1, 1, 1), rewards_dtype)
     likely = _likely_neighbours(np.zeros((1, 1, 8, 1), np.float32), rewards)
     _dijkstra_to_goal(likely, rewards, np.zeros((1, 1), np.bool_), np.ones((1, 1), np.bool_))
     _relaxation_sweep(likely, rewards, np.zeros((3, 3)), 1.0, np.zeros((1, 1), np.bool_), 0.0, 1, 1)

@@ -45,7 +45,7 @@ def value_iteration(
     check_stopping(tolerance, max_iter)
     threads = 1 if backend == "numpy" else check_threads(threads, mdp.n_states)
     module = get_backend(backend)
-    module.load_kernels()  # compile (or load from the cache) outside the solver's timing
+    module.load_kernels(mdp.rewards.dtype.type)  # compile (or load from the cache) outside the solver's timing
     values = initial_values(mdp, initial)
     with numba_threads(threads):
         start = time.perf_counter()

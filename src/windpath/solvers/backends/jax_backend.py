@@ -70,7 +70,7 @@ def _loop(transitions, rewards, vpad, discount, fixed, fail_value, floor, tolera
     return vpad, policy, iterations, residual
 
 
-def load_kernels() -> None:
+def load_kernels(rewards_dtype=None) -> None:
     """Nothing to prepare: this backend compiles on its first call."""
 
 

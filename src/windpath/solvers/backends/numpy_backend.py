@@ -42,7 +42,7 @@ def jacobi_sweep(mdp: GridMDP, vpad: np.ndarray, fixed: np.ndarray) -> tuple[np.
     return out, policy, float(np.abs(new - old).max())
 
 
-def load_kernels() -> None:
+def load_kernels(rewards_dtype=None) -> None:
     """Nothing to prepare: this backend compiles on its first call."""
 
 
