@@ -252,3 +252,23 @@ def test_a_mesh_too_coarse_for_its_lattice_is_projected_point_by_point(monkeypat
     exact = grid.to_source(*np.meshgrid(x, x))
     np.testing.assert_array_equal(lon, exact[0])
     np.testing.assert_array_equal(lat, exact[1])
+
+
+def test_the_compiled_rotation_on_the_lattice_gives_the_numpy_local_wind_bit_for_bit(tmp_path, monkeypatch):
+    import windpath.inputs.geo as geo
+
+    data = _data(tmp_path=tmp_path)
+    grid = LocalGrid(is_geographic=True, lon0_deg=153.0, lat0_deg=-27.5)
+    shape = (300, 310)  # past MESH_AXES_EXACT_POINTS: east and north come from the lattice
+
+    def local_wind():
+        fresh = LocalGrid(is_geographic=True, lon0_deg=153.0, lat0_deg=-27.5)
+        return resample_wind(data, fresh, origin_x_m=-150e3, origin_y_m=-150e3, shape=shape, cell_size_m=1000.0).wind
+
+    assert grid.east_north_lattice(np.arange(310.0) * 1e3, np.arange(300.0) * 1e3) is not None
+    with_numpy = local_wind()
+    monkeypatch.setattr(geo, "MESH_KERNEL_POINTS", 0)
+    compiled = local_wind()
+    np.testing.assert_array_equal(compiled.u_mps, with_numpy.u_mps)
+    np.testing.assert_array_equal(compiled.v_mps, with_numpy.v_mps)
+    assert np.abs(compiled.u_mps).max() > 0

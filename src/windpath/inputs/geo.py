@@ -26,6 +26,7 @@ import numpy as np
 
 from windpath.angles import N_DIRECTIONS
 from windpath.errors import DataError, InvalidParameterError
+from windpath.inputs.mesh_kernels import MESH_KERNEL_POINTS, bilinear_mesh_rows, rotate_on_lattice
 from windpath.inputs.windfile.cf import grid_axes
 from windpath.inputs.windfile.memory import MachineMemory, check_fits
 from windpath.inputs.windfile.winddata import WindData
@@ -38,6 +39,7 @@ __all__ = [
     "lonlat_box",
     "mission_grid",
     "plan_memory_bytes",
+    "bilinear_mesh",
     "resample_wind",
 ]
 
@@ -257,8 +259,20 @@ class LocalGrid:
         exactly.  The lattice is kept for the next call on the same mesh (an ensemble's members).
         """
         x_m, y_m = np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
-        if x_m.size * y_m.size <= MESH_AXES_EXACT_POINTS:
+        lattice = self.east_north_lattice(x_m, y_m)
+        if lattice is None:
             return self.east_north_axes(*np.meshgrid(x_m, y_m))
+        coarse, ix, iy = lattice
+        return _interpolate(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
+
+    def east_north_lattice(self, x_m, y_m):
+        """The checked lattice that :meth:`east_north_axes_on_mesh` interpolates on the mesh of
+        ``x_m`` (C,) and ``y_m`` (R,): ((east_x, east_y, north_x, north_y) at its nodes, the node
+        columns, the node rows), or None where every point is taken exactly (a small mesh, or
+        one the lattice does not fit)."""
+        x_m, y_m = np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
+        if x_m.size * y_m.size <= MESH_AXES_EXACT_POINTS:
+            return None
 
         def make():
             ix, iy = _lattice(x_m.size), _lattice(y_m.size)
@@ -271,11 +285,7 @@ class LocalGrid:
             )
             return (coarse, ix, iy) if smooth else None
 
-        lattice = self._kept_lattice((x_m.tobytes(), y_m.tobytes()), make)
-        if lattice is None:
-            return self.east_north_axes(*np.meshgrid(x_m, y_m))
-        coarse, ix, iy = lattice
-        return _interpolate(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
+        return self._kept_lattice((x_m.tobytes(), y_m.tobytes()), make)
 
     def to_source_on_mesh(self, x_m, y_m):
         """:meth:`to_source` at the mesh of the 1-D axes ``x_m`` (C,) and ``y_m`` (R,): two (R, C)
@@ -447,7 +457,11 @@ def _turn_rad(axes, reference) -> float:
 
 
 def _source_points(data: WindData, grid: LocalGrid, x_m, y_m):
-    """The file's coordinates of the mesh of the local axes ``x_m`` (C,) and ``y_m`` (R,)."""
+    """The file's coordinates of the mesh of the local axes ``x_m`` (C,) and ``y_m`` (R,): two
+    (R, C) arrays, or, on a projected frame (the file's own x / y), the axes themselves as a
+    (1, C) row and an (R, 1) column, which broadcast to the mesh."""
+    if not grid.is_geographic:
+        return np.asarray(x_m, dtype=np.float64)[None, :], np.asarray(y_m, dtype=np.float64)[:, None]
     sx, sy = grid.to_source_on_mesh(x_m, y_m)
     if data.is_geographic:
         sx = data.wrap_lon(sx)
@@ -550,6 +564,54 @@ def bilinear(y_axis: np.ndarray, x_axis: np.ndarray, fields, py: np.ndarray, px:
     return out
 
 
+def bilinear_mesh(y_axis: np.ndarray, x_axis: np.ndarray, fields, py: np.ndarray, px: np.ndarray) -> list[np.ndarray]:
+    """:func:`bilinear` at the mesh of the points' own axes ``py`` (R,) x ``px`` (C,): (R, C) arrays.
+
+    The same values bit for bit (along x on the rows needed, then along y, the operations
+    :func:`bilinear` does per point, with its NaN rules), found once per row and column instead
+    of once per point: a 4096² planning grid on the file's own projected axes.  A mesh of more
+    than :data:`~windpath.inputs.mesh_kernels.MESH_KERNEL_POINTS` points is computed by a
+    compiled kernel, the same values again.
+    """
+    py, px = np.asarray(py, dtype=np.float64), np.asarray(px, dtype=np.float64)
+    (iy, ty), (ix, tx) = _bracket(y_axis, py), _bracket(x_axis, px)  # as bilinear's cells and weights
+    lo, hi = int(iy.min()), int(iy.max()) + 2
+    below_w, above_w = (1.0 - ty)[:, None], ty[:, None]
+    out_y, out_x = ~((py >= y_axis[0]) & (py <= y_axis[-1])), ~((px >= x_axis[0]) & (px <= x_axis[-1]))
+    if py.size * px.size > MESH_KERNEL_POINTS:
+        out = [np.empty((py.size, px.size)) for _ in fields]
+        for values, res in zip(fields, out):
+            bilinear_mesh_rows(np.ascontiguousarray(values, dtype=np.float64), iy, ty, ix, tx, out_y, out_x, res)
+        return out
+    outside = out_y[:, None] | out_x[None, :]
+    out = []
+    for values in fields:
+        rows = values[lo:hi]
+        along_x = rows[:, ix] * (1.0 - tx)
+        along_x += rows[:, ix + 1] * tx
+        res = along_x[iy - lo]
+        res *= below_w
+        above = along_x[iy + 1 - lo]
+        above *= above_w
+        res += above
+        res[outside] = np.nan
+        out.append(res)
+    return out
+
+
+def _rotated(u, v, axes) -> tuple[np.ndarray, np.ndarray]:
+    """East / north components (u, v) turned onto the local ``axes`` (east_x, east_y, north_x,
+    north_y), each vector keeping its speed."""
+    ex, ey, nx, ny = axes
+    u_local = u * ex + v * nx
+    v_local = u * ey + v * ny
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(np.hypot(u_local, v_local) > 0, np.hypot(u, v) / np.hypot(u_local, v_local), 1.0)
+    u_local *= scale
+    v_local *= scale
+    return u_local, v_local
+
+
 def resample_wind(
     data: WindData,
     grid: LocalGrid,
@@ -571,27 +633,33 @@ def resample_wind(
     sx, sy = _source_points(data, grid, x, y)
     outside = ~data.contains(sx, sy)
     given = [f for f in (data.sigma_speed_mps, data.sigma_direction_deg) if f is not None]
-    u, v, *sigmas = bilinear(data.y, data.x, [data.u_mps, data.v_mps, *given], sy, sx)
-    sigma_speed = sigmas.pop(0) if data.sigma_speed_mps is not None else np.zeros(shape)
-    sigma_dir = sigmas.pop(0) if data.sigma_direction_deg is not None else np.zeros(shape)
+    if sx.ndim == 2 and sx.shape[0] == 1 and sy.shape[1] == 1:  # the file's own axes: a mesh
+        u, v, *sigmas = bilinear_mesh(data.y, data.x, [data.u_mps, data.v_mps, *given], sy[:, 0], sx[0])
+    else:
+        u, v, *sigmas = bilinear(data.y, data.x, [data.u_mps, data.v_mps, *given], sy, sx)
+    # a σ the file does not give is zero everywhere: a broadcast view, no grid of zeros
+    sigma_speed = sigmas.pop(0) if data.sigma_speed_mps is not None else np.broadcast_to(0.0, shape)
+    sigma_dir = sigmas.pop(0) if data.sigma_direction_deg is not None else np.broadcast_to(0.0, shape)
     no_data = ~(np.isfinite(u) & np.isfinite(v) & np.isfinite(sigma_speed) & np.isfinite(sigma_dir)) & ~outside
     bad = no_data | outside
     if grid.is_geographic or (data.vector_frame == "east_north" and grid.source_crs_wkt is not None):
         # Carry the vector on the local images of true east and north, keeping its speed (on a
         # projected frame, east / north components turn into the grid's x / y).
-        ex, ey, nx, ny = grid.east_north_axes_on_mesh(x, y)
-        u_local = u * ex + v * nx
-        v_local = u * ey + v * ny
-        with np.errstate(invalid="ignore", divide="ignore"):
-            scale = np.where(np.hypot(u_local, v_local) > 0, np.hypot(u, v) / np.hypot(u_local, v_local), 1.0)
-        u_local *= scale
-        v_local *= scale
+        lattice = grid.east_north_lattice(x, y) if rows * cols > MESH_KERNEL_POINTS else None
+        if lattice is not None:  # the same arithmetic, compiled, in one pass
+            coarse, ix, iy = lattice
+            (cx, wx), (cy, wy) = _bracket(ix, np.arange(cols)), _bracket(iy, np.arange(rows))
+            u_local, v_local = np.empty(shape), np.empty(shape)
+            rotate_on_lattice(u, v, np.ascontiguousarray(np.stack(coarse)), cy, wy, cx, wx, u_local, v_local)
+        else:
+            u_local, v_local = _rotated(u, v, grid.east_north_axes_on_mesh(x, y))
     else:
         # grid-relative components of a projected file are already in the local frame (its
         # x / y), and a 4096 x 4096 grid skips seconds of arithmetic
         u_local, v_local = u, v
     for arr in (u_local, v_local, sigma_speed, sigma_dir):
-        arr[bad] = 0.0
+        if arr.flags.writeable:  # not the zero σ views
+            arr[bad] = 0.0
     wind = WindField(
         u_local,
         v_local,
