@@ -506,9 +506,12 @@ def stream_sum(x):
 @functools.cache
 def load_kernels(rewards_dtype=np.float64) -> None:
     """Compile every kernel (or load it from numba's cache) once per process and rewards dtype
-    (float32 or float64, :class:`~windpath.mdp.grid.GridMDP`), outside any timing."""
+    (float32 or float64, :class:`~windpath.mdp.grid.GridMDP`), outside any timing, with the
+    argument types the solvers pass (the gathered policy's rewards are float64 whatever the MDP's).
+    The indexed evaluation, which only grids too large to gather use, loads on its first call."""
     t = np.zeros((1, 1, 8, 1), np.float32)
     r = np.zeros((1, 1, 1), rewards_dtype)
+    r_policy = np.zeros((1, 1, 1))
     v = np.zeros((3, 3))
     fixed = np.zeros((1, 1), np.bool_)
     policy = np.zeros((1, 1), np.int64)
@@ -517,6 +520,6 @@ def load_kernels(rewards_dtype=np.float64) -> None:
     _greedy_policy_parallel(t, r, v, 0.5, fixed, policy)
     _greedy_policy_serial(t, r, v, 0.5, fixed, policy)
     gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy)
-    gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy, t.copy(), r.copy())
-    policy_stencil(t, r, policy, t.copy(), r.copy())
-    evaluation_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1)
+    gauss_seidel_sweep(t, r, v, 0.5, fixed, 0.0, 1, 1, policy, t.copy(), r_policy.copy())
+    policy_stencil(t, r, policy, t.copy(), r_policy.copy())
+    evaluation_sweep(t, r_policy, v, 0.5, fixed, 0.0, 1, 1)
