@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import base64
 import contextlib
+import functools
 import hashlib
 import itertools
 import math
@@ -216,10 +217,17 @@ class MapLayers:
         unit = np.stack([u, v], axis=1) / np.hypot(u, v)[:, None] if speed.size else np.zeros((0, 2))
         return centres, unit, speed, fraction
 
+    @functools.cached_property
+    def _highest_open_speed(self) -> float:
+        # the largest squared speed, then one square root: no grid of speeds, no copy of the open
+        # cells (a 4096² map took 0.65 s a call), and the scale is asked for by both maps' layers
+        u, v = self.wind.u_mps, self.wind.v_mps
+        squared = np.max(u * u + v * v, where=~np.asarray(self.blocked, bool), initial=0.0)
+        return math.sqrt(float(squared))
+
     def speed_range(self) -> tuple[float, float]:
         """(0, highest speed of the open cells) m/s: the colour scale's ends."""
-        open_speed = self.wind.speed_mps[~self.blocked]
-        high = float(open_speed.max()) if open_speed.size else 0.0
+        high = self._highest_open_speed
         return 0.0, high if high > 0 else 1.0
 
 
