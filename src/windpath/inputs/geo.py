@@ -47,7 +47,7 @@ __all__ = [
 #: single σ holds none), the solver's padded values, its policy and the shortest-path start's
 #: frame (3 float64 at their peak), the masks, and the float64 rewards the paper objective keeps
 #: (4 bytes more per action than the stencil's float32 below).  The time objective's 4096² plan
-#: peaked at 46 bytes a cell beyond its stencil (docs in :func:`plan_memory_bytes`).
+#: peaked at 51 bytes a cell beyond its stencil and the interpreter (docs in :func:`plan_memory_bytes`).
 PLAN_BYTES_PER_CELL = 10 * 8
 #: Bytes per cell and action of the MDP: transitions float32 (rows, A, 8, cols) and rewards
 #: float32 (rows, A, cols) (see windpath.mdp.GridMDP and windpath.objectives.cost_mdp).
@@ -64,7 +64,7 @@ def plan_memory_bytes(shape, n_actions: int = N_DIRECTIONS) -> int:
     ``rows·cols·(A·(8·4 + 4) + 80)``: the float32 stencil (rows, A, 8, cols) and rewards
     (rows, A, cols), and 10 float64 of wind and solver arrays per cell.  With the 8 actions of
     the time and paper objectives that is 368 bytes a cell (6.2 GB for 4096 x 4096, whose whole
-    ``windpath plan`` process peaked at 5.8 GB, the interpreter and libraries included); the
+    ``windpath plan`` process peaked at 5.9 GB, the interpreter and libraries included); the
     energy objective offers 8 actions per airspeed.
     """
     rows, cols = (float(n) for n in shape)
