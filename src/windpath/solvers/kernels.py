@@ -98,6 +98,37 @@ def _row_best(r, transitions, rewards, vpad, discount, best, best_a):
 
 
 @njit(inline="always", fastmath=FASTMATH)
+def _row_terms(out, rw, t, vN, vC, vS, discount, col_step, c0, c1):
+    """out[c] = rw[c] + γ · (the seven neighbour terms that this row's in-place updates do not
+    touch) for columns c0..c1−1, one action's masses ``t`` (8, cols): all but the west term when
+    the sweep runs east (``col_step`` > 0), all but the east term when it runs west."""
+    if col_step > 0:
+        for c in range(c0, c1):
+            out[c] = rw[c] + discount * _without_west(t, vN, vC, vS, c, c)
+    else:
+        for c in range(c0, c1):
+            out[c] = rw[c] + discount * _without_east(t, vN, vC, vS, c, c)
+
+
+@njit(inline="always", fastmath=FASTMATH)
+def _policy_pass(partial, t_prev, vC, held, discount, fail_value, floor, col_step, residual):
+    """The sequential pass of a one-action sweep over a row: each value is ``partial`` plus the
+    term of the neighbour just updated (mass ``t_prev``); held cells keep theirs.  Returns the
+    larger of ``residual`` and the row's max |ΔV|."""
+    cols = partial.shape[0]
+    for j in range(cols):
+        c = j if col_step > 0 else cols - 1 - j
+        old = vC[c + 1]
+        new = partial[c] + discount * t_prev[c] * vC[c + 1 - col_step]
+        new = fail_value if new == -np.inf else (new if new > floor else floor)
+        new = old if held[c] else new
+        vC[c + 1] = new
+        change = abs(new - old)
+        residual = change if change > residual else residual
+    return residual
+
+
+@njit(inline="always", fastmath=FASTMATH)
 def _bellman_row(r, transitions, rewards, vpad, discount, fixed, fail_value, floor, vpad_out, policy):
     """Update row r into vpad_out and policy; returns the row's max |ΔV|."""
     cols = transitions.shape[3]
@@ -230,14 +261,7 @@ def _gauss_seidel_block(transitions, rewards, v, discount, fixed, fail_value, fl
         vS = south if r == lo else v[r]
         # the seven terms that do not depend on this row's updates, for the whole row (vectorised)
         for a in range(n_actions):
-            t = transitions[r, a]
-            rw = rewards[r, a]
-            if col_step > 0:
-                for c in range(cols):
-                    partial[a, c] = rw[c] + discount * _without_west(t, vN, vC, vS, c, c)
-            else:
-                for c in range(cols):
-                    partial[a, c] = rw[c] + discount * _without_east(t, vN, vC, vS, c, c)
+            _row_terms(partial[a], rewards[r, a], transitions[r, a], vN, vC, vS, discount, col_step, 0, cols)
         # the sequential pass adds the term of the neighbour just updated
         for j in range(cols):
             c = j if col_step > 0 else cols - 1 - j
@@ -327,24 +351,8 @@ def _evaluation_block(p_policy, r_policy, vpad, discount, fixed, fail_value, flo
         vC = vpad[r + 1]
         vS = south if r == lo else vpad[r]
         t = p_policy[r, 0]
-        rw = r_policy[r, 0]
-        if col_step > 0:
-            for c in range(cols):
-                partial[c] = rw[c] + discount * _without_west(t, vN, vC, vS, c, c)
-        else:
-            for c in range(cols):
-                partial[c] = rw[c] + discount * _without_east(t, vN, vC, vS, c, c)
-        t_prev = t[k_prev]
-        held = fixed[r]
-        for j in range(cols):
-            c = j if col_step > 0 else cols - 1 - j
-            old = vC[c + 1]
-            new = partial[c] + discount * t_prev[c] * vC[c + 1 - col_step]
-            new = fail_value if new == -np.inf else (new if new > floor else floor)
-            new = old if held[c] else new
-            vC[c + 1] = new
-            change = abs(new - old)
-            residual = change if change > residual else residual
+        _row_terms(partial, r_policy[r, 0], t, vN, vC, vS, discount, col_step, 0, cols)
+        residual = _policy_pass(partial, t[k_prev], vC, fixed[r], discount, fail_value, floor, col_step, residual)
     return residual
 
 
@@ -403,26 +411,11 @@ def _indexed_block(transitions, rewards, policy, vpad, discount, fixed, fail_val
                     t_prev[c] = 0.0
             else:
                 t = transitions[r, a]
-                rw = rewards[r, a]
-                if col_step > 0:
-                    for c in range(c0, c1):
-                        partial[c] = rw[c] + discount * _without_west(t, vN, vC, vS, c, c)
-                else:
-                    for c in range(c0, c1):
-                        partial[c] = rw[c] + discount * _without_east(t, vN, vC, vS, c, c)
+                _row_terms(partial, rewards[r, a], t, vN, vC, vS, discount, col_step, c0, c1)
                 for c in range(c0, c1):
                     t_prev[c] = t[k_prev, c]
             c0 = c1
-        held = fixed[r]
-        for j in range(cols):
-            c = j if col_step > 0 else cols - 1 - j
-            old = vC[c + 1]
-            new = partial[c] + discount * t_prev[c] * vC[c + 1 - col_step]
-            new = fail_value if new == -np.inf else (new if new > floor else floor)
-            new = old if held[c] else new
-            vC[c + 1] = new
-            change = abs(new - old)
-            residual = change if change > residual else residual
+        residual = _policy_pass(partial, t_prev, vC, fixed[r], discount, fail_value, floor, col_step, residual)
     return residual
 
 
