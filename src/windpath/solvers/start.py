@@ -49,11 +49,12 @@ def padded_start(mdp: GridMDP, initial: np.ndarray | None, start: str) -> np.nda
     it is taken as it is instead of copied: one (rows + 2, cols + 2) array less at the solver's
     start (128 MB on a 4096² grid).
     """
-    values = start_values(mdp, initial, start)
+    resolved = resolve_start(mdp, initial, start)
+    values = _resolved_values(mdp, initial, resolved)
     frame = values.base
     rows, cols = mdp.shape
     if (
-        resolve_start(mdp, initial, start) == "shortest_path"  # values of our own making, never a caller's
+        resolved == "shortest_path"  # values of our own making, never a caller's
         and isinstance(frame, np.ndarray)
         and frame.shape == (rows + 2, cols + 2)
         and np.shares_memory(frame[1:-1, 1:-1], values)
@@ -76,7 +77,11 @@ def resolve_start(mdp: GridMDP, initial: np.ndarray | None, start: str) -> str:
 
 def start_values(mdp: GridMDP, initial: np.ndarray | None, start: str) -> np.ndarray:
     """The (rows, cols) values a solver starts from: ``initial`` if given, else by ``start``."""
-    resolved = resolve_start(mdp, initial, start)
+    return _resolved_values(mdp, initial, resolve_start(mdp, initial, start))
+
+
+def _resolved_values(mdp: GridMDP, initial: np.ndarray | None, resolved: str) -> np.ndarray:
+    """The start values of a start :func:`resolve_start` has already named."""
     if resolved == "initial":
         return initial_values(mdp, initial)
     if resolved == "shortest_path":
