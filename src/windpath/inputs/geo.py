@@ -575,14 +575,14 @@ def bilinear_mesh(y_axis: np.ndarray, x_axis: np.ndarray, fields, py: np.ndarray
     """
     py, px = np.asarray(py, dtype=np.float64), np.asarray(px, dtype=np.float64)
     (iy, ty), (ix, tx) = _bracket(y_axis, py), _bracket(x_axis, px)  # as bilinear's cells and weights
-    lo, hi = int(iy.min()), int(iy.max()) + 2
-    below_w, above_w = (1.0 - ty)[:, None], ty[:, None]
     out_y, out_x = ~((py >= y_axis[0]) & (py <= y_axis[-1])), ~((px >= x_axis[0]) & (px <= x_axis[-1]))
     if py.size * px.size > MESH_KERNEL_POINTS:
         out = [np.empty((py.size, px.size)) for _ in fields]
         for values, res in zip(fields, out):
             bilinear_mesh_rows(np.ascontiguousarray(values, dtype=np.float64), iy, ty, ix, tx, out_y, out_x, res)
         return out
+    lo, hi = int(iy.min()), int(iy.max()) + 2
+    below_w, above_w = (1.0 - ty)[:, None], ty[:, None]
     outside = out_y[:, None] | out_x[None, :]
     out = []
     for values in fields:
@@ -633,8 +633,8 @@ def resample_wind(
     sx, sy = _source_points(data, grid, x, y)
     outside = ~data.contains(sx, sy)
     given = [f for f in (data.sigma_speed_mps, data.sigma_direction_deg) if f is not None]
-    if sx.ndim == 2 and sx.shape[0] == 1 and sy.shape[1] == 1:  # the file's own axes: a mesh
-        u, v, *sigmas = bilinear_mesh(data.y, data.x, [data.u_mps, data.v_mps, *given], sy[:, 0], sx[0])
+    if not grid.is_geographic:  # the cells lie on the file's own axes: a mesh (see _source_points)
+        u, v, *sigmas = bilinear_mesh(data.y, data.x, [data.u_mps, data.v_mps, *given], y, x)
     else:
         u, v, *sigmas = bilinear(data.y, data.x, [data.u_mps, data.v_mps, *given], sy, sx)
     # a σ the file does not give is zero everywhere: a broadcast view, no grid of zeros
