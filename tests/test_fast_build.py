@@ -153,15 +153,16 @@ def test_leg_time_kernel_matches_costs_module():
     np.testing.assert_allclose(out[np.isfinite(ref)], ref[np.isfinite(ref)], rtol=1e-12)
 
 
-def test_polynomial_atan2_matches_the_library_on_every_octant():
+def test_float32_polynomial_atan2_matches_the_library_to_float32_rounding_on_every_octant():
     rng = np.random.default_rng(6)
-    ys = np.concatenate([rng.normal(size=20000), [0.0, 0.0, 1.0, -1.0, 1.0, -1.0, 3.0]])
-    xs = np.concatenate([rng.normal(size=20000), [1.0, -1.0, 0.0, 0.0, 1.0, -1.0, 3.0 / math.tan(math.pi / 8)]])
-    got = np.array([kernels.atan2_poly(y, x) for y, x in zip(ys, xs)])
-    want = np.arctan2(ys, xs)
+    ys = np.concatenate([rng.normal(size=20000), [0.0, 0.0, 1.0, -1.0, 1.0, -1.0, 3.0, 1e-30]]).astype(np.float32)
+    xs = np.concatenate([rng.normal(size=20000), [1.0, -1.0, 0.0, 0.0, 1.0, -1.0, 3.0 / math.tan(math.pi / 8), 1.0]])
+    xs = xs.astype(np.float32)
+    got = np.array([kernels.atan2_poly32(y, x) for y, x in zip(ys, xs)])
+    want = np.arctan2(ys.astype(np.float64), xs.astype(np.float64))
     diff = np.abs(np.angle(np.exp(1j * (got - want))))  # ±π are the same angle
-    assert diff.max() < 2e-15
-    assert kernels.atan2_poly(0.0, 0.0) == 0.0
+    assert np.all(diff <= 2.5e-7 * np.abs(want))  # about two float32 units in the last place
+    assert kernels.atan2_poly32(np.float32(0.0), np.float32(0.0)) == 0.0
 
 
 @pytest.mark.parametrize("sigma_deg", [0.01, 3.0, 20.0, 60.0, 150.0])

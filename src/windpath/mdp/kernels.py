@@ -23,7 +23,7 @@ from numba import njit, prange
 from windpath.angles import DIRECTION_BEARINGS_RAD, NEIGHBOUR_OFFSETS
 from windpath.mdp.legs import leg_lengths_m
 
-__all__ = ["TAIL_Z", "atan2_poly", "sector_masses_one", "centred_sector_masses", "heading_rows", "leg_times", "leg_times_rows", "fill_cost_rows", "reachable_from_goal"]
+__all__ = ["TAIL_Z", "atan2_poly32", "sector_masses_one", "centred_sector_masses", "heading_rows", "leg_times", "leg_times_rows", "fill_cost_rows", "reachable_from_goal"]
 
 #: beyond this many σ a normal tail holds < 1e-23: such sector edges are not evaluated
 TAIL_Z = 10.0
@@ -110,25 +110,26 @@ def _ndtr(x):
     return 0.5 * math.erfc(-x * _SQRT_HALF)
 
 
-#: atan(t) = t·Σ c_i t^(2i) on |t| ≤ tan(π/8): a Chebyshev fit, max error 6e-16 (tests check it)
-_ATAN_COEFFS = (
-    0.9999999999999993,
-    -0.3333333333322204,
-    0.19999999978483285,
-    -0.1428571266612118,
-    0.11111048943436252,
-    -0.0908953064377515,
-    0.07673533835796433,
-    -0.06505925564863319,
-    0.05024435818131727,
-    -0.025310367711995532,
-)
-_TAN_PI_8 = math.tan(math.pi / 8.0)
+#: atan(t) = t·Σ c_i t^(2i) on |t| ≤ tan(π/8): a Chebyshev fit whose error (6e-10) is below
+#: float32 rounding, so that :func:`atan2_poly32` is as accurate as float32 allows (tests check it)
+_ATAN_COEFFS = tuple(np.float32(c) for c in (
+    0.9999999993921002,
+    -0.3333330749342943,
+    0.1999821079755585,
+    -0.1423998291858929,
+    0.10572814474668625,
+    -0.06033241699099386,
+))
+# float32 constants: a float literal would make numba compute in float64
+_F32_ZERO, _F32_ONE = np.float32(0.0), np.float32(1.0)
+_F32_TAN_PI_8 = np.float32(math.tan(math.pi / 8.0))
+_F32_QUARTER_PI, _F32_HALF_PI, _F32_PI = np.float32(0.25 * math.pi), np.float32(0.5 * math.pi), np.float32(math.pi)
 
 
 @njit(cache=True, inline="always")
-def atan2_poly(y, x):
-    """atan2(y, x) in (−π, π] to ~1e-15 without a library call, so that loops of it vectorise.
+def atan2_poly32(y, x):
+    """atan2(y, x) in [−π, π] of float32 ``y``, ``x`` in float32, to a few units in the last place,
+    without a library call, so that loops of it vectorise 8 lanes wide.
 
     The octant reduction and the polynomial are branch-free (selects); atan2(0, 0) = 0.
     """
@@ -136,43 +137,41 @@ def atan2_poly(y, x):
     swap = ay > ax
     num = ax if swap else ay
     den = ay if swap else ax
-    big = num > _TAN_PI_8 * den  # reduce t > tan(π/8) by atan t = π/4 + atan((t − 1)/(t + 1))
+    big = num > _F32_TAN_PI_8 * den  # reduce t > tan(π/8) by atan t = π/4 + atan((t − 1)/(t + 1))
     n2 = num - den if big else num
     d2 = num + den if big else den
-    d2 = d2 if d2 > 0.0 else 1.0
+    d2 = d2 if d2 > _F32_ZERO else _F32_ONE
     t = n2 / d2
     t2 = t * t
-    p = _ATAN_COEFFS[9]
-    p = p * t2 + _ATAN_COEFFS[8]
-    p = p * t2 + _ATAN_COEFFS[7]
-    p = p * t2 + _ATAN_COEFFS[6]
-    p = p * t2 + _ATAN_COEFFS[5]
+    p = _ATAN_COEFFS[5]
     p = p * t2 + _ATAN_COEFFS[4]
     p = p * t2 + _ATAN_COEFFS[3]
     p = p * t2 + _ATAN_COEFFS[2]
     p = p * t2 + _ATAN_COEFFS[1]
     p = p * t2 + _ATAN_COEFFS[0]
-    r = t * p + (0.25 * math.pi if big else 0.0)
-    r = 0.5 * math.pi - r if swap else r
-    r = math.pi - r if x < 0.0 else r
-    return -r if y < 0.0 else r
+    r = t * p + (_F32_QUARTER_PI if big else _F32_ZERO)
+    r = _F32_HALF_PI - r if swap else r
+    r = _F32_PI - r if x < _F32_ZERO else r
+    return -r if y < _F32_ZERO else r
 
 
 @njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
-def _spread(ax, ay, mx, my, px, py, weights):
+def _spread(mx, my, m_dot_m, dx, dy, weights):
     """RMS wrapped deviation of bearing(F) about bearing(M), as uncertainty.ground_bearing_spread.
 
-    F = (ax + px[q], ay + py[q]) over the quadrature points q; ``px``/``py`` hold the sampled wind
-    (shared by every heading and airspeed), ``weights`` the product weights.
+    F = M + (dx[q], dy[q]) over the quadrature points q: ``dx``/``dy`` hold the sampled wind
+    minus the mean wind (shared by every heading and airspeed), ``weights`` the product weights.
+    Written in terms of the deviation F − M, the bearing difference's sine and cosine parts
+    (M × F = M × δ and M·F = M·M + M·δ) keep their precision in float32, which runs this loop
+    twice as wide as float64.  ``m_dot_m`` is M·M, computed in float64 by the caller; with M = 0
+    the caller passes M = north and M·M = 0 (the reference measures deviations from north).
+    All arguments float32; σ to about 1e-7 relative.
     """
-    if mx == 0.0 and my == 0.0:
-        my = 1.0  # bearing(0, 0) is 0 in the reference: measure deviations from north
-    total = 0.0
-    for q in range(px.shape[0]):
-        fx = ax + px[q]
-        fy = ay + py[q]
-        # the wrapped bearing difference bearing(F) − bearing(M), as one atan2 of (sin, cos)
-        dev = atan2_poly(fx * my - fy * mx, fx * mx + fy * my)
+    total = _F32_ZERO
+    for q in range(dx.shape[0]):
+        cross = dx[q] * my - dy[q] * mx
+        dot = m_dot_m + (dx[q] * mx + dy[q] * my)
+        dev = atan2_poly32(cross, dot)
         total += weights[q] * dev * dev
     return math.sqrt(total)
 
@@ -293,8 +292,8 @@ def fill_cost_rows(
     :class:`~windpath.wind.field.WindField`; ``times``/``cost``: (nb, 8, cols) leg times and leg
     costs of the block (inf where unflyable).  ``heading_model``: the paper's model (hold heading
     a and drift) instead of the track model; ``sigma_from_wind``: σ_ω from the wind's σ by the
-    quadrature (with ``floor``; ``weights2`` the (n²,) product weights), else ``sigma_fixed``.  An action with flyable mass not above
-    ``min_mass`` is not offered.  Follows cost_mdp.expected_leg_cost.
+    quadrature (with ``floor``; ``weights2`` the (n²,) float32 product weights), else ``sigma_fixed``.
+    An action with flyable mass not above ``min_mass`` is not offered.  Follows cost_mdp.expected_leg_cost.
     """
     nb, _, cols = times.shape
     n = nodes.shape[0]
@@ -302,8 +301,8 @@ def fill_cost_rows(
         r = r0 + i
         sin_dir = np.empty(n)
         cos_dir = np.empty(n)
-        px = np.empty(n * n)
-        py = np.empty(n * n)
+        dx = np.empty(n * n, np.float32)
+        dy = np.empty(n * n, np.float32)
         mass = np.empty(8)
         centred = np.empty(5)
         cos_node = np.empty(n)
@@ -326,12 +325,13 @@ def fill_cost_rows(
                 for j in range(n):  # sin and cos of direction + s_dir·node_j by the angle-sum rule
                     sin_dir[j] = sin_d * cos_node[j] + cos_d * sin_node[j]
                     cos_dir[j] = cos_d * cos_node[j] - sin_d * sin_node[j]
-                for q in range(n * n):  # point q = (speed node q // n, direction node q % n)
-                    s = speed + sigma_speed[r, c] * nodes[q // n]
-                    px[q] = s * sin_dir[q % n]
-                    py[q] = s * cos_dir[q % n]
             wx = speed * math.sin(direction)
             wy = speed * math.cos(direction)
+            if sigma_from_wind:
+                for q in range(n * n):  # point q = (speed node q // n, direction node q % n), less the mean
+                    s = speed + sigma_speed[r, c] * nodes[q // n]
+                    dx[q] = s * sin_dir[q % n] - wx
+                    dy[q] = s * cos_dir[q % n] - wy
             for a in range(8):
                 offered = True
                 holdable = True
@@ -355,7 +355,11 @@ def fill_cost_rows(
                 if not sigma_from_wind:
                     sigma = sigma_fixed
                 elif holdable:
-                    sigma = _spread(ax, ay, ax + wx, ay + wy, px, py, weights2)
+                    mx, my = ax + wx, ay + wy
+                    m_dot_m = mx * mx + my * my
+                    if m_dot_m == 0.0:
+                        my = 1.0  # bearing(0, 0) is 0 in the reference: measure deviations from north
+                    sigma = _spread(np.float32(mx), np.float32(my), np.float32(m_dot_m), dx, dy, weights2)
                     if not (sigma >= floor):
                         sigma = floor
                 else:

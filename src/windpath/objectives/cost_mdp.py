@@ -280,6 +280,7 @@ def build_cost_mdp(
     te, tn = np.sin(DIRECTION_BEARINGS_RAD), np.cos(DIRECTION_BEARINGS_RAD)
     d_row = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0])
     d_col = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1])
+    weights2 = np.outer(QUADRATURE_WEIGHTS, QUADRATURE_WEIGHTS).ravel().astype(np.float32)  # the spread runs in float32
     times = np.empty((block_rows, N_DIRECTIONS, cols))
     for r0 in range(0, rows, block_rows):
         r1 = min(rows, r0 + block_rows)
@@ -295,7 +296,7 @@ def build_cost_mdp(
                 float(SIGMA_FLOOR_RAD),
                 u, v, sigma_speed, sigma_direction_deg,
                 r0, float(speed_i), te, tn, DIRECTION_BEARINGS_RAD, QUADRATURE_NODES,
-                np.outer(QUADRATURE_WEIGHTS, QUADRATURE_WEIGHTS).ravel(),
+                weights2,
                 MIN_FLYABLE_MASS, block_times, np.ascontiguousarray(cost),
                 transitions[r0:r1, actions], rewards[r0:r1, actions],
             )
