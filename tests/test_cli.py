@@ -298,10 +298,10 @@ def test_two_identical_plan_runs_write_byte_identical_files(run_cli, tmp_path, m
 @pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")  # the suite loads JAX elsewhere
 def test_figures_drawn_in_child_processes_are_the_bytes_drawn_here(run_cli, tmp_path, monkeypatch):
     from mission_standin import standin_mission
-    from windpath.outputs import forked
+    from windpath.outputs import fork_safety
     from windpath.outputs.forked import NO_FORK_VARIABLE, can_fork
 
-    monkeypatch.setattr(forked, "FORK_UNSAFE_MODULES", ())  # the suite loads JAX elsewhere
+    monkeypatch.setattr(fork_safety, "FORK_UNSAFE_MODULES", ())  # the suite loads JAX elsewhere
     if not can_fork():
         pytest.skip("figures are drawn in forked children only on Linux")
     monkeypatch.setattr("windpath.cli.plan.load_mission", lambda path: standin_mission())
@@ -316,10 +316,10 @@ def test_figures_drawn_in_child_processes_are_the_bytes_drawn_here(run_cli, tmp_
 
 @pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")  # the suite loads JAX elsewhere
 def test_paper_figures_drawn_in_child_processes_are_the_bytes_drawn_here(run_cli, tmp_path, monkeypatch):
-    from windpath.outputs import forked
+    from windpath.outputs import fork_safety
     from windpath.outputs.forked import NO_FORK_VARIABLE, can_fork
 
-    monkeypatch.setattr(forked, "FORK_UNSAFE_MODULES", ())
+    monkeypatch.setattr(fork_safety, "FORK_UNSAFE_MODULES", ())
     if not can_fork():
         pytest.skip("figures are drawn in forked children only on Linux")
     for name, no_fork in (("forked", "0"), ("here", "1")):

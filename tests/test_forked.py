@@ -9,7 +9,7 @@ import types
 import pytest
 
 from windpath.errors import DataError, OutputError
-from windpath.outputs import forked
+from windpath.outputs import fork_safety
 from windpath.outputs.forked import NO_FORK_VARIABLE, can_fork, write_files
 from windpath.outputs.outdir import Interrupted
 
@@ -22,7 +22,7 @@ pytestmark = [
 
 @pytest.fixture(autouse=True)
 def _fork_despite_the_suites_imports(monkeypatch):
-    monkeypatch.setattr(forked, "FORK_UNSAFE_MODULES", ())
+    monkeypatch.setattr(fork_safety, "FORK_UNSAFE_MODULES", ())
 
 
 def _pid_writer(path):
@@ -58,7 +58,7 @@ def test_forked_writers_run_in_children_and_the_others_here(tmp_path):
 
 def test_a_loaded_fork_unsafe_library_keeps_the_writers_here(tmp_path, monkeypatch):
     assert can_fork()
-    monkeypatch.setattr(forked, "FORK_UNSAFE_MODULES", ("windpath_test_threaded_runtime",))
+    monkeypatch.setattr(fork_safety, "FORK_UNSAFE_MODULES", ("windpath_test_threaded_runtime",))
     monkeypatch.setitem(sys.modules, "windpath_test_threaded_runtime", types.ModuleType("windpath_test_threaded_runtime"))
     assert not can_fork()
     write_files({"a.txt": _pid_writer}, tmp_path, ["a.txt"], forked=("a.txt",))

@@ -98,10 +98,10 @@ def test_existing_output_folder_keeps_other_files(mission, plan, tmp_path):
 
 
 def test_failed_write_leaves_nothing(mission, plan, tmp_path, monkeypatch):
-    def broken(layers):
+    def broken(layers, path):
         raise RuntimeError("rendering failed")
 
-    monkeypatch.setattr(plan_files, "map_html", broken)
+    monkeypatch.setattr(plan_files, "write_map_html", broken)
     with pytest.raises(RuntimeError):
         write_plan_outputs(plan, mission, tmp_path / "out")
     assert not (tmp_path / "out").exists()

@@ -1,12 +1,16 @@
-"""Write a run's files, the slow figures in forked child processes beside the rest.
+"""Write a run's files, the slow figures in child processes beside the rest.
 
 After the plan, most of what ``windpath plan`` spends is drawing ``map.png`` and ``map.html``:
 importing matplotlib and folium and rendering (0.9 s of a 2 s plan of a 121² file).  Each of
-these writers is independent of the others and only reads the plan, so :func:`write_files` forks
-a child for each (at most one per core at a time): the child shares the plan's memory copy-on-
-write (nothing is pickled), writes its file into the stage and leaves with :func:`os._exit`
-(no ``atexit`` handler of this process runs twice), while this process writes the small files;
-every child is awaited before the stage is published.
+these writers is independent of the others and only reads the plan, so :func:`write_files` runs
+each in a child process (at most one per core at a time) while this process writes the small
+files; every child is awaited before the stage is published.  A child comes from one of two places:
+
+* the command's figure helper (:mod:`windpath.outputs.figure_server`), which imported the
+  figure libraries while the plan ran, for a writer that pickles and whose data is not large;
+* else a fork of this process: the child shares the plan's memory copy-on-write (nothing is
+  pickled), writes its file into the stage and leaves with :func:`os._exit` (no ``atexit``
+  handler of this process runs twice).
 
 A child's exception comes back pickled and is raised here (with the child's traceback as a
 note), so a failure reads as if the writer had run in this process.  A child killed by a signal
@@ -14,11 +18,9 @@ is an :class:`~windpath.errors.OutputError`, or :class:`~windpath.outputs.outdir
 for SIGINT / SIGTERM / SIGHUP (Ctrl-C reaches the whole process group).  On any exit before all
 children finished, those left are killed and reaped.
 
-Forking needs :func:`os.fork` and a process whose other threads (numba's pool, a progress bar)
-hold nothing the child uses: so only on Linux (macOS system libraries are not safe to use in a
-forked child) and not once JAX is loaded; elsewhere, or with ``WINDPATH_NO_FORK=1``, the writers
-run in order here.  The
-files are the same bytes either way (a test checks).
+Where this process may not fork (:func:`~windpath.outputs.fork_safety.can_fork`) the writers
+run in order here, unless a helper forked before the reason arose (JAX loaded by the plan) takes
+them.  The files are the same bytes either way (a test checks).
 """
 
 from __future__ import annotations
@@ -26,31 +28,17 @@ from __future__ import annotations
 import os
 import pickle
 import signal
-import sys
-import traceback
 from collections.abc import Callable, Collection, Mapping, Sequence
 from pathlib import Path
 
 from windpath.errors import OutputError
+from windpath.outputs.figure_server import current_server
+from windpath.outputs.fork_safety import NO_FORK_VARIABLE, can_fork, send_exception
 from windpath.outputs.outdir import SIGNALS, Interrupted
 from windpath.progress import StageHandle
 from windpath.solvers.threads import available_cores
 
-__all__ = ["can_fork", "write_files"]
-
-#: set to a non-empty value other than "0" to run every writer in this process
-NO_FORK_VARIABLE = "WINDPATH_NO_FORK"
-#: libraries whose threads make a forked child unsafe (JAX's runtime warns of deadlocks): once one
-#: is loaded (``--backend jax``), the writers run here
-FORK_UNSAFE_MODULES = ("jax",)
-
-
-def can_fork() -> bool:
-    """Whether :func:`write_files` may fork here: Linux, ``os.fork`` present, not switched off,
-    no library of :data:`FORK_UNSAFE_MODULES` loaded."""
-    off = os.environ.get(NO_FORK_VARIABLE, "").strip() not in ("", "0")
-    unsafe = any(name in sys.modules for name in FORK_UNSAFE_MODULES)
-    return sys.platform.startswith("linux") and hasattr(os, "fork") and not off and not unsafe
+__all__ = ["NO_FORK_VARIABLE", "can_fork", "write_files"]
 
 
 def write_files(
@@ -62,7 +50,8 @@ def write_files(
     bar: StageHandle | None = None,
 ) -> None:
     """Call ``writers[name](folder / name)`` for each of ``names``; those in ``forked`` in child
-    processes (where :func:`can_fork`), started first.  ``advance()`` after each file.
+    processes (the command's figure helper where it takes them, else forked here where
+    :func:`can_fork`), started first.  ``advance()`` after each file.
 
     Raises what a writer raised, :class:`OutputError` if a child died, :class:`Interrupted` if
     a signal stopped it.
@@ -72,8 +61,18 @@ def write_files(
             bar.advance()
 
     folder = Path(folder)
-    queue = [name for name in names if name in forked] if can_fork() else []
-    here = [name for name in names if name not in queue]
+    server = current_server()
+    served: list[tuple[str, int]] = []  # (file name, job id) of the writers the helper took
+    queue: list[str] = []  # those to fork here
+    for name in names:
+        if name in forked:
+            job = server.submit(writers[name], folder / name) if server is not None else None
+            if job is not None:
+                served.append((name, job))
+            elif can_fork():
+                queue.append(name)
+    elsewhere = {name for name, _ in served} | set(queue)
+    here = [name for name in names if name not in elsewhere]
     running: dict[int, tuple[str, int]] = {}  # pid -> (file name, read end of its result pipe)
     slots = available_cores()
     try:
@@ -83,6 +82,11 @@ def write_files(
         for name in here:
             writers[name](folder / name)
             advance()
+        while served:
+            name, job = served[0]
+            _raise_for(name, *server.wait(job))
+            served.pop(0)
+            advance()
         while running:
             pid = next(iter(running))
             _finish(pid, *running.pop(pid))  # popped first: a reaped pid is never killed below
@@ -91,7 +95,9 @@ def write_files(
                 name = queue.pop(0)
                 running.update([_start(writers[name], folder / name, name)])
     finally:
-        for pid, (_, fd) in running.items():  # left by an exception or a signal: stop them
+        if served:  # left by an exception or a signal: stop the helper's workers with it
+            server.close()
+        for pid, (_, fd) in running.items():  # and the children forked here
             try:
                 os.kill(pid, signal.SIGKILL)
                 os.waitpid(pid, 0)
@@ -118,22 +124,11 @@ def _start(writer: Callable[[Path], object], path: Path, name: str) -> tuple[int
             writer(path)
             status = 0
         except BaseException as err:  # noqa: BLE001 - everything goes back to the parent
-            _send(write_fd, err)
+            send_exception(write_fd, err)
         finally:
             os._exit(status)
     os.close(write_fd)
     return pid, (name, read_fd)
-
-
-def _send(fd: int, err: BaseException) -> None:
-    text = "".join(traceback.format_exception(err))
-    try:
-        data = pickle.dumps((err, text))
-    except Exception:  # noqa: BLE001 - an exception that does not pickle goes back as its text
-        data = pickle.dumps((OutputError(f"{type(err).__name__}: {err}"), text))
-    view = memoryview(data)
-    while view:
-        view = view[os.write(fd, view):]
 
 
 def _finish(pid: int, name: str, fd: int) -> None:
@@ -145,6 +140,12 @@ def _finish(pid: int, name: str, fd: int) -> None:
     finally:
         os.close(fd)
     _, status = os.waitpid(pid, 0)
+    _raise_for(name, status, b"".join(chunks))
+
+
+def _raise_for(name: str, status: int, payload: bytes) -> None:
+    """Raise what the child writing ``name`` ended with: its wait ``status`` and the pickled
+    (exception, traceback text) it sent (``payload``, empty if none)."""
     if os.WIFSIGNALED(status):
         signum = os.WTERMSIG(status)
         if signum in SIGNALS:
@@ -152,8 +153,8 @@ def _finish(pid: int, name: str, fd: int) -> None:
         raise OutputError(f"the process writing {name} was killed by {signal.Signals(signum).name}")
     if os.waitstatus_to_exitcode(status) == 0:
         return
-    if not chunks:
+    if not payload:
         raise OutputError(f"the process writing {name} stopped with exit status {os.waitstatus_to_exitcode(status)}")
-    err, text = pickle.loads(b"".join(chunks))
+    err, text = pickle.loads(payload)
     err.add_note(f"raised in the child process writing {name}:\n{text}")
     raise err

@@ -9,6 +9,7 @@ by the wind along the track.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from pathlib import Path
@@ -16,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from windpath._version import __version__
-from windpath.outputs.figures.maps import MapLayers, map_html, map_png_bytes
+from windpath.outputs.figures.maps import MapLayers, write_map_html, write_map_png
 from windpath.outputs.figures.profile import profile_png_bytes
 from windpath.outputs.forked import write_files
 from windpath.outputs.geojson import write_geojson
@@ -210,7 +211,7 @@ def write_level_plan_files(plan, mission, folder, *, progress=None) -> list[str]
     writers = {
         "report.json": lambda p: write_text_atomic(p, json.dumps(report, indent=2, allow_nan=False) + "\n"),
         "report.md": lambda p: write_text_atomic(p, level_report_markdown(report, files, skipped)),
-        "map.png": lambda p: write_bytes_atomic(p, map_png_bytes(layers)),
+        "map.png": functools.partial(write_map_png, layers),  # pickles: the figure helper can draw it
         "profile.png": lambda p: write_bytes_atomic(p, profile_png_bytes(
             dist, route.altitudes_m, route.leg_along_track_wind_mps, plan.problem.levels.altitudes_m, title=title)),
     }
@@ -231,7 +232,7 @@ def write_level_plan_files(plan, mission, folder, *, progress=None) -> list[str]
                                                "wind_time_used")},
         )
         writers.update({
-            "map.html": lambda p: write_text_atomic(p, map_html(layers)),
+            "map.html": functools.partial(write_map_html, layers),
             "mission.plan": lambda p: write_qgc_plan(waypoint_route, p),
             "mission.waypoints": lambda p: write_qgc_wpl(waypoint_route, p),
             "path.geojson": lambda p: write_geojson(waypoint_route, p),

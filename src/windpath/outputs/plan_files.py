@@ -7,11 +7,12 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 from pathlib import Path
 
 from windpath.outputs.ensemble_report import ENSEMBLE_FIGURES, ensemble_figures, ensemble_markdown, ensemble_report
-from windpath.outputs.figures.maps import MapLayers, map_html, map_png_bytes
+from windpath.outputs.figures.maps import MapLayers, write_map_html, write_map_png
 from windpath.outputs.forked import write_files
 from windpath.outputs.geojson import write_geojson
 from windpath.outputs.gpx import write_gpx
@@ -134,7 +135,7 @@ def write_plan_files(plan, mission, folder, *, progress=None, ensemble=None) -> 
         "report.md": lambda p: write_text_atomic(
             p, report_markdown(report, files, skipped) + (ensemble_markdown(report) if ensemble is not None else "")
         ),
-        "map.png": lambda p: write_bytes_atomic(p, map_png_bytes(layers)),
+        "map.png": functools.partial(write_map_png, layers),  # pickles: the figure helper can draw it
     }
     if geo:
         # a fixed wing cannot pass a corner tighter than its turn radius; a glider fixes its
@@ -160,7 +161,7 @@ def write_plan_files(plan, mission, folder, *, progress=None, ensemble=None) -> 
             },
         )
         writers.update({
-            "map.html": lambda p: write_text_atomic(p, map_html(layers)),
+            "map.html": functools.partial(write_map_html, layers),
             "mission.plan": lambda p: write_qgc_plan(route, p),
             "mission.waypoints": lambda p: write_qgc_wpl(route, p),
             "path.geojson": lambda p: write_geojson(route, p),

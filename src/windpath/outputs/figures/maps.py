@@ -32,11 +32,12 @@ import numpy as np
 
 from windpath.errors import DataError, InvalidParameterError
 from windpath.outputs.figures.png import DPI, figure_png_bytes
+from windpath.outputs.outdir import write_bytes_atomic, write_text_atomic
 from windpath.outputs.route import project_to_lonlat
 from windpath.outputs.wording import format_speed, wording_for
 from windpath.wind.field import WindField
 
-__all__ = ["MapLayers", "map_figure", "map_png_bytes", "map_html", "OFFLINE_NOTE", "ROUTE_CLASS", "STRAIGHT_CLASS", "LEGEND_ID"]
+__all__ = ["MapLayers", "map_figure", "map_png_bytes", "map_html", "write_map_png", "write_map_html", "OFFLINE_NOTE", "ROUTE_CLASS", "STRAIGHT_CLASS", "LEGEND_ID"]
 
 #: the note shown on every map.html
 OFFLINE_NOTE = (
@@ -393,6 +394,18 @@ def _draw_ensemble_png(ax, layers: MapLayers, xy) -> None:
 def map_png_bytes(layers: MapLayers, *, dpi: int = DPI) -> bytes:
     """``map.png`` as bytes (:func:`~windpath.outputs.figures.png.figure_png_bytes`)."""
     return figure_png_bytes(map_figure(layers), dpi)
+
+
+def write_map_png(layers: MapLayers, path) -> None:
+    """Write ``map.png`` of ``layers`` to ``path``, atomically.  A module-level function, so that
+    ``functools.partial(write_map_png, layers)`` pickles (:mod:`windpath.outputs.figure_server`)."""
+    write_bytes_atomic(path, map_png_bytes(layers))
+
+
+def write_map_html(layers: MapLayers, path) -> None:
+    """Write ``map.html`` of ``layers`` to ``path``, atomically (a module-level function, as
+    :func:`write_map_png`)."""
+    write_text_atomic(path, map_html(layers))
 
 
 # ---- map.html --------------------------------------------------------------------------------
