@@ -5,11 +5,11 @@ import os
 import signal
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from windpath.cli.main import _command_named
 from windpath.errors import DataError, OutputError
 from windpath.outputs import figure_server as figure_server_module
 from windpath.outputs import fork_safety
@@ -63,6 +63,14 @@ def _alive(pid: int) -> bool:
         return False
 
 
+def _gone(pid: int, seconds=10.0) -> bool:
+    """Whether ``pid`` stops running within ``seconds`` (a SIGKILL is delivered asynchronously)."""
+    deadline = time.monotonic() + seconds
+    while _alive(pid) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return not _alive(pid)
+
+
 def _wait_for(path, seconds=20.0):
     deadline = time.monotonic() + seconds
     while not (path.exists() and path.read_text().endswith("\n")) and time.monotonic() < deadline:
@@ -80,7 +88,7 @@ def test_the_helper_draws_the_writers_that_pickle_and_this_process_forks_the_oth
     b_pid, b_parent = _ids(tmp_path / "b.png")  # a lambda does not pickle: forked here
     assert b_parent == os.getpid() and b_pid != os.getpid()
     assert _ids(tmp_path / "c.txt")[0] == os.getpid()
-    assert not _alive(helper)
+    assert _gone(helper)
 
 
 def test_arrays_reach_the_helper_intact_and_a_job_over_the_size_limit_is_not_sent(tmp_path, monkeypatch):
@@ -114,10 +122,7 @@ def test_closing_the_helper_kills_it_and_the_worker_still_drawing(tmp_path):
         _wait_for(tmp_path / "slow.png")
         worker = int((tmp_path / "slow.png").read_text())
         assert _alive(worker) and _alive(server.pid)
-    deadline = time.monotonic() + 10
-    while _alive(worker) and time.monotonic() < deadline:
-        time.sleep(0.01)
-    assert not _alive(worker) and not _alive(server.pid)
+    assert _gone(worker) and _gone(server.pid)
 
 
 def test_a_failure_here_stops_the_helpers_workers(tmp_path):
@@ -130,15 +135,13 @@ def test_a_failure_here_stops_the_helpers_workers(tmp_path):
             write_files({"slow.png": _slow_writer, "report.json": failing}, tmp_path, ["slow.png", "report.json"],
                         forked=("slow.png",))
         assert not server.alive and current_server() is None  # later figures are forked here
-    assert not _alive(int((tmp_path / "slow.png").read_text()))
+    assert _gone(int((tmp_path / "slow.png").read_text()))
 
 
 def test_writers_go_back_to_this_process_when_the_helper_died(tmp_path):
     with figure_server(()) as server:
         os.kill(server.pid, signal.SIGKILL)
-        deadline = time.monotonic() + 10
-        while _alive(server.pid) and time.monotonic() < deadline:
-            time.sleep(0.01)
+        assert _gone(server.pid)
         write_files({"a.png": _ids_writer}, tmp_path, ["a.png"], forked=("a.png",))
     assert _ids(tmp_path / "a.png")[1] == os.getpid()
 
@@ -151,10 +154,22 @@ def test_a_disabled_or_unforkable_helper_is_none(monkeypatch):
         assert server is None
 
 
-@pytest.mark.parametrize(
-    ("args", "command"),
-    [(["plan", "m.toml", "--out", "o"], "plan"), (["--debug", "plan", "m.toml"], "plan"),
-     (["paper", "--out", "o"], "paper"), (["plan", "--help"], None), (["--version"], None), ([], None)],
-)
-def test_the_command_line_names_the_command_it_will_run(args, command):
-    assert _command_named(args) == command
+def test_windpath_plan_sends_its_maps_to_the_helper(run_cli, tmp_path, monkeypatch):
+    from mission_standin import standin_mission
+
+    sent = []
+    submit = figure_server_module.FigureServer.submit
+
+    def recording(self, writer, path):
+        job = submit(self, writer, path)
+        sent.append((Path(path).name, job is not None))
+        return job
+
+    monkeypatch.setattr(figure_server_module.FigureServer, "submit", recording)
+    monkeypatch.setattr("windpath.cli.plan.load_mission", lambda path: standin_mission())
+    mission = tmp_path / "mission.toml"
+    mission.write_text('[planner]\nobjective = "time"\n')
+    code, _, err = run_cli("plan", mission, "--out", tmp_path / "out", "--quiet")
+    assert code == 0, err
+    assert sorted(sent) == [("map.html", True), ("map.png", True)]
+    assert (tmp_path / "out" / "map.png").stat().st_size > 0 and current_server() is None

@@ -34,7 +34,6 @@ import click
 
 from windpath._version import __version__
 from windpath.errors import WindpathError
-from windpath.outputs.figure_server import PLAN_FIGURE_MODULES, figure_server
 
 __all__ = ["cli", "main", "run", "activity_of", "one_line"]
 
@@ -47,9 +46,6 @@ COMMAND_NAMES: dict[str, tuple[str, str]] = {
     "wind": ("wind_info", "wind"),
     "plan": ("plan", "plan"),
 }
-#: commands whose figures a helper process draws, with what it imports ahead (while the command
-#: imports its own libraries and plans; see windpath.outputs.figure_server)
-FIGURE_HELPERS: dict[str, tuple[str, ...]] = {"plan": PLAN_FIGURE_MODULES}
 
 #: what a command is doing while a frame of windpath.<first part> runs (the deepest such frame
 #: of a traceback names it); old flat modules and the stage folders alike
@@ -195,14 +191,6 @@ def _quiet_libraries(debug: bool):
             root.removeHandler(handler)
 
 
-def _command_named(args: list[str]) -> str | None:
-    """The command that ``windpath ARGS`` runs (its first word that is not an option), or None
-    when it only asks for help or the version."""
-    if any(arg in ("-h", "--help", "--version") for arg in args):
-        return None
-    return next((arg for arg in args if not arg.startswith("-")), None)
-
-
 class _Group(click.Group):
     """Loads the command modules lazily and turns every failure into one line on stderr."""
 
@@ -228,10 +216,7 @@ class _Group(click.Group):
 
     def invoke(self, ctx):
         debug = bool(ctx.params.get("debug"))
-        # started before the command's module is imported, so that the helper's imports run beside it
-        helper = FIGURE_HELPERS.get(_command_named(ctx.meta.get("windpath.argv", [])), ())
-        # (inside the capture of warnings and log records, which its workers inherit as forked children do)
-        with _quiet_libraries(debug) as captured, figure_server(helper, enabled=bool(helper)):
+        with _quiet_libraries(debug) as captured:
             try:
                 return super().invoke(ctx)
             except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):

@@ -8,6 +8,7 @@ import click
 
 from windpath.cli.options import Number, SchedulerType, method_options
 from windpath.inputs.mission import load_mission
+from windpath.outputs.figure_server import PLAN_FIGURE_MODULES, figure_server
 from windpath.outputs.level_files import write_level_plan_files
 from windpath.outputs.outdir import exit_on_signal, output_folder
 from windpath.outputs.plan_files import write_plan_files
@@ -55,8 +56,14 @@ def plan(
     """
     if workers is not None and scheduler != "local":
         raise click.UsageError("--workers sets the size of a local cluster: use it with --scheduler local")
-    # --out is checked and locked before the plan, and written only when the plan is done
-    with progress_for(quiet=quiet) as progress, output_folder(out_dir, command="plan", force=force) as stage:
+    # the figure helper forks first, before any thread (a progress bar, numba's pool) starts, and
+    # imports matplotlib while the mission loads and plans; --out is checked and locked before
+    # the plan, and written only when the plan is done
+    with (
+        figure_server(PLAN_FIGURE_MODULES),
+        progress_for(quiet=quiet) as progress,
+        output_folder(out_dir, command="plan", force=force) as stage,
+    ):
         with progress.stage(f"Loading {mission_file.name}"):
             mission = load_mission(mission_file)
         settings = mission_settings(mission, smooth=smooth, refine=refine, method=method, backend=backend)

@@ -2,8 +2,9 @@
 
 Drawing a small plan's ``map.png`` and ``map.html`` is mostly importing matplotlib and folium:
 about 0.8 s of the 1.4 s that a 121² plan spends writing, after the plan, on the critical path.
-:func:`figure_server` forks a helper as the command starts; it imports :data:`PLAN_FIGURE_MODULES`
-on the second core while this process imports its own libraries, reads and plans, and then waits
+:func:`figure_server` forks a helper as the command starts, after the command's own imports (which
+the helper shares, so that unpickling a plan's data imports nothing); it imports
+:data:`PLAN_FIGURE_MODULES` on the second core while this process reads and plans, and then waits
 for work.  :func:`~windpath.outputs.forked.write_files` hands it each figure writer that pickles
 (a :func:`functools.partial` of a module-level function and its data; arrays travel out of band,
 without a copy on this side).  The helper forks a worker for each (at most one a core at a time),
@@ -41,12 +42,13 @@ from windpath.outputs.fork_safety import can_fork, send_exception
 
 __all__ = ["MAX_JOB_BYTES", "PLAN_FIGURE_MODULES", "FigureServer", "current_server", "figure_server"]
 
-#: what the helper of ``windpath plan`` imports ahead: the map module and the libraries it draws with
+#: what the helper of ``windpath plan`` imports ahead: the map module and matplotlib, on the critical
+#: path (map.png takes longest to draw).  Not folium: map.html's worker imports it while map.png
+#: draws, and the helper's imports run beside the plan, on a core that may not be free.
 PLAN_FIGURE_MODULES = (
     "windpath.outputs.figures.maps",
     "matplotlib.figure",
     "matplotlib.backends.backend_agg",
-    "folium",
 )
 #: a job whose arrays hold more than this many bytes is written by a child forked from the command
 MAX_JOB_BYTES = 64 << 20
