@@ -10,7 +10,7 @@ import pytest
 
 from windpath.errors import DataError, OutputError
 from windpath.outputs import fork_safety
-from windpath.outputs.forked import NO_FORK_VARIABLE, can_fork, write_files
+from windpath.outputs.forked import NO_FORK_VARIABLE, background_writes, can_fork, write_files
 from windpath.outputs.outdir import Interrupted
 
 pytestmark = [
@@ -126,5 +126,35 @@ def test_children_still_running_when_this_process_fails_are_killed(tmp_path):
     with pytest.raises(OutputError, match="disk full"):
         write_files({"slow.png": slow, "report.json": failing}, tmp_path, ["slow.png", "report.json"],
                     forked=("slow.png",))
+    assert time.monotonic() - started < 30
+    assert not _alive(int((tmp_path / "slow.png").read_text()))
+
+
+def test_background_writes_run_beside_the_block_and_are_all_written_when_it_ends(tmp_path):
+    def slow_pid_writer(path):
+        time.sleep(0.2)
+        _pid_writer(path)
+
+    with background_writes() as writes:
+        writes.start({"a.png": slow_pid_writer, "b.txt": _pid_writer}, tmp_path, ["a.png", "b.txt"], forked=("a.png",))
+        assert int((tmp_path / "b.txt").read_text()) == os.getpid()  # written here, at once
+        assert not (tmp_path / "a.png").exists()  # still being drawn while the block goes on
+        writes.start({"c.png": slow_pid_writer}, tmp_path, ["c.png"], forked=("c.png",))
+    pids = {int((tmp_path / name).read_text()) for name in ("a.png", "c.png")}
+    assert os.getpid() not in pids and not any(_alive(pid) for pid in pids)
+
+
+def test_background_writes_left_by_an_exception_are_stopped(tmp_path):
+    def slow(path):
+        _pid_writer(path)
+        time.sleep(60)
+
+    started = time.monotonic()
+    with pytest.raises(DataError, match="next case failed"), background_writes() as writes:
+        writes.start({"slow.png": slow}, tmp_path, ["slow.png"], forked=("slow.png",))
+        deadline = time.monotonic() + 10
+        while not (tmp_path / "slow.png").exists() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        raise DataError("next case failed")
     assert time.monotonic() - started < 30
     assert not _alive(int((tmp_path / "slow.png").read_text()))

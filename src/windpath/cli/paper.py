@@ -8,6 +8,8 @@ import click
 import numpy as np
 
 from windpath.cli.options import Number, SchedulerType
+from windpath.outputs.figure_server import figure_server
+from windpath.outputs.forked import background_writes
 from windpath.outputs.outdir import exit_on_signal, output_folder
 from windpath.outputs.paper_report import (
     case_to_dict,
@@ -48,14 +50,21 @@ def paper(out: str, flights: int, seed: int, scheduler: str | None, force: bool,
             return map_tasks(fn, items, scheduler=None if scheduler == "local" else scheduler)
 
     records, figures = {}, {}
-    with progress_for(quiet=quiet) as progress, output_folder(out, command="paper", force=force) as stage:
+    # a case's figures are drawn (by the figure helper, forked before any thread starts) while the
+    # next case plans; all are written before the stage is published
+    with (
+        figure_server(()),
+        progress_for(quiet=quiet) as progress,
+        output_folder(out, command="paper", force=force) as stage,
+        background_writes() as drawing,
+    ):
         for key, name in CASES:
             with progress.stage(f"{name}: plan, evaluate, fly {flights} flights per planner"):
                 result = run_case(
                     get_scenario(name), n_flights=flights, rng=np.random.default_rng(seed), map_fn=map_fn
                 )
                 records[key] = case_to_dict(result)
-                figures[key] = write_case_figures(result, stage, key)
+                figures[key] = write_case_figures(result, stage, key, drawing)
         with progress.stage("Case 2 sensitivity to goal reward, γ and σ_ω"):
             rows = sensitivity(get_scenario("paper-case2"))
         write_json({"cases": records, "sensitivity_case2": rows}, stage / "report.json")

@@ -25,10 +25,11 @@ them.  The files are the same bytes either way (a test checks).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import pickle
 import signal
-from collections.abc import Callable, Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 from pathlib import Path
 
 from windpath.errors import OutputError
@@ -38,7 +39,7 @@ from windpath.outputs.outdir import SIGNALS, Interrupted
 from windpath.progress import StageHandle
 from windpath.solvers.threads import available_cores
 
-__all__ = ["NO_FORK_VARIABLE", "can_fork", "write_files"]
+__all__ = ["NO_FORK_VARIABLE", "Writes", "background_writes", "can_fork", "write_files"]
 
 
 def write_files(
@@ -51,59 +52,103 @@ def write_files(
 ) -> None:
     """Call ``writers[name](folder / name)`` for each of ``names``; those in ``forked`` in child
     processes (the command's figure helper where it takes them, else forked here where
-    :func:`can_fork`), started first.  ``advance()`` after each file.
+    :func:`can_fork`), started first.  ``bar.advance()`` after each file.  Returns when all are
+    written.
 
     Raises what a writer raised, :class:`OutputError` if a child died, :class:`Interrupted` if
     a signal stopped it.
     """
-    def advance() -> None:
-        if bar is not None:
-            bar.advance()
-
-    folder = Path(folder)
-    server = current_server()
-    served: list[tuple[str, int]] = []  # (file name, job id) of the writers the helper took
-    queue: list[str] = []  # those to fork here
-    for name in names:
-        if name in forked:
-            job = server.submit(writers[name], folder / name) if server is not None else None
-            if job is not None:
-                served.append((name, job))
-            elif can_fork():
-                queue.append(name)
-    elsewhere = {name for name, _ in served} | set(queue)
-    here = [name for name in names if name not in elsewhere]
-    running: dict[int, tuple[str, int]] = {}  # pid -> (file name, read end of its result pipe)
-    slots = available_cores()
+    writes = Writes(bar)
     try:
-        while queue and len(running) < slots:
-            name = queue.pop(0)
-            running.update([_start(writers[name], folder / name, name)])
+        writes.start(writers, folder, names, forked=forked)
+        writes.wait()
+    finally:
+        writes.cancel()  # left by an exception or a signal: stop the children still writing
+
+
+@contextlib.contextmanager
+def background_writes() -> Iterator[Writes]:
+    """A :class:`Writes` for files that may still be written while the block goes on (a case's
+    figures while the next case plans); on leaving the block they are awaited, or, if it raised,
+    stopped."""
+    writes = Writes()
+    try:
+        yield writes
+        writes.wait()
+    finally:
+        writes.cancel()
+
+
+class Writes:
+    """Files being written by child processes: :meth:`start` more, :meth:`wait` for them all,
+    :meth:`cancel` to stop those left."""
+
+    def __init__(self, bar: StageHandle | None = None):
+        self._bar = bar
+        self._server = current_server()
+        self._served: list[tuple[str, int]] = []  # (file name, job id) of the writers the helper took
+        self._queue: list[tuple[str, Callable[[Path], object], Path]] = []  # to fork here, as slots free
+        self._running: dict[int, tuple[str, int]] = {}  # pid -> (file name, read end of its result pipe)
+        self._slots = available_cores()
+
+    def start(
+        self, writers: Mapping[str, Callable[[Path], object]], folder: Path, names: Sequence[str], *,
+        forked: Collection[str] = (),
+    ) -> None:
+        """Start ``writers[name](folder / name)`` for those of ``names`` in ``forked`` in child
+        processes; call the others here, before returning."""
+        folder = Path(folder)
+        here = []
+        for name in names:
+            path = folder / name
+            job = self._server.submit(writers[name], path) if name in forked and self._server is not None else None
+            if job is not None:
+                self._served.append((name, job))
+            elif name in forked and can_fork():
+                self._queue.append((name, writers[name], path))
+            else:
+                here.append(name)
+        self._fork_queued()
         for name in here:
             writers[name](folder / name)
-            advance()
-        while served:
-            name, job = served[0]
-            _raise_for(name, *server.wait(job))
-            served.pop(0)
-            advance()
-        while running:
-            pid = next(iter(running))
-            _finish(pid, *running.pop(pid))  # popped first: a reaped pid is never killed below
-            advance()
-            if queue:
-                name = queue.pop(0)
-                running.update([_start(writers[name], folder / name, name)])
-    finally:
-        if served:  # left by an exception or a signal: stop the helper's workers with it
-            server.close()
-        for pid, (_, fd) in running.items():  # and the children forked here
+            self._advance()
+
+    def wait(self) -> None:
+        """Return once every file started is written; raise what the first failure raised."""
+        while self._served:
+            name, job = self._served[0]
+            _raise_for(name, *self._server.wait(job))
+            self._served.pop(0)
+            self._advance()
+        while self._running:
+            pid = next(iter(self._running))
+            _finish(pid, *self._running.pop(pid))  # popped first: a reaped pid is never killed below
+            self._advance()
+            self._fork_queued()
+
+    def cancel(self) -> None:
+        """Stop the children still writing (none once :meth:`wait` returned)."""
+        self._queue.clear()
+        if self._served:  # stop the helper's workers with the helper
+            self._served.clear()
+            self._server.close()
+        for pid, (_, fd) in self._running.items():  # and the children forked here
             try:
                 os.kill(pid, signal.SIGKILL)
                 os.waitpid(pid, 0)
             except OSError:
                 pass
             os.close(fd)
+        self._running.clear()
+
+    def _fork_queued(self) -> None:
+        while self._queue and len(self._running) < self._slots:
+            name, writer, path = self._queue.pop(0)
+            self._running.update([_start(writer, path, name)])
+
+    def _advance(self) -> None:
+        if self._bar is not None:
+            self._bar.advance()
 
 
 def _start(writer: Callable[[Path], object], path: Path, name: str) -> tuple[int, tuple[str, int]]:

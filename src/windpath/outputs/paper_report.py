@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Callable
@@ -17,7 +18,7 @@ from windpath.outputs.figures.paper import (
     plot_wind_and_path,
 )
 from windpath.outputs.figures.planners import save_planners_figure
-from windpath.outputs.forked import write_files
+from windpath.outputs.forked import Writes, write_files
 from windpath.outputs.wording import comparison_text
 from windpath.wind.scenarios import paper_case1_wind
 from windpath.workflows.paper import PAPER_CASE2, CaseResult
@@ -314,17 +315,18 @@ def case_figures(result: CaseResult, prefix: str) -> tuple[dict[str, str], dict[
     title = (f"{label}: wind field and {what}{field}" if reached
              else f"{label}: the policy fails ({result.plan.path.reason}); its walk until failure")
     failure = None if reached else result.plan.path.cells
+    # partials of module-level functions, not lambdas: they pickle, so the figure helper can draw them
     name = f"{prefix}_wind_path.png"
-    writers[name] = lambda path: plot_wind_and_path(
-        sc.wind, sc.start, sc.goal, path, paths=paths, failure=failure, perturbed=perturbed, region=region,
-        title=title,
+    writers[name] = functools.partial(
+        plot_wind_and_path, sc.wind, sc.start, sc.goal, paths=paths, failure=failure, perturbed=perturbed,
+        region=region, title=title,
     )
     figures[f"{label}: wind field and path"] = name
     if result.robust is not None:
         robust = result.robust
         name = f"{prefix}_visits.png"
-        writers[name] = lambda path: plot_visit_counts(
-            sc.wind, robust.visit_counts, robust.robust.cells, sc.start, sc.goal, path,
+        writers[name] = functools.partial(
+            plot_visit_counts, sc.wind, robust.visit_counts, robust.robust.cells, sc.start, sc.goal,
             title=f"{label}: cells visited by the {robust.n_reached} plans over ζσ perturbations",
         )
         figures[f"{label}: visit counts and robust path"] = name
@@ -333,24 +335,29 @@ def case_figures(result: CaseResult, prefix: str) -> tuple[dict[str, str], dict[
     if result.robust_timing is not None:
         timings["robust"] = result.robust_timing
     name = f"{prefix}_displacement.png"
-    writers[name] = lambda path: plot_displacement(
-        timings, path, title=f"{label}: distance flown against time (cf. Fig. 11)"
+    writers[name] = functools.partial(
+        plot_displacement, timings, title=f"{label}: distance flown against time (cf. Fig. 11)"
     )
     figures[f"{label}: displacement against time"] = name
     if result.planners is not None:
         planners = result.planners
         name = f"{prefix}_planners.png"
-        writers[name] = lambda path: save_planners_figure(
-            path, sc.wind, planners, sc.start, sc.goal, region=region,
+        writers[name] = functools.partial(
+            save_planners_figure, wind=sc.wind, results=planners, start=sc.start, goal=sc.goal, region=region,
             title=f"{label}: planners' paths and one simulated flight each{field}",
         )
         figures[f"{label}: planners compared"] = name
     return figures, writers
 
 
-def write_case_figures(result: CaseResult, folder: Path, prefix: str) -> dict[str, str]:
-    """Write one experiment's PNGs into ``folder`` (figures in forked children where
-    :func:`~windpath.outputs.forked.can_fork`); returns {caption: file name}."""
+def write_case_figures(result: CaseResult, folder: Path, prefix: str, writes: Writes | None = None) -> dict[str, str]:
+    """Write one experiment's PNGs into ``folder`` (in child processes where
+    :func:`~windpath.outputs.fork_safety.can_fork`); returns {caption: file name}.  With ``writes``
+    (:func:`~windpath.outputs.forked.background_writes`) they are only started: the files are
+    written when ``writes`` has been awaited."""
     figures, writers = case_figures(result, prefix)
-    write_files(writers, Path(folder), list(writers), forked=tuple(writers))
+    if writes is None:
+        write_files(writers, Path(folder), list(writers), forked=tuple(writers))
+    else:
+        writes.start(writers, Path(folder), list(writers), forked=tuple(writers))
     return figures

@@ -44,12 +44,15 @@ def new_figure(figsize: tuple[float, float], **kwargs):
 
 
 def save_png(fig, out_png: Path, *, tight: bool = True) -> Path:
-    """Lay ``fig`` out (``tight``: once, with ``tight_layout``), write it as a PNG and close it."""
+    """Lay ``fig`` out once (``tight``: with ``tight_layout``, else with its own layout engine, if
+    any), write it as a PNG and close it."""
     if tight:
         fig.tight_layout()
-        # tight_layout leaves a placeholder layout engine behind, and savefig draws a figure that
-        # has one an extra time to lay it out again: the layout is done, drop the engine
-        fig.set_layout_engine(None)
+    elif (engine := fig.get_layout_engine()) is not None:
+        engine.execute(fig)
+    # tight_layout leaves a placeholder layout engine behind, and savefig draws a figure that has
+    # one an extra time to lay it out again: the layout is done, drop the engine
+    fig.set_layout_engine(None)
     try:
         fig.savefig(out_png, dpi=DPI, pil_kwargs=PNG_OPTIONS)
     finally:

@@ -94,4 +94,4 @@ def save_planners_figure(path, wind: WindField, results: dict, start, goal, *, b
     if not path.parent.exists():
         raise InvalidParameterError(f"the folder {path.parent} does not exist; create it first")
     fig = planners_figure(wind, results, start, goal, blocked=blocked, title=title, region=region)
-    return save_png(fig, path, tight=False)  # laid out by its constrained layout as it is drawn
+    return save_png(fig, path, tight=False)  # laid out by its constrained layout
