@@ -244,6 +244,16 @@ def _block_edges(v, bounds):
     return south, north
 
 
+@njit(inline="always")
+def _block_row(v, i, lo, hi, row_step, south, north):
+    """The ``i``-th row r of block lo..hi−1 in the sweep's order, and its padded value rows north,
+    centre and south (those beyond the block from the copies ``south``, ``north``)."""
+    r = lo + i if row_step > 0 else hi - 1 - i
+    vN = north if r == hi - 1 else v[r + 2]
+    vS = south if r == lo else v[r]
+    return r, vN, v[r + 1], vS
+
+
 @njit(inline="always", fastmath=FASTMATH)
 def _gauss_seidel_block(transitions, rewards, v, discount, fixed, fail_value, floor, row_step, col_step, policy,
                         gather, p_out, r_out, lo, hi, south, north):
@@ -255,10 +265,7 @@ def _gauss_seidel_block(transitions, rewards, v, discount, fixed, fail_value, fl
     k_prev = 6 if col_step > 0 else 2
     residual = 0.0
     for i in range(hi - lo):
-        r = lo + i if row_step > 0 else hi - 1 - i
-        vN = north if r == hi - 1 else v[r + 2]
-        vC = v[r + 1]
-        vS = south if r == lo else v[r]
+        r, vN, vC, vS = _block_row(v, i, lo, hi, row_step, south, north)
         # the seven terms that do not depend on this row's updates, for the whole row (vectorised)
         for a in range(n_actions):
             _row_terms(partial[a], rewards[r, a], transitions[r, a], vN, vC, vS, discount, col_step, 0, cols)
@@ -346,10 +353,7 @@ def _evaluation_block(p_policy, r_policy, vpad, discount, fixed, fail_value, flo
     k_prev = 6 if col_step > 0 else 2
     residual = 0.0
     for i in range(hi - lo):
-        r = lo + i if row_step > 0 else hi - 1 - i
-        vN = north if r == hi - 1 else vpad[r + 2]
-        vC = vpad[r + 1]
-        vS = south if r == lo else vpad[r]
+        r, vN, vC, vS = _block_row(vpad, i, lo, hi, row_step, south, north)
         t = p_policy[r, 0]
         _row_terms(partial, r_policy[r, 0], t, vN, vC, vS, discount, col_step, 0, cols)
         residual = _policy_pass(partial, t[k_prev], vC, fixed[r], discount, fail_value, floor, col_step, residual)
@@ -392,10 +396,7 @@ def _indexed_block(transitions, rewards, policy, vpad, discount, fixed, fail_val
     k_prev = 6 if col_step > 0 else 2
     residual = 0.0
     for i in range(hi - lo):
-        r = lo + i if row_step > 0 else hi - 1 - i
-        vN = north if r == hi - 1 else vpad[r + 2]
-        vC = vpad[r + 1]
-        vS = south if r == lo else vpad[r]
+        r, vN, vC, vS = _block_row(vpad, i, lo, hi, row_step, south, north)
         act = policy[r]
         # a greedy policy keeps one action over long runs of a row: each run is one vectorised
         # loop over contiguous masses, as the gathered sweep's whole row is
