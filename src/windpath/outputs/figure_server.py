@@ -249,8 +249,9 @@ def _serve(jobs_fd: int, results_fd: int) -> None:
     waiting: deque = deque()
     running: dict[int, tuple[int, int, list[bytes]]] = {}  # result fd -> (pid, job id, chunks)
     outgoing = bytearray()
+    writing = False  # whether the selector watches the result pipe for room
     while True:
-        for key, events in selector.select():
+        for key, _ in selector.select():
             if key.data == "jobs":
                 message = _read_message(jobs_fd)
                 if message is None:  # the command is done (or gone)
@@ -273,12 +274,12 @@ def _serve(jobs_fd: int, results_fd: int) -> None:
             read_fd, pid = _fork_worker(data, buffers, jobs_fd, results_fd)
             running[read_fd] = (pid, job_id, [])
             selector.register(read_fd, selectors.EVENT_READ, "worker")
-        wants_write = bool(outgoing)
-        registered = "results" in {k.data for k in selector.get_map().values()}
-        if wants_write and not registered:
-            selector.register(results_fd, selectors.EVENT_WRITE, "results")
-        elif registered and not wants_write:
-            selector.unregister(results_fd)
+        if bool(outgoing) != writing:  # watch the result pipe only while there is something to send
+            if outgoing:
+                selector.register(results_fd, selectors.EVENT_WRITE, "results")
+            else:
+                selector.unregister(results_fd)
+            writing = bool(outgoing)
 
 
 def _fork_worker(data: bytearray, buffers: list[bytearray], jobs_fd: int, results_fd: int) -> tuple[int, int]:
