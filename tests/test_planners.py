@@ -11,6 +11,7 @@ from windpath.outputs.figures.planners import save_planners_figure
 from windpath.paths.baselines import shortest_path
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
+from windpath.workflows import compare
 from windpath.workflows.compare import compare_planners
 
 FAST = SimulationSettings(dt_s=1.0, keep_trajectories=1)
@@ -65,6 +66,26 @@ def test_in_still_air_every_path_is_at_least_the_straight_line():
     assert results["shortest_path"].smoothed_time_s == pytest.approx(straight)
     for r in results.values():
         assert r.path_time_s >= straight * (1 - 1e-12)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_flights_flown_in_threads_are_the_flights_flown_in_the_caller(monkeypatch, threads):
+    wind, vehicle, start, goal = _problem()
+    planners = ("straight_line", "time_mdp", "shortest_path", "paper_mdp")
+
+    def run(workers):
+        monkeypatch.setattr(compare, "choose_threads", lambda cells=None: workers)
+        return compare_planners(wind, vehicle, start, goal, planners=planners, n_flights=30,
+                                rng=np.random.default_rng(5), settings=FAST)
+
+    serial, threaded = run(1), run(threads + 1)
+    assert list(threaded) == list(planners)
+    for name in planners:
+        a, b = serial[name].mc, threaded[name].mc
+        assert a is not None and b is not None
+        np.testing.assert_array_equal(b.outcome, a.outcome)
+        np.testing.assert_array_equal(b.time_s, a.time_s)
+        np.testing.assert_array_equal(b.energy_wh, a.energy_wh)
 
 
 def test_unknown_planner_is_refused():

@@ -25,7 +25,9 @@ A planner that cannot run (no route for the shortest path) is skipped with a not
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import contextlib
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -42,6 +44,7 @@ from windpath.evaluation.timing import PathTiming, time_along_polyline
 from windpath.paths.baselines import shortest_path
 from windpath.paths.route import timing_at_airspeeds
 from windpath.paths.smoothing import smooth_path
+from windpath.solvers.threads import choose_threads
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 from windpath.workflows.plan import PlanSettings, Problem, plan
@@ -178,79 +181,85 @@ def compare_planners(
     seed = int(rng.integers(2**63))
     children = {name: np.random.default_rng(seed) for name in planners}
 
-    def fly(pilot, child):
-        return simulate_flights(
-            wind, vehicle, pilot, start, goal, n_flights=n_flights, rng=child, blocked=blocked, settings=settings
-        )
+    # each planner's flights have their own generator and the flight kernel releases the GIL, so
+    # on free cores they fly in threads while the next planner plans: the same flights, sooner
+    workers = choose_threads()
+    with ThreadPoolExecutor(workers, "windpath-flights") if workers > 1 else contextlib.nullcontext() as pool:
 
-    results: dict[str, PlannerResult] = {}
-    for name in planners:
-        child = children[name]
-        if name == "straight_line":
-            cells = np.array([start, goal], np.int64)
-            points = wind.cell_centre_m(cells)
-            timing = time_along_polyline(wind, vehicle, points)
-            results[name] = PlannerResult(
-                name,
-                cells,
-                points,
-                timing.feasible,
-                timing.time_s,
-                timing.energy_wh,
-                timing.time_s,
-                fly(PathPilot(points), child),
-                False,
-                "it ignores obstacles" if blocked is not None and np.any(blocked) else "",
-            )
-        elif name == "shortest_path":
-            try:
-                best = shortest_path(
-                    wind,
-                    vehicle,
-                    start,
-                    goal,
-                    objective=shortest_path_objective,
-                    blocked=blocked,
-                    airspeeds_mps=airspeeds_mps,
+        def fly(pilot, child):
+            args = (wind, vehicle, pilot, start, goal)
+            kwargs = {"n_flights": n_flights, "rng": child, "blocked": blocked, "settings": settings}
+            return simulate_flights(*args, **kwargs) if pool is None else pool.submit(simulate_flights, *args, **kwargs)
+
+        results: dict[str, PlannerResult] = {}
+        for name in planners:
+            child = children[name]
+            if name == "straight_line":
+                cells = np.array([start, goal], np.int64)
+                points = wind.cell_centre_m(cells)
+                timing = time_along_polyline(wind, vehicle, points)
+                results[name] = PlannerResult(
+                    name,
+                    cells,
+                    points,
+                    timing.feasible,
+                    timing.time_s,
+                    timing.energy_wh,
+                    timing.time_s,
+                    fly(PathPilot(points), child),
+                    False,
+                    "it ignores obstacles" if blocked is not None and np.any(blocked) else "",
                 )
-            except UnreachableGoalError as error:
-                results[name] = _skipped(name, start, str(error))
-                continue
-            centres = wind.cell_centre_m(best.cells)
-            speeds = np.full(len(centres) - 1, vehicle.airspeed_mps) if best.leg_airspeeds_mps is None \
-                else np.asarray(best.leg_airspeeds_mps, float)
-            points = smooth_path(wind, vehicle, best.cells, blocked)
-            results[name] = _result(
-                name, best.cells, timing_at_airspeeds(wind, vehicle, centres, speeds), points,
-                time_along_polyline(wind, vehicle, points).time_s, fly(PathPilot(points), child),
-            )
-        else:
-            # the comparison's evaluation (and the simulated flights' gusts) takes the wind cell by cell
-            plan_settings = PlanSettings(
-                objective=objectives.get(name, _MDP_OBJECTIVES[name]), tolerance=solver_tolerance, refine=refine,
-                wind_model="cells",
-            )
-            try:
-                result = plan(Problem.from_cells(wind, vehicle, start, goal, blocked), plan_settings)
-            except UnreachableGoalError as error:
-                results[name] = _skipped(name, start, str(error))
-                continue
-            mdp, solution, path = result.mdp, result.solution, result.path
-            note = "" if solution.converged else f"{solution.method} did not converge (residual {solution.residual:.3g})"
-            if not path.reached:
-                note = f"most-likely path: {path.reason}" + (f"; {note}" if note else "")
-            mc = None
-            if int(solution.policy[start]) >= 0 or start == goal:
-                if name == "paper_mdp":  # the paper's planner is flown as published: hold the heading
-                    pilot = PolicyPilot(mdp, solution)
-                else:
-                    pilot, rule = rehearsed_aim_pilot(
-                        mdp, solution, wind, vehicle, start, blocked=blocked, settings=settings
+            elif name == "shortest_path":
+                try:
+                    best = shortest_path(
+                        wind,
+                        vehicle,
+                        start,
+                        goal,
+                        objective=shortest_path_objective,
+                        blocked=blocked,
+                        airspeeds_mps=airspeeds_mps,
                     )
-                    note = f"aim rule: {rule}" + (f"; {note}" if note else "")
-                mc = fly(pilot, child)
+                except UnreachableGoalError as error:
+                    results[name] = _skipped(name, start, str(error))
+                    continue
+                centres = wind.cell_centre_m(best.cells)
+                speeds = np.full(len(centres) - 1, vehicle.airspeed_mps) if best.leg_airspeeds_mps is None \
+                    else np.asarray(best.leg_airspeeds_mps, float)
+                points = smooth_path(wind, vehicle, best.cells, blocked)
+                results[name] = _result(
+                    name, best.cells, timing_at_airspeeds(wind, vehicle, centres, speeds), points,
+                    time_along_polyline(wind, vehicle, points).time_s, fly(PathPilot(points), child),
+                )
             else:
-                note = "the policy has no action at the start; no flights" + (f"; {note}" if note else "")
-            points = result.route_m if path.reached else wind.cell_centre_m(path.cells)
-            results[name] = _result(name, path.cells, result.grid_timing, points, result.time_s, mc, note)
-    return results
+                # the comparison's evaluation (and the simulated flights' gusts) takes the wind cell by cell
+                plan_settings = PlanSettings(
+                    objective=objectives.get(name, _MDP_OBJECTIVES[name]), tolerance=solver_tolerance, refine=refine,
+                    wind_model="cells",
+                )
+                try:
+                    result = plan(Problem.from_cells(wind, vehicle, start, goal, blocked), plan_settings)
+                except UnreachableGoalError as error:
+                    results[name] = _skipped(name, start, str(error))
+                    continue
+                mdp, solution, path = result.mdp, result.solution, result.path
+                note = "" if solution.converged else f"{solution.method} did not converge (residual {solution.residual:.3g})"
+                if not path.reached:
+                    note = f"most-likely path: {path.reason}" + (f"; {note}" if note else "")
+                mc = None
+                if int(solution.policy[start]) >= 0 or start == goal:
+                    if name == "paper_mdp":  # the paper's planner is flown as published: hold the heading
+                        pilot = PolicyPilot(mdp, solution)
+                    else:
+                        pilot, rule = rehearsed_aim_pilot(
+                            mdp, solution, wind, vehicle, start, blocked=blocked, settings=settings
+                        )
+                        note = f"aim rule: {rule}" + (f"; {note}" if note else "")
+                    mc = fly(pilot, child)
+                else:
+                    note = "the policy has no action at the start; no flights" + (f"; {note}" if note else "")
+                points = result.route_m if path.reached else wind.cell_centre_m(path.cells)
+                results[name] = _result(name, path.cells, result.grid_timing, points, result.time_s, mc, note)
+    # a result's mc is a Future while its flights fly in the pool, all done once the pool closed
+    return {name: replace(r, mc=r.mc.result()) if isinstance(r.mc, Future) else r for name, r in results.items()}

@@ -224,7 +224,7 @@ def _compact(active, n_active, codes):
     return n_next
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)  # flights of several planners fly in threads
 def fly_steps(
     kind, scalars, ints, tables, offsets, gust_tables, blocked, policy, flights, flight_ints, in_goal, outcome,
     gusts, active, n_active, codes, noise, max_steps, n_keep, log_id, log,
