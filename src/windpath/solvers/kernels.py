@@ -228,8 +228,15 @@ SWEEP_BLOCKS = 2
 
 def sweep_blocks(rows: int, cols: int) -> np.ndarray:
     """Row bounds (n_blocks + 1,) int64 of the blocks an in-place sweep updates side by side."""
+    return np.array(_sweep_bounds(rows, cols), np.int64)
+
+
+@functools.lru_cache(maxsize=64)
+def _sweep_bounds(rows: int, cols: int) -> tuple[int, ...]:
+    # remembered: a policy iteration on a small grid runs thousands of sweeps of a few µs each,
+    # and linspace cost as much as a sweep
     n_blocks = SWEEP_BLOCKS if rows * cols >= PARALLEL_MIN_CELLS and rows >= 2 * SWEEP_BLOCKS else 1
-    return np.linspace(0, rows, n_blocks + 1).round().astype(np.int64)
+    return tuple(int(b) for b in np.linspace(0, rows, n_blocks + 1).round())
 
 
 @njit(cache=True, fastmath=FASTMATH)
