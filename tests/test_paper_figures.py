@@ -1,12 +1,17 @@
 """The paper figures share one style: one colour per planner everywhere, km and seconds, counts in
 whole numbers, Case 2's reversed disc outlined, a failing policy drawn as a failure."""
 
+import pickle
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from matplotlib.colors import to_rgba
 
 from windpath.evaluation.timing import time_along_cells
 from windpath.outputs.figures import paper as figures
+from windpath.outputs.figures.deferred import FigureCall
 from windpath.outputs.figures.style import FAILURE_STYLE, PLANNER_STYLES, POINT_STYLES
 from windpath.outputs.paper_report import _reversed_region
 from windpath.vehicle.model import Vehicle
@@ -106,3 +111,24 @@ def test_planners_on_the_same_cells_are_drawn_apart(drawn, tmp_path):
     pixels = [line.get_transform().transform(line.get_xydata())[0] for line in on_screen]
     assert min(np.hypot(*(a - b)) for i, a in enumerate(pixels) for b in pixels[i + 1:]) > 1.0
     assert len({line.get_linewidth() for line in on_screen}) == 3  # wide under narrow: every colour shows
+
+
+def test_a_figure_call_pickles_by_name_and_draws_its_figure_when_called(tmp_path):
+    timing = time_along_cells(get_scenario("paper-case1").wind, Vehicle(), np.array([[0, 0], [0, 1], [1, 2]]))
+    call = pickle.loads(pickle.dumps(FigureCall("windpath.outputs.figures.paper", "plot_displacement",
+                                                ({"straight_line": timing},), {"title": "t"})))
+    out = call(tmp_path / "a.png")
+    figures.plot_displacement({"straight_line": timing}, tmp_path / "b.png", title="t")
+    assert out == tmp_path / "a.png"
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+
+
+def test_a_figure_call_names_only_windpath_figure_writers():
+    with pytest.raises(ValueError, match="not a windpath figure writer"):
+        FigureCall("os", "system", ("echo hi",))
+
+
+def test_the_paper_command_imports_no_matplotlib_until_it_draws():
+    code = "import sys, windpath.cli.paper; print('matplotlib' in sys.modules)"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "False"

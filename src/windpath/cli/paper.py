@@ -12,6 +12,7 @@ from windpath.outputs.figure_server import figure_server
 from windpath.outputs.forked import background_writes
 from windpath.outputs.outdir import exit_on_signal, output_folder
 from windpath.outputs.paper_report import (
+    PAPER_FIGURE_MODULES,
     case_to_dict,
     paper_markdown,
     write_case_figures,
@@ -50,10 +51,11 @@ def paper(out: str, flights: int, seed: int, scheduler: str | None, force: bool,
             return map_tasks(fn, items, scheduler=None if scheduler == "local" else scheduler)
 
     records, figures = {}, {}
-    # a case's figures are drawn (by the figure helper, forked before any thread starts) while the
-    # next case plans; all are written before the stage is published
+    # a case's figures are drawn (by the figure helper, forked before any thread starts, which
+    # imports matplotlib while the first case plans) while the next case plans; all are written
+    # before the stage is published
     with (
-        figure_server(()),
+        figure_server(PAPER_FIGURE_MODULES),
         progress_for(quiet=quiet) as progress,
         output_folder(out, command="paper", force=force) as stage,
         background_writes() as drawing,

@@ -5,8 +5,8 @@ about 0.8 s of the 1.4 s that a 121² plan spends writing, after the plan, on th
 :func:`figure_server` forks a helper as the command starts, after the command's own imports (which
 the helper shares, so that unpickling a plan's data imports nothing); for ``windpath plan`` it
 imports :data:`PLAN_FIGURE_MODULES` on the second core while this process reads and plans, and
-then waits for work (``windpath paper``, which has imported matplotlib already, uses it to draw
-one case's figures while it plans the next).  :func:`~windpath.outputs.forked.write_files` hands it each figure writer that pickles
+then waits for work (``windpath paper`` has it import the paper's figure modules, which the command
+itself never imports, and draw one case's figures while it plans the next).  :func:`~windpath.outputs.forked.write_files` hands it each figure writer that pickles
 (a :func:`functools.partial` of a module-level function and its data; arrays travel out of band,
 without a copy on this side).  The helper forks a worker for each (at most one a core at a time),
 which writes its file into the stage and leaves; the worker's result — done, the writer's

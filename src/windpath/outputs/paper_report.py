@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import json
 import math
 from collections.abc import Callable
@@ -12,16 +11,15 @@ from pathlib import Path
 import numpy as np
 
 from windpath.evaluation.timing import PathTiming
-from windpath.outputs.figures.paper import (
-    plot_displacement,
-    plot_visit_counts,
-    plot_wind_and_path,
-)
-from windpath.outputs.figures.planners import save_planners_figure
+from windpath.outputs.figures.deferred import FigureCall
 from windpath.outputs.forked import Writes, write_files
 from windpath.outputs.wording import comparison_text
 from windpath.wind.scenarios import paper_case1_wind
 from windpath.workflows.paper import PAPER_CASE2, CaseResult
+
+#: the modules that draw the paper's figures, imported by the figure helper, not by the command
+PAPER_FIGURE_MODULES = ("windpath.outputs.figures.paper", "windpath.outputs.figures.planners")
+_PAPER, _PLANNERS = PAPER_FIGURE_MODULES
 
 __all__ = ["case_figures", "case_markdown", "case_to_dict", "paper_markdown", "write_case_figures", "write_json"]
 
@@ -315,19 +313,18 @@ def case_figures(result: CaseResult, prefix: str) -> tuple[dict[str, str], dict[
     title = (f"{label}: wind field and {what}{field}" if reached
              else f"{label}: the policy fails ({result.plan.path.reason}); its walk until failure")
     failure = None if reached else result.plan.path.cells
-    # partials of module-level functions, not lambdas: they pickle, so the figure helper can draw them
+    # named by module and function: they pickle, so the figure helper draws them, and naming them imports nothing
     name = f"{prefix}_wind_path.png"
-    writers[name] = functools.partial(
-        plot_wind_and_path, sc.wind, sc.start, sc.goal, paths=paths, failure=failure, perturbed=perturbed,
-        region=region, title=title,
-    )
+    writers[name] = FigureCall(_PAPER, "plot_wind_and_path", (sc.wind, sc.start, sc.goal), dict(
+        paths=paths, failure=failure, perturbed=perturbed, region=region, title=title,
+    ))
     figures[f"{label}: wind field and path"] = name
     if result.robust is not None:
         robust = result.robust
         name = f"{prefix}_visits.png"
-        writers[name] = functools.partial(
-            plot_visit_counts, sc.wind, robust.visit_counts, robust.robust.cells, sc.start, sc.goal,
-            title=f"{label}: cells visited by the {robust.n_reached} plans over ζσ perturbations",
+        writers[name] = FigureCall(
+            _PAPER, "plot_visit_counts", (sc.wind, robust.visit_counts, robust.robust.cells, sc.start, sc.goal),
+            dict(title=f"{label}: cells visited by the {robust.n_reached} plans over ζσ perturbations"),
         )
         figures[f"{label}: visit counts and robust path"] = name
     timings = {"paper_mdp": result.path_timing} if result.path_timing is not None else {}
@@ -335,17 +332,17 @@ def case_figures(result: CaseResult, prefix: str) -> tuple[dict[str, str], dict[
     if result.robust_timing is not None:
         timings["robust"] = result.robust_timing
     name = f"{prefix}_displacement.png"
-    writers[name] = functools.partial(
-        plot_displacement, timings, title=f"{label}: distance flown against time (cf. Fig. 11)"
+    writers[name] = FigureCall(
+        _PAPER, "plot_displacement", (timings,), dict(title=f"{label}: distance flown against time (cf. Fig. 11)")
     )
     figures[f"{label}: displacement against time"] = name
     if result.planners is not None:
         planners = result.planners
         name = f"{prefix}_planners.png"
-        writers[name] = functools.partial(
-            save_planners_figure, wind=sc.wind, results=planners, start=sc.start, goal=sc.goal, region=region,
+        writers[name] = FigureCall(_PLANNERS, "save_planners_figure", (), dict(
+            wind=sc.wind, results=planners, start=sc.start, goal=sc.goal, region=region,
             title=f"{label}: planners' paths and one simulated flight each{field}",
-        )
+        ))
         figures[f"{label}: planners compared"] = name
     return figures, writers
 
