@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-import scipy.ndimage as ndi
+import scipy  # scipy.ndimage, needed only to explain a failure, loads on first use (0.1 s of every start-up)
 import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order
 
@@ -65,7 +65,7 @@ def reachable_mask(mdp: GridMDP) -> np.ndarray:
 def cut_off_by_obstacles(blocked: np.ndarray, start, arrival: np.ndarray) -> bool:
     """True when no chain of free 8-neighbours joins ``start`` to any of the ``arrival`` cells
     ((rows, cols) bool), whatever the wind: land, missing data or no-fly zones wall the goal off."""
-    labels, _ = ndi.label(~np.asarray(blocked, bool), structure=np.ones((3, 3), bool))
+    labels, _ = scipy.ndimage.label(~np.asarray(blocked, bool), structure=np.ones((3, 3), bool))
     here = labels[tuple(start)]
     return here == 0 or not np.any(labels[np.asarray(arrival, bool)] == here)
 
