@@ -215,9 +215,9 @@ def sector_masses_one(mean, sigma, bearings, out):
         out[k] /= total
 
 
-@njit(cache=True, inline="always")
-def _centred_masses(sigma):
-    """Wrapped-normal masses (m0, .., m4) of a sector whose centre lies j·π/4 from the mean,
+@njit(cache=True)
+def centred_sector_masses(sigma, out):
+    """Wrapped-normal masses into ``out`` (5,) of a sector whose centre lies j·π/4 from the mean,
     j = 0..4 (sectors j and 8 − j are mirror images and hold the same mass).
 
     The track model's mean is a sector's own centre, so these 5 numbers give all 8 masses, and
@@ -226,41 +226,27 @@ def _centred_masses(sigma):
     of two upper-tail probabilities at positive edges, one ``erfc`` per edge within
     :data:`TAIL_Z` σ (a single one for σ below 2°).  The same masses as
     :func:`sector_masses_one` at a sector's centre, normalised over the 8 sectors alike.
-    Scalars, not an array, so that the builder keeps them in registers.
     """
     scale = _SQRT_HALF / sigma
     limit = TAIL_Z * sigma
+    for j in range(5):
+        out[j] = 0.0
     tail = 0.5 * math.erfc(_HALF_SECTOR * scale) if _HALF_SECTOR <= limit else 0.0  # P(X > π/8)
-    m0 = 1.0 - 2.0 * tail  # the central sector, [−π/8, π/8]
-    m1 = m2 = m3 = m4 = 0.0
+    out[0] = 1.0 - 2.0 * tail  # the central sector, [−π/8, π/8]
     i = 1
     while tail > 0.0:
         edge = (2 * i + 1) * _HALF_SECTOR
         beyond = 0.5 * math.erfc(edge * scale) if edge <= limit else 0.0
         d = i & 7
-        part = tail - beyond  # sector i lands on offset d, its mirror −i on 8 − d
-        if d == 0:
-            m0 += 2.0 * part
-        elif d == 4:
-            m4 += 2.0 * part
-        elif d == 1 or d == 7:
-            m1 += part
-        elif d == 2 or d == 6:
-            m2 += part
+        if d == 0 or d == 4:
+            out[d] += 2.0 * (tail - beyond)  # sector i and its mirror −i share offset 0 or 4
         else:
-            m3 += part
+            out[d if d < 4 else 8 - d] += tail - beyond  # one to offset d, one to 8 − d
         tail = beyond
         i += 1
-    norm = 1.0 / (m0 + m4 + 2.0 * (m1 + m2 + m3))  # one division, not five
-    return m0 * norm, m1 * norm, m2 * norm, m3 * norm, m4 * norm
-
-
-@njit(cache=True)
-def centred_sector_masses(sigma, out):
-    """:func:`_centred_masses` of ``sigma`` into ``out`` (5,)."""
-    masses = _centred_masses(sigma)
+    total = out[0] + out[4] + 2.0 * (out[1] + out[2] + out[3])
     for j in range(5):
-        out[j] = masses[j]
+        out[j] /= total
 
 
 @njit(parallel=True, cache=True)
@@ -318,11 +304,12 @@ def fill_cost_rows(
         dx = np.empty(n * n, np.float32)
         dy = np.empty(n * n, np.float32)
         mass = np.empty(8)
+        centred = np.empty(5)
         cos_node = np.empty(n)
         sin_node = np.empty(n)
         last_s_dir = math.nan
-        # one σ: the same 8 masses, turned, for every action
-        centred = _centred_masses(sigma_fixed) if not (heading_model or sigma_from_wind) else (0.0, 0.0, 0.0, 0.0, 0.0)
+        if not heading_model and not sigma_from_wind:
+            centred_sector_masses(sigma_fixed, centred)  # one σ: the same 8 masses, turned, for every action
         for c in range(cols):
             # the wind's speed and direction exactly as WindField.speed_mps / radians(direction_deg)
             speed = math.hypot(u[r, c], v[r, c])
@@ -341,11 +328,10 @@ def fill_cost_rows(
             wx = speed * math.sin(direction)
             wy = speed * math.cos(direction)
             if sigma_from_wind:
-                for j in range(n):  # point j·n + k = (speed node j, direction node k), less the mean
-                    s = speed + sigma_speed[r, c] * nodes[j]
-                    for k in range(n):
-                        dx[j * n + k] = s * sin_dir[k] - wx
-                        dy[j * n + k] = s * cos_dir[k] - wy
+                for q in range(n * n):  # point q = (speed node q // n, direction node q % n), less the mean
+                    s = speed + sigma_speed[r, c] * nodes[q // n]
+                    dx[q] = s * sin_dir[q % n] - wx
+                    dy[q] = s * cos_dir[q % n] - wy
             for a in range(8):
                 offered = True
                 holdable = True
@@ -383,7 +369,7 @@ def fill_cost_rows(
                 else:
                     # the mean is sector a's centre: sector k lies |k − a| (mod 8) sectors from it
                     if sigma_from_wind:
-                        centred = _centred_masses(sigma)
+                        centred_sector_masses(sigma, centred)
                     for k in range(8):
                         d = (k - a) & 7
                         mass[k] = centred[d if d <= 4 else 8 - d]
@@ -395,9 +381,8 @@ def fill_cost_rows(
                         mass[k] = 0.0
                 if offered and total > min_mass:
                     expected = 0.0
-                    scale = 1.0 / total  # one division, not eight
                     for k in range(8):
-                        p = mass[k] * scale
+                        p = mass[k] / total
                         transitions[i, a, k, c] = p
                         if p != 0.0:
                             expected += p * cost[i, k, c]
