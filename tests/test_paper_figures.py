@@ -22,7 +22,7 @@ from windpath.wind.scenarios import get_scenario
 def drawn(monkeypatch):
     """The figures the plot functions would write, kept open instead."""
     kept = []
-    monkeypatch.setattr(figures, "save_png", lambda fig, out_png, tight=True: kept.append(fig) or out_png)
+    monkeypatch.setattr(figures, "save_png", lambda fig, out_png: kept.append(fig) or out_png)
     return kept
 
 

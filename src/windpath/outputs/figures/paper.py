@@ -38,21 +38,28 @@ __all__ = [
 ]
 
 _KM = KM
-def new_figure(figsize: tuple[float, float], **kwargs):
-    """``plt.subplots`` at the PNGs' resolution (:data:`DPI`); returns (figure, axes)."""
-    return plt.subplots(figsize=figsize, dpi=DPI, **kwargs)
+#: margins (inches: left, right, bottom, top) around a map's axes, its colour bar inside them,
+#: and around a plot's; a title of n lines adds (n − 1) · TITLE_LINE_IN on top.  Fixed, not
+#: measured by a layout engine: laying a figure out cost 40 % of drawing it (a paper run 0.5 s)
+MAP_MARGINS_IN = (0.8, 0.15, 0.45, 0.25)
+PLOT_MARGINS_IN = (0.8, 0.15, 0.6, 0.4)
+TITLE_LINE_IN = 0.22
 
 
-def save_png(fig, out_png: Path, *, tight: bool = True) -> Path:
-    """Lay ``fig`` out once (``tight``: with ``tight_layout``, else with its own layout engine, if
-    any), write it as a PNG and close it."""
-    if tight:
-        fig.tight_layout()
-    elif (engine := fig.get_layout_engine()) is not None:
-        engine.execute(fig)
-    # tight_layout leaves a placeholder layout engine behind, and savefig draws a figure that has
-    # one an extra time to lay it out again: the layout is done, drop the engine
-    fig.set_layout_engine(None)
+def new_figure(figsize: tuple[float, float], *, margins_in: tuple[float, float, float, float] = MAP_MARGINS_IN,
+               title: str = ""):
+    """``plt.subplots`` at the PNGs' resolution (:data:`DPI`) with the axes ``margins_in`` (inches)
+    from the edges, room made for ``title``'s lines; returns (figure, axes)."""
+    fig, ax = plt.subplots(figsize=figsize, dpi=DPI)
+    left, right, bottom, top = margins_in
+    top += TITLE_LINE_IN * title.count("\n")
+    width, height = figsize
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height, top=1 - top / height)
+    return fig, ax
+
+
+def save_png(fig, out_png: Path) -> Path:
+    """Write ``fig`` (laid out by :func:`new_figure`'s margins) as a PNG and close it."""
     try:
         fig.savefig(out_png, dpi=DPI, pil_kwargs=PNG_OPTIONS)
     finally:
@@ -151,7 +158,7 @@ def plot_wind_and_path(
         perturbed: [row, col] paths drawn thin and grey under the others (Case 3's 21 plans).
         region: (label, (rows, cols) bool) cells to outline (Case 2's reversed disc), or None.
     """
-    fig, ax = new_figure((7.5, 6.5))
+    fig, ax = new_figure((7.5, 6.5), title=title)
     draw_wind(ax, wind)
     if region is not None:
         draw_region_outline(ax, wind, region[1], region[0])
@@ -168,7 +175,7 @@ def plot_visit_counts(
     wind: WindField, counts: np.ndarray, robust_cells: np.ndarray, start, goal, out_png: Path, *, title: str = ""
 ) -> Path:
     """Fig. 10: how many perturbed plans visit each cell, with the robust path in red."""
-    fig, ax = new_figure((7.5, 6.5))
+    fig, ax = new_figure((7.5, 6.5), title=title)
     rows, cols = counts.shape
     h = wind.cell_size_m * _KM
     x0, y0 = wind.origin_x_m * _KM - h / 2, wind.origin_y_m * _KM - h / 2
@@ -189,7 +196,7 @@ def plot_visit_counts(
 def plot_displacement(timings: dict[str, PathTiming], out_png: Path, *, title: str = "") -> Path:
     """Fig. 11: distance flown along each path (km) against time (s); keys are planner keys
     (``"paper_mdp"``, ``"straight_line"``, ``"robust"``) drawn in their styles."""
-    fig, ax = new_figure((7, 4.5))
+    fig, ax = new_figure((7, 4.5), margins_in=PLOT_MARGINS_IN, title=title)
     for key, timing in timings.items():
         style = planner_style(key)
         ax.plot(timing.cumulative_time_s, timing.cumulative_distance_m * _KM,

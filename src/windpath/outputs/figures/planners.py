@@ -37,7 +37,8 @@ def planners_figure(wind: WindField, results: dict, start, goal, *, blocked=None
     """
     km = KM
     x, y = wind.cell_centres_m()
-    fig, ax = new_figure((8, 7.5), constrained_layout=True)
+    title = title or "Planned paths (solid) and simulated flights (dotted)"
+    fig, ax = new_figure((8, 7.5), title=title)
     if blocked is not None and np.any(blocked):
         h = wind.cell_size_m * km
         ax.imshow(
@@ -81,7 +82,7 @@ def planners_figure(wind: WindField, results: dict, start, goal, *, blocked=None
     ax.set_aspect("equal")
     ax.set_xlabel("x east (km)")
     ax.set_ylabel("y north (km)")
-    ax.set_title(title or "Planned paths (solid) and simulated flights (dotted)")
+    ax.set_title(title)
     ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
     return fig
 
@@ -94,4 +95,4 @@ def save_planners_figure(path, wind: WindField, results: dict, start, goal, *, b
     if not path.parent.exists():
         raise InvalidParameterError(f"the folder {path.parent} does not exist; create it first")
     fig = planners_figure(wind, results, start, goal, blocked=blocked, title=title, region=region)
-    return save_png(fig, path, tight=False)  # laid out by its constrained layout
+    return save_png(fig, path)
