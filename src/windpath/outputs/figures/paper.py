@@ -40,7 +40,7 @@ __all__ = [
 _KM = KM
 #: margins (inches: left, right, bottom, top) around a map's axes, its colour bar inside them,
 #: and around a plot's; a title of n lines adds (n − 1) · TITLE_LINE_IN on top.  Fixed, not
-#: measured by a layout engine: laying a figure out cost 40 % of drawing it (a paper run 0.5 s)
+#: measured by a layout engine: laying a figure out cost 40 % of drawing it (0.6 s of a paper run's CPU)
 MAP_MARGINS_IN = (0.8, 0.15, 0.45, 0.25)
 PLOT_MARGINS_IN = (0.8, 0.15, 0.6, 0.4)
 TITLE_LINE_IN = 0.22
