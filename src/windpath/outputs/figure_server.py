@@ -39,7 +39,8 @@ from contextvars import ContextVar
 from pathlib import Path
 
 from windpath.errors import OutputError
-from windpath.outputs.fork_safety import can_fork, send_exception
+from windpath.outputs.fork_safety import can_fork, send_exception, write_all
+from windpath.solvers.threads import available_cores
 
 __all__ = ["MAX_JOB_BYTES", "PLAN_FIGURE_MODULES", "FigureServer", "current_server", "figure_server"]
 
@@ -117,13 +118,6 @@ def _encode(job_id: int, obj, limit: int | None = None) -> list:
     return [memoryview(head), data.getbuffer(), *raws]
 
 
-def _write_all(fd: int, parts) -> None:
-    for part in parts:
-        view = memoryview(part).cast("B")
-        while view:
-            view = view[os.write(fd, view):]
-
-
 def _read_exact(fd: int, n: int) -> bytearray | None:
     """``n`` bytes of ``fd``; None at the end of the file before the first byte."""
     out = bytearray(n)
@@ -186,7 +180,7 @@ class FigureServer:
         except (_TooLarge, pickle.PicklingError, TypeError, AttributeError, BufferError):
             return None
         try:
-            _write_all(self._jobs_fd, parts)
+            write_all(self._jobs_fd, parts)
         except OSError:  # the helper died (a broken pipe)
             self.close()
             return None
@@ -242,7 +236,7 @@ def _helper(modules: Sequence[str], jobs_fd: int, results_fd: int) -> None:
 
 def _serve(jobs_fd: int, results_fd: int) -> None:
     """Run jobs until the command closes the job pipe; results go out as the pipe takes them."""
-    slots = max(1, len(os.sched_getaffinity(0)))  # the cores it may use (this runs on Linux only)
+    slots = available_cores()  # at most one worker a core, as forked.Writes
     os.set_blocking(results_fd, False)
     selector = selectors.DefaultSelector()
     selector.register(jobs_fd, selectors.EVENT_READ, "jobs")

@@ -15,7 +15,7 @@ import traceback
 
 from windpath.errors import OutputError
 
-__all__ = ["NO_FORK_VARIABLE", "FORK_UNSAFE_MODULES", "can_fork", "send_exception"]
+__all__ = ["NO_FORK_VARIABLE", "FORK_UNSAFE_MODULES", "can_fork", "send_exception", "write_all"]
 
 #: set to a non-empty value other than "0" to run every writer in this process
 NO_FORK_VARIABLE = "WINDPATH_NO_FORK"
@@ -39,6 +39,12 @@ def send_exception(fd: int, err: BaseException) -> None:
         data = pickle.dumps((err, text))
     except Exception:  # noqa: BLE001 - an exception that does not pickle goes back as its text
         data = pickle.dumps((OutputError(f"{type(err).__name__}: {err}"), text))
-    view = memoryview(data)
-    while view:
-        view = view[os.write(fd, view):]
+    write_all(fd, [data])
+
+
+def write_all(fd: int, parts) -> None:
+    """Write each of ``parts`` (bytes-like) to the pipe ``fd`` whole, however little each write takes."""
+    for part in parts:
+        view = memoryview(part).cast("B")
+        while view:
+            view = view[os.write(fd, view):]
