@@ -140,6 +140,36 @@ def test_png_map_has_the_straight_line_and_a_speed_colour_bar():
     assert any("speed (m/s)" in ax.get_ylabel() for ax in fig.axes[1:])  # the colour bar
 
 
+@pytest.mark.parametrize(("shape", "geographic"), [((12, 12), True), ((30, 6), False), ((6, 30), False)])
+def test_png_map_texts_stay_in_the_picture_clear_of_each_other(shape, geographic):
+    m = standin_mission(shape=shape, no_fly_zone=False, geographic=geographic)
+    path = m.wind.cell_centre_m(np.array([m.start_cell, m.goal_cell]))
+    layers = MapLayers(
+        wind=m.wind, path_m=path, waypoints_m=path, grid=m.grid if geographic else None, straight_m=path,
+        title="a title long enough to need more than one line of the picture " * 3, arrival_radius_m=500.0,
+        extra_routes=(("another plan with a long name", path), ("a third plan", path)),
+    )
+    fig = map_figure(layers)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    ax, bar = fig.axes
+    parts = {
+        "map": [ax.bbox, ax.xaxis.get_tightbbox(renderer), ax.yaxis.get_tightbbox(renderer)],
+        "colour bar": [bar.get_tightbbox(renderer)],
+        "legend": [fig.legends[0].get_window_extent(renderer)],
+        "title": [ax.title.get_window_extent(renderer)],
+    }
+    picture = fig.bbox
+    for name, boxes in parts.items():
+        for box in boxes:
+            assert picture.x0 <= box.x0 and box.x1 <= picture.x1 and picture.y0 <= box.y0 and box.y1 <= picture.y1, name
+    names = list(parts)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            assert not any(p.overlaps(q) for p in parts[a] for q in parts[b]), f"{a} overlaps {b}"
+    assert "\n" in ax.get_title()  # wrapped to the picture's width
+
+
 def test_weak_arrows_keep_a_visible_length():
     layers = _layers()
     _, unit, speed, fraction = layers.arrows()

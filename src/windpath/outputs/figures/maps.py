@@ -27,6 +27,7 @@ import math
 import threading
 from dataclasses import dataclass
 from importlib import resources
+from textwrap import fill
 
 import numpy as np
 
@@ -273,22 +274,83 @@ def _blocks_any(mask: np.ndarray, step: int) -> np.ndarray:
 
 
 # ---- map.png ---------------------------------------------------------------------------------
-def _figure_size(layers: MapLayers, cx, cy, geo: bool) -> tuple[tuple[float, float], bool]:
-    """((width, height) inches, tall) of map.png: the map's box follows the region's shape."""
+def _map_box_in(cx, cy, geo: bool) -> tuple[tuple[float, float], bool]:
+    """((width, height) inches of the map's box, tall) in map.png: the box follows the region's shape."""
     width = float(np.max(cx) - np.min(cx))
     height = float(np.max(cy) - np.min(cy))
     if geo:  # a degree of longitude is cos(latitude) of a degree of latitude
         width *= max(math.cos(math.radians(float(np.nanmean(cy)))), 1e-6)
     aspect = height / max(width, 1e-12)
     side = 7.5
-    map_w, map_h = (side, float(np.clip(side * aspect, 2.5, side))) if aspect <= 1 else (float(np.clip(side / aspect, 2.5, side)), side)
-    tall = aspect > 1.3
-    # room for the colour bar and labels beside, the title and legend above / below (or beside a tall map)
-    return (map_w + (4.6 if tall else 2.0), map_h + (1.0 if tall else 2.0)), tall
+    box = (side, float(np.clip(side * aspect, 2.5, side))) if aspect <= 1 else (float(np.clip(side / aspect, 2.5, side)), side)
+    return box, aspect > 1.3
+
+
+#: map.png's frame, inches: room left of and below the map for the tick and axis labels, above
+#: it for the title, right of it for the colour bar and its labels, and around the legend (below
+#: a wide map, beside a tall one).  Fixed, not a layout engine's: that measured every text twice,
+#: 0.13-0.2 s of a 0.4 s map.  A test checks that no text leaves the picture or overlaps another.
+MAP_LEFT_IN, MAP_BOTTOM_IN, MAP_TOP_IN, MAP_EDGE_IN = 0.95, 0.62, 0.3, 0.12
+TITLE_LINE_IN = 0.2
+COLOURBAR_GAP_IN, COLOURBAR_WIDTH_IN, COLOURBAR_LABELS_IN = 0.25, 0.2, 0.8
+#: the most legend columns below a wide map (fewer where they would not fit the picture's width)
+LEGEND_COLUMNS = 4
+
+
+def _place(fig, ax, cax, box_in: tuple[float, float], tall: bool) -> None:
+    """Size ``fig`` and place the map ``ax``, its colour bar ``cax``, the title and the legend."""
+    # the box the map's aspect leaves of box_in (narrower than 2.5 in for a region five times taller
+    # than wide): the colour bar and the legend go beside that
+    fig.set_size_inches(box_in)
+    ax.set_position((0.0, 0.0, 1.0, 1.0))
+    ax.apply_aspect()
+    fraction = ax.get_position()
+    map_w, map_h = fraction.width * box_in[0], fraction.height * box_in[1]
+    renderer = fig.canvas.get_renderer()
+    bar_right = MAP_LEFT_IN + map_w + COLOURBAR_GAP_IN + COLOURBAR_WIDTH_IN + COLOURBAR_LABELS_IN
+    handles, labels = ax.get_legend_handles_labels()
+    centre = MAP_LEFT_IN + map_w / 2
+    if tall:
+        legend = fig.legend(handles, labels, loc="upper left", ncols=1, fontsize=8, frameon=False)
+        legend_w, legend_h = (v / fig.dpi for v in legend.get_window_extent(renderer).size)
+        width = bar_right + legend_w + MAP_EDGE_IN
+    else:
+        width = bar_right + MAP_EDGE_IN
+    room = 2 * (min(centre, width - centre) - MAP_EDGE_IN)  # for a text centred over the map
+    if not tall:
+        for ncols in range(LEGEND_COLUMNS, 0, -1):  # as many columns as fit
+            legend = fig.legend(handles, labels, loc="upper center", ncols=ncols, fontsize=8, frameon=False)
+            legend_w, legend_h = (v / fig.dpi for v in legend.get_window_extent(renderer).size)
+            if legend_w <= room or ncols == 1:
+                break
+            legend.remove()
+    title = ax.get_title()
+    lines = 1
+    if title:  # wrapped at spaces to fit
+        title_w = ax.title.get_window_extent(renderer).width / fig.dpi
+        chars = len(title)
+        while title_w > room and chars > 10:
+            chars = max(10, min(chars - 1, int(chars * room / title_w)))
+            ax.set_title(fill(title, width=chars), fontsize=ax.title.get_fontsize())
+            title_w = ax.title.get_window_extent(renderer).width / fig.dpi
+        lines = ax.get_title().count("\n") + 1
+    top = MAP_TOP_IN + (lines * TITLE_LINE_IN if title else 0.0)
+    below = MAP_BOTTOM_IN + (0.0 if tall or not labels else legend_h + MAP_EDGE_IN)
+    height = max(top + map_h + below, top + legend_h + MAP_EDGE_IN if tall else 0.0)
+    fig.set_size_inches(width, height)
+    ax.set_position((MAP_LEFT_IN / width, (height - top - map_h) / height, map_w / width, map_h / height))
+    x0, y0, x1, y1 = ax.get_position().extents
+    bar_h = 0.9 * (y1 - y0)
+    cax.set_position((x1 + COLOURBAR_GAP_IN / width, y0 + 0.05 * (y1 - y0), COLOURBAR_WIDTH_IN / width, bar_h))
+    if tall:
+        legend.set_bbox_to_anchor((bar_right / width, y1), transform=fig.transFigure)
+    else:
+        legend.set_bbox_to_anchor(((x0 + x1) / 2, y0 - MAP_BOTTOM_IN / height), transform=fig.transFigure)
 
 
 def map_figure(layers: MapLayers):
     """A matplotlib Figure of the mission (no pyplot, so no display is needed)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.colors import ListedColormap, Normalize
     from matplotlib.figure import Figure
 
@@ -306,9 +368,11 @@ def map_figure(layers: MapLayers):
     # blocks, any blocked cell filling its block: a million-cell mesh takes seconds to draw
     step = _mesh_step(wind.shape)
     cx, cy = xy(*_cell_corners_m(wind, step))
-    figsize, tall = _figure_size(layers, cx, cy, geo)
-    fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
-    ax = fig.add_subplot()
+    box_in, tall = _map_box_in(cx, cy, geo)
+    fig = Figure(dpi=DPI)
+    FigureCanvasAgg(fig)  # text is measured, to place the legend and title, as it will be drawn
+    ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+    cax = fig.add_axes((0.0, 0.0, 0.1, 0.1))
     if layers.blocked.any():
         shown = _blocks_any(layers.blocked, step)
         # opaque and edge-free: a translucent mesh shows seams between cells
@@ -324,7 +388,7 @@ def map_figure(layers: MapLayers):
     # whatever the axes' aspect; its length grows with speed from a floor, its colour is the speed
     q = ax.quiver(ax_x, ax_y, unit[:, 0] * fraction, unit[:, 1] * fraction, speed, cmap=ARROW_CMAP, norm=norm,
                   angles="uv", pivot="middle", zorder=2)
-    fig.colorbar(q, ax=ax, shrink=0.9, fraction=0.05, label=f"{words.flow} speed (m/s)")
+    fig.colorbar(q, cax=cax, label=f"{words.flow} speed (m/s)")
     for k, (name, polygon) in enumerate(layers.named_zones(geo)):
         ring = np.asarray(polygon.exterior.coords, dtype=np.float64)
         zx, zy = (ring[:, 0], ring[:, 1]) if geo else (ring[:, 0] * scale, ring[:, 1] * scale)
@@ -370,13 +434,10 @@ def map_figure(layers: MapLayers):
         ax.set_ylabel("y north (km)")
     ax.set_xlim(float(np.min(cx)), float(np.max(cx)))
     ax.set_ylim(float(np.min(cy)), float(np.max(cy)))
-    # outside the map, so it never hides the route: beside a tall map, below a wide one
-    if tall:
-        fig.legend(loc="outside right upper", ncols=1, fontsize=8, frameon=False)
-    else:
-        fig.legend(loc="outside lower center", ncols=4, fontsize=8, frameon=False)
     if layers.title:
-        ax.set_title(layers.title, fontsize=10, wrap=True)
+        ax.set_title(layers.title, fontsize=10)
+    # the legend outside the map, so it never hides the route: beside a tall map, below a wide one
+    _place(fig, ax, cax, box_in, tall)
     return fig
 
 
