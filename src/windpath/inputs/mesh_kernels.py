@@ -18,9 +18,11 @@ from numba import njit, prange
 
 __all__ = ["MESH_KERNEL_POINTS", "bilinear_mesh_rows", "rotate_on_lattice"]
 
-#: meshes of more points than this are resampled by these kernels (below it numpy takes
-#: milliseconds, less than loading a compiled kernel from the cache)
-MESH_KERNEL_POINTS = 1 << 20
+#: meshes of more points than this are resampled by these kernels.  Below it numpy is as fast
+#: (a 256² mission's resampling: 0.044-0.05 s either way, warm); above it numpy's temporaries
+#: cost more than loading the two kernels from the cache (1024²: 0.26-0.30 s in numpy, 0.09 s
+#: compiled; numba's own set-up, which every plan pays anyway, then comes at the load instead)
+MESH_KERNEL_POINTS = 1 << 18
 
 
 @njit(parallel=True, cache=True)
