@@ -105,6 +105,22 @@ def test_arrays_reach_the_helper_intact_and_a_job_over_the_size_limit_is_not_sen
     assert not (tmp_path / "big.txt").exists()
 
 
+def test_writers_sent_together_share_their_arrays_and_count_them_once(tmp_path, monkeypatch):
+    values = np.arange(1000.0)
+    monkeypatch.setattr(figure_server_module, "MAX_JOB_BYTES", values.nbytes + values.nbytes // 2)
+    jobs = [(functools.partial(_sum_writer, values), tmp_path / "a.txt"),
+            (functools.partial(_sum_writer, values), tmp_path / "b.txt")]
+    with figure_server(()) as server:
+        ids = server.submit_all(jobs)
+        assert ids is not None and len(set(ids)) == 2  # under the limit: the shared array counts once
+        assert all(os.waitstatus_to_exitcode(server.wait(job)[0]) == 0 for job in ids)
+        other = np.arange(1000.0)
+        assert server.submit_all([jobs[0], (functools.partial(_sum_writer, other), tmp_path / "c.txt")]) is None
+    want = f"{values.sum()!r} float64 (1000,)\n"
+    assert (tmp_path / "a.txt").read_text() == want and (tmp_path / "b.txt").read_text() == want
+    assert not (tmp_path / "c.txt").exists()
+
+
 def test_a_writers_exception_in_the_helper_is_raised_here_with_its_traceback(tmp_path):
     with figure_server(()), pytest.raises(DataError, match="needs longitude") as caught:
         write_files({"map.html": _failing_writer}, tmp_path, ["map.html"], forked=("map.html",))
@@ -158,18 +174,18 @@ def test_windpath_plan_sends_its_maps_to_the_helper(run_cli, tmp_path, monkeypat
     from mission_standin import standin_mission
 
     sent = []
-    submit = figure_server_module.FigureServer.submit
+    submit_all = figure_server_module.FigureServer.submit_all
 
-    def recording(self, writer, path):
-        job = submit(self, writer, path)
-        sent.append((Path(path).name, job is not None))
-        return job
+    def recording(self, jobs):
+        ids = submit_all(self, jobs)
+        sent.append(sorted((Path(path).name, ids is not None) for _, path in jobs))
+        return ids
 
-    monkeypatch.setattr(figure_server_module.FigureServer, "submit", recording)
+    monkeypatch.setattr(figure_server_module.FigureServer, "submit_all", recording)
     monkeypatch.setattr("windpath.cli.plan.load_mission", lambda path: standin_mission())
     mission = tmp_path / "mission.toml"
     mission.write_text('[planner]\nobjective = "time"\n')
     code, _, err = run_cli("plan", mission, "--out", tmp_path / "out", "--quiet")
     assert code == 0, err
-    assert sorted(sent) == [("map.html", True), ("map.png", True)]
+    assert sent == [[("map.html", True), ("map.png", True)]]  # in one message: the wind is sent once
     assert (tmp_path / "out" / "map.png").stat().st_size > 0 and current_server() is None

@@ -55,9 +55,10 @@ PLAN_FIGURE_MODULES = (
 #: a job whose arrays hold more than this many bytes is written by a child forked from the command
 MAX_JOB_BYTES = 64 << 20
 
-# messages on both pipes: a header (job id, pickle bytes, out-of-band buffers), the buffers'
-# sizes, the pickle, the buffers
-_HEADER = struct.Struct("<QQI")
+# messages on both pipes: a header (first job id, jobs, pickle bytes, out-of-band buffers), the
+# buffers' sizes, the pickle, the buffers.  A message of n jobs pickles a list of n (writer, path)
+# pairs, so that the data they share (the maps' wind) is sent once; a result is a message of one.
+_HEADER = struct.Struct("<QIQI")
 _SIZE = struct.Struct("<Q")
 _CHUNK = 1 << 16
 
@@ -89,23 +90,26 @@ class _TooLarge(Exception):
 
 
 class _SizedPickler(pickle.Pickler):
-    """Pickles out of band, refusing (with :class:`_TooLarge`) once the arrays met exceed a size."""
+    """Pickles out of band, refusing (with :class:`_TooLarge`) once the arrays met exceed a size
+    (each array counted once, however many objects refer to it)."""
 
     def __init__(self, file, limit: int, buffers: list):
         super().__init__(file, protocol=5, buffer_callback=buffers.append)
         self.limit = limit
         self.array_bytes = 0
+        self._counted: set[int] = set()  # ids of the arrays met, alive while the dump runs
 
     def persistent_id(self, obj):
         nbytes = getattr(obj, "nbytes", None)  # numpy arrays (counted before they are copied in band)
-        if isinstance(nbytes, int) and hasattr(obj, "__array_interface__"):
+        if isinstance(nbytes, int) and hasattr(obj, "__array_interface__") and id(obj) not in self._counted:
+            self._counted.add(id(obj))
             self.array_bytes += nbytes
             if self.array_bytes > self.limit:
                 raise _TooLarge
         return None
 
 
-def _encode(job_id: int, obj, limit: int | None = None) -> list:
+def _encode(job_id: int, obj, limit: int | None = None, jobs: int = 1) -> list:
     """The parts of one message: header, buffer sizes, pickle, buffers (memoryviews)."""
     buffers: list[pickle.PickleBuffer] = []
     data = io.BytesIO()
@@ -114,7 +118,7 @@ def _encode(job_id: int, obj, limit: int | None = None) -> list:
     else:
         _SizedPickler(data, limit, buffers).dump(obj)
     raws = [b.raw() for b in buffers]
-    head = _HEADER.pack(job_id, data.tell(), len(raws)) + b"".join(_SIZE.pack(r.nbytes) for r in raws)
+    head = _HEADER.pack(job_id, jobs, data.tell(), len(raws)) + b"".join(_SIZE.pack(r.nbytes) for r in raws)
     return [memoryview(head), data.getbuffer(), *raws]
 
 
@@ -132,15 +136,15 @@ def _read_exact(fd: int, n: int) -> bytearray | None:
     return out
 
 
-def _read_message(fd: int) -> tuple[int, bytearray, list[bytearray]] | None:
-    """(job id, pickle, out-of-band buffers) of the next message; None at the end of the pipe."""
+def _read_message(fd: int) -> tuple[int, int, bytearray, list[bytearray]] | None:
+    """(first job id, jobs, pickle, out-of-band buffers) of the next message; None at the end of the pipe."""
     head = _read_exact(fd, _HEADER.size)
     if head is None:
         return None
-    job_id, size, n_buffers = _HEADER.unpack(head)
+    job_id, jobs, size, n_buffers = _HEADER.unpack(head)
     sizes = [_SIZE.unpack_from(_read_exact(fd, _SIZE.size))[0] for _ in range(n_buffers)]
     data = _read_exact(fd, size) if size else bytearray()
-    return job_id, data, [_read_exact(fd, s) if s else bytearray() for s in sizes]
+    return job_id, jobs, data, [_read_exact(fd, s) if s else bytearray() for s in sizes]
 
 
 class FigureServer:
@@ -172,11 +176,17 @@ class FigureServer:
     def submit(self, writer: Callable[[Path], object], path: Path) -> int | None:
         """Send ``writer(path)`` to the helper; its job id, or None if it does not pickle, its
         arrays exceed :data:`MAX_JOB_BYTES` or the helper is gone (then write it another way)."""
-        if not self.alive:
+        ids = self.submit_all([(writer, path)])
+        return None if ids is None else ids[0]
+
+    def submit_all(self, jobs: Sequence[tuple[Callable[[Path], object], Path]]) -> list[int] | None:
+        """Send each ``writer(path)`` of ``jobs`` to the helper in one message, the data they share
+        once; their job ids, or None for all of them (as :meth:`submit`; the arrays are counted once)."""
+        if not self.alive or not jobs:
             return None
-        job_id = self._next_id
+        first = self._next_id
         try:
-            parts = _encode(job_id, (writer, Path(path)), MAX_JOB_BYTES)
+            parts = _encode(first, [(writer, Path(path)) for writer, path in jobs], MAX_JOB_BYTES, len(jobs))
         except (_TooLarge, pickle.PicklingError, TypeError, AttributeError, BufferError):
             return None
         try:
@@ -184,8 +194,8 @@ class FigureServer:
         except OSError:  # the helper died (a broken pipe)
             self.close()
             return None
-        self._next_id += 1
-        return job_id
+        self._next_id += len(jobs)
+        return list(range(first, first + len(jobs)))
 
     def wait(self, job_id: int) -> tuple[int, bytes]:
         """(wait status, pickled (exception, traceback text) or b"") of job ``job_id``."""
@@ -194,7 +204,7 @@ class FigureServer:
             if message is None:
                 self.close()
                 raise OutputError("the process drawing the figures stopped unexpectedly")
-            done_id, data, _ = message
+            done_id, _, data, _ = message
             self._done[done_id] = pickle.loads(data)
         return self._done.pop(job_id)
 
@@ -250,7 +260,8 @@ def _serve(jobs_fd: int, results_fd: int) -> None:
                 message = _read_message(jobs_fd)
                 if message is None:  # the command is done (or gone)
                     return
-                waiting.append(message)
+                job_id, jobs, data, buffers = message
+                waiting.extend((job_id + k, k, data, buffers) for k in range(jobs))
             elif key.data == "results":
                 del outgoing[: os.write(results_fd, outgoing)]
             else:
@@ -264,8 +275,8 @@ def _serve(jobs_fd: int, results_fd: int) -> None:
                 _, status = os.waitpid(pid, 0)
                 outgoing += b"".join(bytes(p) for p in _encode(job_id, (status, b"".join(chunks))))
         while waiting and len(running) < slots:
-            job_id, data, buffers = waiting.popleft()
-            read_fd, pid = _fork_worker(data, buffers, jobs_fd, results_fd)
+            job_id, index, data, buffers = waiting.popleft()
+            read_fd, pid = _fork_worker(data, buffers, index, jobs_fd, results_fd)
             running[read_fd] = (pid, job_id, [])
             selector.register(read_fd, selectors.EVENT_READ, "worker")
         if bool(outgoing) != writing:  # watch the result pipe only while there is something to send
@@ -276,7 +287,7 @@ def _serve(jobs_fd: int, results_fd: int) -> None:
             writing = bool(outgoing)
 
 
-def _fork_worker(data: bytearray, buffers: list[bytearray], jobs_fd: int, results_fd: int) -> tuple[int, int]:
+def _fork_worker(data: bytearray, buffers: list[bytearray], index: int, jobs_fd: int, results_fd: int) -> tuple[int, int]:
     read_fd, write_fd = os.pipe()
     pid = os.fork()
     if pid == 0:  # the worker: write the file, report, leave
@@ -285,7 +296,7 @@ def _fork_worker(data: bytearray, buffers: list[bytearray], jobs_fd: int, result
             os.close(read_fd)
             os.close(jobs_fd)
             os.close(results_fd)
-            writer, path = pickle.loads(data, buffers=buffers)
+            writer, path = pickle.loads(data, buffers=buffers)[index]
             writer(path)
             status = 0
         except BaseException as err:  # noqa: BLE001 - everything goes back to the command

@@ -98,20 +98,31 @@ class Writes:
         """Start ``writers[name](folder / name)`` for those of ``names`` in ``forked`` in child
         processes; call the others here, before returning."""
         folder = Path(folder)
+        children = [name for name in names if name in forked]
+        served = self._serve(children, writers, folder)
         here = []
         for name in names:
-            path = folder / name
-            job = self._server.submit(writers[name], path) if name in forked and self._server is not None else None
-            if job is not None:
-                self._served.append((name, job))
+            if name in served:
+                self._served.append((name, served[name]))
             elif name in forked and can_fork():
-                self._queue.append((name, writers[name], path))
+                self._queue.append((name, writers[name], folder / name))
             else:
                 here.append(name)
         self._fork_queued()
         for name in here:
             writers[name](folder / name)
             self._advance()
+
+    def _serve(self, names: Sequence[str], writers: Mapping[str, Callable[[Path], object]], folder: Path) -> dict[str, int]:
+        """Job ids of those of ``names`` that the helper took: all in one message where they pickle
+        together (the maps share the wind), else each that pickles alone."""
+        if self._server is None or not names:
+            return {}
+        jobs = [(writers[name], folder / name) for name in names]
+        ids = self._server.submit_all(jobs)
+        if ids is None:
+            ids = [self._server.submit(*job) for job in jobs]
+        return {name: job for name, job in zip(names, ids) if job is not None}
 
     def wait(self) -> None:
         """Return once every file started is written; raise what the first failure raised."""
