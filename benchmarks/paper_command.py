@@ -20,7 +20,8 @@ import sys
 import tempfile
 import time
 
-from plan_process import child_env  # noqa: E402  (benchmarks/ is this script's folder)
+from machine import speed_index_s, speed_note  # noqa: E402  (benchmarks/ is this script's folder)
+from plan_process import child_env  # noqa: E402
 
 CASES = ("case1", "case2", "case3")
 _COMMAND = "import sys; from windpath.cli.main import main; sys.exit(main(sys.argv[1:]))"
@@ -62,6 +63,7 @@ def main(argv=None) -> dict:
     args = parser.parse_args(argv)
     if args.runs < 1:
         parser.error("--runs must be at least 1")
+    speed_before = speed_index_s()
     with tempfile.TemporaryDirectory(prefix="windpath-paper-") as tmp:
         run_once(os.path.join(tmp, "warm-up"), args.flights, args.seed)  # untimed
         walls = [run_once(os.path.join(tmp, f"run{k}"), args.flights, args.seed) for k in range(args.runs)]
@@ -71,6 +73,7 @@ def main(argv=None) -> dict:
         "flights": args.flights,
         "wall_s": walls,
         "cases": {key: _case_numbers(report["cases"][key]) for key in CASES},
+        "speed_index_s": (speed_before, speed_index_s()),
     }
     print(markdown(result))
     return result
@@ -100,6 +103,8 @@ def markdown(result: dict) -> str:
             f"| {key} | {_fmt(c['efficiency_pct'])} | {_fmt(c['path_time_s'], 1)} | "
             f"{_fmt(c['straight_line_time_s'], 1)} | {_fmt(c['solve_s'], 4)} | {c['mc_flights']} | {best} |"
         )
+    if "speed_index_s" in result:
+        lines += ["", speed_note(*result["speed_index_s"])]
     return "\n".join(lines)
 
 

@@ -36,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from machine import speed_index_s, speed_note  # noqa: E402  (benchmarks/ is this script's folder)
+
 HERE = Path(__file__).resolve().parent
 SRC = HERE.parent / "src"
 DEFAULT_SIZES = (121, 256, 1024)
@@ -415,15 +417,18 @@ def main(argv=None) -> list[dict]:
     if args.profile_child:
         print(json.dumps(profile_child(*args.profile_child)))
         return []
+    speed_before = speed_index_s()
     with tempfile.TemporaryDirectory(prefix="windpath-plan-bench-") as tmp:
         workdir = args.workdir or Path(tmp)
         if args.profile:
             result = profile(workdir, runs=args.runs)
             print(profile_table(result))
+            print(speed_note(speed_before, speed_index_s()))
             return [result]
         sizes = list(args.sizes) + ([LARGE_SIZE] if args.large and LARGE_SIZE not in args.sizes else [])
         rows = [bench_size(n, args.runs, workdir) for n in sizes]
     print(table(rows))
+    print(speed_note(speed_before, speed_index_s()))
     return rows
 
 

@@ -46,7 +46,8 @@ import numpy as np
 import pyproj
 import xarray as xr
 
-from plan_process import child_env, windpath_command  # noqa: E402  (benchmarks/ is this script's folder)
+from machine import speed_index_s, speed_note  # noqa: E402  (benchmarks/ is this script's folder)
+from plan_process import child_env, windpath_command  # noqa: E402
 from windpath.evaluation.zermelo import shear_polyline_time_s, shear_wind, zermelo_shear
 from windpath.vehicle.model import Vehicle
 from windpath.workflows.validate import planner_route
@@ -295,6 +296,7 @@ def main(argv=None) -> list[dict]:
         print("hj_reachability is not importable here: pass --hj-python or set WINDPATH_HJ_PYTHON "
               "(pip install -e '.[bench]'); its rows are skipped", file=sys.stderr)
     rows = []
+    speed_before = speed_index_s()
     with tempfile.TemporaryDirectory(prefix="vs_hj_") as tmp:
         for n in args.sizes:
             rows.append(run_windpath_plan(n, Path(tmp) / f"n{n}", optimum_s, args.repeats))
@@ -303,6 +305,7 @@ def main(argv=None) -> list[dict]:
             if python is not None:
                 rows.append(run_hj(n, optimum_s, python, horizon_s, args.hj_times))
     print(markdown(rows, optimum_s))
+    print(speed_note(speed_before, speed_index_s()))
     return rows
 
 
