@@ -140,7 +140,9 @@ def test_png_map_has_the_straight_line_and_a_speed_colour_bar():
     assert any("speed (m/s)" in ax.get_ylabel() for ax in fig.axes[1:])  # the colour bar
 
 
-@pytest.mark.parametrize(("shape", "geographic"), [((12, 12), True), ((30, 6), False), ((6, 30), False)])
+@pytest.mark.parametrize(
+    ("shape", "geographic"), [((12, 12), True), ((30, 6), False), ((6, 30), False), ((4, 60), False), ((60, 4), False)]
+)
 def test_png_map_texts_stay_in_the_picture_clear_of_each_other(shape, geographic):
     m = standin_mission(shape=shape, no_fly_zone=False, geographic=geographic)
     path = m.wind.cell_centre_m(np.array([m.start_cell, m.goal_cell]))

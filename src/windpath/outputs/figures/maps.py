@@ -295,57 +295,77 @@ TITLE_LINE_IN = 0.2
 COLOURBAR_GAP_IN, COLOURBAR_WIDTH_IN, COLOURBAR_LABELS_IN = 0.25, 0.2, 0.8
 #: the most legend columns below a wide map (fewer where they would not fit the picture's width)
 LEGEND_COLUMNS = 4
+#: how far the colour bar's end tick labels reach beyond its ends, inches
+_BAR_TICK_IN = 0.08
 
 
 def _place(fig, ax, cax, box_in: tuple[float, float], tall: bool) -> None:
-    """Size ``fig`` and place the map ``ax``, its colour bar ``cax``, the title and the legend."""
-    # the box the map's aspect leaves of box_in (narrower than 2.5 in for a region five times taller
-    # than wide): the colour bar and the legend go beside that
+    """Size ``fig`` and place the map ``ax``, its colour bar ``cax``, the title and the legend.
+
+    Heights are reckoned from the map's centre, so that a flat strip of a region keeps a colour
+    bar long enough for its label, and a narrow one keeps its axis labels, with the title above
+    and the legend below whatever reaches furthest.
+    """
+    # the box the map's aspect leaves of box_in (a region five times taller than wide is narrower)
     fig.set_size_inches(box_in)
     ax.set_position((0.0, 0.0, 1.0, 1.0))
     ax.apply_aspect()
     fraction = ax.get_position()
     map_w, map_h = fraction.width * box_in[0], fraction.height * box_in[1]
     renderer = fig.canvas.get_renderer()
-    bar_right = MAP_LEFT_IN + map_w + COLOURBAR_GAP_IN + COLOURBAR_WIDTH_IN + COLOURBAR_LABELS_IN
+
+    def size_in(text):
+        return [v / fig.dpi for v in text.get_window_extent(renderer).size]
+
+    bar_h = max(0.9 * map_h, size_in(cax.yaxis.label)[1] + 0.2)  # the label runs along the bar
+    ylabel_h, xlabel_w = size_in(ax.yaxis.label)[1], size_in(ax.xaxis.label)[0]
+    high = max(map_h / 2, bar_h / 2 + _BAR_TICK_IN, ylabel_h / 2)  # above the map's centre
+    low = max(map_h / 2 + MAP_BOTTOM_IN, bar_h / 2 + _BAR_TICK_IN, ylabel_h / 2)  # below it
+    map_left = max(MAP_LEFT_IN, MAP_EDGE_IN + xlabel_w / 2 - map_w / 2)
+    gap = max(COLOURBAR_GAP_IN, xlabel_w / 2 - map_w / 2 + 0.05)  # clear of the x label
+    bar_right = map_left + map_w + gap + COLOURBAR_WIDTH_IN + COLOURBAR_LABELS_IN
     handles, labels = ax.get_legend_handles_labels()
-    centre = MAP_LEFT_IN + map_w / 2
     if tall:
         legend = fig.legend(handles, labels, loc="upper left", ncols=1, fontsize=8, frameon=False)
-        legend_w, legend_h = (v / fig.dpi for v in legend.get_window_extent(renderer).size)
+        legend_w, legend_h = size_in(legend)
         width = bar_right + legend_w + MAP_EDGE_IN
     else:
         width = bar_right + MAP_EDGE_IN
-    room = 2 * (min(centre, width - centre) - MAP_EDGE_IN)  # for a text centred over the map
+    centre = map_left + map_w / 2
+    span = 2 * (min(centre, width - centre) - MAP_EDGE_IN)  # for a text centred over the map
     if not tall:
         for ncols in range(LEGEND_COLUMNS, 0, -1):  # as many columns as fit
             legend = fig.legend(handles, labels, loc="upper center", ncols=ncols, fontsize=8, frameon=False)
-            legend_w, legend_h = (v / fig.dpi for v in legend.get_window_extent(renderer).size)
-            if legend_w <= room or ncols == 1:
+            legend_w, legend_h = size_in(legend)
+            if legend_w <= span or ncols == 1:
                 break
             legend.remove()
     title = ax.get_title()
     lines = 1
     if title:  # wrapped at spaces to fit
-        title_w = ax.title.get_window_extent(renderer).width / fig.dpi
+        title_w = size_in(ax.title)[0]
         chars = len(title)
-        while title_w > room and chars > 10:
-            chars = max(10, min(chars - 1, int(chars * room / title_w)))
+        while title_w > span and chars > 10:
+            chars = max(10, min(chars - 1, int(chars * span / title_w)))
             ax.set_title(fill(title, width=chars), fontsize=ax.title.get_fontsize())
-            title_w = ax.title.get_window_extent(renderer).width / fig.dpi
+            title_w = size_in(ax.title)[0]
         lines = ax.get_title().count("\n") + 1
     top = MAP_TOP_IN + (lines * TITLE_LINE_IN if title else 0.0)
-    below = MAP_BOTTOM_IN + (0.0 if tall or not labels else legend_h + MAP_EDGE_IN)
-    height = max(top + map_h + below, top + legend_h + MAP_EDGE_IN if tall else 0.0)
-    fig.set_size_inches(width, height)
-    ax.set_position((MAP_LEFT_IN / width, (height - top - map_h) / height, map_w / width, map_h / height))
-    x0, y0, x1, y1 = ax.get_position().extents
-    bar_h = 0.9 * (y1 - y0)
-    cax.set_position((x1 + COLOURBAR_GAP_IN / width, y0 + 0.05 * (y1 - y0), COLOURBAR_WIDTH_IN / width, bar_h))
+    bottom = MAP_EDGE_IN + (legend_h if labels and not tall else 0.0)
+    height = top + high + low + bottom
     if tall:
-        legend.set_bbox_to_anchor((bar_right / width, y1), transform=fig.transFigure)
+        height = max(height, top + legend_h + MAP_EDGE_IN)
+    fig.set_size_inches(width, height)
+    mid = bottom + low  # the map's centre, inches from the bottom
+    ax.set_position((map_left / width, (mid - map_h / 2) / height, map_w / width, map_h / height))
+    if title and high > map_h / 2:  # above the colour bar beside a flat map
+        ax.set_title(ax.get_title(), fontsize=ax.title.get_fontsize(), y=0.5 + high / map_h)
+    cax.set_position(((map_left + map_w + gap) / width, (mid - bar_h / 2) / height,
+                      COLOURBAR_WIDTH_IN / width, bar_h / height))
+    if tall:
+        legend.set_bbox_to_anchor((bar_right / width, (mid + high) / height), transform=fig.transFigure)
     else:
-        legend.set_bbox_to_anchor(((x0 + x1) / 2, y0 - MAP_BOTTOM_IN / height), transform=fig.transFigure)
+        legend.set_bbox_to_anchor((centre / width, (mid - low) / height), transform=fig.transFigure)
 
 
 def map_figure(layers: MapLayers):
