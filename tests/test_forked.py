@@ -29,6 +29,13 @@ def _pid_writer(path):
     path.write_text(f"{os.getpid()}\n")
 
 
+def _wait_for_pid(path, seconds=10.0) -> None:
+    """Wait until ``path`` holds a whole line (the file exists, empty, while it is being written)."""
+    deadline = time.monotonic() + seconds
+    while not (path.exists() and path.read_text().endswith("\n")) and time.monotonic() < deadline:
+        time.sleep(0.01)
+
+
 def _alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -117,9 +124,7 @@ def test_children_still_running_when_this_process_fails_are_killed(tmp_path):
         time.sleep(60)
 
     def failing(path):
-        deadline = time.monotonic() + 10
-        while not (tmp_path / "slow.png").exists() and time.monotonic() < deadline:
-            time.sleep(0.01)
+        _wait_for_pid(tmp_path / "slow.png")
         raise OutputError("disk full")
 
     started = time.monotonic()
@@ -152,9 +157,7 @@ def test_background_writes_left_by_an_exception_are_stopped(tmp_path):
     started = time.monotonic()
     with pytest.raises(DataError, match="next case failed"), background_writes() as writes:
         writes.start({"slow.png": slow}, tmp_path, ["slow.png"], forked=("slow.png",))
-        deadline = time.monotonic() + 10
-        while not (tmp_path / "slow.png").exists() and time.monotonic() < deadline:
-            time.sleep(0.01)
+        _wait_for_pid(tmp_path / "slow.png")
         raise DataError("next case failed")
     assert time.monotonic() - started < 30
     assert not _alive(int((tmp_path / "slow.png").read_text()))
