@@ -15,6 +15,7 @@ from windpath.outputs import figure_server as figure_server_module
 from windpath.outputs import fork_safety
 from windpath.outputs.figure_server import current_server, figure_server
 from windpath.outputs.forked import write_files
+from written_lines import wait_for_line
 
 pytestmark = [
     pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the helper forks, on Linux only"),
@@ -69,12 +70,6 @@ def _gone(pid: int, seconds=10.0) -> bool:
     while _alive(pid) and time.monotonic() < deadline:
         time.sleep(0.01)
     return not _alive(pid)
-
-
-def _wait_for(path, seconds=20.0):
-    deadline = time.monotonic() + seconds
-    while not (path.exists() and path.read_text().endswith("\n")) and time.monotonic() < deadline:
-        time.sleep(0.01)
 
 
 def test_the_helper_draws_the_writers_that_pickle_and_this_process_forks_the_others(tmp_path):
@@ -135,7 +130,7 @@ def test_a_worker_killed_by_a_signal_is_an_output_error_naming_the_file(tmp_path
 def test_closing_the_helper_kills_it_and_the_worker_still_drawing(tmp_path):
     with figure_server(()) as server:
         assert server.submit(_slow_writer, tmp_path / "slow.png") is not None
-        _wait_for(tmp_path / "slow.png")
+        wait_for_line(tmp_path / "slow.png")
         worker = int((tmp_path / "slow.png").read_text())
         assert _alive(worker) and _alive(server.pid)
     assert _gone(worker) and _gone(server.pid)
@@ -143,7 +138,7 @@ def test_closing_the_helper_kills_it_and_the_worker_still_drawing(tmp_path):
 
 def test_a_failure_here_stops_the_helpers_workers(tmp_path):
     def failing(path):
-        _wait_for(tmp_path / "slow.png")
+        wait_for_line(tmp_path / "slow.png")
         raise OutputError("disk full")
 
     with figure_server(()) as server:

@@ -12,6 +12,7 @@ from windpath.errors import DataError, OutputError
 from windpath.outputs import fork_safety
 from windpath.outputs.forked import NO_FORK_VARIABLE, background_writes, can_fork, write_files
 from windpath.outputs.outdir import Interrupted
+from written_lines import wait_for_line
 
 pytestmark = [
     pytest.mark.skipif(not sys.platform.startswith("linux"), reason="writers are forked only on Linux"),
@@ -27,13 +28,6 @@ def _fork_despite_the_suites_imports(monkeypatch):
 
 def _pid_writer(path):
     path.write_text(f"{os.getpid()}\n")
-
-
-def _wait_for_pid(path, seconds=10.0) -> None:
-    """Wait until ``path`` holds a whole line (the file exists, empty, while it is being written)."""
-    deadline = time.monotonic() + seconds
-    while not (path.exists() and path.read_text().endswith("\n")) and time.monotonic() < deadline:
-        time.sleep(0.01)
 
 
 def _alive(pid: int) -> bool:
@@ -124,7 +118,7 @@ def test_children_still_running_when_this_process_fails_are_killed(tmp_path):
         time.sleep(60)
 
     def failing(path):
-        _wait_for_pid(tmp_path / "slow.png")
+        wait_for_line(tmp_path / "slow.png", seconds=10.0)
         raise OutputError("disk full")
 
     started = time.monotonic()
@@ -157,7 +151,7 @@ def test_background_writes_left_by_an_exception_are_stopped(tmp_path):
     started = time.monotonic()
     with pytest.raises(DataError, match="next case failed"), background_writes() as writes:
         writes.start({"slow.png": slow}, tmp_path, ["slow.png"], forked=("slow.png",))
-        _wait_for_pid(tmp_path / "slow.png")
+        wait_for_line(tmp_path / "slow.png", seconds=10.0)
         raise DataError("next case failed")
     assert time.monotonic() - started < 30
     assert not _alive(int((tmp_path / "slow.png").read_text()))
