@@ -6,11 +6,12 @@ about 0.8 s of the 1.4 s that a 121² plan spends writing, after the plan, on th
 the helper shares, so that unpickling a plan's data imports nothing); for ``windpath plan`` it
 imports :data:`PLAN_FIGURE_MODULES` on the second core while this process reads and plans, and
 then waits for work (``windpath paper`` has it import the paper's figure modules, which the command
-itself never imports, and draw one case's figures while it plans the next).  :func:`~windpath.outputs.forked.write_files` hands it the figure writers that pickle
-(a :func:`functools.partial` of a module-level function and its data), those of one write in one
+itself never imports, and draw one case's figures while it plans the next).
+:func:`~windpath.outputs.forked.write_files` hands it the figure writers that pickle (a
+:func:`functools.partial` of a module-level function and its data), those of one write in one
 message, so that the data they share is sent once; arrays travel out of band, without a copy on
-this side.  The helper forks a worker for each (at most one a core at a time),
-which writes its file into the stage and leaves; the worker's result — done, the writer's
+this side.  The helper forks a worker for each (at most one a core at a time), which writes its
+file into the stage and leaves; the worker's result — done, the writer's
 exception, or the signal that killed it — comes back as from a child forked here, so a failure
 reads the same either way.
 

@@ -38,6 +38,7 @@ __all__ = [
 ]
 
 _KM = KM
+
 #: margins (inches: left, right, bottom, top) around a map's axes, its colour bar inside them,
 #: and around a plot's; a title of n lines adds (n − 1) · TITLE_LINE_IN on top.  Fixed, not
 #: measured by a layout engine: laying a figure out cost 40 % of drawing it (0.6 s of a paper run's CPU)
