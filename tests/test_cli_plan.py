@@ -50,6 +50,24 @@ def test_plan_writes_all_files_and_one_summary_line(cli_main, mission_file, tmp_
     assert (out / "mission.plan").exists() and (out / "map.html").exists()
 
 
+def test_plan_writes_its_files_from_a_plan_that_no_longer_holds_the_mdp(cli_main, mission_file, tmp_path, monkeypatch):
+    # the MDP is nearly all of a plan's memory; the writers never read it, so it is freed first
+    plan_cli = importlib.import_module("windpath.cli.plan")
+    written_from = []
+
+    def spy(result, *args, **kwargs):
+        written_from.append(result)
+        return real(result, *args, **kwargs)
+
+    real = plan_cli.write_plan_files
+    monkeypatch.setattr(plan_cli, "write_plan_files", spy)
+    assert cli_main(["plan", str(mission_file), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    (result,) = written_from
+    assert result.mdp is None and result.reached and result.solution.values.size
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["solver"]["method"] == result.solution.method
+
+
 def test_quiet_prints_nothing(cli_main, mission_file, tmp_path, capsys):
     assert cli_main(["plan", str(mission_file), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     captured = capsys.readouterr()

@@ -95,6 +95,23 @@ def test_block_size_does_not_change_the_mdp(block_cells):
     np.testing.assert_array_equal(part.rewards, whole.rewards)
 
 
+@pytest.mark.parametrize("action_model", ["track", "heading"])
+def test_one_sigma_for_every_cell_builds_the_mdp_of_the_same_sigma_given_cell_by_cell(action_model):
+    # a mission's σ is one number, kept as a broadcast view that the builder passes as (1, 1)
+    wind = _random_wind(4)
+    one = wind.with_sigma(1.5, 12.0)
+    per_cell = wind.with_sigma(np.full(wind.shape, 1.5), np.full(wind.shape, 12.0))
+    assert not any(one.sigma_speed_mps.strides) and all(per_cell.sigma_speed_mps.strides)
+    kwargs = dict(airspeeds_mps=np.array([12.0, 20.0]), action_model=action_model, sigma_source="wind",
+                  sigma_omega_deg=20.0, leg_cost=lambda speed, legs: legs, fail_cost=None, discount=1.0,
+                  blocked=None, objective="time")
+    broadcast = build_cost_mdp(one, VEHICLE, GOAL, **kwargs)
+    full = build_cost_mdp(per_cell, VEHICLE, GOAL, **kwargs)
+    np.testing.assert_array_equal(broadcast.transitions, full.transitions)
+    np.testing.assert_array_equal(broadcast.rewards, full.rewards)
+    _assert_same_mdp(broadcast, build_cost_mdp_reference(one, VEHICLE, GOAL, **kwargs))
+
+
 def test_zero_sigma_wind_is_deterministic_in_both_builders():
     wind = WindField.uniform((6, 6), 8.0, 45.0)
     kwargs = dict(airspeeds_mps=np.array([20.0]), action_model="track", sigma_source="wind", sigma_omega_deg=20.0,

@@ -68,14 +68,17 @@ def plan(
             mission = load_mission(mission_file)
         settings = mission_settings(mission, smooth=smooth, refine=refine, method=method, backend=backend)
         outcome = plan_as_asked(mission, settings, scheduler=scheduler, n_workers=workers, progress=progress)
-        result, mission, ensemble = outcome.plan, outcome.mission, outcome.ensemble
-        if outcome.over_levels:
+        result, mission, ensemble, over_levels = outcome.plan, outcome.mission, outcome.ensemble, outcome.over_levels
+        del outcome
+        if over_levels:
             written = write_level_plan_files(result, mission, stage, progress=progress)
         else:
+            if ensemble is None:
+                result = result.released()  # nothing holds the MDP now: freed before the figure workers fork
             written = write_plan_files(result, mission, stage, progress=progress, ensemble=ensemble)
     for warning in getattr(getattr(result, "time_axis", None), "warnings", ()):  # as in report.json, even with --quiet
         click.echo(f"windpath plan: warning: {warning}", err=True)
-    if not quiet and outcome.over_levels:
+    if not quiet and over_levels:
         alts = result.route.altitudes_m
         click.echo(
             f"{result.objective} over {len(result.problem.levels.altitudes_m)} levels: {result.time_s:.0f} s, "

@@ -289,7 +289,8 @@ def fill_cost_rows(
     """Transitions (nb, 8, 8, cols) float32 and rewards (nb, 8, cols) of rows r0..r0+nb at one airspeed.
 
     ``u, v, sigma_speed, sigma_direction_deg``: the whole grid's (rows, cols) wind, as in
-    :class:`~windpath.wind.field.WindField`; ``times``/``cost``: (nb, 8, cols) leg times and leg
+    :class:`~windpath.wind.field.WindField`, each σ either (rows, cols) or (1, 1), one value for
+    every cell (read as numpy broadcasts it); ``times``/``cost``: (nb, 8, cols) leg times and leg
     costs of the block (inf where unflyable).  ``heading_model``: the paper's model (hold heading
     a and drift) instead of the track model; ``sigma_from_wind``: σ_ω from the wind's σ by the
     quadrature (with ``floor``; ``weights2`` the (n²,) float32 product weights), else ``sigma_fixed``.
@@ -297,8 +298,11 @@ def fill_cost_rows(
     """
     nb, _, cols = times.shape
     n = nodes.shape[0]
+    speed_cols, direction_cols = sigma_speed.shape[1], sigma_direction_deg.shape[1]
     for i in prange(nb):
         r = r0 + i
+        sigma_speed_row = sigma_speed[r if sigma_speed.shape[0] > 1 else 0]
+        sigma_direction_row = sigma_direction_deg[r if sigma_direction_deg.shape[0] > 1 else 0]
         sin_dir = np.empty(n)
         cos_dir = np.empty(n)
         dx = np.empty(n * n, np.float32)
@@ -315,7 +319,7 @@ def fill_cost_rows(
             speed = math.hypot(u[r, c], v[r, c])
             direction = (_bearing(u[r, c], v[r, c]) * _DEG_PER_RAD) * _RAD_PER_DEG
             if sigma_from_wind:
-                s_dir = sigma_direction_deg[r, c] * _RAD_PER_DEG
+                s_dir = sigma_direction_row[c if direction_cols > 1 else 0] * _RAD_PER_DEG
                 if s_dir != last_s_dir:  # a σ of direction shared by many cells needs its turns once
                     for j in range(n):
                         cos_node[j] = math.cos(s_dir * nodes[j])
@@ -328,8 +332,9 @@ def fill_cost_rows(
             wx = speed * math.sin(direction)
             wy = speed * math.cos(direction)
             if sigma_from_wind:
+                s_speed = sigma_speed_row[c if speed_cols > 1 else 0]
                 for q in range(n * n):  # point q = (speed node q // n, direction node q % n), less the mean
-                    s = speed + sigma_speed[r, c] * nodes[q // n]
+                    s = speed + s_speed * nodes[q // n]
                     dx[q] = s * sin_dir[q % n] - wx
                     dy[q] = s * cos_dir[q % n] - wy
             for a in range(8):
@@ -404,7 +409,7 @@ def reachable_from_goal(transitions, rewards, arrival, blocked, d_row, d_col):
     """
     rows, n_actions, _, cols = transitions.shape
     reach = np.zeros((rows, cols), np.bool_)
-    queue = np.empty(rows * cols, np.int64)
+    queue = np.empty(rows * cols, np.int32)  # half the memory of int64 (the stencil caps a grid far below 2³¹ cells)
     tail = 0
     for r in range(rows):
         for c in range(cols):

@@ -231,6 +231,15 @@ def _finish(wind, transitions, rewards, reach, goal, arrival, blocked_arr, airsp
     return remember_reachable(mdp, reach) if mask_unreachable else mdp
 
 
+def _kernel_grid(values: np.ndarray) -> np.ndarray:
+    """A (rows, cols) field as :func:`kernels.fill_cost_rows` reads it: float64 and contiguous, or
+    (1, 1) where one value stands for every cell (the broadcast view in which
+    :class:`WindField` keeps a mission's σ) instead of a copy the grid's size (128 MB on 4096²)."""
+    if values.size and not any(values.strides):
+        return np.array(values.flat[:1], dtype=np.float64).reshape(1, 1)
+    return np.ascontiguousarray(values, dtype=np.float64)
+
+
 #: cells per row block of the compiled builder (its leg-time temporaries are 2 × 64 B per cell)
 BLOCK_CELLS = 1 << 16
 
@@ -275,8 +284,8 @@ def build_cost_mdp(
     rewards = np.empty((rows, N_DIRECTIONS * n_speeds, cols), np.float32)
     u = np.ascontiguousarray(wind.u_mps, dtype=np.float64)
     v = np.ascontiguousarray(wind.v_mps, dtype=np.float64)
-    sigma_speed = np.ascontiguousarray(wind.sigma_speed_mps, dtype=np.float64)
-    sigma_direction_deg = np.ascontiguousarray(wind.sigma_direction_deg, dtype=np.float64)
+    sigma_speed = _kernel_grid(wind.sigma_speed_mps)
+    sigma_direction_deg = _kernel_grid(wind.sigma_direction_deg)
     te, tn = np.sin(DIRECTION_BEARINGS_RAD), np.cos(DIRECTION_BEARINGS_RAD)
     d_row = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 0])
     d_col = np.ascontiguousarray(NEIGHBOUR_OFFSETS[:, 1])

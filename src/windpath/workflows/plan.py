@@ -26,7 +26,7 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -209,7 +209,8 @@ class Plan:
 
     Attributes:
         problem, settings: the inputs.
-        mdp: the objective's MDP; solution: its values, policy and what solved it.
+        mdp: the objective's MDP (None in a plan :meth:`released` for writing); solution: its
+            values, policy and what solved it.
         path: the most-likely grid path from the start cell (``path.reached`` says whether it
             reaches the goal, ``path.reason`` why not).
         route: the route flown (None when the path does not reach the goal).
@@ -224,7 +225,7 @@ class Plan:
 
     problem: Problem
     settings: PlanSettings
-    mdp: GridMDP
+    mdp: GridMDP | None
     solution: Solution
     path: GridPath
     route: FlownRoute | None
@@ -288,6 +289,16 @@ class Plan:
         if self.settings.objective.is_cost:
             return text + "; check the no-fly zones and the wind, or move the start or goal"
         return text + "; try a larger goal_reward, another gamma, or the time objective"
+
+    def released(self) -> "Plan":
+        """This plan without its MDP (``mdp`` None), which no report or route writer reads.
+
+        The MDP's stencil is nearly all of a plan's memory (4.6 GB on a 4096² grid, against the
+        route's kilobytes): ``windpath plan`` writes from a released plan, so that the stencil is
+        freed before the figure workers fork.  Call it on a plan that reached its goal
+        (:meth:`require_reached`): :meth:`failure` reads the MDP.
+        """
+        return replace(self, mdp=None)
 
     def require_reached(self) -> "Plan":
         """This plan, or :class:`UnreachableGoalError` saying why it has no route or battery."""
