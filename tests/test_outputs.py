@@ -250,10 +250,13 @@ def test_a_mission_named_with_control_characters_plans_to_well_formed_xml(tmp_pa
     from dataclasses import replace
 
     from mission_standin import standin_mission
+    from windpath.inputs.mission import WindSource
     from windpath.outputs.plan_files import write_plan_outputs
     from windpath.workflows.mission import plan_mission
 
-    mission = replace(standin_mission(shape=(8, 8), no_fly_zone=False), path=f"{NASTY}.toml", name=NASTY, wind_source=NASTY)
+    source = WindSource(NASTY, "u", "v", "m s-1", 1, None, None, None, None, 0, "mission", "mission", "local")
+    mission = replace(standin_mission(shape=(8, 8), no_fly_zone=False), path=f"{NASTY}.toml", name=NASTY,
+                      wind_source=source)
     write_plan_outputs(plan_mission(mission), mission, tmp_path / "out")
     kml = ET.parse(tmp_path / "out" / "path.kml").getroot()
     assert kml.find(f"{KML}Document/{KML}name").text == "abcdefghij Brisbane–Moreton ✈"

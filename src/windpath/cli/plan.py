@@ -76,7 +76,8 @@ def plan(
             if ensemble is None:
                 result = result.released()  # nothing holds the MDP now: freed before the figure workers fork
             written = write_plan_files(result, mission, stage, progress=progress, ensemble=ensemble)
-    for warning in getattr(getattr(result, "time_axis", None), "warnings", ()):  # as in report.json, even with --quiet
+    time_axis = None if over_levels else result.time_axis
+    for warning in time_axis.warnings if time_axis is not None else ():  # as in report.json, even with --quiet
         click.echo(f"windpath plan: warning: {warning}", err=True)
     if not quiet and over_levels:
         alts = result.route.altitudes_m

@@ -11,6 +11,7 @@ import dataclasses
 import datetime as _dt
 import json
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from shapely.geometry import LineString
@@ -19,6 +20,11 @@ from windpath._version import __version__
 from windpath.outputs.kml import xml_text
 from windpath.outputs.route import round_coordinates
 from windpath.outputs.wording import comparison_text, format_speed, wording_for
+
+if TYPE_CHECKING:  # the types of the arguments only: a report reads what the workflows produced
+    from windpath.inputs.mission import Mission, WindSource
+    from windpath.vehicle.model import Vehicle
+    from windpath.workflows.plan import Plan
 
 __all__ = [
     "DEFAULT_ALTITUDE_M", "DEFAULT_DEPTH_M", "plan_report", "report_markdown", "jsonable", "format_value",
@@ -60,23 +66,24 @@ def jsonable(value):
 _GRID_SETTINGS = ("cell_size_m", "margin_m", "tolerance", "max_iter", "method", "backend")
 
 
-def applied_settings(plan, mission) -> dict:
+def applied_settings(plan: Plan, mission: Mission) -> dict:
     """The settings the plan used, without unset (None) values: the objective's own settings
     (a time plan shows no paper-objective keys) and the grid's and solver's."""
     objective = plan.settings.objective
     out = {"objective": objective.name}
     if dataclasses.is_dataclass(objective):
         out.update({f.name: getattr(objective, f.name) for f in dataclasses.fields(objective)})
-    planner = getattr(mission, "planner", None)
-    for name in _GRID_SETTINGS:
-        out[name] = getattr(planner, name, None)
+    out.update({name: getattr(mission.planner, name) for name in _GRID_SETTINGS})
     return {k: v for k, v in jsonable(out).items() if v is not None}
 
 
-def _vehicle_dict(vehicle) -> dict:
-    names = ("name", "kind", "medium", "airspeed_mps", "min_turn_radius_m", "cruise_power_w", "battery_wh")
-    out = {n: getattr(vehicle, n) for n in names if hasattr(vehicle, n)}
-    if getattr(vehicle, "medium", "air") == "water":  # the speed of a boat is through the water
+def _vehicle_dict(vehicle: Vehicle) -> dict:
+    out = {
+        "name": vehicle.name, "kind": vehicle.kind, "medium": vehicle.medium, "airspeed_mps": vehicle.airspeed_mps,
+        "min_turn_radius_m": vehicle.min_turn_radius_m, "cruise_power_w": vehicle.cruise_power_w,
+        "battery_wh": vehicle.battery_wh,
+    }
+    if vehicle.medium == "water":  # the speed of a boat is through the water
         out["water_speed_mps"] = out.pop("airspeed_mps")
     return out
 
@@ -92,39 +99,41 @@ def _crosses_blocked(timing, blocked) -> bool:
     return bool((~inside).any() or blocked[r[inside], c[inside]].any())
 
 
-def straight_line_crosses(plan, mission) -> str:
+def straight_line_crosses(plan: Plan, mission: Mission) -> str:
     """What the straight line crosses that the planner may not enter ("a no-fly zone", "land or
     cells without data", ...), or "" when it crosses none."""
     timing = plan.straight_line_timing
     if not _crosses_blocked(timing, mission.blocked):
         return ""
-    found = []
-    for attr, words in (("blocked_no_fly", _zones_crossed(timing, mission)), ("blocked_no_data", "land or cells without data"),
-                        ("blocked_outside", "the edge of the data")):
-        mask = getattr(mission, attr, None)
-        if mask is not None and _crosses_blocked(timing, mask):
-            found.append(words)
+    found = [
+        words for mask, words in (
+            (mission.blocked_no_fly, _zones_crossed(timing, mission)),
+            (mission.blocked_no_data, "land or cells without data"),
+            (mission.blocked_outside, "the edge of the data"),
+        )
+        if _crosses_blocked(timing, mask)
+    ]
     return " and ".join(found) or "obstacle cells"
 
 
-def _zones_crossed(timing, mission) -> str:
+def _zones_crossed(timing, mission: Mission) -> str:
     """``no-fly zone "name"`` (or ``a no-fly zone``) for the zones the straight line crosses."""
-    names = tuple(getattr(mission, "no_fly_names", ()) or ())
+    names = mission.no_fly_names
     points = np.asarray(timing.points_m, dtype=float)
-    if not names or len(points) < 2 or not callable(getattr(mission, "no_fly_m", None)):
+    if not names or len(points) < 2:
         return "a no-fly zone"
     line = LineString(points[[0, -1]])
     crossed = [name for name, zone in zip(names, mission.no_fly_m()) if line.intersects(zone)]
     return " and ".join(f"no-fly zone {name}" for name in crossed) or "a no-fly zone"
 
 
-def plan_comparison_text(plan, mission) -> str:
+def plan_comparison_text(plan: Plan, mission: Mission) -> str:
     """"4.3 % slower than the straight line (which crosses a no-fly zone)" for ``plan``."""
     return comparison_text(plan.efficiency_pct, crosses=straight_line_crosses(plan, mission),
                            flyable=bool(plan.straight_line_timing.feasible))
 
 
-def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: float = DEFAULT_ALTITUDE_M,
+def plan_report(plan: Plan, mission: Mission, lonlat=None, lonlat_note: str = "", altitude_m: float = DEFAULT_ALTITUDE_M,
                 depth_m: float = DEFAULT_DEPTH_M) -> dict:
     """The content of report.json (without the list of files).
 
@@ -136,7 +145,7 @@ def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: f
     """
     battery = float(mission.vehicle.battery_wh)
     route, solution = plan.route, plan.solution
-    words = wording_for(getattr(mission.vehicle, "kind", "fixed-wing"))
+    words = wording_for(mission.vehicle.kind)
     water = words.medium == "water"
     speed_key = "water_speed_to_next_mps" if water else "airspeed_to_next_mps"
     waypoints = []
@@ -148,7 +157,7 @@ def plan_report(plan, mission, lonlat=None, lonlat_note: str = "", altitude_m: f
         if k < len(route.leg_airspeeds_mps):
             wp[speed_key] = float(route.leg_airspeeds_mps[k])
         waypoints.append(wp)
-    axis = getattr(plan, "time_axis", None)
+    axis = plan.time_axis
     crosses = straight_line_crosses(plan, mission)
     vertical = {"depth_m": depth_m} if water else {"altitude_above_home_m": altitude_m}
     report = jsonable({
@@ -231,14 +240,13 @@ def _rounded(lonlat):
     return None if lonlat is None else [float(v) for v in round_coordinates(lonlat)]
 
 
-def _wind_source_text(source) -> str:
+def _wind_source_text(source: WindSource | None) -> str:
     if source is None:
         return "an unknown source"
-    text = str(getattr(source, "file", source))
-    u_name, v_name = getattr(source, "u_name", None), getattr(source, "v_name", None)
-    if u_name and v_name:
-        level = getattr(source, "level_label", None)
-        text += f" ({u_name}/{v_name}" + (f" at {level}" if level else "") + ")"
+    text = str(source.file)
+    if source.u_name and source.v_name:
+        level = source.level_label
+        text += f" ({source.u_name}/{source.v_name}" + (f" at {level}" if level else "") + ")"
     return text
 
 

@@ -28,6 +28,7 @@ import shapely
 from windpath.errors import DataError, InvalidParameterError, UnreachableGoalError
 from windpath.evaluation.timing import PathTiming, time_along_polyline
 from windpath.inputs.levels import LevelMissionSettings, LevelWinds, depth_averaged_current, load_level_winds
+from windpath.inputs.mission import Mission
 from windpath.mdp.levels import LevelMDP
 from windpath.objectives.heading_levels import (
     HeadingInState,
@@ -416,9 +417,9 @@ def _held_level_cost(level_mdp: LevelMDP, held: np.ndarray, level: int, problem:
 
 
 # ---- missions ------------------------------------------------------------------------------------
-def level_mission_settings(mission) -> LevelMissionSettings:
-    """The mission's [mission] altitude keys (none for a mission built without them)."""
-    return getattr(mission, "levels", None) or LevelMissionSettings()
+def level_mission_settings(mission: Mission) -> LevelMissionSettings:
+    """The mission's [mission] altitude keys."""
+    return mission.levels
 
 
 def mission_level_problem(mission, settings: LevelMissionSettings | None = None) -> LevelProblem:

@@ -27,6 +27,7 @@ import functools
 import math
 import time
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -42,6 +43,9 @@ from windpath.progress import NullProgress
 from windpath.solvers import Solution, solve
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
+
+if TYPE_CHECKING:  # time_axis plans through this module
+    from windpath.workflows.time_axis import TimeAxisUse
 
 __all__ = ["EndpointCells", "Problem", "PlanSettings", "Plan", "plan"]
 
@@ -233,7 +237,7 @@ class Plan:
     grid_timing: PathTiming | None
     straight_line_timing: PathTiming
     timings_s: dict
-    time_axis: object = None
+    time_axis: TimeAxisUse | None = None
 
     @property
     def objective(self) -> str:
