@@ -50,7 +50,7 @@ from windpath.mdp.uncertainty import (
     track_sigma_omega,
 )
 from windpath.vehicle.model import Vehicle
-from windpath.wind.field import WindField
+from windpath.wind.field import WindField, one_value_everywhere
 
 __all__ = [
     "ACTION_MODELS",
@@ -235,7 +235,7 @@ def _kernel_grid(values: np.ndarray) -> np.ndarray:
     """A (rows, cols) field as :func:`kernels.fill_cost_rows` reads it: float64 and contiguous, or
     (1, 1) where one value stands for every cell (the broadcast view in which
     :class:`WindField` keeps a mission's σ) instead of a copy the grid's size (128 MB on 4096²)."""
-    if values.size and not any(values.strides):
+    if one_value_everywhere(values):
         return np.array(values.flat[:1], dtype=np.float64).reshape(1, 1)
     return np.ascontiguousarray(values, dtype=np.float64)
 

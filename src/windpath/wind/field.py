@@ -15,7 +15,13 @@ import numpy as np
 from windpath.angles import bearing_deg
 from windpath.errors import InvalidParameterError
 
-__all__ = ["WindField"]
+__all__ = ["WindField", "one_value_everywhere"]
+
+
+def one_value_everywhere(arr: np.ndarray) -> bool:
+    """True for a non-empty 2-D broadcast view of one value: how a :class:`WindField` keeps a
+    field that is the same in every cell (a mission's σ), holding no memory of the grid's size."""
+    return arr.ndim == 2 and arr.size > 0 and not any(arr.strides)
 
 
 def _as_grid(name: str, value, shape: tuple[int, int] | None) -> np.ndarray:
@@ -29,7 +35,7 @@ def _as_grid(name: str, value, shape: tuple[int, int] | None) -> np.ndarray:
     arr = np.asarray(value, dtype=np.float64)
     if shape is not None and arr.ndim == 0:
         arr = np.broadcast_to(arr, shape)
-    if arr.ndim == 2 and arr.size and not any(arr.strides):  # one value, broadcast
+    if one_value_everywhere(arr):
         if not np.isfinite(arr.flat[0]):
             raise InvalidParameterError(f"{name} is not finite at cell [row, col] = [0, 0]")
         if shape is not None and arr.shape != shape:
