@@ -45,3 +45,15 @@ def test_plan_does_not_import_the_paper_workflow_or_other_commands():
     assert "windpath.cli.plan" in loaded
     for module in ("windpath.cli.paper", "windpath.workflows.paper", "windpath.evaluation.zermelo", "windpath.cli.validate"):
         assert module not in loaded
+
+
+def test_a_command_that_reads_no_wind_file_imports_neither_xarray_nor_pandas(tmp_path):
+    # half a second of every `windpath paper` and `run`: the loader imports them when it opens a file
+    code = (
+        "import atexit, sys; atexit.register(lambda: print(sorted(m for m in ('xarray', 'pandas', 'netCDF4') "
+        "if m in sys.modules))); from windpath.cli.main import main; main()"
+    )
+    out = _windpath("run", "paper-case1", "--out", str(tmp_path / "out"), "--quiet", code=code)
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "out" / "report.json").is_file()
+    assert out.stdout.strip().splitlines()[-1] == "[]"

@@ -46,13 +46,15 @@ from windpath.solvers.threads import available_cores
 
 __all__ = ["MAX_JOB_BYTES", "PLAN_FIGURE_MODULES", "FigureServer", "current_server", "figure_server"]
 
-#: what the helper of ``windpath plan`` imports ahead: the map module and matplotlib, on the critical
-#: path (map.png takes longest to draw).  Not folium: map.html's worker imports it while map.png
-#: draws, and the helper's imports run beside the plan, on a core that may not be free.
+#: what the helper of ``windpath plan`` imports ahead, beside the plan: the map module, matplotlib
+#: (map.png) and folium (map.html; it imports pandas, which this process imports only on reading
+#: the wind file, after the helper forks).  A map.html worker that imports folium itself takes
+#: 0.5 s, most of it compiling folium's jinja2 templates, against 0.07 s.
 PLAN_FIGURE_MODULES = (
     "windpath.outputs.figures.maps",
     "matplotlib.figure",
     "matplotlib.backends.backend_agg",
+    "folium",
 )
 #: a job whose arrays hold more than this many bytes is written by a child forked from the command
 MAX_JOB_BYTES = 64 << 20

@@ -13,9 +13,9 @@ import logging
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from windpath.errors import DataError
 from windpath.inputs.windfile import names as N
@@ -39,6 +39,9 @@ from windpath.inputs.windfile.regrid import grid_angle_rad, nearest_onto, regula
 from windpath.inputs.windfile.times import iso, parse_time, select_time
 from windpath.inputs.windfile.units import speed_factor_to_mps
 from windpath.inputs.windfile.winddata import WindData
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = [
     "ENSEMBLE_MODES",
@@ -128,6 +131,8 @@ def _merge_grib(parts) -> xr.Dataset:
     parts hold with different values is renamed ``NAME__2``, ``NAME__3`` ... in the later part
     (u and v on different level sets keep their own axes), and a variable name that comes again
     (u on isobaric and on height levels) gets its level type appended (``u_isobaricInhPa``)."""
+    import xarray as xr
+
     merged: xr.Dataset | None = None
     for k, part in enumerate(parts):
         if merged is None:
@@ -157,6 +162,7 @@ def _open_grib(path: Path, grib_filter: dict) -> xr.Dataset:
     datasets per level type and level set (``cfgrib.open_datasets``) merged; ``grib_filter`` is
     cfgrib's ``filter_by_keys``.  Log records and errors of the GRIB stack become one line."""
     import cfgrib
+    import xarray as xr
 
     backend = {"indexpath": ""}
     if grib_filter:
@@ -195,7 +201,13 @@ def open_wind_dataset(path, grib_filter: dict | None = None):
 
     ``grib_filter`` ({ecCodes key: value}, e.g. ``{"typeOfLevel": "isobaricInhPa"}``) keeps only
     the GRIB messages that match (cfgrib's ``filter_by_keys``); it is refused for NetCDF.
+
+    xarray (and pandas with it, 0.3–0.5 s) is imported here, when a file is opened, not with
+    this module, which every command imports: ``windpath paper`` reads no file and never
+    imports them.
     """
+    import xarray as xr
+
     path = Path(path)
     _check_path(path)
     grib_filter = _grib_filter(grib_filter)
