@@ -151,13 +151,14 @@ def write_problem(folder: Path, n: int) -> Path:
 
 
 # ---- running the command ----------------------------------------------------------------------
-def child_env() -> dict:
+def child_env(src: Path = SRC) -> dict:
     """This environment for a timed ``windpath`` child, as on a user's machine: this source tree
-    first on the path, and Python's bytecode cache on (``PYTHONDONTWRITEBYTECODE``, set in some
-    containers, would have every run compile windpath's modules again: 0.3 s of a 121² plan)."""
+    (or ``src``, another checkout's) first on the path, and Python's bytecode cache on
+    (``PYTHONDONTWRITEBYTECODE``, set in some containers, would have every run compile windpath's
+    modules again: 0.3 s of a 121² plan)."""
     env = dict(os.environ)
     env.pop("PYTHONDONTWRITEBYTECODE", None)
-    env["PYTHONPATH"] = os.pathsep.join([str(SRC), *filter(None, [env.get("PYTHONPATH")])])
+    env["PYTHONPATH"] = os.pathsep.join([str(src), *filter(None, [env.get("PYTHONPATH")])])
     return env
 
 
@@ -180,9 +181,9 @@ def _vm_hwm_mb(pid: int) -> float | None:
     return None
 
 
-def run_plan(mission: Path, out_dir: Path, *, poll_s: float = 0.01, timeout_s: float = 3600.0) -> dict:
-    """Run ``windpath plan`` once: wall seconds, the child's CPU seconds and peak resident
-    memory (MB), and its report.json.
+def run_plan(mission: Path, out_dir: Path, *, poll_s: float = 0.01, timeout_s: float = 3600.0, src: Path = SRC) -> dict:
+    """Run ``windpath plan`` once (of the source tree ``src``): wall seconds, the child's CPU
+    seconds and peak resident memory (MB), and its report.json.
 
     The child is polled with ``wait4(WNOHANG)``, reading its VmHWM before each poll; VmHWM only
     grows, so the last value read is its peak to within the final ``poll_s`` (the files are
@@ -194,7 +195,7 @@ def run_plan(mission: Path, out_dir: Path, *, poll_s: float = 0.01, timeout_s: f
     cmd = [*windpath_command(), "plan", str(mission), "--out", str(out_dir), "--quiet"]
     with tempfile.TemporaryFile() as err:
         started = time.perf_counter()
-        child = subprocess.Popen(cmd, env=child_env(), stdout=subprocess.DEVNULL, stderr=err)
+        child = subprocess.Popen(cmd, env=child_env(src), stdout=subprocess.DEVNULL, stderr=err)
         peak = 0.0
         while True:
             hwm = _vm_hwm_mb(child.pid)  # a zombie's status has no VmHWM: keep the last value
