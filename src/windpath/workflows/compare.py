@@ -120,13 +120,13 @@ def _skipped(name: str, start, note: str) -> PlannerResult:
     )
 
 
-def _result(name, cells, grid: PathTiming | None, points, route_time_s: float, mc, note="") -> PlannerResult:
-    """The planner's result from the flight along its grid path (None: it does not reach the goal)
-    and its route's ``points`` and time."""
+def _result(name, cells, grid: PathTiming | None, points, route_time_s: float, note="") -> PlannerResult:
+    """The planner's result, before its flights, from the flight along its grid path (None: it
+    does not reach the goal) and its route's ``points`` and time."""
     reached = grid is not None
     path_t, energy = (grid.time_s, grid.energy_wh) if reached else (float("inf"), float("inf"))
     return PlannerResult(name, cells, points, reached, path_t, energy, route_time_s if reached else float("inf"),
-                         mc, False, note)
+                         note=note)
 
 
 def compare_planners(
@@ -192,6 +192,7 @@ def compare_planners(
             return simulate_flights(*args, **kwargs) if pool is None else pool.submit(simulate_flights, *args, **kwargs)
 
         results: dict[str, PlannerResult] = {}
+        flights: dict[str, FlightResults | Future] = {}  # a Future while the flights fly in the pool
         for name in planners:
             child = children[name]
             if name == "straight_line":
@@ -199,17 +200,10 @@ def compare_planners(
                 points = wind.cell_centre_m(cells)
                 timing = time_along_polyline(wind, vehicle, points)
                 results[name] = PlannerResult(
-                    name,
-                    cells,
-                    points,
-                    timing.feasible,
-                    timing.time_s,
-                    timing.energy_wh,
-                    timing.time_s,
-                    fly(PathPilot(points), child),
-                    False,
-                    "it ignores obstacles" if blocked is not None and np.any(blocked) else "",
+                    name, cells, points, timing.feasible, timing.time_s, timing.energy_wh, timing.time_s,
+                    note="it ignores obstacles" if blocked is not None and np.any(blocked) else "",
                 )
+                flights[name] = fly(PathPilot(points), child)
             elif name == "shortest_path":
                 try:
                     best = shortest_path(
@@ -230,8 +224,9 @@ def compare_planners(
                 points = smooth_path(wind, vehicle, best.cells, blocked)
                 results[name] = _result(
                     name, best.cells, timing_at_airspeeds(wind, vehicle, centres, speeds), points,
-                    time_along_polyline(wind, vehicle, points).time_s, fly(PathPilot(points), child),
+                    time_along_polyline(wind, vehicle, points).time_s,
                 )
+                flights[name] = fly(PathPilot(points), child)
             else:
                 # the comparison's evaluation (and the simulated flights' gusts) takes the wind cell by cell
                 plan_settings = PlanSettings(
@@ -247,7 +242,6 @@ def compare_planners(
                 note = "" if solution.converged else f"{solution.method} did not converge (residual {solution.residual:.3g})"
                 if not path.reached:
                     note = f"most-likely path: {path.reason}" + (f"; {note}" if note else "")
-                mc = None
                 if int(solution.policy[start]) >= 0 or start == goal:
                     if name == "paper_mdp":  # the paper's planner is flown as published: hold the heading
                         pilot = PolicyPilot(mdp, solution)
@@ -256,10 +250,11 @@ def compare_planners(
                             mdp, solution, wind, vehicle, start, blocked=blocked, settings=settings
                         )
                         note = f"aim rule: {rule}" + (f"; {note}" if note else "")
-                    mc = fly(pilot, child)
+                    flights[name] = fly(pilot, child)
                 else:
                     note = "the policy has no action at the start; no flights" + (f"; {note}" if note else "")
                 points = result.route_m if path.reached else wind.cell_centre_m(path.cells)
-                results[name] = _result(name, path.cells, result.grid_timing, points, result.time_s, mc, note)
-    # a result's mc is a Future while its flights fly in the pool, all done once the pool closed
-    return {name: replace(r, mc=r.mc.result()) if isinstance(r.mc, Future) else r for name, r in results.items()}
+                results[name] = _result(name, path.cells, result.grid_timing, points, result.time_s, note)
+    # every flight is done once the pool has closed
+    done = {name: f.result() if isinstance(f, Future) else f for name, f in flights.items()}
+    return {name: replace(r, mc=done[name]) if name in done else r for name, r in results.items()}
