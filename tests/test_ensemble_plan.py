@@ -171,10 +171,22 @@ def cli_main():
     return importlib.import_module("windpath.cli.main").main
 
 
-def test_plan_command_writes_the_chosen_route_members_risk_and_pictures(cli_main, tmp_path, capsys):
+def test_plan_command_writes_the_chosen_route_members_risk_and_pictures(cli_main, tmp_path, capsys, monkeypatch):
+    plan_cli = importlib.import_module("windpath.cli.plan")
+    written_from = []
+
+    def spy(result, *args, ensemble=None, **kwargs):
+        written_from.append((result, ensemble))
+        return real(result, *args, ensemble=ensemble, **kwargs)
+
+    real = plan_cli.write_plan_files
+    monkeypatch.setattr(plan_cli, "write_plan_files", spy)
     mission = write_mission(tmp_path, [headwind_member(), calm_member()] * 2, choice="mean", crs=True)
     out = tmp_path / "out"
     assert cli_main(["plan", mission, "--out", str(out)]) == 0
+    # written from plans that no longer hold the MDP (nearly all of a plan's memory)
+    ((result, ensemble),) = written_from
+    assert result.mdp is None and ensemble.plan.mdp is None and ensemble.mean_plan.mdp is None
     assert "ensemble: robust route written (best mean of 4 members)" in capsys.readouterr().out
     report = json.loads((out / "report.json").read_text())
     assert report["ensemble_choice"]["statistic"] == "mean" and report["ensemble_choice"]["chosen"] == "robust"

@@ -73,8 +73,9 @@ def plan(
         if over_levels:
             written = write_level_plan_files(result, mission, stage, progress=progress)
         else:
-            if ensemble is None:
-                result = result.released()  # nothing holds the MDP now: freed before the figure workers fork
+            # nothing holds the MDP now: freed before the figure workers fork
+            result = result.released()
+            ensemble = None if ensemble is None else ensemble.released()
             written = write_plan_files(result, mission, stage, progress=progress, ensemble=ensemble)
     time_axis = None if over_levels else result.time_axis
     for warning in time_axis.warnings if time_axis is not None else ():  # as in report.json, even with --quiet

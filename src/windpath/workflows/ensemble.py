@@ -208,6 +208,12 @@ class EnsemblePlan:
     plan: Plan
     timings_s: dict
 
+    def released(self) -> "EnsemblePlan":
+        """This result with its mean and chosen plans released of their MDP (:meth:`Plan.released
+        <windpath.workflows.plan.Plan.released>`), which no writer reads: ``windpath plan``
+        writes an ensemble's files from it, as a single plan's."""
+        return dataclasses.replace(self, mean_plan=self.mean_plan.released(), plan=self.plan.released())
+
     def candidate(self, name: str) -> Candidate:
         for c in self.candidates:
             if c.name == name:
