@@ -13,7 +13,7 @@ from windpath.errors import DataError
 from windpath.inputs.levels import depth_averaged_current, isa_altitude_m, level_altitudes, load_level_winds
 from windpath.inputs.mission import load_mission
 from windpath.vehicle.power import STANDARD_GRAVITY_MPS2
-from windpath.workflows.levels import level_mission_settings, mission_level_problem
+from windpath.workflows.levels import mission_level_problem
 
 LAT = np.arange(-28.5, -26.49, 0.25)
 LON = np.arange(151.0, 154.01, 0.25)
@@ -141,7 +141,7 @@ def test_an_altitude_range_upside_down_is_refused_when_the_mission_loads(tmp_pat
 
 def test_a_mission_without_altitude_keys_plans_at_one_level(tmp_path):
     wind = _pressure_file(tmp_path, [0.0, 0.0, 0.0])
-    assert not level_mission_settings(load_mission(_mission(tmp_path, wind, ""))).over_levels
+    assert not load_mission(_mission(tmp_path, wind, "")).levels.over_levels
 
 
 def _current_file(tmp_path, depths, u_by_depth, floor_lon=None):

@@ -51,7 +51,6 @@ __all__ = [
     "LevelProblem",
     "LevelRoute",
     "depth_averaged_mission",
-    "level_mission_settings",
     "mission_level_problem",
     "plan_level_mission",
     "plan_levels",
@@ -417,16 +416,11 @@ def _held_level_cost(level_mdp: LevelMDP, held: np.ndarray, level: int, problem:
 
 
 # ---- missions ------------------------------------------------------------------------------------
-def level_mission_settings(mission: Mission) -> LevelMissionSettings:
-    """The mission's [mission] altitude keys."""
-    return mission.levels
-
-
-def mission_level_problem(mission, settings: LevelMissionSettings | None = None) -> LevelProblem:
+def mission_level_problem(mission: Mission, settings: LevelMissionSettings | None = None) -> LevelProblem:
     """The mission's problem over the levels of its file between altitude_min_m and altitude_max_m;
     the start level is the one nearest ``start_altitude_m`` (default: the lowest — the surface
     for depths, where a vehicle starts)."""
-    settings = settings or level_mission_settings(mission)
+    settings = settings or mission.levels
     levels = load_level_winds(mission, settings.altitude_min_m, settings.altitude_max_m)
     if settings.start_altitude_m is not None:
         start_level = int(np.argmin(np.abs(levels.altitudes_m - settings.start_altitude_m)))

@@ -18,7 +18,7 @@ from windpath.errors import InvalidParameterError
 from windpath.inputs.mission import Mission
 from windpath.progress import NullProgress
 from windpath.workflows.ensemble import EnsemblePlan, plan_ensemble
-from windpath.workflows.levels import LevelPlan, depth_averaged_mission, level_mission_settings, plan_level_mission
+from windpath.workflows.levels import LevelPlan, depth_averaged_mission, plan_level_mission
 from windpath.workflows.plan import Plan, PlanSettings, Problem
 from windpath.workflows.time_axis import plan_through_time
 
@@ -124,7 +124,7 @@ def plan_as_asked(
         UnreachableGoalError: no route reaches the goal, or the battery cannot hold it.
     """
     settings = settings or mission_settings(mission)
-    levels = level_mission_settings(mission)
+    levels = mission.levels
     if levels.over_levels:
         return MissionPlan(mission, plan_level_mission(mission, settings, progress=progress))
     if levels.dive_depth_m is not None:
