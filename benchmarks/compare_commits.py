@@ -24,20 +24,18 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from machine import speed_index_s, speed_note  # noqa: E402  (benchmarks/ is this script's folder)
 from paper_command import run_once as run_paper  # noqa: E402
-from plan_process import SRC, child_env, run_plan, write_problem  # noqa: E402
+from plan_process import SRC, run_plan, run_windpath, write_problem  # noqa: E402
 
 ROOT = SRC.parent
 COMMANDS = ("plan", "paper", "run")
 DEFAULT_SIZES = (121, 1024)
 PAPER_FLIGHTS = 500
 PAPER_SEED = 2012
-_COMMAND = "import sys; from windpath.cli.main import main; sys.exit(main(sys.argv[1:]))"
 
 
 @contextlib.contextmanager
@@ -55,13 +53,7 @@ def worktree(rev: str) -> Iterator[Path]:
 
 def run_scenario(out_dir: Path, src: Path) -> dict:
     """Wall seconds of one ``windpath run paper-case1`` process of the tree ``src``."""
-    argv = [sys.executable, "-c", _COMMAND, "run", "paper-case1", "--out", str(out_dir), "--quiet", "--force"]
-    began = time.perf_counter()
-    done = subprocess.run(argv, capture_output=True, text=True, check=False, env=child_env(src))
-    wall = time.perf_counter() - began
-    if done.returncode != 0:
-        raise RuntimeError(f"windpath run failed ({done.returncode}): {done.stderr.strip()[-500:]}")
-    return {"wall_s": wall}
+    return {"wall_s": run_windpath(["run", "paper-case1", "--out", str(out_dir), "--quiet", "--force"], src)}
 
 
 def timed_commands(commands, sizes, workdir: Path) -> dict[str, Callable[[Path, Path], dict]]:

@@ -15,29 +15,18 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
-import sys
 import tempfile
-import time
 from pathlib import Path
 
 from machine import speed_index_s, speed_note  # noqa: E402  (benchmarks/ is this script's folder)
-from plan_process import SRC, child_env  # noqa: E402
+from plan_process import SRC, run_windpath  # noqa: E402
 
 CASES = ("case1", "case2", "case3")
-_COMMAND = "import sys; from windpath.cli.main import main; sys.exit(main(sys.argv[1:]))"
 
 
 def run_once(out_dir: str, flights: int, seed: int, src: Path = SRC) -> float:
     """Wall seconds of one ``windpath paper`` process (of the source tree ``src``) writing into ``out_dir``."""
-    argv = [sys.executable, "-c", _COMMAND, "paper", "--out", out_dir, "--quiet",
-            "--flights", str(flights), "--seed", str(seed)]
-    began = time.perf_counter()
-    done = subprocess.run(argv, capture_output=True, text=True, check=False, env=child_env(src))
-    wall = time.perf_counter() - began
-    if done.returncode != 0:
-        raise RuntimeError(f"windpath paper failed ({done.returncode}): {done.stderr.strip()[-500:]}")
-    return wall
+    return run_windpath(["paper", "--out", out_dir, "--quiet", "--flights", str(flights), "--seed", str(seed)], src)
 
 
 def _case_numbers(record: dict) -> dict:

@@ -170,6 +170,17 @@ def windpath_command() -> list[str]:
     return [sys.executable, "-m", "windpath.cli.main"]
 
 
+def run_windpath(args: list[str], src: Path = SRC) -> float:
+    """Wall seconds of one ``windpath ARGS`` process of the source tree ``src``; RuntimeError
+    with the end of its stderr if it fails."""
+    began = time.perf_counter()
+    done = subprocess.run([*windpath_command(), *args], capture_output=True, text=True, check=False, env=child_env(src))
+    wall = time.perf_counter() - began
+    if done.returncode != 0:
+        raise RuntimeError(f"windpath {args[0]} failed ({done.returncode}): {done.stderr.strip()[-500:]}")
+    return wall
+
+
 def _vm_hwm_mb(pid: int) -> float | None:
     try:
         with open(f"/proc/{pid}/status", encoding="ascii") as fh:
