@@ -47,7 +47,7 @@ import pyproj
 import xarray as xr
 
 from machine import speed_index_s, speed_note  # noqa: E402  (benchmarks/ is this script's folder)
-from plan_process import child_env, windpath_command  # noqa: E402
+from plan_process import run_windpath  # noqa: E402
 from windpath.evaluation.zermelo import shear_polyline_time_s, shear_wind, zermelo_shear
 from windpath.vehicle.model import Vehicle
 from windpath.workflows.validate import planner_route
@@ -142,15 +142,10 @@ def run_windpath_plan(n: int, work: Path, optimum_s: float, repeats: int = 1) ->
     work.mkdir(parents=True, exist_ok=True)
     mission = write_mission(work / "mission.toml", write_shear_netcdf(work / "shear.nc", n), n)
     out = work / "out"
-    cmd = windpath_command() + ["plan", str(mission), "--out", str(out), "--quiet"]
     best = math.inf
     for k in range(repeats + 1):
         shutil.rmtree(out, ignore_errors=True)
-        t0 = time.perf_counter()
-        done = subprocess.run(cmd, check=False, capture_output=True, text=True, env=child_env())
-        elapsed = time.perf_counter() - t0
-        if done.returncode != 0:
-            raise RuntimeError(f"windpath plan failed ({done.returncode}): {done.stderr.strip()}")
+        elapsed = run_windpath(["plan", str(mission), "--out", str(out), "--quiet"])
         if k > 0:  # the first run fills numba's cache
             best = min(best, elapsed)
     report = json.loads((out / "report.json").read_text())
