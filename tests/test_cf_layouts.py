@@ -20,7 +20,7 @@ from windpath.errors import DataError
 from windpath.inputs.geo import LocalGrid, resample_wind
 from windpath.inputs.mission import load_mission
 from windpath.inputs.windfile import load_wind
-from windpath.inputs.windfile.levels import level_axis
+from windpath.inputs.windfile.levels import level_axis, match_level
 
 needs_grib = pytest.mark.skipif(importlib.util.find_spec("cfgrib") is None, reason="cfgrib not installed")
 
@@ -116,6 +116,29 @@ def test_heights_and_depths_are_matched_in_metres_whatever_their_units():
     assert [lev.canonical for lev in km] == pytest.approx([10.0, 100.0])
     cm = level_axis("depth", [50.0, 500.0], {"units": "cm", "positive": "down"})
     assert [lev.kind for lev in cm] == ["depth", "depth"] and cm[1].canonical == pytest.approx(5.0)
+
+
+def test_plural_and_spelt_out_units_read_as_their_kind():
+    # the old ERA5 pressure-level files call their axis "level" in "millibars"
+    old_era5 = level_axis("level", [10.0, 500.0, 1000.0], {"units": "millibars"})
+    assert [lev.kind for lev in old_era5] == ["pressure"] * 3 and old_era5[2].label == "1000 hPa"
+    assert level_axis("plev", [85000.0], {"units": "Pascals"})[0].canonical == pytest.approx(850.0)
+    assert level_axis("height", [2.0], {"units": "kilometres"})[0].canonical == pytest.approx(2000.0)
+
+
+def test_an_old_era5_millibars_axis_defaults_to_1000_hpa_not_10(tmp_path):
+    ds = geographic(extra_dims=[("level", np.array([10.0, 500.0, 1000.0]), {"units": "millibars"})])
+    ds["u"] = ds["u"] + xr.DataArray([40.0, 5.0, 0.0], dims="level")
+    data = load_wind(write(ds, tmp_path / "era5_old.nc"))
+    assert data.level == 1000.0 and data.level_info.kind == "pressure"
+
+
+def test_a_level_is_found_from_its_listed_or_catalogue_value():
+    depths = level_axis("depth", [0.494025, 9.572997, 29.444729], {"units": "m", "positive": "down"})
+    assert match_level(depths, 0.494, "uo") == 0  # CMEMS's name for its first depth
+    assert match_level(depths, 29.4447, "uo") == 2  # as the error's listing prints it
+    with pytest.raises(DataError, match=r"level 20 is not among the 3 depth levels of uo: 0.494025, 9.573, 29.4447 m"):
+        match_level(depths, 20.0, "uo")
 
 
 def test_x_sea_water_velocity_and_barotropic_names_are_recognised(tmp_path):

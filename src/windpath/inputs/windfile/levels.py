@@ -23,13 +23,23 @@ import numpy as np
 
 from windpath.errors import DataError
 
-__all__ = ["NEAR_SURFACE_HEIGHT_M", "Level", "default_level_index", "level_axis", "listing", "match_level"]
+__all__ = ["LEVEL_MATCH_TOLERANCE", "NEAR_SURFACE_HEIGHT_M", "Level", "default_level_index", "level_axis", "listing", "match_level"]
 
 #: The height of a near-surface wind (the WMO standard anemometer height), metres.
 NEAR_SURFACE_HEIGHT_M = 10.0
 
-_PRESSURE_TO_HPA = {"pa": 0.01, "hpa": 1.0, "mbar": 1.0, "mb": 1.0, "millibar": 1.0, "kpa": 10.0, "bar": 1000.0}
-_LENGTH_TO_M = {"m": 1.0, "metre": 1.0, "metres": 1.0, "meter": 1.0, "meters": 1.0, "km": 1000.0, "cm": 0.01, "ft": 0.3048}
+_PRESSURE_TO_HPA = {
+    "pa": 0.01, "pascal": 0.01, "hpa": 1.0, "hectopascal": 1.0, "mbar": 1.0, "mb": 1.0, "millibar": 1.0,
+    "kpa": 10.0, "kilopascal": 10.0, "bar": 1000.0,
+}
+_LENGTH_TO_M = {
+    "m": 1.0, "metre": 1.0, "meter": 1.0, "km": 1000.0, "kilometre": 1000.0, "kilometer": 1000.0,
+    "cm": 0.01, "centimetre": 0.01, "centimeter": 0.01, "ft": 0.3048, "foot": 0.3048, "feet": 0.3048,
+}
+#: how near a ``level`` asked for must be to a file's level to pick it, relative (and absolute, in
+#: hPa or m): a listing's 6 significant digits, or a product's catalogue value (CMEMS calls its
+#: first depth 0.494 m, the file holds 0.494025), find the level; neighbouring levels lie far wider apart
+LEVEL_MATCH_TOLERANCE = 1e-3
 _PRESSURE_NAMES = ("isobaric", "pressure", "plev", "isobaricinhpa", "isobaricinpa", "pressure_level", "level_pressure")
 _DEPTH_NAMES = ("depth", "deptht", "depthu", "depthv", "depth_below_sea")
 _HEIGHT_NAMES = ("height", "heightaboveground", "height_above_ground", "altitude", "altitude_above_msl", "height_above_msl")
@@ -71,7 +81,7 @@ class Level:
 def _kind_and_factor(name: str, attrs: dict) -> tuple[str, float, str]:
     """(kind, factor to canonical units, canonical units) of a level axis."""
     units = str(attrs.get("units", "")).strip()
-    low_units = units.lower().replace(" ", "")
+    low_units = _unit_word(units)
     std = str(attrs.get("standard_name", "")).strip().lower()
     positive = str(attrs.get("positive", "")).strip().lower()
     low_name = name.lower()
@@ -93,6 +103,15 @@ def _kind_and_factor(name: str, attrs: dict) -> tuple[str, float, str]:
     if std in ("height", "altitude") or low_name in _HEIGHT_NAMES or positive == "up":
         return "height", 1.0, "m"
     return "model", 1.0, units
+
+
+def _unit_word(units: str) -> str:
+    """A units attribute as a key of the tables above: lower case, no spaces, singular
+    (``millibars`` as ``millibar``, ``Pascals`` as ``pascal``)."""
+    word = units.lower().replace(" ", "")
+    if word.endswith("s") and word[:-1] in _PRESSURE_TO_HPA | _LENGTH_TO_M:
+        return word[:-1]
+    return word
 
 
 def level_axis(name: str, values, attrs: dict) -> tuple[Level, ...]:
@@ -142,14 +161,14 @@ def listing(levels: tuple[Level, ...]) -> str:
 
 
 def match_level(levels: tuple[Level, ...], level: float, what: str) -> int:
-    """Index of the level equal to ``level`` (hPa, m or raw); DataError listing every level."""
+    """Index of the level nearest ``level`` (hPa, m or raw) within :data:`LEVEL_MATCH_TOLERANCE`;
+    DataError listing every level when none is."""
     wanted = float(level)
-    for lev in levels:
-        if np.isclose(lev.canonical, wanted, rtol=1e-6, atol=1e-6):
-            return lev.index
+    tol = LEVEL_MATCH_TOLERANCE
     # a number given in the file's own units (850 00 Pa) is accepted too
-    for lev in levels:
-        if np.isclose(lev.value, wanted, rtol=1e-6, atol=1e-6):
-            return lev.index
+    for values in ([lev.canonical for lev in levels], [lev.value for lev in levels]):
+        gaps = np.abs(np.asarray(values, dtype=np.float64) - wanted)
+        if gaps.size and np.nanmin(gaps) <= tol * max(abs(wanted), 1.0):
+            return levels[int(np.nanargmin(gaps))].index
     kind = levels[0].kind if levels else "level"
     raise DataError(f"level {wanted:g} is not among the {len(levels)} {kind} levels of {what}: {listing(levels)}")
