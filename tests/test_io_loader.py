@@ -175,6 +175,25 @@ def test_a_departure_with_a_time_zone_is_converted_to_utc(tmp_path):
     assert data.time_used == "2026-12-14T12:00:00Z"
 
 
+@pytest.mark.parametrize("calendar", ["noleap", "360_day", "julian"])
+def test_a_model_calendar_time_axis_is_read_by_its_dates(tmp_path, calendar):
+    # climate and ocean models keep their own calendars; xarray decodes them into cftime dates
+    hours = np.array([0.0, 6.0, 12.0, 18.0])
+    ds = geographic(extra_dims=[("time", hours, {"units": "hours since 2026-12-14 00:00:00", "calendar": calendar})])
+    ds["u"] = ds["u"] + xr.DataArray(np.arange(4.0) * 10, dims="time")
+    data = load_wind(write(ds, tmp_path / "w.nc"), departure="2026-12-14T13:00:00Z")
+    assert data.time_used == "2026-12-14T12:00:00Z" and data.n_times == 4
+    la, lo = np.meshgrid(data.y, data.x, indexing="ij")
+    np.testing.assert_allclose(data.u_mps, linear_u(la, lo) + 20.0)
+
+
+def test_a_360_day_date_the_standard_calendar_lacks_is_named(tmp_path):
+    days = np.array([0.0, 1.0])  # 2027-02-29 and 2027-02-30 on a 360-day clock
+    ds = geographic(extra_dims=[("time", days, {"units": "days since 2027-02-29", "calendar": "360_day"})])
+    with pytest.raises(DataError, match=r"'360_day' calendar, whose date 2027-02-29 the standard calendar lacks"):
+        load_wind(write(ds, tmp_path / "w.nc"))
+
+
 def test_without_departure_the_first_time_is_used(tmp_path):
     ds = geographic(extra_dims=[("time", times(3), {})])
     assert load_wind(write(ds, tmp_path / "w.nc")).time_used == "2026-12-14T00:00:00Z"

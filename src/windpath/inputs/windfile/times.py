@@ -46,6 +46,8 @@ def times_along(ds, var, dim) -> np.ndarray:
         candidates.append(coord.values)
     for values in candidates:
         values = np.asarray(values)
+        if values.dtype == object and values.size and all(hasattr(v, "calendar") for v in values.reshape(-1)):
+            return _calendar_dates(values.reshape(-1), dim)
         if np.issubdtype(values.dtype, np.datetime64):
             return values.astype("datetime64[s]")
         if np.issubdtype(values.dtype, np.timedelta64) and "time" in ds.coords and ds["time"].ndim == 0:
@@ -55,12 +57,31 @@ def times_along(ds, var, dim) -> np.ndarray:
     )
 
 
+def _calendar_dates(values, dim) -> np.ndarray:
+    """cftime dates (what xarray decodes a ``noleap``, ``360_day``, ``julian``... axis into) as
+    datetime64[s], by their calendar fields: the date and time a model's clock shows, which is
+    what a departure names (two steps that straddle a 29 February the model's calendar lacks
+    come out a day further apart)."""
+    out = []
+    for t in values:
+        try:
+            out.append(np.datetime64(_dt.datetime(t.year, t.month, t.day, t.hour, t.minute, t.second), "s"))
+        except ValueError:
+            raise DataError(
+                f"the time axis {dim!r} is on the {t.calendar!r} calendar, whose date {t.year:04d}-{t.month:02d}-"
+                f"{t.day:02d} the standard calendar lacks; plan within dates both calendars hold"
+            ) from None
+    return np.array(out, dtype="datetime64[s]")
+
+
 def select_time(ds, var, dim, departure):
     """(index or None, time used as datetime64 or None, every time step as datetime64)."""
     if dim is None:
         for name in ("valid_time", "time"):
             if name in var.coords and var.coords[name].ndim == 0:
                 value = np.asarray(var.coords[name].values)
+                if value.dtype == object and hasattr(value.item(), "calendar"):
+                    value = _calendar_dates(value.reshape(-1), name)[0]
                 if np.issubdtype(value.dtype, np.datetime64):
                     t = value.astype("datetime64[s]")
                     if departure is not None and parse_time(departure) != t:
