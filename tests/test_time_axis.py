@@ -77,6 +77,17 @@ def test_a_flight_across_steps_is_planned_through_them_and_timed_as_flown(ramp):
     assert result.time_axis.warnings == ()
 
 
+def test_a_straight_route_through_still_air_is_not_refused_over_a_rounding_difference(tmp_path):
+    # the grid path and its straight shortcut take the same time to the last digit or two: the
+    # straight line is flown, not the grid's 21 cell centres
+    still = dict.fromkeys(("2026-12-14T00:00", "2026-12-14T00:30", "2026-12-14T01:00", "2026-12-14T02:00"), 0.0)
+    mission = load_mission(_files(tmp_path, still))
+    result = plan_mission(mission)
+    assert result.time_axis.planner == "time-expanded"
+    assert result.route.stage != "grid" and len(result.route_m) == 2 and result.route.notes == ()
+    assert result.time_s == pytest.approx(_distance(mission) / AIRSPEED, rel=1e-9)
+
+
 def test_report_lists_the_times_used_and_no_warnings(ramp, tmp_path):
     from windpath.outputs.plan_files import write_plan_outputs
 
@@ -99,6 +110,17 @@ def test_departure_window_picks_the_departure_with_the_tailwind(tmp_path):
     assert pd.Timestamp("2026-12-14T02:00") <= leave <= pd.Timestamp("2026-12-14T02:30")
     assert result.time_s == pytest.approx(_distance(mission) / (AIRSPEED + 10.0), rel=2e-3)
     assert result.time_axis.departure_window == ("2026-12-14T00:00:00Z", "2026-12-14T02:30:00Z")
+
+
+def test_a_window_reports_the_first_step_the_flight_meets_not_the_one_before_the_window(tmp_path, run_cli):
+    steps = {"2026-12-14T00:00": -10.0, "2026-12-14T03:00": -10.0, "2026-12-14T06:00": 10.0, "2026-12-14T09:00": 10.0}
+    window = 'departure_window = { earliest = 2026-12-14T01:00:00Z, latest = 2026-12-14T05:00:00Z }'
+    code, _, err = run_cli("plan", _files(tmp_path, steps, mission=window), "--out", tmp_path / "out", "--quiet")
+    assert code == 0, err
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["departure"] >= "2026-12-14T03:00:00Z"  # as late as it may: the tailwind comes at 06:00
+    assert report["times_used"][0] == "2026-12-14T03:00:00Z"
+    assert report["wind_time_used"] == report["wind_source"]["time_used"] == "2026-12-14T03:00:00Z"
 
 
 def test_a_flight_that_outlasts_the_forecast_holds_the_last_step_and_says_so(tmp_path, run_cli):

@@ -219,8 +219,14 @@ def plan_report(plan: Plan, mission: Mission, lonlat=None, lonlat_note: str = ""
         "lonlat_note": lonlat_note or None,
         **_time_axis_fields(axis, mission),
     })
+    if axis is not None and axis.times_used:
+        # the step read first may lie before the departure chosen in a window: name the first
+        # step the flight meets instead (times_used lists them all)
+        report["wind_time_used"] = axis.times_used[0]
     if isinstance(report["wind_source"], dict):
         report["wind_source"]["times_used"] = report["times_used"]
+        if "time_used" in report["wind_source"]:
+            report["wind_source"]["time_used"] = report["wind_time_used"]
     return report
 
 

@@ -39,7 +39,7 @@ from windpath.errors import InvalidParameterError
 from windpath.evaluation.timing import PathTiming, time_along_polyline
 from windpath.paths.arrival import clip_at_arrival
 from windpath.paths.refine import blocked_geometry, refine_route
-from windpath.paths.smoothing import smooth_path
+from windpath.paths.smoothing import no_slower, smooth_path
 from windpath.paths.waypoints import simplify_path
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
@@ -48,9 +48,6 @@ __all__ = ["ROUTE_STAGES", "FlownRoute", "flown_route", "timing_at_airspeeds"]
 
 #: the stages in order; the route flown is the last one asked for that held
 ROUTE_STAGES = ("grid", "shortcut", "refined")
-
-# a later stage may be slower than an earlier one by this relative amount of float rounding
-_REL_TOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -222,12 +219,12 @@ def flown_route(
         nonlocal points, speeds, stage
         candidate, candidate_speeds = arrived(candidate, candidate_speeds)
         t = timing_at_airspeeds(wind, vehicle, candidate, candidate_speeds, wind_model=wind_model).time_s
-        if retry and not (clear(candidate) and t <= times[stage] * (1 + _REL_TOL)):
+        if retry and not (clear(candidate) and no_slower(t, times[stage])):
             return
         stages[name], times[name] = candidate, t
         if not clear(candidate):
             notes.append(f"the {name} route touched an obstacle; the {stage} route is flown")
-        elif not t <= times[stage] * (1 + _REL_TOL):
+        elif not no_slower(t, times[stage]):
             notes.append(f"the {name} route was slower ({t:.6g} s against {times[stage]:.6g} s); the {stage} route is flown")
         else:
             points, speeds, stage = candidate, candidate_speeds, name

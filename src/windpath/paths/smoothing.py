@@ -25,10 +25,17 @@ from windpath.errors import InvalidParameterError
 from windpath.vehicle.model import Vehicle
 from windpath.wind.field import WindField
 
-__all__ = ["smooth_path"]
+__all__ = ["no_slower", "smooth_path"]
 
 # a shortcut may be slower than the legs it replaces by this relative amount of float rounding
 _REL_TOL = 1e-12
+
+
+def no_slower(time_s: float, than_s: float) -> bool:
+    """Whether a route of ``time_s`` seconds is no slower than one of ``than_s``, up to float
+    rounding (two sums of the same legs in other orders differ in their last digits); False
+    for NaN."""
+    return time_s <= than_s * (1 + _REL_TOL)
 
 
 @njit(cache=True)
@@ -109,7 +116,7 @@ def smooth_path(wind: WindField, vehicle: Vehicle, cells, blocked: np.ndarray | 
         candidate = j + 1
         shortcut = _leg_ok(wind, vehicle, blocked, points[anchor], points[candidate])
         along = cumulative[candidate] - cumulative[anchor]
-        if np.isfinite(shortcut) and shortcut <= along * (1 + _REL_TOL):
+        if np.isfinite(shortcut) and no_slower(shortcut, along):
             j = candidate
         else:
             kept.append(j)

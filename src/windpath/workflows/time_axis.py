@@ -33,7 +33,8 @@ from windpath.evaluation.forecast_timing import ForecastTiming, time_through_for
 from windpath.inputs.forecast_steps import MissionForecast, epoch_s, iso_of_epoch
 from windpath.inputs.mission import Mission
 from windpath.mdp.reachability import cut_off_by_obstacles
-from windpath.paths.route import flown_route
+from windpath.paths.route import ROUTE_STAGES, flown_route
+from windpath.paths.smoothing import no_slower
 from windpath.paths.walk import GridPath
 from windpath.solvers import Solution
 from windpath.solvers.time_expanded import min_leg_time_s, solve_time_expanded
@@ -209,14 +210,19 @@ def _time_expanded(
         # each stage timed again through the forecast; the stage flown must stay no slower than the grid's
         flights = {name: _flight(steps, vehicle, points, leave, expected, model) for name, points in route.stages.items()}
         flight = flights[route.stage]
-        if not flight.timing.time_s <= flights["grid"].timing.time_s:
-            notes = (*route.notes, f"the {route.stage} route was slower through the forecast; the grid route is flown")
-            grid = route.stages["grid"]
+        if not no_slower(flight.timing.time_s, flights["grid"].timing.time_s):
+            # the latest stage before it that holds through the forecast (the grid's, at worst)
+            held = next(
+                name for name in reversed(ROUTE_STAGES[: ROUTE_STAGES.index(route.stage)])
+                if name in flights and no_slower(flights[name].timing.time_s, flights["grid"].timing.time_s)
+            )
+            notes = (*route.notes, f"the {route.stage} route was slower through the forecast; the {held} route is flown")
+            points = route.stages[held]
             route = dataclasses.replace(
-                route, points_m=grid, leg_airspeeds_mps=np.full(len(grid) - 1, vehicle.airspeed_mps), stage="grid",
+                route, points_m=points, leg_airspeeds_mps=np.full(len(points) - 1, vehicle.airspeed_mps), stage=held,
                 notes=notes,
             )
-            flight = flights["grid"]
+            flight = flights[held]
         route = dataclasses.replace(route, stage_times_s={name: f.timing.time_s for name, f in flights.items()})
         grid_flight = _flight(steps, vehicle, centres, leave, expected, model)
         straight = _flight(steps, vehicle, problem.straight_m, leave, expected, model)
