@@ -77,8 +77,11 @@ def write_shear_netcdf(path: Path, n: int, *, with_crs: bool = True) -> Path:
         attrs["grid_mapping"] = "crs"
     ds = xr.Dataset(
         {
-            "u": (("y", "x"), u, {**attrs, "standard_name": "eastward_wind"}),
-            "v": (("y", "x"), np.zeros((n, n)), {**attrs, "standard_name": "northward_wind"}),
+            # the shear is defined on the grid's axes: x_wind / y_wind, which windpath takes as
+            # they are, where eastward / northward components would be turned onto the grid by the
+            # meridian convergence (0.1-0.3 deg here), a field 0.05 % off the one the routes are timed in
+            "u": (("y", "x"), u, {**attrs, "standard_name": "x_wind"}),
+            "v": (("y", "x"), np.zeros((n, n)), {**attrs, "standard_name": "y_wind"}),
         },
         coords={
             "x": ("x", xy, {"standard_name": "projection_x_coordinate", "units": "m"}),
