@@ -21,6 +21,7 @@ from windpath.inputs.geo import LocalGrid, resample_wind
 from windpath.inputs.mission import load_mission
 from windpath.inputs.windfile import load_wind
 from windpath.inputs.windfile.levels import level_axis, match_level
+from windpath.workflows.mission import plan_mission
 
 needs_grib = pytest.mark.skipif(importlib.util.find_spec("cfgrib") is None, reason="cfgrib not installed")
 
@@ -237,8 +238,48 @@ def test_a_mission_on_a_spherical_polar_grid_puts_lat_lon_where_the_sphere_does(
         cell_size_m = 20000.0
         """))
     m = load_mission(path)
-    np.testing.assert_allclose(m.start_xy_m, pyproj.Proj(STERE_SPHERE)(-40.0, 70.0), atol=0.01)
+    # planned in true metres, the file read where its sphere puts the start
+    assert m.grid.is_geographic and m.grid.reads_projected_file
+    np.testing.assert_allclose(m.grid.to_source(*m.start_xy_m), pyproj.Proj(STERE_SPHERE)(-40.0, 70.0), atol=0.01)
     assert m.wind_source.vector_frame == "grid" and m.wind_source.grid_layout == "projected"
+
+
+POLE_TRUE = "+proj=stere +lat_0=90 +lat_ts=90 +lon_0=0 +x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs"
+
+
+@pytest.mark.parametrize("wind_mps", [0.0, 8.0])
+def test_a_lat_lon_mission_on_a_stretched_projection_is_planned_in_true_metres(tmp_path, wind_mps):
+    # polar stereographic true at the pole: 4 % too long at 66°N in the file's metres.  Still air
+    # flies the geodesic at the airspeed; a grid-relative wind along the file's x axis (due east
+    # at lon 0°, turned 5° at the route's ends) is a tailwind of its true speed
+    x = np.arange(-400e3, 400.1e3, 10e3)
+    y = np.arange(-2900e3, -2300e3, 10e3)
+    shape = (y.size, x.size)
+    crs = pyproj.CRS.from_proj4(POLE_TRUE)
+    ds = projected(POLE_TRUE, x, y, u=np.full(shape, wind_mps), v=np.zeros(shape), mapping_attrs=crs.to_cf())
+    write(ds, tmp_path / "arctic.nc")
+    path = tmp_path / "m.toml"
+    path.write_text(textwrap.dedent("""\
+        [wind]
+        file = "arctic.nc"
+        [vehicle]
+        preset = "paper"
+        [mission]
+        start = { lat = 66.0, lon = -5.0 }
+        goal = { lat = 66.4, lon = 5.0 }
+        [planner]
+        objective = "time"
+        cell_size_m = 5000.0
+        """))
+    m = load_mission(path)
+    assert m.grid.reads_projected_file
+    assert pyproj.Proj(crs).get_factors(0.0, 66.2).parallel_scale > 1.04  # the file's metres here
+    distance = pyproj.Geod(ellps="WGS84").inv(-5.0, 66.0, 5.0, 66.4)[2]
+    result = plan_mission(m)
+    if wind_mps == 0.0:
+        assert result.time_s == pytest.approx(distance / 20.0, rel=2e-4)
+    else:
+        assert distance / 28.0 < result.time_s < distance / 27.8  # 20 m/s + 8 m/s · cos(≤ 5°)
 
 
 def test_auxiliary_latlon_that_disagree_with_the_grid_mapping_give_a_note(tmp_path):

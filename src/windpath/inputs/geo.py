@@ -4,8 +4,13 @@ A mission on a latitude/longitude grid is planned in an azimuthal equidistant pr
 centred on the geodesic midpoint of start and goal.  It is chosen over UTM because it has no
 zone edges (south-east Queensland sits on the UTM 55/56 boundary), works across the
 antimeridian and near the poles, and keeps distances from the centre exact: within 300 km of
-the centre the scale error across is below 0.06 %, well under a planning cell.  A mission on a
-projected file grid (x/y in metres) is planned in the file's own coordinates.
+the centre the scale error across is below 0.06 %, well under a planning cell.  So is a mission
+given in latitude / longitude on a projected file that names its CRS: a projection's metres are
+true to scale only on its standard lines (a polar stereographic grid true at the pole stretches
+distances by 4 % at 66°N, a Lambert grid by 1.5 % at 10° from its standard parallel), and a
+route planned in them would be timed that much too long.  The file is then read at each planning
+cell through its CRS.  A mission given in a projected file's x/y metres is planned in the file's
+own coordinates, as given.
 
 Wind is resampled bilinearly to the planning cells (u, v and the σ of speed and direction),
 then each vector is turned from true east/north into the local x/y (the meridian convergence,
@@ -117,10 +122,13 @@ class LocalGrid:
     """The local metric frame (x east, y north, metres) a mission is planned in.
 
     Attributes:
-        is_geographic: True when the source grid is latitude/longitude and the local frame is an
-            azimuthal equidistant projection centred on (lon0_deg, lat0_deg).
-        lon0_deg, lat0_deg: the projection centre (None on a projected grid).
-        source_crs_wkt: the file's coordinate reference system on a projected grid, when named.
+        is_geographic: True when the local frame is an azimuthal equidistant projection centred
+            on (lon0_deg, lat0_deg), true to scale: a latitude / longitude file's, or a projected
+            file's (``source_crs_wkt``) for a mission given in latitude / longitude.  False: the
+            projected file's own x / y.
+        lon0_deg, lat0_deg: the projection centre (None on a projected frame).
+        source_crs_wkt: the file's projected coordinate reference system, when named: the local
+            frame itself when not ``is_geographic``, else what :meth:`to_source` converts to.
     """
 
     is_geographic: bool
@@ -129,6 +137,9 @@ class LocalGrid:
     source_crs_wkt: str | None = None
     _to_local: object = field(default=None, repr=False, compare=False)
     _from_local: object = field(default=None, repr=False, compare=False)
+    #: local metres to the projected file's x / y and back (an equidistant frame on a projected file)
+    _to_file: object = field(default=None, repr=False, compare=False)
+    _from_file: object = field(default=None, repr=False, compare=False)
     #: the lattices of :meth:`east_north_axes_on_mesh`, by mesh (an ensemble's members share one)
     _mesh_lattices: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -152,18 +163,23 @@ class LocalGrid:
         lonlat = pyproj.CRS.from_epsg(4326)
         object.__setattr__(self, "_to_local", pyproj.Transformer.from_crs(lonlat, local, always_xy=True))
         object.__setattr__(self, "_from_local", pyproj.Transformer.from_crs(local, lonlat, always_xy=True))
+        if self.is_geographic and self.source_crs_wkt is not None:
+            file_crs = pyproj.CRS.from_user_input(self.source_crs_wkt)
+            object.__setattr__(self, "_to_file", pyproj.Transformer.from_crs(local, file_crs, always_xy=True))
+            object.__setattr__(self, "_from_file", pyproj.Transformer.from_crs(file_crs, local, always_xy=True))
 
     # ---- named constructors -------------------------------------------------------------
     @classmethod
-    def centred_between(cls, start_lonlat, goal_lonlat) -> "LocalGrid":
-        """Azimuthal equidistant frame centred on the geodesic midpoint of two (lon, lat) points."""
+    def centred_between(cls, start_lonlat, goal_lonlat, source_crs_wkt: str | None = None) -> "LocalGrid":
+        """Azimuthal equidistant frame centred on the geodesic midpoint of two (lon, lat) points;
+        ``source_crs_wkt``: the projected file's CRS, whose x / y :meth:`to_source` gives."""
         import pyproj
 
         geod = pyproj.Geod(ellps="WGS84")
         (lon1, lat1), (lon2, lat2) = start_lonlat, goal_lonlat
         azimuth, _, distance = geod.inv(lon1, lat1, lon2, lat2)
         lon0, lat0, _ = geod.fwd(lon1, lat1, azimuth, distance / 2.0)
-        return cls(is_geographic=True, lon0_deg=lon0, lat0_deg=lat0)
+        return cls(is_geographic=True, lon0_deg=lon0, lat0_deg=lat0, source_crs_wkt=source_crs_wkt)
 
     @classmethod
     def projected(cls, source_crs_wkt: str | None = None) -> "LocalGrid":
@@ -190,7 +206,13 @@ class LocalGrid:
     @property
     def description(self) -> str:
         if self.is_geographic:
-            return f"azimuthal equidistant centred on lon {self.lon0_deg:.5f}, lat {self.lat0_deg:.5f} (WGS84)"
+            centre = f"azimuthal equidistant centred on lon {self.lon0_deg:.5f}, lat {self.lat0_deg:.5f} (WGS84)"
+            if self.source_crs_wkt is not None:
+                import pyproj
+
+                name = pyproj.CRS.from_user_input(self.source_crs_wkt).name
+                return f"{centre}, true to scale; the file's projected x/y ({name}) read at each cell"
+            return centre
         if self.source_crs_wkt is not None:
             return f"the file's projected x/y metres ({self.crs.name})"
         return "the file's projected x/y metres (no CRS named: positions stay in x_m/y_m)"
@@ -209,14 +231,25 @@ class LocalGrid:
         lon, lat = self._from_local.transform(np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64))
         return (np.asarray(lon) + 180.0) % 360.0 - 180.0, np.asarray(lat)
 
+    @property
+    def reads_projected_file(self) -> bool:
+        """True for an equidistant frame on a projected file (its x / y are the source's)."""
+        return self._to_file is not None
+
     def from_source(self, x, y):
         """Local metres of points in the file's coordinates (lon/lat, or projected x/y)."""
+        if self._from_file is not None:
+            fx, fy = self._from_file.transform(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+            return np.asarray(fx), np.asarray(fy)
         if self.is_geographic:
             return self.from_lonlat(x, y)
         return np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
 
     def to_source(self, x_m, y_m):
         """The file's coordinates (lon/lat, or projected x/y) of points in local metres."""
+        if self._to_file is not None:
+            fx, fy = self._to_file.transform(np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64))
+            return np.asarray(fx), np.asarray(fy)
         if self.is_geographic:
             return self.to_lonlat(x_m, y_m)
         return np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
@@ -303,6 +336,8 @@ class LocalGrid:
         x_m, y_m = np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
         if not self.is_geographic or x_m.size * y_m.size <= MESH_AXES_EXACT_POINTS:
             return self.to_source(*np.meshgrid(x_m, y_m))
+        if self.reads_projected_file:
+            return self._file_points_on_mesh(x_m, y_m)
 
         def make():
             ix, iy = _source_lattice(x_m), _source_lattice(y_m)
@@ -323,6 +358,28 @@ class LocalGrid:
         coarse, ix, iy = lattice
         lon, lat = _bilinear_lattice(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
         return (lon + 180.0) % 360.0 - 180.0, lat
+
+    def _file_points_on_mesh(self, x_m, y_m):
+        """:meth:`to_source_on_mesh` on a projected file: its x / y at a checked lattice, as the
+        longitudes and latitudes above (within MESH_SOURCE_TOLERANCE_M of the file's metres)."""
+
+        def make():
+            ix, iy = _source_lattice(x_m), _source_lattice(y_m)
+            coarse = self.to_source(*np.meshgrid(x_m[ix], y_m[iy]))
+            mid_x, mid_y = (ix[:-1] + ix[1:]) // 2, (iy[:-1] + iy[1:]) // 2
+            exact = self.to_source(*np.meshgrid(x_m[mid_x], y_m[mid_y]))
+            near = _bilinear_lattice(coarse, ix, iy, mid_x, mid_y)
+            error_m = np.hypot(near[0] - exact[0], near[1] - exact[1])
+            smooth = bool(all(np.isfinite(a).all() for a in coarse) and np.isfinite(error_m).all()
+                          and error_m.max() <= MESH_SOURCE_TOLERANCE_M)
+            return (coarse, ix, iy) if smooth else None
+
+        lattice = self._kept_lattice(("file", x_m.tobytes(), y_m.tobytes()), make)
+        if lattice is None:
+            return self.to_source(*np.meshgrid(x_m, y_m))
+        coarse, ix, iy = lattice
+        sx, sy = _bilinear_lattice(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
+        return sx, sy
 
     def _kept_lattice(self, key, make):
         """The lattice kept under ``key``, made by ``make()`` the first time (None: take every point
@@ -636,7 +693,10 @@ def resample_wind(
     if not grid.is_geographic:  # the cells lie on the file's own axes: a mesh (see _source_points)
         u, v, *sigmas = bilinear_mesh(data.y, data.x, [data.u_mps, data.v_mps, *given], y, x)
     else:
-        u, v, *sigmas = bilinear(data.y, data.x, [data.u_mps, data.v_mps, *given], sy, sx)
+        # the equidistant frame carries true east / north (below): a projected file's
+        # grid-relative components are turned to them first, on the file's own grid
+        u_file, v_file = data.east_north() if grid.reads_projected_file else (data.u_mps, data.v_mps)
+        u, v, *sigmas = bilinear(data.y, data.x, [u_file, v_file, *given], sy, sx)
     # a σ the file does not give is zero everywhere: a broadcast view, no grid of zeros
     sigma_speed = sigmas.pop(0) if data.sigma_speed_mps is not None else np.broadcast_to(0.0, shape)
     sigma_dir = sigmas.pop(0) if data.sigma_direction_deg is not None else np.broadcast_to(0.0, shape)

@@ -217,9 +217,12 @@ def load_level_winds(mission, altitude_min_m: float | None, altitude_max_m: floa
     region_xy = (origin_x - reach, origin_x + cols * cell + reach, origin_y - reach, origin_y + rows * cell + reach)
     geographic = mission.is_geographic
     centre = mission.start_lonlat[0] if mission.start_lonlat else None
-    region = {"region_lonlat": lonlat_box(mission.grid, region_xy, centre)} if geographic else {"region_xy": region_xy}
     if geographic:
-        region["centre_lon"] = centre
+        region = {"region_lonlat": lonlat_box(mission.grid, region_xy, centre), "centre_lon": centre}
+    elif mission.grid.reads_projected_file:
+        region = {}  # the local frame is not the file's: read it whole, as the mission's first read did
+    else:
+        region = {"region_xy": region_xy}
 
     def resampled(level_value, **extra):
         data = load_wind(wind_file, **{**load_options, **extra}, level=float(level_value),

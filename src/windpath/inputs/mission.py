@@ -353,17 +353,23 @@ def load_mission(path) -> Mission:
                     f"{which} (lat {lat}, lon {lon}) is outside the wind data "
                     f"(lat {y0:g} .. {y1:g}, lon {x0:g} .. {x1:g})"
                 )
+    elif start_kind == "lonlat":
+        if data.crs_wkt is None:
+            raise DataError(
+                "the wind file is a projected grid with no named CRS: give start and goal as { x_m = ..., y_m = ... }"
+            )
+        # planned in true metres, the equidistant frame above, reading the file through its CRS:
+        # the file's own metres are stretched away from its projection's standard lines
+        grid = LocalGrid.centred_between(start_raw, goal_raw, source_crs_wkt=data.crs_wkt)
+        for which, (lon, lat), point_m in (("start", start_raw, start_m), ("goal", goal_raw, goal_m)):
+            fx, fy = (float(c) for c in grid.to_source(*point_m))
+            if not data.contains(fx, fy):
+                raise DataError(
+                    f"{which} (lat {lat}, lon {lon}) is at x {fx:.6g} m, y {fy:.6g} m of the file's grid, outside "
+                    f"its data (x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g})"
+                )
     else:
         grid = LocalGrid.projected(data.crs_wkt)
-        if start_kind == "lonlat":
-            if not grid.has_lonlat:
-                raise DataError(
-                    "the wind file is a projected grid with no named CRS: "
-                    "give start and goal as { x_m = ..., y_m = ... }"
-                )
-            start_m = tuple(float(c) for c in grid.from_lonlat(*start_raw))
-            goal_m = tuple(float(c) for c in grid.from_lonlat(*goal_raw))
-            margin = planner.margin_m if planner.margin_m is not None else _default_margin(cell, start_m, goal_m)
         for which, (x, y) in (("start", start_m), ("goal", goal_m)):
             if not data.contains(x, y):
                 raise DataError(
