@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import pytest
@@ -428,6 +429,42 @@ def test_a_signal_in_the_body_in_process_raises_interrupted_and_restores_the_han
     assert signal.getsignal(signal.SIGTERM) == before_handler
 
 
+class _Closes:
+    """An object whose finaliser runs Python code, as xarray's file manager does when a dataset
+    is dropped; the signal comes while it runs, and Python drops the handler's exception there."""
+
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGHUP)
+        sum(range(1000))  # the handler runs here
+
+
+def test_a_signal_whose_exception_python_drops_still_stops_the_run_quietly(tmp_path, previous_run, capfd):
+    before = snapshot(previous_run)
+    with pytest.raises(Interrupted) as info:
+        with output_folder(previous_run, command="test") as stage:
+            (stage / "report.md").write_text("new")
+            closing = _Closes()
+            del closing
+            (stage / "report.json").write_text("{}")  # the body goes on as if nothing had come
+    assert info.value.exit_status == 129 and str(info.value) == "stopped by SIGHUP; no output was written"
+    assert snapshot(previous_run) == before and hidden_leftovers(tmp_path) == []
+    assert capfd.readouterr().err == ""  # no "Exception ignored in ..." traceback
+
+
+def test_a_signal_that_surfaces_as_another_exception_is_reported_as_the_signal(tmp_path, previous_run):
+    # a compiled numba function hands a handler's exception back as a SystemError
+    before = snapshot(previous_run)
+    with pytest.raises(Interrupted) as info:
+        with output_folder(previous_run, command="test") as stage:
+            (stage / "report.md").write_text("new")
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(1.0)
+            except Interrupted as stop:
+                raise SystemError("returned a result with an exception set") from stop
+    assert info.value.exit_status == 130 and snapshot(previous_run) == before
+
+
 CLI_CHILD = textwrap.dedent(
     """
     import signal, sys, time
@@ -447,6 +484,37 @@ CLI_CHILD = textwrap.dedent(
     sys.exit(main(sys.argv[1:]))
     """
 )
+
+
+LOADING_CHILD = textwrap.dedent(
+    """
+    import signal, sys, time
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    import windpath.cli.main as cli_main
+
+    real = cli_main._Group.get_command
+
+    def slow(self, ctx, name):  # the command's modules load: wait here for the test's signal
+        print("loading", flush=True)
+        time.sleep(120)
+        return real(self, ctx, name)
+
+    cli_main._Group.get_command = slow
+    sys.exit(cli_main.main(sys.argv[1:]))
+    """
+)
+
+
+@pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)])
+def test_a_command_stopped_while_its_modules_load_says_so_in_one_line(tmp_path, sig, status):
+    proc = start_child("run", "paper-case1", "--out", tmp_path / "out", "--quiet", script=LOADING_CHILD)
+    assert wait_for_line(proc) == "loading"
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == status and out == ""
+    assert err.splitlines() == [f"windpath: stopped by {signal.Signals(sig).name}; no output was written"]
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])

@@ -9,7 +9,10 @@ What reaches the user is always one line on stderr, never a traceback:
 * any other exception (a bug): ``windpath CMD: internal error while DOING: Type: message``
   naming a file in the system temp folder with the full traceback, exit status 1 (``--debug``
   prints the traceback instead);
-* Ctrl-C: ``windpath CMD: interrupted``, exit status 130, after the command's own clean-up ran.
+* Ctrl-C: ``windpath CMD: interrupted``, exit status 130, after the command's own clean-up ran;
+  a command writing an output folder says ``windpath: stopped by SIGINT; no output was written``
+  (:mod:`windpath.outputs.outdir`), and so does every command stopped by SIGINT, SIGTERM or
+  SIGHUP before it began (while its modules load, most of a second), status 128 + the signal.
 
 Warnings of numpy, xarray, cfgrib, dask and the like, and their log records, are kept out of
 the terminal (``--debug`` shows them); they go into the traceback file of a crash.
@@ -24,6 +27,7 @@ import importlib
 import logging
 import os
 import platform
+import signal
 import sys
 import tempfile
 import threading
@@ -199,7 +203,8 @@ class _Group(click.Group):
         return super().parse_args(ctx, args)
 
     def resolve_command(self, ctx, args):
-        name, command, rest = super().resolve_command(ctx, args)
+        name, command, rest = super().resolve_command(ctx, args)  # imports the command's modules
+        _restore_signals()  # the command's own handling takes over (outputs.outdir)
         ctx.meta["windpath.command"] = name
         return name, command, rest
 
@@ -226,7 +231,7 @@ class _Group(click.Group):
                 ctx.exit(2)
             except KeyboardInterrupt:
                 # the output-folder code has cleaned up on its way out; say so once, exit as a shell does
-                click.echo(f"windpath {self._command(ctx)}: interrupted", err=True)
+                click.echo(f"windpath{self._command(ctx, ' ')}: interrupted", err=True)
                 raise click.exceptions.Exit(130) from None
             except MemoryError as err:
                 if debug:
@@ -242,8 +247,10 @@ class _Group(click.Group):
                 ctx.exit(1)
 
     @staticmethod
-    def _command(ctx) -> str:
-        return ctx.meta.get("windpath.command") or "?"
+    def _command(ctx, before: str = "") -> str:
+        """The command's name (after ``before``), or "" before it is known."""
+        name = ctx.meta.get("windpath.command")
+        return f"{before}{name}" if name else ""
 
     def _report_crash(self, ctx, err: Exception, debug: bool, captured: _Captured) -> None:
         command = self._command(ctx)
@@ -268,8 +275,58 @@ def cli(debug: bool) -> None:
     """Plan energy- and time-optimal routes through uncertain wind with MDPs."""
 
 
+class _Stopped(BaseException):
+    """A terminal signal that came before the command began (:func:`_stop_on_signals`)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = int(signum)
+
+
+#: the signals a run stops on with one line (as outputs.outdir's), and their handlers before it
+_EARLY_SIGNALS = ("SIGINT", "SIGTERM", "SIGHUP")
+_replaced: dict[int, object] = {}
+
+
+def _stop(signum, frame) -> None:
+    raise _Stopped(signum)
+
+
+def _stop_on_signals() -> None:
+    """Until the command's modules are loaded (:meth:`_Group.resolve_command`), SIGINT, SIGTERM
+    and SIGHUP end the run with one line instead of a silent death or a KeyboardInterrupt inside
+    an import.  Signals ignored on entry (``nohup``) stay ignored; off the main thread nothing is
+    installed."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for name in _EARLY_SIGNALS:
+        sig = getattr(signal, name, None)
+        previous = None if sig is None else signal.getsignal(sig)
+        if previous is None or previous is signal.SIG_IGN:
+            continue
+        signal.signal(sig, _stop)
+        _replaced[sig] = previous
+
+
+def _restore_signals() -> None:
+    while _replaced:
+        sig, previous = _replaced.popitem()
+        signal.signal(sig, previous)
+
+
 def run(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
+    _stop_on_signals()
+    try:
+        return _run(argv)
+    except _Stopped as stop:
+        click.echo(f"windpath: stopped by {signal.Signals(stop.signum).name}; no output was written", err=True)
+        return 128 + stop.signum
+    finally:
+        _restore_signals()
+
+
+def _run(argv: list[str] | None) -> int:
     try:
         # without standalone mode click returns the status of ctx.exit() instead of raising
         status = cli.main(args=argv, prog_name="windpath", standalone_mode=False)

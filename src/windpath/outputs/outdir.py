@@ -241,14 +241,21 @@ class _SignalGuard:
     signal was raised, later ones are only recorded (the clean-up must finish).  Signals that were
     ignored when entering (``nohup``, a background job) stay ignored.  Off the main thread nothing
     is installed.
+
+    A handler's exception surfaces in whatever Python code runs at that moment, and not every
+    frame passes it on: Python drops one raised in a ``__del__`` (xarray's file manager closing a
+    dataset), and a compiled numba function re-raises it as a ``SystemError``.  ``fired`` keeps
+    the signal that was raised, so :func:`_staged_run` stops all the same (:meth:`raise_fired`).
     """
 
     def __init__(self, enabled: bool = True) -> None:
         self.enabled = enabled
         self.pending: int | None = None
+        self.fired: int | None = None
         self._held = 0
         self._raised = False
         self._previous: dict[int, object] = {}
+        self._unraisable = sys.unraisablehook
 
     def _handle(self, signum, frame) -> None:
         if self._held or self._raised:
@@ -256,6 +263,7 @@ class _SignalGuard:
                 self.pending = signum
             return
         self._raised = True
+        self.fired = signum
         raise Interrupted(signum)
 
     def __enter__(self) -> "_SignalGuard":
@@ -266,11 +274,22 @@ class _SignalGuard:
                     continue
                 signal.signal(sig, self._handle)
                 self._previous[sig] = signal.SIG_DFL if previous is None else previous
+            if self._previous:
+                self._unraisable = sys.unraisablehook
+                sys.unraisablehook = self._drop_interrupted
         return self
+
+    def _drop_interrupted(self, unraisable) -> None:
+        """Say nothing of an :class:`Interrupted` that Python dropped (``fired`` keeps it); pass
+        anything else on."""
+        if not isinstance(unraisable.exc_value, Interrupted):
+            self._unraisable(unraisable)
 
     def __exit__(self, *exc) -> None:
         for sig, previous in self._previous.items():
             signal.signal(sig, previous)
+        if self._previous:
+            sys.unraisablehook = self._unraisable
         self._previous.clear()
 
     def hold(self) -> None:
@@ -291,7 +310,14 @@ class _SignalGuard:
         if not self._held and self.pending is not None and not self._raised:
             signum, self.pending = self.pending, None
             self._raised = True
+            self.fired = signum
             raise Interrupted(signum)
+
+    def raise_fired(self) -> None:
+        """Raise :class:`Interrupted` again for a signal that was raised but dropped on its way
+        (see the class); the run went on as if nothing had come."""
+        if self.fired is not None:
+            raise Interrupted(self.fired)
 
 
 def exit_on_signal(command):
@@ -622,6 +648,7 @@ def _staged_run(out: Path, display: str, command: str, *, signals: bool, **optio
             with guard.held():
                 run.open()
             yield run.stage
+            guard.raise_fired()  # a signal whose exception was dropped: the stage is not published
             run.publish(guard)
             guard.hold()  # from here on only clean-up: signals wait for it
             run.discard()
@@ -632,8 +659,9 @@ def _staged_run(out: Path, display: str, command: str, *, signals: bool, **optio
                 if run.published:
                     exc.published = display
                 raise
-            if guard.pending is not None:
-                raise Interrupted(guard.pending, display if run.published else None) from None
+            signum = guard.pending if guard.fired is None else guard.fired  # e.g. within a SystemError
+            if signum is not None:
+                raise Interrupted(signum, display if run.published else None) from None
             raise
         finally:
             guard.hold()
