@@ -236,6 +236,17 @@ def test_command_line_overrides_win_over_the_mission_file():
     assert plan_mission(mission, settings).solution.method == "gauss_seidel"
 
 
+def test_a_solver_stopped_short_of_its_tolerance_is_a_warning_in_the_report(tmp_path):
+    mission = standin_mission(objective="time", max_iter=1)
+    plan = plan_mission(mission)
+    assert not plan.solution.converged
+    assert len(plan.warnings) == 1 and "stopped after 1 sweeps" in plan.warnings[0] and "max_iter" in plan.warnings[0]
+    write_plan_outputs(plan, mission, tmp_path / "out")
+    assert json.loads((tmp_path / "out" / "report.json").read_text())["warnings"] == list(plan.warnings)
+    converged = plan_mission(standin_mission(objective="time"))
+    assert converged.solution.converged and converged.warnings == ()
+
+
 def test_report_says_when_the_straight_line_crosses_a_no_fly_zone(tmp_path):
     # a wall across the middle with a gap at the west edge: the straight line must cross it
     mission = standin_mission(no_fly_zone=False, objective="time")

@@ -218,6 +218,7 @@ def plan_report(plan: Plan, mission: Mission, lonlat=None, lonlat_note: str = ""
         "vehicle": _vehicle_dict(mission.vehicle),
         "lonlat_note": lonlat_note or None,
         **_time_axis_fields(axis, mission),
+        "warnings": list(plan.warnings),
     })
     if axis is not None and axis.times_used:
         # the step read first may lie before the departure chosen in a window: name the first
@@ -231,15 +232,15 @@ def plan_report(plan: Plan, mission: Mission, lonlat=None, lonlat_note: str = ""
 
 
 def _time_axis_fields(axis, mission) -> dict:
-    """The departure, arrival, forecast steps used and warnings of a plan (see
+    """The departure, arrival and forecast steps used of a plan (see
     :class:`~windpath.workflows.time_axis.TimeAxisUse`)."""
     if axis is None:
         used = [] if mission.wind_time_used is None else [mission.wind_time_used]
         return {"departure": mission.departure, "arrival": None, "time_planner": "one step",
-                "departure_window": None, "times_used": used, "warnings": []}
+                "departure_window": None, "times_used": used}
     window = None if axis.departure_window is None else dict(zip(("earliest", "latest"), axis.departure_window))
     return {"departure": axis.departure, "arrival": axis.arrival, "time_planner": axis.planner,
-            "departure_window": window, "times_used": list(axis.times_used), "warnings": list(axis.warnings)}
+            "departure_window": window, "times_used": list(axis.times_used)}
 
 
 def _rounded(lonlat):

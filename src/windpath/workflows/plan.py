@@ -274,6 +274,19 @@ class Plan:
     def within_battery(self) -> bool:
         return self.energy_wh <= self.problem.vehicle.battery_wh
 
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """What whoever flies the plan should know, one sentence each: the time axis's warnings
+        (a flight that outlasts the forecast), and a solver stopped short of its tolerance."""
+        out = list(self.time_axis.warnings) if self.time_axis is not None else []
+        s = self.solution
+        if not s.converged:
+            out.append(
+                f"the solver ({s.method}) stopped after {s.iterations} sweeps with a residual of {s.residual:.3g}, "
+                f"above its tolerance {s.tolerance:g}: the route may not be the best one; raise [planner] max_iter"
+            )
+        return tuple(out)
+
     def failure(self) -> str:
         """Why the policy gives no route, in the objective's own terms ("" when it reaches)."""
         if self.reached:
