@@ -34,6 +34,14 @@ def test_info_prints_variables_grid_times_ensemble_speed_and_nan_share(tmp_path)
     assert "1.6 % of points" in out  # 1 of 63
 
 
+def test_info_gives_the_time_range_of_a_file_storing_its_steps_out_of_order(tmp_path):
+    t = times(4)  # 00, 06, 12, 18
+    ds = geographic(extra_dims=[("time", np.array([t[2], t[0], t[3], t[1]]), {})])
+    code, out, err = _run(["info", write(ds, tmp_path / "w.nc")])
+    assert code == 0, err
+    assert "4 steps, 2026-12-14T00:00:00Z .. 2026-12-14T18:00:00Z" in out
+
+
 @pytest.mark.parametrize(
     "args, message",
     [

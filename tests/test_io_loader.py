@@ -194,6 +194,13 @@ def test_a_360_day_date_the_standard_calendar_lacks_is_named(tmp_path):
         load_wind(write(ds, tmp_path / "w.nc"))
 
 
+def test_a_time_axis_holding_one_time_twice_is_refused(tmp_path):
+    t = times(4)
+    ds = geographic(extra_dims=[("time", np.array([t[0], t[1], t[1], t[2]]), {})])
+    with pytest.raises(DataError, match=r"the time axis 'time' holds 2026-12-14T06:00:00Z 2 times"):
+        load_wind(write(ds, tmp_path / "w.nc"), departure="2026-12-14T06:00:00Z")
+
+
 def test_without_departure_the_first_time_is_used(tmp_path):
     ds = geographic(extra_dims=[("time", times(3), {})])
     assert load_wind(write(ds, tmp_path / "w.nc")).time_used == "2026-12-14T00:00:00Z"

@@ -122,7 +122,8 @@ def describe_wind(data) -> list[str]:
     if data.n_times == 0:
         lines.append("time: none")
     else:
-        lines.append(f"time: {data.n_times} steps, {data.times[0]} .. {data.times[-1]}; used {data.time_used}")
+        # ISO UTC strings of one format sort as the times do (a file may store them in any order)
+        lines.append(f"time: {data.n_times} steps, {min(data.times)} .. {max(data.times)}; used {data.time_used}")
     if data.level_name is None and data.single_level is not None:
         lines.append(f"level: {data.single_level[0]} = {data.single_level[1].label} (one level, no level axis)")
     elif data.level_name is None:

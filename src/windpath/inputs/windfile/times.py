@@ -38,6 +38,19 @@ def iso(t: np.datetime64) -> str:
 
 
 def times_along(ds, var, dim) -> np.ndarray:
+    """The dates of ``var``'s time axis ``dim`` as datetime64[s]; DataError when it holds no
+    dates or one date twice (which of the two fields is the forecast could not be told)."""
+    times = _dates_along(ds, var, dim)
+    unique, counts = np.unique(times, return_counts=True)
+    if np.any(counts > 1):
+        raise DataError(
+            f"the time axis {dim!r} holds {iso(unique[np.argmax(counts > 1)])} {int(counts.max())} times: "
+            "which of them is the forecast cannot be told; keep one field per time"
+        )
+    return times
+
+
+def _dates_along(ds, var, dim) -> np.ndarray:
     coord = coord_of(ds, var, dim)
     candidates = []
     if "valid_time" in var.coords and var.coords["valid_time"].dims == (dim,):
