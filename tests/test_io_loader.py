@@ -310,8 +310,9 @@ def test_missing_file_names_the_path(tmp_path):
 def test_unreadable_file_names_the_path(tmp_path):
     bad = tmp_path / "garbage.nc"
     bad.write_bytes(b"this is not netcdf at all" * 10)
-    with pytest.raises(DataError, match="cannot read wind file .*garbage.nc"):
+    with pytest.raises(DataError, match="cannot read wind file .*garbage.nc: it is not a readable NetCDF file") as err:
         load_wind(bad)
+    assert "No module named" not in str(err.value)  # a backend that is not installed says nothing of the file
 
 
 def test_no_wind_variables_is_a_data_error_listing_the_variables(tmp_path):

@@ -153,6 +153,18 @@ def test_start_or_goal_outside_the_data_is_named(tmp_path, which, point):
         load_mission(_mission(tmp_path, text.replace(line, f"{which} = {point}")))
 
 
+def test_start_equal_to_goal_says_there_is_nothing_to_plan(tmp_path):
+    text = _base(tmp_path).read_text().replace("goal = { lat = -27.9, lon = 153.3 }", "goal = { lat = -27.5, lon = 152.5 }")
+    with pytest.raises(DataError, match=r"^\[mission\] start and goal are the same point: there is nothing to plan$"):
+        load_mission(_mission(tmp_path, text))
+
+
+def test_a_vehicle_without_preset_or_airspeed_says_so_once(tmp_path):
+    text = _base(tmp_path).read_text().replace('preset = "paper"', 'name = "mine"')
+    with pytest.raises(DataError, match=r'^\[vehicle\] needs preset = "\.\.\." or airspeed_mps$'):
+        load_mission(_mission(tmp_path, text))
+
+
 def test_departure_outside_the_file_times_is_a_data_error(tmp_path):
     text = _base(tmp_path).read_text().replace("2026-12-14T06:00:00Z", "2027-01-01T00:00:00Z")
     with pytest.raises(DataError, match="outside the file's times"):

@@ -560,7 +560,7 @@ def mission_grid(
     if not (np.all(np.isfinite(counts)) and cells <= MAX_GRID_CELLS):
         raise DataError(
             f"a planning grid of {cell_size_m:g} m cells over {margin_m:g} m margins would have more than "
-            f"{MAX_GRID_CELLS:.0e} cells; use a larger cell_size_m or margin_m"
+            f"{MAX_GRID_CELLS:.0e} cells; use a larger cell_size_m or a smaller margin_m"
         )
     check_fits(
         cells * GRID_BYTES_PER_CELL,

@@ -420,6 +420,8 @@ def load_mission(path) -> Mission:
         for which, xy in (("start", start_m), ("goal", goal_m))
     }
     if cells["start"] == cells["goal"]:
+        if np.allclose(start_m, goal_m, rtol=0.0, atol=1e-6):
+            raise DataError("[mission] start and goal are the same point: there is nothing to plan")
         raise DataError(f"start and goal fall in the same cell {cells['start']}; use a smaller cell_size_m")
 
     lonlat_zones = grid.is_geographic or grid.has_lonlat

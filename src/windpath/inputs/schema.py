@@ -370,7 +370,7 @@ def vehicle_settings(table: dict) -> Vehicle:
         base = get_preset(table["preset"]) if "preset" in table else None
         if base is None:
             if "airspeed_mps" not in overrides:
-                raise InvalidParameterError('[vehicle] needs preset = "..." or airspeed_mps')
+                raise DataError('[vehicle] needs preset = "..." or airspeed_mps')
             overrides.setdefault("name", "custom")
             return Vehicle(**overrides)
         return replace(base, **overrides)

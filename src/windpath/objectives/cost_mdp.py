@@ -200,7 +200,7 @@ def _require_reach(reach: np.ndarray, arrival: np.ndarray, goal, wind: WindField
         strong = too_strong_wind_cells(wind, float(np.max(airspeeds_mps)))
         hint = f"; the wind is not below the airspeed in cells {strong}" if strong else ""
         raise UnreachableGoalError(
-            f"no cell can reach the goal {list(goal)} at airspeed(s) {np.round(airspeeds_mps, 2).tolist()} m/s"
+            f"no cell can reach the goal {list(goal)} at airspeed(s) {[float(f'{a:.3g}') for a in airspeeds_mps]} m/s"
             f"{hint}: fly faster, move the goal, or use a weaker wind"
         )
 

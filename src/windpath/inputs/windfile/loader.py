@@ -236,9 +236,14 @@ def open_wind_dataset(path, grib_filter: dict | None = None):
             if engine:
                 kwargs["engine"] = engine
             return xr.open_dataset(path, decode_timedelta=True, **kwargs)
+        except ImportError:  # a fallback backend that is not installed says nothing of the file
+            continue
         except Exception as exc:  # each backend fails in its own way on a file it cannot read
             errors.append(f"{engine or 'auto'}: {str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__}")
-    raise DataError(f"cannot read wind file {path}: " + "; ".join(errors[:2]).replace("\n", " "))
+    raise DataError(
+        f"cannot read wind file {path}: it is not a readable NetCDF file ({'; '.join(errors[:2])}); "
+        "a GRIB file needs its suffix (.grib/.grb/.grib2)"
+    )
 
 
 # ---- the loader -----------------------------------------------------------------------------
