@@ -137,11 +137,20 @@ def test_presets_name_their_vehicle_kind():
 
 
 def test_mission_depth_and_altitude_are_checked():
-    assert mission_vertical({"depth_m": 20}) == {"altitude_m": None, "depth_m": 20.0}
+    auv, aircraft = get_preset("small-auv"), get_preset("paper")
+    assert mission_vertical({"depth_m": 20}, auv) == {"altitude_m": None, "depth_m": 20.0}
+    assert mission_vertical({"altitude_m": 120}, aircraft) == {"altitude_m": 120.0, "depth_m": None}
     with pytest.raises(DataError, match=r"\[mission\] depth_m"):
-        mission_vertical({"depth_m": -5})
+        mission_vertical({"depth_m": -5}, auv)
     with pytest.raises(DataError, match=r"\[mission\] altitude_m"):
-        mission_vertical({"altitude_m": 0})
+        mission_vertical({"altitude_m": 0}, aircraft)
+
+
+@pytest.mark.parametrize("preset, key", [("paper", "depth_m"), ("small-auv", "altitude_m"), ("slocum-glider", "altitude_m")])
+def test_a_depth_for_an_aircraft_or_an_altitude_for_a_submarine_is_refused_not_dropped(preset, key):
+    vehicle = get_preset(preset)
+    with pytest.raises(DataError, match=rf"^\[mission\] {key} does not apply to .*: use \[mission\] "):
+        mission_vertical({key: 10.0}, vehicle)
 
 
 def _plan_files(tmp_path, **changes):

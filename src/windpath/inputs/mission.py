@@ -304,7 +304,7 @@ def load_mission(path) -> Mission:
     if departure is not None and not isinstance(departure, (str, _dt.datetime, _dt.date)):
         raise DataError(f"[mission] departure must be a date-time such as 2026-12-14T06:00:00Z, got {departure!r}")
     window = departure_window(mission_t)
-    vertical = mission_vertical(mission_t)
+    vertical = mission_vertical(mission_t, vehicle)
     departure_iso = None
     if window is not None:
         departure = window[0]  # the steps are read from the earliest departure on

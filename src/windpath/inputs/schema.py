@@ -386,8 +386,17 @@ def arrival_radius(mission: dict, vehicle) -> float:
     return check_range("[mission] arrival_radius_m", mission["arrival_radius_m"])
 
 
-def mission_vertical(mission: dict) -> dict:
-    """{"altitude_m": ..., "depth_m": ...} of [mission] (each None when not set), checked."""
+def mission_vertical(mission: dict, vehicle: Vehicle) -> dict:
+    """{"altitude_m": ..., "depth_m": ...} of [mission] (each None when not set), checked; the one
+    that does not apply to ``vehicle`` (a depth for an aircraft, an altitude for an underwater
+    vehicle) is refused rather than dropped unseen."""
+    wrong = "depth_m" if vehicle.medium == "air" else "altitude_m"
+    if wrong in mission:
+        right = "altitude_m (above home)" if vehicle.medium == "air" else "depth_m (below the surface)"
+        raise DataError(
+            f"[mission] {wrong} does not apply to {vehicle.name} (a {vehicle.kind} vehicle in the {vehicle.medium}): "
+            f"use [mission] {right}"
+        )
     return {k: (check_range(f"[mission] {k}", mission[k]) if k in mission else None) for k in ("altitude_m", "depth_m")}
 
 
