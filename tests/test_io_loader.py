@@ -271,6 +271,20 @@ def test_nan_cells_are_masked_in_every_array(tmp_path):
     assert np.all(np.isfinite(data.u_mps[~data.nan_mask]))
 
 
+def test_a_field_with_no_value_at_all_says_so(tmp_path):
+    ds = geographic()
+    ds["v"][:] = np.nan
+    with pytest.raises(DataError, match=r"^'v' has no value in the region, time step and level read: every point is NaN"):
+        load_wind(write(ds, tmp_path / "w.nc"))
+
+
+def test_an_ensemble_member_with_no_value_at_all_is_named(tmp_path):
+    ds, _ = _ensemble_file(tmp_path, "number")
+    ds["u"][3] = np.nan
+    with pytest.raises(DataError, match=r"^member 3 of 'u' has no value in the region read"):
+        load_wind(write(ds, tmp_path / "e.nc"))
+
+
 def test_explicit_sigma_variables_are_used(tmp_path):
     ds = geographic()
     ds["su"] = (ds["u"].dims, np.full(ds["u"].shape, 2.0), {"units": "knots"})

@@ -725,6 +725,17 @@ def _read_fields(ds, u_var, v_var, read_u, read_v, member, units, where, shape, 
     v_vals, _ = _speed_values(ds, v_var, read_v.by_kind, read_v.time_index, read_v.level_index, member, units, where)
     sigma = {"speed": None, "direction": None}
     sources = {"speed": None, "direction": None}
+    # a field with no value at all would surface later as "the start lies on a cell with no data"
+    read = "in the region, time step and level read" if u_vals.ndim == 2 else "in the region read"
+    for values, var in ((u_vals, u_var), (v_vals, v_var)):
+        empty = ~np.isfinite(values).reshape(values.shape[0] if values.ndim == 3 else 1, -1).any(axis=1)
+        if values.ndim == 3 and empty.any() and not empty.all():
+            raise DataError(
+                f"member {int(np.argmax(empty))} of {var.name!r} has no value {read} (all NaN or the fill value): "
+                "choose another member with [wind] ensemble, or repair the file"
+            )
+        if empty.all():
+            raise DataError(f"{var.name!r} has no value {read}: every point is NaN or the fill value")
     if u_vals.ndim == 3:
         u_vals, v_vals, s_s, s_d = ensemble_mean_and_spread(u_vals, v_vals)
         if ensemble in ("spread", "members") and n_members > 1:
