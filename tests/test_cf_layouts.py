@@ -371,6 +371,36 @@ def test_a_curvilinear_roms_grid_is_resampled_with_land_kept_and_vectors_turned_
     assert any("resampled" in note for note in data.notes) and any("'angle'" in note for note in data.notes)
 
 
+def test_wrf_grid_relative_winds_are_turned_east_by_cosalpha_and_sinalpha(tmp_path):
+    # a wrfout-style file: U10 / V10 along the model grid's axes, turned 25° from east here,
+    # with the grid's turn as COSALPHA / SINALPHA and no standard names to say so
+    a = np.radians(25.0)
+    sn, we = np.meshgrid(np.arange(30.0), np.arange(40.0), indexing="ij")
+    step = 0.02
+    lon = -100.0 + step * (we * np.cos(a) - sn * np.sin(a)) / np.cos(np.radians(40.0))
+    lat = 40.0 + step * (we * np.sin(a) + sn * np.cos(a))
+    dims = ("Time", "south_north", "west_east")
+    attrs = {"units": "m s-1", "coordinates": "XLONG XLAT"}
+    ds = xr.Dataset(
+        {
+            "U10": (dims, np.full((1, *lat.shape), 10.0 * np.cos(a)), attrs),  # 10 m/s toward the east
+            "V10": (dims, np.full((1, *lat.shape), -10.0 * np.sin(a)), attrs),
+            "COSALPHA": (dims, np.full((1, *lat.shape), np.cos(a))),
+            "SINALPHA": (dims, np.full((1, *lat.shape), np.sin(a))),
+        },
+        coords={
+            "Time": ("Time", times(1)),
+            "XLAT": (("south_north", "west_east"), lat, {"units": "degree_north"}),
+            "XLONG": (("south_north", "west_east"), lon, {"units": "degree_east"}),
+        },
+    )
+    data = load_wind(write(ds, tmp_path / "wrfout.nc"))
+    ok = np.isfinite(data.u_mps)
+    np.testing.assert_allclose(data.u_mps[ok], 10.0, atol=1e-9)
+    np.testing.assert_allclose(data.v_mps[ok], 0.0, atol=1e-9)
+    assert any("'COSALPHA/SINALPHA'" in note for note in data.notes)
+
+
 # ---- GRIB as published -------------------------------------------------------------------------
 def _grib(tmp_path):
     messages = [("u", "isobaricInhPa", p, p / 100.0) for p in (1000, 850, 500)]

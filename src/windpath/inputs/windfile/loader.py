@@ -770,13 +770,26 @@ def _read_fields(ds, u_var, v_var, read_u, read_v, member, units, where, shape, 
 
 def _grid_angle(ds, var, ydim, xdim, lat2d, lon2d):
     """(eta, xi) angle of the grid's x axis from east, radians: the file's ROMS-style ``angle``
-    variable when it has one, else from the 2-D latitude / longitude."""
+    variable, or WRF's ``COSALPHA`` / ``SINALPHA`` (the same angle's cosine and sine), when it
+    has one, else from the 2-D latitude / longitude."""
+
+    def on_grid(name):
+        return name in ds.variables and set(ds[name].dims) - set(var.dims) <= {"Time", "time"} and {
+            ydim, xdim} <= set(ds[name].dims)
+
+    def grid_values(name):
+        field = ds[name]
+        extra = [d for d in field.dims if d not in (ydim, xdim)]
+        return np.asarray(field.isel({d: 0 for d in extra}).transpose(ydim, xdim).values, dtype=np.float64)
+
     for name in ("angle", "grid_angle", "ANGLE"):
-        if name in ds.variables and set(ds[name].dims) == {ydim, xdim}:
-            angle = np.asarray(ds[name].transpose(ydim, xdim).values, dtype=np.float64)
+        if on_grid(name):
+            angle = grid_values(name)
             if attr(ds[name], "units").startswith("deg"):
                 angle = np.radians(angle)
             return angle, name
+    if on_grid("COSALPHA") and on_grid("SINALPHA"):
+        return np.arctan2(grid_values("SINALPHA"), grid_values("COSALPHA")), "COSALPHA/SINALPHA"
     return grid_angle_rad(lat2d, lon2d), None
 
 
