@@ -401,6 +401,53 @@ def test_wrf_grid_relative_winds_are_turned_east_by_cosalpha_and_sinalpha(tmp_pa
     assert any("'COSALPHA/SINALPHA'" in note for note in data.notes)
 
 
+ROTATED_POLE = {"grid_mapping_name": "rotated_latitude_longitude", "grid_north_pole_latitude": 39.25,
+                "grid_north_pole_longitude": -162.0}
+
+
+def _rotated_pole(tmp_path, *, latlon=True):
+    """A COSMO / CORDEX-style file: axes rlat / rlon in rotated degrees, a rotated_latitude_longitude
+    grid mapping, 10 m/s toward the east as eastward components, and (``latlon``) 2-D lat / lon."""
+    rlat, rlon = np.arange(-2.0, 2.01, 0.1), np.arange(-3.0, 3.01, 0.1)
+    rlon2d, rlat2d = np.meshgrid(rlon, rlat)
+    rotated = pyproj.CRS.from_cf(ROTATED_POLE)
+    lon2d, lat2d = pyproj.Transformer.from_crs(rotated, "EPSG:4326", always_xy=True).transform(rlon2d, rlat2d)
+    attrs = {"units": "m s-1", "grid_mapping": "rotated_pole", **({"coordinates": "lat lon"} if latlon else {})}
+    ds = xr.Dataset(
+        {
+            "uas": (("rlat", "rlon"), np.full(rlat2d.shape, 10.0), {**attrs, "standard_name": "eastward_wind"}),
+            "vas": (("rlat", "rlon"), np.zeros(rlat2d.shape), {**attrs, "standard_name": "northward_wind"}),
+            "rotated_pole": ((), 0, ROTATED_POLE),
+        },
+        coords={
+            "rlat": ("rlat", rlat, {"standard_name": "grid_latitude", "units": "degrees"}),
+            "rlon": ("rlon", rlon, {"standard_name": "grid_longitude", "units": "degrees"}),
+        },
+    )
+    if latlon:
+        ds = ds.assign_coords(lat=(("rlat", "rlon"), lat2d, {"standard_name": "latitude", "units": "degrees_north"}),
+                              lon=(("rlat", "rlon"), lon2d, {"standard_name": "longitude", "units": "degrees_east"}))
+    return write(ds, tmp_path / "rotpole.nc"), lat2d, lon2d
+
+
+def test_a_rotated_pole_grid_is_read_through_its_2d_latitude_and_longitude(tmp_path):
+    path, lat2d, lon2d = _rotated_pole(tmp_path)
+    data = load_wind(path)
+    assert data.is_geographic and data.grid_layout == "curvilinear"
+    assert data.y[0] >= lat2d.min() - 0.1 and data.y[-1] <= lat2d.max() + 0.1
+    ok = np.isfinite(data.u_mps)
+    assert ok.mean() > 0.5
+    np.testing.assert_allclose(data.u_mps[ok], 10.0)
+    np.testing.assert_allclose(data.v_mps[ok], 0.0)
+    assert any("rotated-pole" in note for note in data.notes)
+
+
+def test_a_rotated_pole_grid_without_latitude_and_longitude_says_what_is_missing(tmp_path):
+    path, _, _ = _rotated_pole(tmp_path, latlon=False)
+    with pytest.raises(DataError, match=r"^'uas' is on a rotated-pole grid \('rlat', 'rlon' in rotated degrees\) without 2-D"):
+        load_wind(path)
+
+
 # ---- GRIB as published -------------------------------------------------------------------------
 def _grib(tmp_path):
     messages = [("u", "isobaricInhPa", p, p / 100.0) for p in (1000, 850, 500)]

@@ -30,7 +30,7 @@ from windpath.inputs.windfile.axes import (
     metre_axis,
     select_level,
 )
-from windpath.inputs.windfile.cf import auxiliary_latlon, grid_crs, latlon_disagreement_m
+from windpath.inputs.windfile.cf import auxiliary_latlon, grid_crs, grid_mapping_name, latlon_disagreement_m
 from windpath.inputs.windfile.components import is_grid_relative, pick_components
 from windpath.inputs.windfile.ensemble import ensemble_mean_and_spread
 from windpath.inputs.windfile.levels import NEAR_SURFACE_HEIGHT_M, level_axis, match_level
@@ -616,9 +616,24 @@ def wind_from_dataset(
     grid_relative = is_grid_relative(ds, u_name)
     latlon2d = None
     if layout == "projected":
-        crs_obj, crs_from = grid_crs(ds, u_var)
+        mapping = grid_mapping_name(ds, u_var)
+        rotated = mapping is not None and attr(ds[mapping], "grid_mapping_name") == "rotated_latitude_longitude"
         latlon2d = auxiliary_latlon(ds, u_var, ykey, xkey)
-        if crs_obj is None and latlon2d is not None:
+        if rotated:
+            # a rotated pole (COSMO, CORDEX, UKV): its axes are degrees on the rotated sphere, not
+            # metres; the 2-D latitude / longitude such files carry place every point
+            if latlon2d is None:
+                raise DataError(
+                    f"{u_name!r} is on a rotated-pole grid ({ykey!r}, {xkey!r} in rotated degrees) without 2-D "
+                    "latitude/longitude coordinates, which windpath reads such a grid by; add them to the file "
+                    "(e.g. cdo setgridtype,curvilinear)"
+                )
+            crs_obj = None
+            layout = "curvilinear"
+            notes.append("a rotated-pole grid: resampled from its 2-D latitude/longitude")
+        else:
+            crs_obj, crs_from = grid_crs(ds, u_var)
+        if crs_obj is None and latlon2d is not None and not rotated:
             layout = "curvilinear"  # x / y without a projection: the 2-D latitude / longitude place it
             notes.append("the grid names no projection: resampled from its 2-D latitude/longitude")
     if layout == "curvilinear":
