@@ -16,6 +16,13 @@ def test_quick_validate_prints_the_table_and_passes():
     assert "PASS" in result.output
 
 
+def test_quick_validate_runs_at_the_cell_sizes_given():
+    result = CliRunner().invoke(validate, ["--quick", "--cell-sizes", "1000"])
+    assert result.exit_code == 0, result.output
+    rows = [line for line in result.output.splitlines() if "shear" in line or "uniform" in line]
+    assert len(rows) == 2 and "at 1000 m" in result.output
+
+
 def test_bad_cell_sizes_are_a_user_error():
     result = CliRunner().invoke(validate, ["--cell-sizes", "1000,abc"])
     assert isinstance(result.exception, InvalidParameterError)

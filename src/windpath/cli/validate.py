@@ -64,7 +64,8 @@ def format_table(rows: list[ConvergenceRow]) -> str:
 )
 @click.option("--airspeed", "airspeed_mps", default=20.0, show_default=True, type=SPEED_MPS,
               help="Airspeed, m/s, in (0, 343].")
-@click.option("--quick", is_flag=True, help="One uniform and one shear case at 1000 m and 500 m (a fast smoke check).")
+@click.option("--quick", is_flag=True,
+              help="One uniform and one shear case, at 1000 m and 500 m unless --cell-sizes is given (a fast smoke check).")
 @click.pass_context
 def validate(ctx: click.Context, cell_sizes: str, airspeed_mps: float, quick: bool) -> None:
     """Compare the route `windpath plan` flies with Zermelo's least time (uniform wind, linear shear).
@@ -72,10 +73,11 @@ def validate(ctx: click.Context, cell_sizes: str, airspeed_mps: float, quick: bo
     Exit status 0 when every case is within 0.05 % of the analytic optimum at the finest resolution,
     1 otherwise.
     """
-    sizes = _parse_sizes(cell_sizes)  # checked even with --quick, which does not use them
+    sizes = _parse_sizes(cell_sizes)
     if quick:
+        given = ctx.get_parameter_source("cell_sizes") is not click.core.ParameterSource.DEFAULT
         rows = validation_table(
-            (1000.0, 500.0),
+            sizes if given else (1000.0, 500.0),
             airspeed_mps,
             uniform_cases=UNIFORM_CASES[:1],
             shear_cases=SHEAR_CASES[1:2],
