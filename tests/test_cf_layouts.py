@@ -282,6 +282,41 @@ def test_a_lat_lon_mission_on_a_stretched_projection_is_planned_in_true_metres(t
         assert distance / 28.0 < result.time_s < distance / 27.8  # 20 m/s + 8 m/s · cos(≤ 5°)
 
 
+def test_an_x_y_mission_on_a_stretched_projection_is_planned_as_given_and_warns(tmp_path, run_cli):
+    x = np.arange(-400e3, 400.1e3, 10e3)
+    y = np.arange(-2900e3, -2300e3, 10e3)
+    crs = pyproj.CRS.from_proj4(POLE_TRUE)
+    ds = projected(POLE_TRUE, x, y, u=np.zeros((y.size, x.size)), v=np.zeros((y.size, x.size)), mapping_attrs=crs.to_cf())
+    write(ds, tmp_path / "arctic.nc")
+    path = tmp_path / "m.toml"
+    path.write_text(textwrap.dedent("""\
+        [wind]
+        file = "arctic.nc"
+        [vehicle]
+        preset = "paper"
+        [mission]
+        start = { x_m = -200000.0, y_m = -2700000.0 }
+        goal = { x_m = 200000.0, y_m = -2600000.0 }
+        [planner]
+        objective = "time"
+        cell_size_m = 10000.0
+        """))
+    m = load_mission(path)
+    assert not m.grid.is_geographic and m.start_xy_m == (-200000.0, -2700000.0)  # the file's own metres
+    assert len(m.warnings) == 1 and "% long of true distances" in m.warnings[0] and "lat/lon" in m.warnings[0]
+    code, _, err = run_cli("plan", path, "--out", tmp_path / "out", "--quiet")
+    assert code == 0 and err == f"windpath plan: warning: {m.warnings[0]}\n"
+    assert json.loads((tmp_path / "out" / "report.json").read_text())["warnings"] == list(m.warnings)
+    # near the pole the same projection is true to scale: nothing to say
+    near = np.arange(-300e3, 300.1e3, 10e3)
+    ds = projected(POLE_TRUE, near, near, u=np.zeros((near.size,) * 2), v=np.zeros((near.size,) * 2),
+                   mapping_attrs=crs.to_cf())
+    write(ds, tmp_path / "arctic.nc")
+    pole = path.read_text().replace("x_m = -200000.0, y_m = -2700000.0", "x_m = -200000.0, y_m = -100000.0")
+    path.write_text(pole.replace("x_m = 200000.0, y_m = -2600000.0", "x_m = 200000.0, y_m = 100000.0"))
+    assert load_mission(path).warnings == ()
+
+
 def test_auxiliary_latlon_that_disagree_with_the_grid_mapping_give_a_note(tmp_path):
     path, _ = _stere_file(tmp_path, latlon_proj4=STERE_SPHERE.replace("+R=6371000", "+ellps=WGS84"), name="bad.nc")
     data = load_wind(path)

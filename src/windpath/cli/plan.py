@@ -77,7 +77,7 @@ def plan(
             result = result.released()
             ensemble = None if ensemble is None else ensemble.released()
             written = write_plan_files(result, mission, stage, progress=progress, ensemble=ensemble)
-    for warning in () if over_levels else result.warnings:  # as in report.json, even with --quiet
+    for warning in (*mission.warnings, *(() if over_levels else result.warnings)):  # as in report.json, even with --quiet
         click.echo(f"windpath plan: warning: {warning}", err=True)
     if not quiet and over_levels:
         alts = result.route.altitudes_m

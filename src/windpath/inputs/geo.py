@@ -44,6 +44,7 @@ __all__ = [
     "lonlat_box",
     "mission_grid",
     "plan_memory_bytes",
+    "projection_scale",
     "bilinear_mesh",
     "resample_wind",
 ]
@@ -95,6 +96,28 @@ def check_plan_size(
     need = plan_memory_bytes((rows, cols), n_actions)
     check_fits(need, f"a {rows} x {cols} plan ({int(n_actions)} actions)", what, memory)
     return need
+
+
+#: a projected file whose metres are this far from true along a mission given in them gets a warning
+PROJECTION_STRETCH_WARNING = 0.005
+
+
+def projection_scale(crs_wkt: str, x_m, y_m) -> float:
+    """The scale factor of a projected CRS furthest from 1 (its meridian or parallel scale) at
+    points given in its x / y metres: above 1 its metres are longer than true there.  1.0 where
+    pyproj cannot tell."""
+    import pyproj
+
+    crs = pyproj.CRS.from_user_input(crs_wkt)
+    try:
+        to_geodetic = pyproj.Transformer.from_crs(crs, crs.geodetic_crs, always_xy=True)
+        lon, lat = to_geodetic.transform(np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64))
+        factors = pyproj.Proj(crs).get_factors(lon, lat)
+        scales = np.concatenate([np.atleast_1d(factors.meridional_scale), np.atleast_1d(factors.parallel_scale)])
+    except (pyproj.exceptions.CRSError, pyproj.exceptions.ProjError, TypeError):
+        return 1.0
+    scales = scales[np.isfinite(scales)]
+    return float(scales[np.argmax(np.abs(scales - 1.0))]) if scales.size else 1.0
 
 
 def lonlat_box(grid, box_m, lon_ref: float, pad_deg: float = 0.0):

@@ -41,7 +41,14 @@ from windpath.inputs.forecast_steps import (
     departure_window,
     load_forecast_steps,
 )
-from windpath.inputs.geo import LocalGrid, lonlat_box, mission_grid, resample_wind
+from windpath.inputs.geo import (
+    PROJECTION_STRETCH_WARNING,
+    LocalGrid,
+    lonlat_box,
+    mission_grid,
+    projection_scale,
+    resample_wind,
+)
 from windpath.inputs.levels import LevelMissionSettings, level_mission_keys
 from windpath.inputs.nofly import (
     NoFlyZone,
@@ -164,6 +171,8 @@ class Mission:
             grid (σ from the mission's sigma_*_mps values or the file's σ variables, else zero:
             a member is one outcome); empty otherwise.  ``wind`` is then the members' mean with
             their spread as σ.
+        warnings: what whoever flies the mission should know of its reading, one sentence each
+            (a projection far from true scale along a mission given in its metres).
     """
 
     path: str
@@ -196,6 +205,7 @@ class Mission:
     member_winds: tuple[WindField, ...] = field(default=(), repr=False)
     levels: LevelMissionSettings = field(default_factory=LevelMissionSettings)
     arrival_radius_m: float = 0.0
+    warnings: tuple[str, ...] = ()
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -306,6 +316,7 @@ def load_mission(path) -> Mission:
     window = departure_window(mission_t)
     vertical = mission_vertical(mission_t, vehicle)
     departure_iso = None
+    warnings: list[str] = []
     if window is not None:
         departure = window[0]  # the steps are read from the earliest departure on
     elif departure is not None:
@@ -375,6 +386,8 @@ def load_mission(path) -> Mission:
                 raise DataError(
                     f"{which} (x {x:g} m, y {y:g} m) is outside the wind data (x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g})"
                 )
+        if data.crs_wkt is not None:
+            warnings.extend(_stretch_warning(data.crs_wkt, start_m, goal_m))
     distance = float(np.hypot(goal_m[0] - start_m[0], goal_m[1] - start_m[1]))
     if arrival > 0 and distance <= arrival:
         raise DataError(
@@ -494,7 +507,23 @@ def load_mission(path) -> Mission:
         forecast=forecast,
         member_winds=member_winds,
         arrival_radius_m=arrival,
+        warnings=tuple(warnings),
     )
+
+
+def _stretch_warning(crs_wkt: str, start_m, goal_m) -> list[str]:
+    """A warning when the file's projected metres are not true metres along the mission's line
+    (planned in them, as given in x/y), or none."""
+    t = np.linspace(0.0, 1.0, 9)[:, None]
+    line = np.asarray(start_m) + t * (np.asarray(goal_m) - np.asarray(start_m))
+    scale = projection_scale(crs_wkt, line[:, 0], line[:, 1])
+    if abs(scale - 1.0) <= PROJECTION_STRETCH_WARNING:
+        return []
+    return [
+        f"the file's projection is {abs(scale - 1.0) * 100:.2g} % {'long' if scale > 1 else 'short'} of true distances "
+        f"along the mission (scale factor {scale:.4f}), whose x_m/y_m positions plan in its metres: times, "
+        "distances and energy are off by up to that much; give start and goal as lat/lon to plan in true metres"
+    ]
 
 
 #: bytes a planning cell of one member holds (u, v and the two σ of its WindField, float64)

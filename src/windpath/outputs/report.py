@@ -218,7 +218,7 @@ def plan_report(plan: Plan, mission: Mission, lonlat=None, lonlat_note: str = ""
         "vehicle": _vehicle_dict(mission.vehicle),
         "lonlat_note": lonlat_note or None,
         **_time_axis_fields(axis, mission),
-        "warnings": list(plan.warnings),
+        "warnings": [*mission.warnings, *plan.warnings],
     })
     if axis is not None and axis.times_used:
         # the step read first may lie before the departure chosen in a window: name the first
