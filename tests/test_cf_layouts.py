@@ -303,7 +303,7 @@ def test_an_x_y_mission_on_a_stretched_projection_is_planned_as_given_and_warns(
         """))
     m = load_mission(path)
     assert not m.grid.is_geographic and m.start_xy_m == (-200000.0, -2700000.0)  # the file's own metres
-    assert len(m.warnings) == 1 and "% long of true distances" in m.warnings[0] and "lat/lon" in m.warnings[0]
+    assert len(m.warnings) == 1 and "% off true distances" in m.warnings[0] and "lat/lon" in m.warnings[0]
     code, _, err = run_cli("plan", path, "--out", tmp_path / "out", "--quiet")
     assert code == 0 and err == f"windpath plan: warning: {m.warnings[0]}\n"
     assert json.loads((tmp_path / "out" / "report.json").read_text())["warnings"] == list(m.warnings)

@@ -44,7 +44,7 @@ __all__ = [
     "lonlat_box",
     "mission_grid",
     "plan_memory_bytes",
-    "projection_scale",
+    "projection_scales",
     "bilinear_mesh",
     "resample_wind",
 ]
@@ -102,10 +102,10 @@ def check_plan_size(
 PROJECTION_STRETCH_WARNING = 0.005
 
 
-def projection_scale(crs_wkt: str, x_m, y_m) -> float:
-    """The scale factor of a projected CRS furthest from 1 (its meridian or parallel scale) at
-    points given in its x / y metres: above 1 its metres are longer than true there.  1.0 where
-    pyproj cannot tell."""
+def projection_scales(crs_wkt: str, x_m, y_m) -> tuple[float, float]:
+    """(lowest, highest) scale factor of a projected CRS, along meridians and parallels, at
+    points given in its x / y metres: above 1 its metres are longer than true there.  (1, 1)
+    where pyproj cannot tell."""
     import pyproj
 
     crs = pyproj.CRS.from_user_input(crs_wkt)
@@ -115,9 +115,9 @@ def projection_scale(crs_wkt: str, x_m, y_m) -> float:
         factors = pyproj.Proj(crs).get_factors(lon, lat)
         scales = np.concatenate([np.atleast_1d(factors.meridional_scale), np.atleast_1d(factors.parallel_scale)])
     except (pyproj.exceptions.CRSError, pyproj.exceptions.ProjError, TypeError):
-        return 1.0
+        return 1.0, 1.0
     scales = scales[np.isfinite(scales)]
-    return float(scales[np.argmax(np.abs(scales - 1.0))]) if scales.size else 1.0
+    return (float(scales.min()), float(scales.max())) if scales.size else (1.0, 1.0)
 
 
 def lonlat_box(grid, box_m, lon_ref: float, pad_deg: float = 0.0):

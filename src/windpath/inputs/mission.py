@@ -46,7 +46,7 @@ from windpath.inputs.geo import (
     LocalGrid,
     lonlat_box,
     mission_grid,
-    projection_scale,
+    projection_scales,
     resample_wind,
 )
 from windpath.inputs.levels import LevelMissionSettings, level_mission_keys
@@ -516,13 +516,14 @@ def _stretch_warning(crs_wkt: str, start_m, goal_m) -> list[str]:
     (planned in them, as given in x/y), or none."""
     t = np.linspace(0.0, 1.0, 9)[:, None]
     line = np.asarray(start_m) + t * (np.asarray(goal_m) - np.asarray(start_m))
-    scale = projection_scale(crs_wkt, line[:, 0], line[:, 1])
-    if abs(scale - 1.0) <= PROJECTION_STRETCH_WARNING:
+    low, high = projection_scales(crs_wkt, line[:, 0], line[:, 1])
+    off = max(1.0 - low, high - 1.0)
+    if off <= PROJECTION_STRETCH_WARNING:
         return []
     return [
-        f"the file's projection is {abs(scale - 1.0) * 100:.2g} % {'long' if scale > 1 else 'short'} of true distances "
-        f"along the mission (scale factor {scale:.4f}), whose x_m/y_m positions plan in its metres: times, "
-        "distances and energy are off by up to that much; give start and goal as lat/lon to plan in true metres"
+        f"the file's projection is up to {off * 100:.2g} % off true distances along the mission (its scale factors "
+        f"there run from {low:.4f} to {high:.4f}), whose x_m/y_m positions plan in its metres: times, distances and "
+        "energy are off by up to that much; give start and goal as lat/lon to plan in true metres"
     ]
 
 
