@@ -23,7 +23,9 @@ import numpy as np
 
 from windpath.errors import DataError
 
-__all__ = ["LEVEL_MATCH_TOLERANCE", "NEAR_SURFACE_HEIGHT_M", "Level", "default_level_index", "level_axis", "listing", "match_level"]
+__all__ = [
+    "LEVEL_MATCH_TOLERANCE", "NEAR_SURFACE_HEIGHT_M", "Level", "default_level_index", "level_axis", "listing", "match_level",
+]
 
 #: The height of a near-surface wind (the WMO standard anemometer height), metres.
 NEAR_SURFACE_HEIGHT_M = 10.0

@@ -240,6 +240,8 @@ def open_wind_dataset(path, grib_filter: dict | None = None):
             continue
         except Exception as exc:  # each backend fails in its own way on a file it cannot read
             errors.append(f"{engine or 'auto'}: {str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__}")
+    if not errors:
+        raise DataError(f"cannot read wind file {path}: no NetCDF backend is installed (pip install netCDF4)")
     raise DataError(
         f"cannot read wind file {path}: it is not a readable NetCDF file ({'; '.join(errors[:2])}); "
         "a GRIB file needs its suffix (.grib/.grb/.grib2)"
@@ -628,14 +630,13 @@ def wind_from_dataset(
                     "latitude/longitude coordinates, which windpath reads such a grid by; add them to the file "
                     "(e.g. cdo setgridtype,curvilinear)"
                 )
-            crs_obj = None
             layout = "curvilinear"
             notes.append("a rotated-pole grid: resampled from its 2-D latitude/longitude")
         else:
             crs_obj, crs_from = grid_crs(ds, u_var)
-        if crs_obj is None and latlon2d is not None and not rotated:
-            layout = "curvilinear"  # x / y without a projection: the 2-D latitude / longitude place it
-            notes.append("the grid names no projection: resampled from its 2-D latitude/longitude")
+            if crs_obj is None and latlon2d is not None:
+                layout = "curvilinear"  # x / y without a projection: the 2-D latitude / longitude place it
+                notes.append("the grid names no projection: resampled from its 2-D latitude/longitude")
     if layout == "curvilinear":
         return _curvilinear(
             ds, u_var, v_var, read_u, read_v, member, units, region_lonlat, source=source,
