@@ -138,11 +138,16 @@ def test_a_flight_that_outlasts_the_forecast_holds_the_last_step_and_says_so(tmp
     assert err == f"windpath plan: warning: {warning}\n"
 
 
-def test_a_departure_window_outside_the_file_is_refused(tmp_path, run_cli):
-    window = 'departure_window = { earliest = 2026-12-14T00:00:00Z, latest = 2026-12-15T00:00:00Z }'
-    code, _, err = run_cli("plan", _files(tmp_path, RAMP, mission=window), "--out", tmp_path / "out")
+@pytest.mark.parametrize("key, window", [
+    ("latest", "{ earliest = 2026-12-14T00:00:00Z, latest = 2026-12-15T00:00:00Z }"),
+    ("earliest", "{ earliest = 2026-12-13T00:00:00Z, latest = 2026-12-14T01:00:00Z }"),
+])
+def test_a_departure_window_outside_the_file_is_refused_naming_its_end(tmp_path, run_cli, key, window):
+    code, _, err = run_cli("plan", _files(tmp_path, RAMP, mission=f"departure_window = {window}"), "--out", tmp_path / "out")
     assert code == 2 and err.count("\n") == 1
-    assert "departure_window.latest 2026-12-15T00:00:00Z is outside the file's times" in err
+    value = "2026-12-15T00:00:00Z" if key == "latest" else "2026-12-13T00:00:00Z"
+    assert f"[mission] departure_window.{key} {value} is outside the file's times 2026-12-14T00:00:00Z .. " in err
+    assert not (tmp_path / "out").exists()
 
 
 def _fly(forecast, points_m, departure_s, dt=4.0) -> float:

@@ -96,12 +96,12 @@ def check_window_covered(data: WindData, window: tuple[str, str]) -> None:
     """DataError unless the file's times cover the whole departure window."""
     if not data.times:
         raise DataError("[mission] departure_window needs a wind file with a time axis; this one has none")
-    first, last = parse_time(data.times[0]), parse_time(data.times[-1])
+    first, last = min(data.times), max(data.times)  # ISO UTC strings sort as their times
     for key, value in zip(("earliest", "latest"), window):
-        if not first <= parse_time(value) <= last:
+        if not parse_time(first) <= parse_time(value) <= parse_time(last):
             raise DataError(
                 f"[mission] departure_window.{key} {value} is outside the file's times "
-                f"{data.times[0]} .. {data.times[-1]} ({len(data.times)} steps)"
+                f"{first} .. {last} ({len(data.times)} steps)"
             )
 
 

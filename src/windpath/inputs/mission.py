@@ -74,6 +74,7 @@ from windpath.inputs.schema import (
 )
 from windpath.inputs.windfile.loader import load_wind, load_wind_members, parse_time
 from windpath.inputs.windfile.memory import check_fits
+from windpath.inputs.windfile.times import DepartureOutsideTimes
 from windpath.inputs.windfile.winddata import WindData
 from windpath.objectives.energy import EnergyObjective, energy_airspeeds_mps
 from windpath.vehicle.model import Vehicle
@@ -343,11 +344,17 @@ def load_mission(path) -> Mission:
         region_xy=region_xy if start_kind == "xy" else None,
     )
     member_data: tuple[WindData, ...] = ()
-    if load_options.get("ensemble") == "members":
-        options = {k: v for k, v in load_options.items() if k != "ensemble"}
-        data, member_data = load_wind_members(wind_file, **options, departure=departure, **read_region)
-    else:
-        data = load_wind(wind_file, **load_options, departure=departure, **read_region)
+    try:
+        if load_options.get("ensemble") == "members":
+            options = {k: v for k, v in load_options.items() if k != "ensemble"}
+            data, member_data = load_wind_members(wind_file, **options, departure=departure, **read_region)
+        else:
+            data = load_wind(wind_file, **load_options, departure=departure, **read_region)
+    except DepartureOutsideTimes as err:
+        if window is None:
+            raise
+        # the steps are read from the window's earliest departure: name the setting given
+        raise DataError(f"[mission] departure_window.earliest {window[0]} is outside the file's times {err.span}") from None
     if window is not None:
         check_window_covered(data, window)
 

@@ -9,7 +9,15 @@ import numpy as np
 from windpath.errors import DataError
 from windpath.inputs.windfile.axes import coord_of
 
-__all__ = ["iso", "parse_time", "select_time", "times_along"]
+__all__ = ["DepartureOutsideTimes", "iso", "parse_time", "select_time", "times_along"]
+
+
+class DepartureOutsideTimes(DataError):
+    """A departure before the file's first time step or after its last; ``span`` names them."""
+
+    def __init__(self, departure: np.datetime64, times: np.ndarray) -> None:
+        self.span = f"{iso(times.min())} .. {iso(times.max())} ({times.size} steps)"
+        super().__init__(f"departure {iso(departure)} is outside the file's times {self.span}")
 
 
 def parse_time(value) -> np.datetime64:
@@ -107,10 +115,7 @@ def select_time(ds, var, dim, departure):
     if departure is None:
         return 0, times[0], times
     t = parse_time(departure)
-    first, last = times.min(), times.max()
-    if t < first or t > last:
-        raise DataError(
-            f"departure {iso(t)} is outside the file's times {iso(first)} .. {iso(last)} ({times.size} steps)"
-        )
+    if t < times.min() or t > times.max():
+        raise DepartureOutsideTimes(t, times)
     index = int(np.argmin(np.abs((times - t).astype(np.int64))))
     return index, times[index], times
