@@ -113,6 +113,11 @@ def test_missing_no_fly_file_names_the_path(tmp_path):
         load_no_fly(tmp_path / "none.geojson")
 
 
+def test_a_no_fly_path_that_is_a_folder_says_so(tmp_path):
+    with pytest.raises(DataError, match=r"no-fly file .*zones is a folder; name the GeoJSON file in it"):
+        load_no_fly((tmp_path / "zones").mkdir() or tmp_path / "zones")
+
+
 def test_a_self_intersecting_polygon_is_repaired(tmp_path):
     bowtie = {"type": "Polygon", "coordinates": [[[0, 0], [10, 10], [10, 0], [0, 10], [0, 0]]]}
     (zone,) = load_no_fly(_write(tmp_path, bowtie))

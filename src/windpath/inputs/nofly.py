@@ -238,6 +238,8 @@ def _feature(feature, number: int):
 
 def _read_json(path: Path):
     try:
+        if path.is_dir():
+            raise DataError(f"no-fly file {path} is a folder; name the GeoJSON file in it")
         if not path.is_file():
             raise DataError(f"no-fly file not found: {path}")
         text = path.read_text(encoding="utf-8")

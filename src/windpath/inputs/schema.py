@@ -417,6 +417,8 @@ def planner_settings(table: dict) -> PlannerSettings:
 def _read_toml(path: Path) -> dict:
     check_path(path, "the mission file")
     try:
+        if path.is_dir():
+            raise DataError(f"mission file {path} is a folder; name the .toml file in it")
         if not path.is_file():
             raise DataError(f"mission file not found: {path}")
         with path.open("rb") as fh:
