@@ -1,6 +1,7 @@
 """Output folders that never lose data: staging, publication, the run manifest, locks, signals."""
 
 import contextlib
+import errno
 import hashlib
 import json
 import os
@@ -427,6 +428,32 @@ def test_a_signal_in_the_body_in_process_raises_interrupted_and_restores_the_han
     assert info.value.exit_status == 143 and str(info.value) == "stopped by SIGTERM; no output was written"
     assert snapshot(previous_run) == before and hidden_leftovers(tmp_path) == []
     assert signal.getsignal(signal.SIGTERM) == before_handler
+
+
+def test_a_full_disk_names_the_file_not_the_stage_and_says_what_to_do(tmp_path, previous_run, monkeypatch):
+    before = snapshot(previous_run)
+
+    def full(self, data):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_bytes", full)
+    with pytest.raises(OutputError) as info:
+        with output_folder(previous_run, command="test") as stage:
+            outdir.write_bytes_atomic(stage / "map.png", b"png")
+    assert str(info.value) == (
+        "cannot write map.png: No space left on device; free some space, or choose an output folder on another disk"
+    )
+    assert snapshot(previous_run) == before and hidden_leftovers(tmp_path) == []
+
+
+def test_an_output_folder_on_a_read_only_file_system_says_so(tmp_path, monkeypatch):
+    class ReadOnly:
+        f_flag = os.ST_RDONLY
+
+    monkeypatch.setattr(os, "access", lambda *a, **k: False)
+    monkeypatch.setattr(os, "statvfs", lambda path: ReadOnly())
+    with pytest.raises(OutputError, match=r"cannot write to output folder .*: it is on a read-only file system"):
+        check_output_folder(tmp_path)
 
 
 class _Closes:

@@ -97,7 +97,25 @@ _STAGE_RE = re.compile(r"^\.windpath-([0-9a-f]{16})\.(\d+)\.[a-z0-9_]+\.stage$")
 
 
 def _os_error(action: str, path, err: OSError) -> OutputError:
-    return OutputError(f"cannot {action} {path}: {err.strerror or type(err).__name__}; choose a writable output folder")
+    path = Path(path)
+    if _STAGE_RE.match(path.parent.name):  # a file of the stage: the user knows it by its name
+        path = Path(path.name)
+    reason = err.strerror or type(err).__name__
+    if err.errno in (errno.ENOSPC, getattr(errno, "EDQUOT", errno.ENOSPC)):
+        return OutputError(f"cannot {action} {path}: {reason}; free some space, or choose an output folder on another disk")
+    if err.errno == errno.EROFS:
+        return OutputError(f"cannot {action} {path}: {reason}; choose an output folder on a writable disk")
+    return OutputError(f"cannot {action} {path}: {reason}; choose a writable output folder")
+
+
+def _not_writable(folder: Path) -> str:
+    """Why ``folder`` cannot be written: a read-only file system, or its permissions."""
+    try:
+        if os.statvfs(folder).f_flag & os.ST_RDONLY:
+            return "it is on a read-only file system"
+    except (OSError, AttributeError):  # no statvfs on this system
+        pass
+    return "permission denied"
 
 
 def _short(text: str, limit: int = 60) -> str:
@@ -157,13 +175,13 @@ def _check_folder(out) -> tuple[Path, str]:
         raise OutputError(f"output folder {display} exists and is not a folder")
     if real.is_dir():
         if not os.access(real, os.W_OK | os.X_OK):
-            raise OutputError(f"cannot write to output folder {display}: permission denied")
+            raise OutputError(f"cannot write to output folder {display}: {_not_writable(real)}")
         return real, display
     ancestor = _nearest_existing(real.parent)
     if not ancestor.is_dir():
         raise OutputError(f"cannot create output folder {display}: {_shown(str(ancestor))} is not a folder")
     if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise OutputError(f"cannot write to output folder {display}: permission denied in {_shown(str(ancestor))}")
+        raise OutputError(f"cannot write to output folder {display}: {_not_writable(ancestor)} in {_shown(str(ancestor))}")
     return real, display
 
 
