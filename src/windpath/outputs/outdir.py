@@ -108,14 +108,19 @@ def _os_error(action: str, path, err: OSError) -> OutputError:
     return OutputError(f"cannot {action} {path}: {reason}; choose a writable output folder")
 
 
-def _not_writable(folder: Path) -> str:
-    """Why ``folder`` cannot be written: a read-only file system, or its permissions."""
+def _require_writable(folder: Path, display, inside: Path | None = None) -> None:
+    """OutputError unless ``folder`` may be written into, naming why not: a read-only file
+    system, or its permissions (``inside``: the existing folder the output folder would go in)."""
+    if os.access(folder, os.W_OK | os.X_OK):
+        return
+    reason = "permission denied"
     try:
         if os.statvfs(folder).f_flag & os.ST_RDONLY:
-            return "it is on a read-only file system"
+            reason = "it is on a read-only file system"
     except (OSError, AttributeError):  # no statvfs on this system
         pass
-    return "permission denied"
+    where = "" if inside is None else f" in {_shown(str(inside))}"
+    raise OutputError(f"cannot write to output folder {display}: {reason}{where}")
 
 
 def _short(text: str, limit: int = 60) -> str:
@@ -174,14 +179,12 @@ def _check_folder(out) -> tuple[Path, str]:
     if os.path.lexists(real) and not real.is_dir():
         raise OutputError(f"output folder {display} exists and is not a folder")
     if real.is_dir():
-        if not os.access(real, os.W_OK | os.X_OK):
-            raise OutputError(f"cannot write to output folder {display}: {_not_writable(real)}")
+        _require_writable(real, display)
         return real, display
     ancestor = _nearest_existing(real.parent)
     if not ancestor.is_dir():
         raise OutputError(f"cannot create output folder {display}: {_shown(str(ancestor))} is not a folder")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise OutputError(f"cannot write to output folder {display}: {_not_writable(ancestor)} in {_shown(str(ancestor))}")
+    _require_writable(ancestor, display, inside=ancestor)
     return real, display
 
 
@@ -218,8 +221,7 @@ def check_writable_dir(out_dir) -> Path:
     parent = _nearest_existing(out_dir)
     if not parent.is_dir():
         raise OutputError(f"cannot create output folder {out_dir}: {parent} is a file")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise OutputError(f"cannot write to output folder {out_dir}: permission denied")
+    _require_writable(parent, out_dir)
     return out_dir
 
 
@@ -570,8 +572,7 @@ class _Run:
         out, shown = self.out, self.display.rstrip("/") or "/"
         if not out.is_dir():
             raise OutputError(f"output folder {self.display} exists and is not a folder")
-        if not os.access(out, os.W_OK | os.X_OK):
-            raise OutputError(f"cannot write to output folder {self.display}: permission denied")
+        _require_writable(out, self.display)
         old = read_manifest(out) if self.manifest else None
         old = old or {}
 
