@@ -347,62 +347,43 @@ class LocalGrid:
         """:meth:`to_source` at the mesh of the 1-D axes ``x_m`` (C,) and ``y_m`` (R,): two (R, C)
         arrays.
 
-        On a geographic frame, a mesh of more than :data:`MESH_AXES_EXACT_POINTS` points is
+        On an equidistant frame, a mesh of more than :data:`MESH_AXES_EXACT_POINTS` points is
         projected exactly at a lattice of its points (:func:`_source_lattice`: nodes at most
         :data:`MESH_SOURCE_SPACING_M` apart, its first and last rows and columns among them) and
-        bilinearly in between (longitudes unwrapped across ±180°): projecting every centre of a
-        3.3-million-cell grid took 2.9 s a time.  The lattice is checked at the midpoints of its
-        intervals: where an interpolated centre lies more than :data:`MESH_SOURCE_TOLERANCE_M`
-        from its exact position there, every point is projected.  Kept for the next call on the
-        same mesh.
+        bilinearly in between (longitudes unwrapped across ±180°; a projected file's x / y as
+        they are): projecting every centre of a 3.3-million-cell grid took 2.9 s a time.  The
+        lattice is checked at the midpoints of its intervals: where an interpolated centre lies
+        more than :data:`MESH_SOURCE_TOLERANCE_M` from its exact position there, every point is
+        projected.  Kept for the next call on the same mesh.
         """
         x_m, y_m = np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
         if not self.is_geographic or x_m.size * y_m.size <= MESH_AXES_EXACT_POINTS:
             return self.to_source(*np.meshgrid(x_m, y_m))
-        if self.reads_projected_file:
-            return self._file_points_on_mesh(x_m, y_m)
+        planar = self.reads_projected_file  # the file's metres, else longitude and latitude
 
         def make():
             ix, iy = _source_lattice(x_m), _source_lattice(y_m)
-            lon, lat = self.to_lonlat(*np.meshgrid(x_m[ix], y_m[iy]))
-            lon = np.unwrap(np.unwrap(lon, period=360.0, axis=1), period=360.0, axis=0)
+            sx, sy = self.to_source(*np.meshgrid(x_m[ix], y_m[iy]))
+            if not planar:
+                sx = np.unwrap(np.unwrap(sx, period=360.0, axis=1), period=360.0, axis=0)
             mid_x, mid_y = (ix[:-1] + ix[1:]) // 2, (iy[:-1] + iy[1:]) // 2
-            exact_lon, exact_lat = self.to_lonlat(*np.meshgrid(x_m[mid_x], y_m[mid_y]))
-            near_lon, near_lat = _bilinear_lattice((lon, lat), ix, iy, mid_x, mid_y)
-            d_lon = np.radians((near_lon - exact_lon + 180.0) % 360.0 - 180.0) * np.cos(np.radians(exact_lat))
-            error_m = _EARTH_RADIUS_M * np.hypot(d_lon, np.radians(near_lat - exact_lat))
-            smooth = bool(np.isfinite(lon).all() and np.isfinite(lat).all() and np.isfinite(error_m).all()
+            exact_x, exact_y = self.to_source(*np.meshgrid(x_m[mid_x], y_m[mid_y]))
+            near_x, near_y = _bilinear_lattice((sx, sy), ix, iy, mid_x, mid_y)
+            if planar:
+                error_m = np.hypot(near_x - exact_x, near_y - exact_y)
+            else:
+                d_lon = np.radians((near_x - exact_x + 180.0) % 360.0 - 180.0) * np.cos(np.radians(exact_y))
+                error_m = _EARTH_RADIUS_M * np.hypot(d_lon, np.radians(near_y - exact_y))
+            smooth = bool(np.isfinite(sx).all() and np.isfinite(sy).all() and np.isfinite(error_m).all()
                           and error_m.max() <= MESH_SOURCE_TOLERANCE_M)
-            return ((lon, lat), ix, iy) if smooth else None
+            return ((sx, sy), ix, iy) if smooth else None
 
-        lattice = self._kept_lattice(("source", x_m.tobytes(), y_m.tobytes()), make)
-        if lattice is None:
-            return self.to_source(*np.meshgrid(x_m, y_m))
-        coarse, ix, iy = lattice
-        lon, lat = _bilinear_lattice(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
-        return (lon + 180.0) % 360.0 - 180.0, lat
-
-    def _file_points_on_mesh(self, x_m, y_m):
-        """:meth:`to_source_on_mesh` on a projected file: its x / y at a checked lattice, as the
-        longitudes and latitudes above (within MESH_SOURCE_TOLERANCE_M of the file's metres)."""
-
-        def make():
-            ix, iy = _source_lattice(x_m), _source_lattice(y_m)
-            coarse = self.to_source(*np.meshgrid(x_m[ix], y_m[iy]))
-            mid_x, mid_y = (ix[:-1] + ix[1:]) // 2, (iy[:-1] + iy[1:]) // 2
-            exact = self.to_source(*np.meshgrid(x_m[mid_x], y_m[mid_y]))
-            near = _bilinear_lattice(coarse, ix, iy, mid_x, mid_y)
-            error_m = np.hypot(near[0] - exact[0], near[1] - exact[1])
-            smooth = bool(all(np.isfinite(a).all() for a in coarse) and np.isfinite(error_m).all()
-                          and error_m.max() <= MESH_SOURCE_TOLERANCE_M)
-            return (coarse, ix, iy) if smooth else None
-
-        lattice = self._kept_lattice(("file", x_m.tobytes(), y_m.tobytes()), make)
+        lattice = self._kept_lattice(("file" if planar else "source", x_m.tobytes(), y_m.tobytes()), make)
         if lattice is None:
             return self.to_source(*np.meshgrid(x_m, y_m))
         coarse, ix, iy = lattice
         sx, sy = _bilinear_lattice(coarse, ix, iy, np.arange(x_m.size), np.arange(y_m.size))
-        return sx, sy
+        return (sx, sy) if planar else ((sx + 180.0) % 360.0 - 180.0, sy)
 
     def _kept_lattice(self, key, make):
         """The lattice kept under ``key``, made by ``make()`` the first time (None: take every point
