@@ -247,33 +247,40 @@ def test_a_mission_on_a_spherical_polar_grid_puts_lat_lon_where_the_sphere_does(
 POLE_TRUE = "+proj=stere +lat_0=90 +lat_ts=90 +lon_0=0 +x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs"
 
 
-@pytest.mark.parametrize("wind_mps", [0.0, 8.0])
-def test_a_lat_lon_mission_on_a_stretched_projection_is_planned_in_true_metres(tmp_path, wind_mps):
-    # polar stereographic true at the pole: 4 % too long at 66°N in the file's metres.  Still air
-    # flies the geodesic at the airspeed; a grid-relative wind along the file's x axis (due east
-    # at lon 0°, turned 5° at the route's ends) is a tailwind of its true speed
-    x = np.arange(-400e3, 400.1e3, 10e3)
-    y = np.arange(-2900e3, -2300e3, 10e3)
-    shape = (y.size, x.size)
+def _pole_true_mission(tmp_path, start: str, goal: str, *, cell_size_m: float, u_mps: float = 0.0,
+                       x=np.arange(-400e3, 400.1e3, 10e3), y=np.arange(-2900e3, -2300e3, 10e3)):
+    """A polar stereographic file true at the pole (POLE_TRUE), with a uniform grid-relative wind
+    of ``u_mps`` along its x axis, and a time mission across it from ``start`` to ``goal``."""
     crs = pyproj.CRS.from_proj4(POLE_TRUE)
-    ds = projected(POLE_TRUE, x, y, u=np.full(shape, wind_mps), v=np.zeros(shape), mapping_attrs=crs.to_cf())
+    shape = (y.size, x.size)
+    ds = projected(POLE_TRUE, x, y, u=np.full(shape, u_mps), v=np.zeros(shape), mapping_attrs=crs.to_cf())
     write(ds, tmp_path / "arctic.nc")
     path = tmp_path / "m.toml"
-    path.write_text(textwrap.dedent("""\
+    path.write_text(textwrap.dedent(f"""\
         [wind]
         file = "arctic.nc"
         [vehicle]
         preset = "paper"
         [mission]
-        start = { lat = 66.0, lon = -5.0 }
-        goal = { lat = 66.4, lon = 5.0 }
+        start = {start}
+        goal = {goal}
         [planner]
         objective = "time"
-        cell_size_m = 5000.0
+        cell_size_m = {cell_size_m}
         """))
+    return path
+
+
+@pytest.mark.parametrize("wind_mps", [0.0, 8.0])
+def test_a_lat_lon_mission_on_a_stretched_projection_is_planned_in_true_metres(tmp_path, wind_mps):
+    # polar stereographic true at the pole: 4 % too long at 66°N in the file's metres.  Still air
+    # flies the geodesic at the airspeed; a grid-relative wind along the file's x axis (due east
+    # at lon 0°, turned 5° at the route's ends) is a tailwind of its true speed
+    path = _pole_true_mission(tmp_path, "{ lat = 66.0, lon = -5.0 }", "{ lat = 66.4, lon = 5.0 }",
+                              cell_size_m=5000.0, u_mps=wind_mps)
     m = load_mission(path)
     assert m.grid.reads_projected_file
-    assert pyproj.Proj(crs).get_factors(0.0, 66.2).parallel_scale > 1.04  # the file's metres here
+    assert pyproj.Proj(POLE_TRUE).get_factors(0.0, 66.2).parallel_scale > 1.04  # the file's metres here
     distance = pyproj.Geod(ellps="WGS84").inv(-5.0, 66.0, 5.0, 66.4)[2]
     result = plan_mission(m)
     if wind_mps == 0.0:
@@ -283,24 +290,8 @@ def test_a_lat_lon_mission_on_a_stretched_projection_is_planned_in_true_metres(t
 
 
 def test_an_x_y_mission_on_a_stretched_projection_is_planned_as_given_and_warns(tmp_path, run_cli):
-    x = np.arange(-400e3, 400.1e3, 10e3)
-    y = np.arange(-2900e3, -2300e3, 10e3)
-    crs = pyproj.CRS.from_proj4(POLE_TRUE)
-    ds = projected(POLE_TRUE, x, y, u=np.zeros((y.size, x.size)), v=np.zeros((y.size, x.size)), mapping_attrs=crs.to_cf())
-    write(ds, tmp_path / "arctic.nc")
-    path = tmp_path / "m.toml"
-    path.write_text(textwrap.dedent("""\
-        [wind]
-        file = "arctic.nc"
-        [vehicle]
-        preset = "paper"
-        [mission]
-        start = { x_m = -200000.0, y_m = -2700000.0 }
-        goal = { x_m = 200000.0, y_m = -2600000.0 }
-        [planner]
-        objective = "time"
-        cell_size_m = 10000.0
-        """))
+    path = _pole_true_mission(tmp_path, "{ x_m = -200000.0, y_m = -2700000.0 }", "{ x_m = 200000.0, y_m = -2600000.0 }",
+                              cell_size_m=10000.0)
     m = load_mission(path)
     assert not m.grid.is_geographic and m.start_xy_m == (-200000.0, -2700000.0)  # the file's own metres
     assert len(m.warnings) == 1 and "% off true distances" in m.warnings[0] and "lat/lon" in m.warnings[0]
@@ -309,11 +300,8 @@ def test_an_x_y_mission_on_a_stretched_projection_is_planned_as_given_and_warns(
     assert json.loads((tmp_path / "out" / "report.json").read_text())["warnings"] == list(m.warnings)
     # near the pole the same projection is true to scale: nothing to say
     near = np.arange(-300e3, 300.1e3, 10e3)
-    ds = projected(POLE_TRUE, near, near, u=np.zeros((near.size,) * 2), v=np.zeros((near.size,) * 2),
-                   mapping_attrs=crs.to_cf())
-    write(ds, tmp_path / "arctic.nc")
-    pole = path.read_text().replace("x_m = -200000.0, y_m = -2700000.0", "x_m = -200000.0, y_m = -100000.0")
-    path.write_text(pole.replace("x_m = 200000.0, y_m = -2600000.0", "x_m = 200000.0, y_m = 100000.0"))
+    path = _pole_true_mission(tmp_path, "{ x_m = -200000.0, y_m = -100000.0 }", "{ x_m = 200000.0, y_m = 100000.0 }",
+                              cell_size_m=10000.0, x=near, y=near)
     assert load_mission(path).warnings == ()
 
 
